@@ -1,0 +1,112 @@
+/* Scenarios (MODEL.md §8): INI files, built-in defaults = the paper's case,
+ * `--set section.key=value` overrides. Every value is checked; unknown sections and
+ * keys, duplicate keys and malformed lines are errors that name the file and line
+ * (or the --set), the key, the value and what is allowed.
+ *
+ * Units are in the names. Angles in degrees and temperatures in °C here, as the
+ * user writes them; the model (model.h) converts to SI and kelvin.
+ */
+#ifndef CURIEPEND_SCENARIO_H
+#define CURIEPEND_SCENARIO_H
+
+#include <stdio.h>
+
+#include "curiepend/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum { CPD_CONV_LOCAL = 0, CPD_CONV_CENTER = 1, CPD_CONV_FIXED = 2 } cpd_conv_model;
+typedef enum { CPD_LAYOUT_SPLIT = 0, CPD_LAYOUT_TEMPERATURE = 1, CPD_LAYOUT_MAGNETIZATION = 2 } cpd_layout;
+
+typedef struct cpd_scenario {
+    /* [pendulum] */
+    double rod_length_m;
+    double mass_kg;
+    double damping_kg_m2_s;
+    double inertia_kg_m2;   /* NAN = auto: m L^2 + 2/5 m R^2 */
+    double gravity_m_s2;
+    double theta0_deg;
+    double omega0_rad_s;
+    int locked;             /* hold theta at theta0, omega = 0 */
+    /* [bob] */
+    double radius_m;
+    double density_kg_m3;
+    double heat_capacity_J_kgK;
+    double conductivity_W_mK;
+    double emissivity;
+    double T0_C;
+    /* [magnetization] */
+    double Tc_C;
+    double beta;
+    double Ms0_A_m;
+    double demag_factor;
+    double tolerance;       /* relative tolerance of the self-consistent |M| solve */
+    /* [magnet] */
+    double size_x_m, size_y_m, size_z_m;
+    double remanence_T;     /* 0 turns the magnet off */
+    int direction;          /* 0..5 = +x -x +y -y +z -z (magnet frame) */
+    double angle_deg;       /* theta_m */
+    double tilt_deg;        /* psi */
+    double gap_m;
+    /* [heater] */
+    double power_W;
+    double theta_min_deg, theta_max_deg;
+    /* [convection] */
+    cpd_conv_model conv_model;
+    double h_W_m2K;         /* NAN unless set; required for fixed */
+    /* [ambient] */
+    double ambient_T_C;
+    /* [air] */
+    double air_density_kg_m3;
+    double air_viscosity_Pa_s;
+    double air_heat_capacity_J_kgK;
+    double air_conductivity_W_mK;
+    /* [time] */
+    double dt_s;
+    double t_end_s;
+    /* [mesh] */
+    int nr, ngamma, nphi;
+    /* [solver] */
+    int picard_max;         /* radiation re-linearizations per step */
+    double picard_tol_K;
+    double cg_rtol;
+    /* [output] */
+    int trace_every;        /* write a trace row every N steps */
+    double fps;             /* frames per simulated second */
+    int width_px, height_px;
+    int png_level;          /* zlib level 0..9 */
+    cpd_layout layout;
+    int cutaway;            /* show the slice through the plane of motion */
+    double T_min_C, T_max_C;   /* colour range of temperature */
+    double M_max_A_m;          /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
+} cpd_scenario;
+
+/* The built-in defaults: the paper's case (Tables 1-2, MODEL.md §8). */
+void cpd_scenario_defaults(cpd_scenario *sc);
+
+/* Read an INI file over sc (defaults should be set first). A [derived] section is
+ * skipped. Does not validate cross-key consistency: call cpd_scenario_validate. */
+cpd_status cpd_scenario_load(cpd_scenario *sc, const char *path);
+
+/* Apply one "section.key=value" override; `origin` names it in errors (e.g. "--set"). */
+cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char *origin);
+
+/* Check ranges and consistency (heater window order, fixed convection needs h,
+ * mesh size, finite values...). Geometric checks that need the derived model
+ * (magnet intersecting the bob) are done by cpd_model_create. */
+cpd_status cpd_scenario_validate(const cpd_scenario *sc);
+
+/* Write the scenario as INI (every key, values round-trip exactly). */
+int cpd_scenario_write(const cpd_scenario *sc, FILE *f);
+
+/* Names for enums (for writing and messages). */
+const char *cpd_direction_name(int direction);
+const char *cpd_conv_model_name(cpd_conv_model m);
+const char *cpd_layout_name(cpd_layout l);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,77 @@
+/* Transient conduction in the bob (MODEL.md §3, eq:heat-equation, eq:D_terms):
+ * backward Euler on the node-centred finite-volume grid, surface condition
+ * eq:boundary-conditions with q_ext > 0 heating the bob, radiation linearized about
+ * the current iterate (optional Picard iterations).
+ *
+ * The system (C/dt + K + S) T' = C/dt T + b is SPD; C = rho*cp*V (diagonal),
+ * K the conduction Laplacian (row sums zero: conservative), S the surface diagonal
+ * (h + 4 eps sigma T*^3) * A.  S changes every step by a tiny fraction of C/dt, so
+ * one CHOLMOD factorization of a reference matrix is reused for the whole run as the
+ * preconditioner of a conjugate-gradient solve (see thermal.c for the tolerance).
+ */
+#ifndef CURIEPEND_THERMAL_H
+#define CURIEPEND_THERMAL_H
+
+#include "curiepend/grid.h"
+#include "curiepend/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define CPD_SIGMA_SB 5.670374419e-8 /* Stefan-Boltzmann [W/(m^2 K^4)] */
+
+typedef struct cpd_thermal cpd_thermal; /* opaque solver workspace */
+
+typedef struct cpd_thermal_params {
+    double rho_cp_J_m3K;   /* rho * Cp */
+    double k_W_mK;         /* conductivity */
+    double dt_s;           /* time step */
+    double h_ref_W_m2K;    /* surface coefficient the reference factorization uses */
+    double T_ref_K;        /* temperature for the reference radiation term */
+    double emissivity;     /* for the reference radiation term */
+    double cg_rtol;        /* relative residual of the CG solve (default 1e-13 if 0) */
+    int cg_max_iter;       /* default 50 if 0 */
+} cpd_thermal_params;
+
+typedef struct cpd_thermal_bc {
+    const double *h_W_m2K; /* convection coefficient per surface node (nsurf) */
+    double q_in_W_m2;      /* uniform absorbed heat flux, >= 0 (0 = heater off) */
+    double T_inf_K;        /* ambient */
+    double emissivity;     /* 0 = no radiation */
+    int picard_max;        /* radiation re-linearizations per step (>= 1; 1 = linearize about T^n) */
+    double picard_tol_K;   /* stop Picard when max |T change| below this */
+} cpd_thermal_bc;
+
+typedef struct cpd_thermal_energy { /* one step, all in J */
+    double Q_in_J;        /* heat absorbed from the heater */
+    double Q_conv_J;      /* heat lost by convection */
+    double Q_rad_J;       /* heat lost by (linearized, as applied) radiation */
+    double dE_J;          /* change of stored heat sum C (T' - T) */
+    double residual_J;    /* dE - (Q_in - Q_conv - Q_rad) */
+    int cg_iterations;    /* total CG iterations in the step */
+    int picard_iterations;
+} cpd_thermal_energy;
+
+/* Assemble and factor the reference matrix. */
+cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cpd_thermal **out);
+
+/* One backward-Euler step from T_old to T_new (K, arrays of g->n; may not alias). */
+cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K,
+                            double *T_new_K, cpd_thermal_energy *e);
+
+/* Stored heat relative to T_ref: sum rho cp V (T - T_ref) [J]. */
+double cpd_thermal_stored_J(const cpd_thermal *th, const double *T_K, double T_ref_K);
+
+/* Volume-weighted mean temperature. */
+double cpd_thermal_mean_K(const cpd_thermal *th, const double *T_K);
+
+/* Nonzeros of the Cholesky factor (for the benchmark). */
+double cpd_thermal_factor_nnz(const cpd_thermal *th);
+
+void cpd_thermal_destroy(cpd_thermal *th);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

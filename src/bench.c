@@ -1,0 +1,2 @@
+/* placeholder: bench */
+typedef int cpd_placeholder_bench;

@@ -1,0 +1,2 @@
+/* placeholder: cli */
+typedef int cpd_placeholder_cli;

@@ -1,0 +1,2 @@
+/* placeholder: colormap */
+typedef int cpd_placeholder_colormap;

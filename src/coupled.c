@@ -1,0 +1,2 @@
+/* placeholder: coupled */
+typedef int cpd_placeholder_coupled;

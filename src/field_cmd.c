@@ -1,0 +1,2 @@
+/* placeholder: field_cmd */
+typedef int cpd_placeholder_field_cmd;

@@ -1,0 +1,2 @@
+/* placeholder: glctx */
+typedef int cpd_placeholder_glctx;

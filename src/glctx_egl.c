@@ -1,0 +1,2 @@
+/* placeholder: glctx_egl */
+typedef int cpd_placeholder_glctx_egl;

@@ -1,0 +1,2 @@
+/* placeholder: glctx_osmesa */
+typedef int cpd_placeholder_glctx_osmesa;

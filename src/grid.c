@@ -1,0 +1,2 @@
+/* placeholder: grid */
+typedef int cpd_placeholder_grid;

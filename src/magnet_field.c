@@ -1,0 +1,2 @@
+/* placeholder: magnet_field */
+typedef int cpd_placeholder_magnet_field;

@@ -1,0 +1,2 @@
+/* placeholder: magnetization */
+typedef int cpd_placeholder_magnetization;

@@ -1,0 +1,2 @@
+/* placeholder: model */
+typedef int cpd_placeholder_model;

@@ -1,0 +1,2 @@
+/* placeholder: pendulum */
+typedef int cpd_placeholder_pendulum;

@@ -1,0 +1,2 @@
+/* placeholder: progress */
+typedef int cpd_placeholder_progress;

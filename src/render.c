@@ -1,0 +1,2 @@
+/* placeholder: render */
+typedef int cpd_placeholder_render;

@@ -1,0 +1,2 @@
+/* placeholder: render_text */
+typedef int cpd_placeholder_render_text;

@@ -1,0 +1,2 @@
+/* placeholder: run */
+typedef int cpd_placeholder_run;

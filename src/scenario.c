@@ -1,0 +1,2 @@
+/* placeholder: scenario */
+typedef int cpd_placeholder_scenario;

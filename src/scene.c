@@ -1,0 +1,2 @@
+/* placeholder: scene */
+typedef int cpd_placeholder_scene;

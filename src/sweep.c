@@ -1,0 +1,2 @@
+/* placeholder: sweep */
+typedef int cpd_placeholder_sweep;

@@ -1,0 +1,2 @@
+/* placeholder: thermal */
+typedef int cpd_placeholder_thermal;
