@@ -18,8 +18,8 @@ add_compile_options(-Wall -Wextra)
 if(CPD_WERROR)
   add_compile_options(-Werror)
 endif()
-# POSIX (rename, fsync, pthreads, isatty) under strict C11
-add_compile_definitions(_POSIX_C_SOURCE=200809L)
+# POSIX + XSI (rename, fsync, pthreads, isatty, M_PI) under strict C11
+add_compile_definitions(_XOPEN_SOURCE=700)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
@@ -44,6 +44,7 @@ add_library(curiepend_core STATIC
   src/model.c
   src/coupled.c
   src/scene.c
+  src/scene_fill.c
   src/sweep.c
 )
 target_include_directories(curiepend_core PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
@@ -56,6 +57,7 @@ set_source_files_properties(src/magnet_field.c PROPERTIES COMPILE_OPTIONS "-fno-
 add_library(curiepend_io STATIC
   src/png_out.c
   src/trace_csv.c
+  src/atomic_file.c
   src/colormap.c
 )
 target_include_directories(curiepend_io PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)

@@ -1,2 +1,298 @@
-/* placeholder: coupled */
-typedef int cpd_placeholder_coupled;
+/* The coupled thermal-magnetic-mechanical step (MODEL.md §5) and its parts. */
+#include "curiepend/coupled.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define RE_MAX_CORRELATION 1e5
+
+double cpd_nusselt(double Re, double Pr)
+{
+    /* eq:Nusselt as the paper writes it: the two branches do not meet at Re = 200
+     * (Nu jumps from ~9.3 to ~8.7 with Pr = 0.71); kept as written, MODEL.md §3 */
+    if (!(Re >= 0.0) || Re >= RE_MAX_CORRELATION)
+        return NAN;
+    const double pr3 = cbrt(Pr);
+    if (Re < 200.0)
+        return 2.0 + 0.6 * sqrt(Re) * pr3;
+    return 0.37 * pow(Re, 0.6) * pr3;
+}
+
+void cpd_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
+{
+    /* MODEL.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
+    const double c = cos(theta_rad), s = sin(theta_rad);
+    const double cx = m->L_m * s, cy = -m->L_m * c;
+    const double *p0 = m->grid.pos0_m;
+    for (int i = 0; i < m->grid.n; i++) {
+        const double x = p0[3 * i], y = p0[3 * i + 1];
+        pos_m[3 * i] = cx + c * x - s * y;
+        pos_m[3 * i + 1] = cy + s * x + c * y;
+        pos_m[3 * i + 2] = p0[3 * i + 2];
+    }
+}
+
+cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad_s, double *h_W_m2K,
+                          double *h_mean_W_m2K, double *Re_max)
+{
+    const cpd_scenario *sc = &m->sc;
+    const cpd_grid *g = &m->grid;
+    const double D = 2.0 * m->R_m;
+    const double nu_coef = sc->air_density_kg_m3 * D / sc->air_viscosity_Pa_s; /* Re per (m/s) */
+    const double kD = sc->air_conductivity_W_mK / D;
+    const double c = cos(theta_rad), s = sin(theta_rad);
+    const double cx = m->L_m * s, cy = -m->L_m * c;
+    double hA = 0.0, A = 0.0, remax = 0.0;
+    for (int q = 0; q < g->nsurf; q++) {
+        double h;
+        if (sc->conv_model == CPD_CONV_FIXED) {
+            h = sc->h_W_m2K;
+        } else {
+            double v;
+            if (sc->conv_model == CPD_CONV_CENTER) {
+                v = fabs(omega_rad_s) * m->L_m;
+            } else {
+                /* local speed of the surface point: |omega| times its distance from the pivot axis */
+                const double *p0 = g->pos0_m + 3 * (g->first_surface + q);
+                const double x = cx + c * p0[0] - s * p0[1], y = cy + s * p0[0] + c * p0[1];
+                v = fabs(omega_rad_s) * sqrt(x * x + y * y);
+            }
+            const double Re = nu_coef * v;
+            if (Re > remax)
+                remax = Re;
+            if (Re >= RE_MAX_CORRELATION)
+                return cpd_error(CPD_ERR_RUNTIME,
+                                 "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
+                                 "(Re < 1e5, MODEL.md §3); not extrapolated",
+                                 Re, omega_rad_s);
+            h = cpd_nusselt(Re, m->Pr) * kD;
+        }
+        h_W_m2K[q] = h;
+        hA += h * g->area_m2[q];
+        A += g->area_m2[q];
+    }
+    *h_mean_W_m2K = hA / A;
+    *Re_max = remax;
+    return cpd_ok();
+}
+
+cpd_status cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
+                         double F_N[3], double *tau_z_Nm)
+{
+    const cpd_grid *g = &m->grid;
+    const int n = g->n;
+    F_N[0] = F_N[1] = F_N[2] = 0.0;
+    *tau_z_Nm = 0.0;
+    if (!m->magnet_on) {
+        memset(s->M_A_m, 0, sizeof(double) * 3 * (size_t)n);
+        memset(s->Mabs_A_m, 0, sizeof(double) * (size_t)n);
+        s->diag.mag_iterations_max = 0;
+        return cpd_ok();
+    }
+    cpd_node_positions(m, theta_rad, s->pos_m);
+    cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m, s->B_T, s->G_T_m);
+    double Fx = 0.0, Fy = 0.0, Fz = 0.0, tz = 0.0;
+    int itmax = 0;
+    for (int i = 0; i < n; i++) {
+        const double *B = s->B_T + 3 * i, *G = s->G_T_m + 9 * i, *p = s->pos_m + 3 * i;
+        const double Bmag = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
+        const double Ms = cpd_mag_Ms(&m->law, T_K[i]);
+        int it = 0;
+        /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4) */
+        const double mabs = cpd_mag_solve(&m->law, Ms, Bmag / CPD_MU0, s->Mabs_A_m[i], &it);
+        if (it > itmax)
+            itmax = it;
+        double *M = s->M_A_m + 3 * i;
+        const double sc = Bmag > 0.0 ? mabs / Bmag : 0.0;
+        M[0] = sc * B[0];
+        M[1] = sc * B[1];
+        M[2] = sc * B[2];
+        s->Mabs_A_m[i] = mabs;
+        if (mabs == 0.0)
+            continue;
+        /* force density f = (M . grad) B_ext, f_i = sum_j M_j dB_i/dx_j; times the CV volume */
+        const double V = g->volume_m3[i];
+        const double fx = V * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
+        const double fy = V * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
+        const double fz = V * (G[6] * M[0] + G[7] * M[1] + G[8] * M[2]);
+        Fx += fx;
+        Fy += fy;
+        Fz += fz;
+        /* eq:torque about the pivot: (c(theta) + Rz r0) x f, z component */
+        tz += p[0] * fy - p[1] * fx;
+    }
+    F_N[0] = Fx;
+    F_N[1] = Fy;
+    F_N[2] = Fz;
+    *tau_z_Nm = tz;
+    s->diag.mag_iterations_max = itmax;
+    return cpd_ok();
+}
+
+static int heater_on(const cpd_model *m, double theta_rad)
+{
+    return m->sc.power_W > 0.0 && theta_rad >= m->heater_min_rad && theta_rad <= m->heater_max_rad;
+}
+
+/* temperatures and |M| summaries for the trace */
+static void summarize(const cpd_model *m, cpd_state *s)
+{
+    const cpd_grid *g = &m->grid;
+    double tmin = INFINITY, tmax = -INFINITY, tv = 0.0, mv = 0.0, v = 0.0;
+    for (int i = 0; i < g->n; i++) {
+        const double T = s->T_K[i], V = g->volume_m3[i];
+        if (T < tmin)
+            tmin = T;
+        if (T > tmax)
+            tmax = T;
+        tv += T * V;
+        mv += s->Mabs_A_m[i] * V;
+        v += V;
+    }
+    s->diag.T_min_K = tmin;
+    s->diag.T_max_K = tmax;
+    s->diag.T_mean_K = tv / v;
+    s->diag.M_mean_A_m = mv / v;
+    s->diag.T_center_K = s->T_K[0];
+    s->diag.tau_gravity_Nm = -m->pend.mgL_Nm * sin(s->theta_rad);
+}
+
+static cpd_status check_finite(const cpd_model *m, const cpd_state *s)
+{
+    if (!isfinite(s->theta_rad) || !isfinite(s->omega_rad_s) || !isfinite(s->diag.T_max_K) ||
+        !isfinite(s->diag.T_min_K) || !isfinite(s->diag.tau_mag_Nm))
+        return cpd_error(CPD_ERR_RUNTIME, "non-finite state at step %ld (t = %.6g s): theta = %g, omega = %g, "
+                         "T range [%g, %g] K, tau = %g",
+                         s->step, s->t_s, s->theta_rad, s->omega_rad_s, s->diag.T_min_K, s->diag.T_max_K,
+                         s->diag.tau_mag_Nm);
+    if (s->diag.T_min_K <= 0.0)
+        return cpd_error(CPD_ERR_RUNTIME, "temperature fell to %g K at step %ld (t = %.6g s): time step too large "
+                         "for the radiation linearization?", s->diag.T_min_K, s->step, s->t_s);
+    (void)m;
+    return cpd_ok();
+}
+
+cpd_status cpd_step(const cpd_model *m, cpd_state *s)
+{
+    const double th = s->theta_rad, om = s->omega_rad_s;
+    cpd_diag *d = &s->diag;
+    /* 1. heater and convection from (theta_n, omega_n) */
+    d->heater_on = heater_on(m, th);
+    cpd_status st = cpd_convection(m, th, om, s->h_W_m2K, &d->h_mean_W_m2K, &d->Re_max);
+    if (st.code)
+        return st;
+    /* 2. implicit thermal solve: T^{n+1} */
+    const cpd_thermal_bc bc = {
+        .h_W_m2K = s->h_W_m2K,
+        .q_in_W_m2 = d->heater_on ? m->q_heater_W_m2 : 0.0,
+        .T_inf_K = m->T_inf_K,
+        .emissivity = m->emissivity,
+        .picard_max = m->sc.picard_max,
+        .picard_tol_K = m->sc.picard_tol_K,
+    };
+    cpd_thermal_energy e;
+    st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
+    if (st.code)
+        return st;
+    double *tmp = s->T_K;
+    s->T_K = s->T_new_K;
+    s->T_new_K = tmp;
+    d->Q_in_J += e.Q_in_J;
+    d->Q_conv_J += e.Q_conv_J;
+    d->Q_rad_J += e.Q_rad_J;
+    d->E_stored_J += e.dE_J;
+    d->step_residual_J = e.residual_J;
+    d->energy_residual_J = d->E_stored_J - (d->Q_in_J - d->Q_conv_J - d->Q_rad_J);
+    d->cg_iterations = e.cg_iterations;
+    /* 3. magnetization at theta_n with T^{n+1}, force and torque */
+    st = cpd_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm);
+    if (st.code)
+        return st;
+    /* 4. mechanical update with the torque held over the step */
+    if (!m->sc.locked)
+        cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
+    s->step++;
+    s->t_s = (double)s->step * m->dt_s; /* no accumulated round-off in t */
+    summarize(m, s);
+    return check_finite(m, s);
+}
+
+static void *xcalloc(size_t n, size_t size, int *fail)
+{
+    void *p = calloc(n ? n : 1, size);
+    if (!p)
+        *fail = 1;
+    return p;
+}
+
+cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
+{
+    memset(s, 0, sizeof *s);
+    const size_t n = (size_t)m->grid.n;
+    int fail = 0;
+    s->T_K = xcalloc(n, sizeof(double), &fail);
+    s->T_new_K = xcalloc(n, sizeof(double), &fail);
+    s->M_A_m = xcalloc(3 * n, sizeof(double), &fail);
+    s->Mabs_A_m = xcalloc(n, sizeof(double), &fail);
+    s->h_W_m2K = xcalloc((size_t)m->grid.nsurf, sizeof(double), &fail);
+    s->pos_m = xcalloc(3 * n, sizeof(double), &fail);
+    s->B_T = xcalloc(3 * n, sizeof(double), &fail);
+    s->G_T_m = xcalloc(9 * n, sizeof(double), &fail);
+    if (fail) {
+        cpd_state_destroy(s);
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for the state of %zu nodes", n);
+    }
+    for (size_t i = 0; i < n; i++)
+        s->T_K[i] = m->T0_K;
+    s->theta_rad = m->theta0_rad;
+    s->omega_rad_s = m->omega0_rad_s;
+    /* the reference factorization uses the at-rest h and the initial temperature: the
+     * per-step surface diagonal differs from it by a tiny fraction of C/dt */
+    double hmean = 0.0, remax = 0.0;
+    cpd_status st = cpd_convection(m, s->theta_rad, s->omega_rad_s, s->h_W_m2K, &hmean, &remax);
+    if (st.code) {
+        cpd_state_destroy(s);
+        return st;
+    }
+    const cpd_thermal_params tp = {
+        .rho_cp_J_m3K = m->rho_cp_J_m3K,
+        .k_W_mK = m->k_W_mK,
+        .dt_s = m->dt_s,
+        .h_ref_W_m2K = hmean,
+        .T_ref_K = m->T0_K,
+        .emissivity = m->emissivity,
+        .cg_rtol = m->sc.cg_rtol,
+        .cg_max_iter = 0,
+    };
+    st = cpd_thermal_create(&m->grid, &tp, &s->thermal);
+    if (st.code) {
+        cpd_state_destroy(s);
+        return st;
+    }
+    s->diag.heater_on = heater_on(m, s->theta_rad);
+    s->diag.h_mean_W_m2K = hmean;
+    s->diag.Re_max = remax;
+    st = cpd_magnetics(m, s, s->theta_rad, s->T_K, s->diag.F_mag_N, &s->diag.tau_mag_Nm);
+    if (st.code) {
+        cpd_state_destroy(s);
+        return st;
+    }
+    summarize(m, s);
+    return cpd_ok();
+}
+
+void cpd_state_destroy(cpd_state *s)
+{
+    if (s->thermal)
+        cpd_thermal_destroy(s->thermal);
+    free(s->T_K);
+    free(s->T_new_K);
+    free(s->M_A_m);
+    free(s->Mabs_A_m);
+    free(s->h_W_m2K);
+    free(s->pos_m);
+    free(s->B_T);
+    free(s->G_T_m);
+    memset(s, 0, sizeof *s);
+}

@@ -1,2 +1,216 @@
-/* placeholder: model */
-typedef int cpd_placeholder_model;
+/* Scenario -> constant model (MODEL.md §1-§4): SI units, kelvin, derived geometry. */
+#include "curiepend/model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+#define KELVIN 273.15
+
+/* unit vector of the magnetization axis in the magnet frame (MODEL.md §8 magnet.direction) */
+static void direction_vector(int direction, double v[3])
+{
+    v[0] = v[1] = v[2] = 0.0;
+    v[direction / 2] = (direction % 2) ? -1.0 : 1.0;
+}
+
+/* distance from point c (global) to the surface of the magnet box, 0 inside */
+static double box_distance(const cpd_magnet *mag, const double c[3])
+{
+    return cpd_magnet_distance(mag, c);
+}
+
+static void bob_center(double L_m, double theta_rad, double c[3])
+{
+    c[0] = L_m * sin(theta_rad);
+    c[1] = -L_m * cos(theta_rad);
+    c[2] = 0.0;
+}
+
+static void place_magnet(const cpd_scenario *sc, double distance_m, cpd_magnet *mag)
+{
+    const double th_m = sc->angle_deg * DEG;
+    const double center[3] = {distance_m * sin(th_m), -distance_m * cos(th_m), 0.0};
+    const double half[3] = {0.5 * sc->size_x_m, 0.5 * sc->size_y_m, 0.5 * sc->size_z_m};
+    double dir[3], J[3];
+    direction_vector(sc->direction, dir);
+    for (int i = 0; i < 3; i++)
+        J[i] = sc->remanence_T * dir[i];
+    cpd_magnet_init(mag, center, sc->tilt_deg * DEG, half, J);
+}
+
+cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
+                                    cpd_magnet *mag, double *distance_m)
+{
+    /* MODEL.md §1: the magnet centre lies on the theta_m ray; its distance d is chosen
+     * so that at theta = theta_m the bob surface is gap_m from the box. The distance
+     * from the bob centre to the box grows monotonically with d once the bob centre is
+     * outside the box, so bisection on d is exact to round-off. */
+    double c[3];
+    bob_center(L_m, sc->angle_deg * DEG, c);
+    const double target = R_m + gap_m;
+    const double diag = 0.5 * sqrt(sc->size_x_m * sc->size_x_m + sc->size_y_m * sc->size_y_m +
+                                   sc->size_z_m * sc->size_z_m);
+    double lo = L_m, hi = L_m + target + diag + 1e-3;
+    place_magnet(sc, hi, mag);
+    if (!(box_distance(mag, c) >= target))
+        return cpd_error(CPD_ERR_INPUT, "magnet.gap_m = %g: cannot place the magnet (no distance along the "
+                         "magnet.angle_deg ray gives this gap)", gap_m);
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
+        const double mid = 0.5 * (lo + hi);
+        place_magnet(sc, mid, mag);
+        if (box_distance(mag, c) < target)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    place_magnet(sc, hi, mag);
+    *distance_m = hi;
+    return cpd_ok();
+}
+
+/* smallest clearance between the bob surface and the magnet over theta in [-pi, pi]:
+ * a 0.05 deg scan refined by golden-section search around the best sample */
+static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double *clear_m, double *theta_rad)
+{
+    const int n = 7200;
+    double best = INFINITY, best_th = 0.0, c[3];
+    for (int i = 0; i <= n; i++) {
+        const double th = -M_PI + 2.0 * M_PI * i / n;
+        bob_center(L_m, th, c);
+        const double d = box_distance(mag, c) - R_m;
+        if (d < best) {
+            best = d;
+            best_th = th;
+        }
+    }
+    double a = best_th - 2.0 * M_PI / n, b = best_th + 2.0 * M_PI / n;
+    const double gr = 0.5 * (sqrt(5.0) - 1.0);
+    for (int it = 0; it < 80; it++) {
+        const double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+        double c1[3], c2[3];
+        bob_center(L_m, x1, c1);
+        bob_center(L_m, x2, c2);
+        if (box_distance(mag, c1) < box_distance(mag, c2))
+            b = x2;
+        else
+            a = x1;
+    }
+    const double th = 0.5 * (a + b);
+    bob_center(L_m, th, c);
+    const double d = box_distance(mag, c) - R_m;
+    if (d < best) {
+        best = d;
+        best_th = th;
+    }
+    *clear_m = best;
+    *theta_rad = best_th;
+}
+
+static void fill_mechanics(const cpd_scenario *sc, cpd_model *m)
+{
+    m->R_m = sc->radius_m;
+    m->L_m = sc->rod_length_m + sc->radius_m;
+    m->mass_kg = sc->mass_kg;
+    /* MODEL.md §2: solid sphere on a massless rod, parallel axis */
+    const double I_auto = sc->mass_kg * m->L_m * m->L_m + 0.4 * sc->mass_kg * m->R_m * m->R_m;
+    m->pend.I_kg_m2 = isnan(sc->inertia_kg_m2) ? I_auto : sc->inertia_kg_m2;
+    m->pend.c_kg_m2_s = sc->damping_kg_m2_s;
+    m->pend.mgL_Nm = sc->mass_kg * sc->gravity_m_s2 * m->L_m;
+    m->theta0_rad = sc->theta0_deg * DEG;
+    m->omega0_rad_s = sc->locked ? 0.0 : sc->omega0_rad_s;
+}
+
+static void fill_thermal(const cpd_scenario *sc, cpd_model *m)
+{
+    m->rho_cp_J_m3K = sc->density_kg_m3 * sc->heat_capacity_J_kgK;
+    m->k_W_mK = sc->conductivity_W_mK;
+    m->T0_K = sc->T0_C + KELVIN;
+    m->T_inf_K = sc->ambient_T_C + KELVIN;
+    m->emissivity = sc->emissivity;
+    /* MODEL.md §3: P spread uniformly over the whole surface */
+    m->q_heater_W_m2 = sc->power_W / (4.0 * M_PI * m->R_m * m->R_m);
+    m->heater_min_rad = sc->theta_min_deg * DEG;
+    m->heater_max_rad = sc->theta_max_deg * DEG;
+    m->Pr = sc->air_viscosity_Pa_s * sc->air_heat_capacity_J_kgK / sc->air_conductivity_W_mK;
+}
+
+static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
+{
+    m->law.Ms0_A_m = sc->Ms0_A_m;
+    m->law.Tc_K = sc->Tc_C + KELVIN;
+    m->law.beta = sc->beta;
+    m->law.N_demag = sc->demag_factor;
+    m->law.rtol = sc->tolerance;
+    m->magnet_on = sc->remanence_T > 0.0;
+}
+
+cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
+{
+    memset(m, 0, sizeof *m);
+    cpd_status st = cpd_scenario_validate(sc);
+    if (st.code)
+        return st;
+    m->sc = *sc;
+    fill_mechanics(sc, m);
+    fill_thermal(sc, m);
+    fill_magnetics(sc, m);
+    m->dt_s = sc->dt_s;
+    m->nsteps = lround(sc->t_end_s / sc->dt_s);
+
+    st = cpd_model_magnet_for_gap(sc, m->L_m, m->R_m, sc->gap_m, &m->magnet, &m->magnet_distance_m);
+    if (st.code)
+        return st;
+    min_clearance(&m->magnet, m->L_m, m->R_m, &m->min_clearance_m, &m->min_clearance_theta_rad);
+    if (sc->locked) {
+        double c[3];
+        bob_center(m->L_m, m->theta0_rad, c);
+        if (box_distance(&m->magnet, c) - m->R_m <= 0.0)
+            return cpd_error(CPD_ERR_INPUT, "pendulum.theta0_deg = %g: the locked bob intersects the magnet",
+                             sc->theta0_deg);
+    } else if (m->min_clearance_m <= 0.0) {
+        return cpd_error(CPD_ERR_INPUT,
+                         "magnet intersects the bob's path: at theta = %.2f deg the bob surface is %.3g m inside "
+                         "the magnet (magnet.gap_m = %g, magnet.angle_deg = %g, magnet.tilt_deg = %g, sizes %g x %g x "
+                         "%g m); increase magnet.gap_m or change the pose",
+                         m->min_clearance_theta_rad / DEG, -m->min_clearance_m, sc->gap_m, sc->angle_deg,
+                         sc->tilt_deg, sc->size_x_m, sc->size_y_m, sc->size_z_m);
+    }
+    st = cpd_grid_create(&m->grid, sc->nr, sc->ngamma, sc->nphi, m->R_m);
+    if (st.code)
+        return st;
+    m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
+    return cpd_ok();
+}
+
+void cpd_model_destroy(cpd_model *m)
+{
+    cpd_grid_destroy(&m->grid);
+}
+
+void cpd_model_write_derived(const cpd_model *m, FILE *f)
+{
+    const double h0 = 2.0 * m->sc.air_conductivity_W_mK / (2.0 * m->R_m); /* Nu = 2 at rest */
+    fprintf(f, "\n[derived]\n");
+    fprintf(f, "; computed from the keys above; skipped when this file is read back\n");
+    fprintf(f, "L_m = %.17g\n", m->L_m);
+    fprintf(f, "inertia_kg_m2 = %.17g\n", m->pend.I_kg_m2);
+    fprintf(f, "magnet_center_x_m = %.17g\n", m->magnet.center_m[0]);
+    fprintf(f, "magnet_center_y_m = %.17g\n", m->magnet.center_m[1]);
+    fprintf(f, "magnet_center_z_m = %.17g\n", m->magnet.center_m[2]);
+    fprintf(f, "magnet_distance_m = %.17g\n", m->magnet_distance_m);
+    fprintf(f, "min_clearance_m = %.17g\n", m->min_clearance_m);
+    fprintf(f, "min_clearance_theta_deg = %.6f\n", m->min_clearance_theta_rad / DEG);
+    fprintf(f, "bob_volume_m3 = %.17g\n", m->bob_volume_m3);
+    fprintf(f, "bob_mass_from_density_kg = %.17g\n", m->sc.density_kg_m3 * m->bob_volume_m3);
+    fprintf(f, "nodes = %d\n", m->grid.n);
+    fprintf(f, "surface_nodes = %d\n", m->grid.nsurf);
+    fprintf(f, "steps = %ld\n", m->nsteps);
+    fprintf(f, "heater_flux_W_m2 = %.17g\n", m->q_heater_W_m2);
+    fprintf(f, "prandtl = %.17g\n", m->Pr);
+    fprintf(f, "h_at_rest_W_m2K = %.17g\n", h0);
+    fprintf(f, "biot_at_rest = %.17g\n", h0 * m->R_m / m->k_W_mK);
+    fprintf(f, "small_swing_period_s = %.17g\n", 2.0 * M_PI / sqrt(m->pend.mgL_Nm / m->pend.I_kg_m2));
+    fprintf(f, "Ms_at_T0_A_m = %.17g\n", cpd_mag_Ms(&m->law, m->T0_K));
+}

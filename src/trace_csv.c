@@ -1,2 +1,51 @@
-/* placeholder: trace_csv */
-typedef int cpd_placeholder_trace_csv;
+#include "curiepend/trace_csv.h"
+
+#include <math.h>
+
+#define KELVIN 273.15
+
+const char *cpdio_trace_header(void)
+{
+    return "t_s,theta_deg,omega_rad_s,tau_mag_Nm,tau_gravity_Nm,F_mag_x_N,F_mag_y_N,F_mag_z_N,"
+           "T_min_C,T_mean_C,T_max_C,T_center_C,M_mean_A_m,heater_on,h_mean_W_m2K,Re_max,"
+           "Q_in_J,Q_conv_J,Q_rad_J,E_stored_J,energy_residual_J";
+}
+
+cpd_status cpdio_trace_open(cpdio_trace *t, const char *path)
+{
+    t->rows = 0;
+    cpd_status st = cpdio_afile_open(&t->file, path);
+    if (st.code)
+        return st;
+    fprintf(t->file.f, "%s\n", cpdio_trace_header());
+    return cpd_ok();
+}
+
+cpd_status cpdio_trace_row(cpdio_trace *t, const cpd_model *m, const cpd_state *s)
+{
+    const cpd_diag *d = &s->diag;
+    (void)m;
+    /* %.10g: ten significant digits, deterministic for a given build */
+    const int n = fprintf(t->file.f,
+                          "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,"
+                          "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6e\n",
+                          s->t_s, s->theta_rad * 180.0 / M_PI, s->omega_rad_s, d->tau_mag_Nm, d->tau_gravity_Nm,
+                          d->F_mag_N[0], d->F_mag_N[1], d->F_mag_N[2], d->T_min_K - KELVIN, d->T_mean_K - KELVIN,
+                          d->T_max_K - KELVIN, d->T_center_K - KELVIN, d->M_mean_A_m, d->heater_on,
+                          d->h_mean_W_m2K, d->Re_max, d->Q_in_J, d->Q_conv_J, d->Q_rad_J, d->E_stored_J,
+                          d->energy_residual_J);
+    if (n < 0)
+        return cpd_error(CPD_ERR_RUNTIME, "%s: write failed", t->file.path);
+    t->rows++;
+    return cpd_ok();
+}
+
+cpd_status cpdio_trace_close(cpdio_trace *t)
+{
+    return cpdio_afile_commit(&t->file);
+}
+
+void cpdio_trace_abort(cpdio_trace *t)
+{
+    cpdio_afile_abort(&t->file);
+}

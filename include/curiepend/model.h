@@ -1,0 +1,102 @@
+/* The constant model (scenario converted to SI and kelvin, plus everything derived
+ * from it once: L, I, the magnet's pose from the gap, the grid) and the mutable state
+ * of a run. Data flows one way: scenario -> model (const) + state -> step -> observers. */
+#ifndef CURIEPEND_MODEL_H
+#define CURIEPEND_MODEL_H
+
+#include "curiepend/grid.h"
+#include "curiepend/magnet_field.h"
+#include "curiepend/magnetization.h"
+#include "curiepend/pendulum.h"
+#include "curiepend/scenario.h"
+#include "curiepend/status.h"
+#include "curiepend/thermal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct cpd_model {
+    cpd_scenario sc;            /* the effective scenario, as the user gave it */
+    /* mechanics (MODEL.md §2) */
+    double L_m;                 /* pivot to bob centre, l + R */
+    double R_m;                 /* bob radius */
+    cpd_pendulum pend;          /* I, c, m g L */
+    double mass_kg;
+    double theta0_rad, omega0_rad_s;
+    /* thermal (MODEL.md §3) */
+    double rho_cp_J_m3K, k_W_mK;
+    double T0_K, T_inf_K, emissivity;
+    double q_heater_W_m2;       /* P / (4 pi R^2) */
+    double heater_min_rad, heater_max_rad;
+    double Pr;                  /* air Prandtl number */
+    /* magnetics (MODEL.md §4, §6) */
+    cpd_mag_law law;
+    cpd_magnet magnet;          /* pose derived from the gap */
+    int magnet_on;              /* remanence > 0 */
+    double magnet_distance_m;   /* pivot to magnet centre along the theta_m ray */
+    double min_clearance_m;     /* smallest bob-surface to magnet distance over a full turn */
+    double min_clearance_theta_rad;
+    /* time */
+    double dt_s;
+    long nsteps;                /* round(t_end / dt) */
+    /* grid */
+    cpd_grid grid;
+    double bob_volume_m3;
+} cpd_model;
+
+/* Derive the model; fails (CPD_ERR_INPUT) for impossible geometry, e.g. a magnet
+ * that the bob would hit. The model owns its grid: free with cpd_model_destroy. */
+cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m);
+void cpd_model_destroy(cpd_model *m);
+
+/* Magnet centre distance along the theta_m ray for a given gap (closest point of the
+ * box to the bob's surface at theta = theta_m equals gap). */
+cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
+                                    cpd_magnet *mag, double *distance_m);
+
+/* Write the [derived] section (MODEL.md §8). */
+void cpd_model_write_derived(const cpd_model *m, FILE *f);
+
+/* What the step observed (for the trace and the renderer). */
+typedef struct cpd_diag {
+    double tau_mag_Nm;          /* physical magnetic torque about +z (MODEL.md §2) */
+    double tau_gravity_Nm;      /* -m g L sin(theta) at the current theta */
+    double F_mag_N[3];          /* total magnetic force, global frame */
+    int heater_on;
+    double h_mean_W_m2K;        /* area-weighted mean convection coefficient */
+    double Re_max;              /* largest local Reynolds number used */
+    double Q_in_J, Q_conv_J, Q_rad_J; /* cumulative since the start */
+    double E_stored_J;          /* stored heat relative to the start */
+    double energy_residual_J;   /* E_stored - (Q_in - Q_conv - Q_rad), cumulative */
+    double step_residual_J;     /* the last step's residual */
+    double T_min_K, T_mean_K, T_max_K, T_center_K;
+    double M_mean_A_m;          /* volume-weighted mean |M| */
+    int cg_iterations, mag_iterations_max;
+} cpd_diag;
+
+typedef struct cpd_state {
+    long step;
+    double t_s;
+    double theta_rad, omega_rad_s;
+    double *T_K;                /* temperature per node (n) */
+    double *M_A_m;              /* magnetization per node, global frame (3n) */
+    double *Mabs_A_m;           /* |M| per node (n) */
+    cpd_diag diag;
+    /* workspace (owned) */
+    cpd_thermal *thermal;
+    double *T_new_K;            /* (n) */
+    double *h_W_m2K;            /* (nsurf) */
+    double *pos_m;              /* node positions, global frame (3n) */
+    double *B_T;                /* (3n) */
+    double *G_T_m;              /* (9n) */
+} cpd_state;
+
+/* Allocate the state at the initial condition and evaluate the diagnostics there. */
+cpd_status cpd_state_create(const cpd_model *m, cpd_state *s);
+void cpd_state_destroy(cpd_state *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
