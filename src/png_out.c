@@ -23,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* ------------------------------------------------------------------------ */
@@ -189,6 +190,12 @@ cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, 
     cpd_status st = resolve_opts(o, &level, &filter);
     if (st.code)
         return st;
+
+    /* rename() would replace a device node or FIFO (say /dev/null) with a regular
+     * file; refuse those. A directory is left to rename, which refuses it. */
+    struct stat sb;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode) && !S_ISDIR(sb.st_mode))
+        return cpd_error(CPD_ERR_RUNTIME, "writing PNG '%s': exists and is not a regular file", path);
 
     char et[128];
     char *tmp = temp_name(path);
