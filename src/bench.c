@@ -1,2 +1,191 @@
-/* placeholder: bench */
-typedef int cpd_placeholder_bench;
+/* `curiepend bench`: where a coupled step spends its time, on the default mesh and
+ * two finer ones, against the obvious alternatives (central-difference field
+ * gradients; refactoring the thermal matrix every step), and the wall time of the
+ * paper's 20-second run. Prints figures; asserts nothing. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "curiepend/coupled.h"
+#include "progress.h"
+
+typedef struct mesh3 {
+    int nr, ngamma, nphi;
+} mesh3;
+
+static void bench_usage(void)
+{
+    printf("usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--no-full-run]\n\n"
+           "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
+           "split into thermal solve (with convection), field + magnetization, force/torque and\n"
+           "mechanics; compares the analytic field gradient with central differences and the\n"
+           "reused factorization with refactoring every step; then times the whole run\n"
+           "(default: the paper's 20 s) without frames.\n");
+}
+
+/* central-difference gradient: 6 extra field evaluations per node (the alternative) */
+static double time_central_diff(const cpd_model *m, const cpd_state *s, int reps)
+{
+    const int n = m->grid.n;
+    const double h = 1e-6;
+    double sink = 0.0;
+    const double t0 = cpd_wall_s();
+    for (int r = 0; r < reps; r++)
+        for (int i = 0; i < n; i++) {
+            double B[3], G[9];
+            const double *p = s->pos_m + 3 * i;
+            cpd_magnet_field(&m->magnet, p, B);
+            for (int j = 0; j < 3; j++) {
+                double pp[3] = {p[0], p[1], p[2]}, pm[3] = {p[0], p[1], p[2]}, Bp[3], Bm[3];
+                pp[j] += h;
+                pm[j] -= h;
+                cpd_magnet_field(&m->magnet, pp, Bp);
+                cpd_magnet_field(&m->magnet, pm, Bm);
+                for (int k = 0; k < 3; k++)
+                    G[3 * k + j] = (Bp[k] - Bm[k]) / (2.0 * h);
+            }
+            sink += B[0] + G[0];
+        }
+    const double dt = cpd_wall_s() - t0;
+    if (sink == 12345.678)
+        printf("(unlikely)\n");
+    return dt / ((double)reps * n);
+}
+
+static double time_analytic(const cpd_model *m, cpd_state *s, int reps)
+{
+    const double t0 = cpd_wall_s();
+    for (int r = 0; r < reps; r++)
+        cpd_magnet_field_grad_n(&m->magnet, m->grid.n, s->pos_m, s->B_T, s->G_T_m);
+    return (cpd_wall_s() - t0) / ((double)reps * m->grid.n);
+}
+
+/* the alternative to one reused factorization: assemble, analyze and factor anew */
+static double time_refactor(const cpd_model *m, const cpd_state *s, int reps)
+{
+    const cpd_thermal_params tp = {
+        .rho_cp_J_m3K = m->rho_cp_J_m3K,
+        .k_W_mK = m->k_W_mK,
+        .dt_s = m->dt_s,
+        .h_ref_W_m2K = s->diag.h_mean_W_m2K,
+        .T_ref_K = s->diag.T_mean_K,
+        .emissivity = m->emissivity,
+        .cg_rtol = m->sc.cg_rtol,
+    };
+    const double t0 = cpd_wall_s();
+    for (int r = 0; r < reps; r++) {
+        cpd_thermal *th = NULL;
+        if (cpd_thermal_create(&m->grid, &tp, &th).code)
+            return NAN;
+        cpd_thermal_destroy(th);
+    }
+    return (cpd_wall_s() - t0) / reps;
+}
+
+static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
+{
+    cpd_scenario sc = *base;
+    sc.nr = mesh.nr, sc.ngamma = mesh.ngamma, sc.nphi = mesh.nphi;
+    cpd_model m;
+    cpd_state s;
+    cpd_status st = cpd_model_create(&sc, &m);
+    if (!st.code)
+        st = cpd_state_create(&m, &s);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return st;
+    }
+    for (long i = 0; i < 100 && !st.code; i++) /* warm-up */
+        st = cpd_step(&m, &s);
+    s.profile = 1;
+    memset(s.prof_s, 0, sizeof s.prof_s);
+    const double t0 = cpd_wall_s();
+    for (long i = 0; i < steps && !st.code; i++)
+        st = cpd_step(&m, &s);
+    const double total = (cpd_wall_s() - t0) / steps;
+    if (!st.code) {
+        const double us = 1e6 / steps;
+        printf("mesh %2d x %2d x %2d  %6d nodes  nnz(L) %8.0f  step %8.1f us = thermal %7.1f + field+M %7.1f + "
+               "force %6.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
+               mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
+               s.prof_s[0] * us, s.prof_s[1] * us, s.prof_s[2] * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
+               s.diag.cg_iterations);
+        const double an = time_analytic(&m, &s, 20), cd = time_central_diff(&m, &s, 5);
+        const double rf = time_refactor(&m, &s, 5);
+        printf("    field+gradient: analytic %.1f ns/node, central differences %.1f ns/node (%.1fx); "
+               "refactor every step %.1f us vs reused factor + CG %.1f us\n",
+               1e9 * an, 1e9 * cd, cd / an, 1e6 * rf, s.prof_s[0] * us);
+    }
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    return st;
+}
+
+static cpd_status full_run(const cpd_scenario *sc)
+{
+    cpd_model m;
+    cpd_state s;
+    cpd_status st = cpd_model_create(sc, &m);
+    if (!st.code)
+        st = cpd_state_create(&m, &s);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return st;
+    }
+    const double t0 = cpd_wall_s();
+    while (!st.code && s.step < m.nsteps)
+        st = cpd_step(&m, &s);
+    const double wall = cpd_wall_s() - t0;
+    if (!st.code)
+        printf("full run: %ld steps (%.3g s simulated) on %d nodes in %.2f s wall (%.1fx faster than real time), "
+               "final theta %.3f deg\n",
+               m.nsteps, m.nsteps * m.dt_s, m.grid.n, wall, m.nsteps * m.dt_s / wall, s.theta_rad * 180.0 / M_PI);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    return st;
+}
+
+int cpd_cmd_bench(int argc, char **argv)
+{
+    const char *steps_text = NULL;
+    int no_full = 0;
+    const cpd_opt opts[] = {
+        {"--steps", CPD_OPT_STRING, NULL, &steps_text},
+        {"--no-full-run", CPD_OPT_FLAG, &no_full, NULL},
+    };
+    cpd_cli cli;
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 2, &cli);
+    if (st.code)
+        return cpd_cli_fail("bench", st);
+    if (cli.help) {
+        bench_usage();
+        return 0;
+    }
+    double steps = 2000;
+    if (steps_text && (st = cpd_cli_double("--steps", steps_text, &steps)).code)
+        return cpd_cli_fail("bench", st);
+    if (!(steps >= 1 && steps <= 1e7))
+        return cpd_cli_fail("bench", cpd_error(CPD_ERR_INPUT, "--steps %g: must be 1 .. 1e7", steps));
+    cpd_scenario sc;
+    st = cpd_cli_scenario(&cli, &sc);
+    if (st.code)
+        return cpd_cli_fail("bench", st);
+    const mesh3 meshes[3] = {
+        {sc.nr, sc.ngamma, sc.nphi},
+        {2 * sc.nr - 1, 2 * sc.ngamma - 1, 2 * sc.nphi},
+        {3 * sc.nr - 2, 3 * sc.ngamma - 2, 3 * sc.nphi},
+    };
+    printf("curiepend bench: %ld steps per mesh after 100 warm-up steps, one thread\n", (long)steps);
+    for (int i = 0; i < 3 && !st.code; i++) {
+        const long n = i == 0 ? (long)steps : (long)(steps / (i == 1 ? 4 : 10)) + 1;
+        st = bench_mesh(&sc, meshes[i], n);
+    }
+    if (!st.code && !no_full)
+        st = full_run(&sc);
+    if (st.code)
+        return cpd_cli_fail("bench", st);
+    return 0;
+}

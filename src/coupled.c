@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define RE_MAX_CORRELATION 1e5
 
@@ -77,57 +78,68 @@ cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad
     return cpd_ok();
 }
 
-cpd_status cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                         double F_N[3], double *tau_z_Nm)
+void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
 {
-    const cpd_grid *g = &m->grid;
-    const int n = g->n;
-    F_N[0] = F_N[1] = F_N[2] = 0.0;
-    *tau_z_Nm = 0.0;
+    const int n = m->grid.n;
     if (!m->magnet_on) {
         memset(s->M_A_m, 0, sizeof(double) * 3 * (size_t)n);
         memset(s->Mabs_A_m, 0, sizeof(double) * (size_t)n);
         s->diag.mag_iterations_max = 0;
-        return cpd_ok();
+        return;
     }
     cpd_node_positions(m, theta_rad, s->pos_m);
     cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m, s->B_T, s->G_T_m);
-    double Fx = 0.0, Fy = 0.0, Fz = 0.0, tz = 0.0;
     int itmax = 0;
     for (int i = 0; i < n; i++) {
-        const double *B = s->B_T + 3 * i, *G = s->G_T_m + 9 * i, *p = s->pos_m + 3 * i;
+        const double *B = s->B_T + 3 * i;
         const double Bmag = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
         const double Ms = cpd_mag_Ms(&m->law, T_K[i]);
         int it = 0;
-        /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4) */
+        /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous
+         * |M| is the warm start */
         const double mabs = cpd_mag_solve(&m->law, Ms, Bmag / CPD_MU0, s->Mabs_A_m[i], &it);
         if (it > itmax)
             itmax = it;
-        double *M = s->M_A_m + 3 * i;
         const double sc = Bmag > 0.0 ? mabs / Bmag : 0.0;
+        double *M = s->M_A_m + 3 * i;
         M[0] = sc * B[0];
         M[1] = sc * B[1];
         M[2] = sc * B[2];
         s->Mabs_A_m[i] = mabs;
-        if (mabs == 0.0)
-            continue;
-        /* force density f = (M . grad) B_ext, f_i = sum_j M_j dB_i/dx_j; times the CV volume */
-        const double V = g->volume_m3[i];
-        const double fx = V * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
-        const double fy = V * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
-        const double fz = V * (G[6] * M[0] + G[7] * M[1] + G[8] * M[2]);
-        Fx += fx;
-        Fy += fy;
-        Fz += fz;
-        /* eq:torque about the pivot: (c(theta) + Rz r0) x f, z component */
-        tz += p[0] * fy - p[1] * fx;
+    }
+    s->diag.mag_iterations_max = itmax;
+}
+
+void cpd_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
+{
+    const cpd_grid *g = &m->grid;
+    double Fx = 0.0, Fy = 0.0, Fz = 0.0, tz = 0.0;
+    if (m->magnet_on) {
+        for (int i = 0; i < g->n; i++) {
+            const double *M = s->M_A_m + 3 * i, *G = s->G_T_m + 9 * i, *p = s->pos_m + 3 * i;
+            /* force density f = (M . grad) B_ext, f_i = sum_j M_j dB_i/dx_j, times the CV volume */
+            const double V = g->volume_m3[i];
+            const double fx = V * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
+            const double fy = V * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
+            const double fz = V * (G[6] * M[0] + G[7] * M[1] + G[8] * M[2]);
+            Fx += fx;
+            Fy += fy;
+            Fz += fz;
+            /* eq:torque about the pivot: (c(theta) + Rz r0) x f, z component */
+            tz += p[0] * fy - p[1] * fx;
+        }
     }
     F_N[0] = Fx;
     F_N[1] = Fy;
     F_N[2] = Fz;
     *tau_z_Nm = tz;
-    s->diag.mag_iterations_max = itmax;
-    return cpd_ok();
+}
+
+void cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K, double F_N[3],
+                   double *tau_z_Nm)
+{
+    cpd_magnetization_update(m, s, theta_rad, T_K);
+    cpd_force_torque(m, s, F_N, tau_z_Nm);
 }
 
 static int heater_on(const cpd_model *m, double theta_rad)
@@ -173,8 +185,18 @@ static cpd_status check_finite(const cpd_model *m, const cpd_state *s)
     return cpd_ok();
 }
 
+static double now_s(const cpd_state *s)
+{
+    if (!s->profile)
+        return 0.0;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 cpd_status cpd_step(const cpd_model *m, cpd_state *s)
 {
+    const double t0 = now_s(s);
     const double th = s->theta_rad, om = s->omega_rad_s;
     cpd_diag *d = &s->diag;
     /* 1. heater and convection from (theta_n, omega_n) */
@@ -205,14 +227,22 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     d->step_residual_J = e.residual_J;
     d->energy_residual_J = d->E_stored_J - (d->Q_in_J - d->Q_conv_J - d->Q_rad_J);
     d->cg_iterations = e.cg_iterations;
+    const double t1 = now_s(s);
     /* 3. magnetization at theta_n with T^{n+1}, force and torque */
-    st = cpd_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm);
-    if (st.code)
-        return st;
+    cpd_magnetization_update(m, s, th, s->T_K);
+    const double t2 = now_s(s);
+    cpd_force_torque(m, s, d->F_mag_N, &d->tau_mag_Nm);
+    const double t3 = now_s(s);
     /* 4. mechanical update with the torque held over the step */
     if (!m->sc.locked)
         cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
     s->step++;
+    if (s->profile) {
+        s->prof_s[0] += t1 - t0;
+        s->prof_s[1] += t2 - t1;
+        s->prof_s[2] += t3 - t2;
+        s->prof_s[3] += now_s(s) - t3;
+    }
     s->t_s = (double)s->step * m->dt_s; /* no accumulated round-off in t */
     summarize(m, s);
     return check_finite(m, s);
@@ -273,11 +303,7 @@ cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
     s->diag.heater_on = heater_on(m, s->theta_rad);
     s->diag.h_mean_W_m2K = hmean;
     s->diag.Re_max = remax;
-    st = cpd_magnetics(m, s, s->theta_rad, s->T_K, s->diag.F_mag_N, &s->diag.tau_mag_Nm);
-    if (st.code) {
-        cpd_state_destroy(s);
-        return st;
-    }
+    cpd_magnetics(m, s, s->theta_rad, s->T_K, s->diag.F_mag_N, &s->diag.tau_mag_Nm);
     summarize(m, s);
     return cpd_ok();
 }

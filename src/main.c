@@ -1,3 +1,67 @@
-/* placeholder: main */
-typedef int cpd_placeholder_main;
-int main(void){return 0;}
+/* curiepend: the thermomagnetic (Curie-point) pendulum, simulated and rendered. */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+#include "curiepend/png_out.h"
+
+#ifndef CPD_VERSION
+#define CPD_VERSION "0.1.0"
+#endif
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "curiepend " CPD_VERSION " - the thermomagnetic (Curie-point) pendulum\n"
+            "\n"
+            "A nickel ball on a rigid pendulum swings near a permanent magnet; heated past its\n"
+            "Curie point it loses its magnetization, falls away, cools and is pulled back.\n"
+            "3-D heat conduction in the ball, the magnet's field and the ball's magnetization,\n"
+            "and the pendulum's motion advance together every time step.\n"
+            "\n"
+            "usage: curiepend COMMAND [SCENARIO.ini] [--set section.key=value ...] [options]\n"
+            "\n"
+            "commands:\n"
+            "  run      simulate; write OUT/trace.csv, OUT/scenario.ini and frames (default; no\n"
+            "           arguments runs the paper's 20-second case)\n"
+            "  config   print the effective scenario and its [derived] section\n"
+            "  field    magnet field B at points read from a file (--points FILE)\n"
+            "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
+            "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
+            "  diff     compare two PNG images pixel by pixel\n"
+            "\n"
+            "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        char *args[] = {"run", NULL};
+        fprintf(stderr, "curiepend: running the paper's case (curiepend run); 'curiepend --help' for more\n");
+        return cpd_cmd_run(1, args);
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        printf("curiepend " CPD_VERSION "\n");
+        return 0;
+    }
+    if (strcmp(cmd, "run") == 0)
+        return cpd_cmd_run(argc - 1, argv + 1);
+    if (strcmp(cmd, "config") == 0)
+        return cpd_cmd_config(argc - 1, argv + 1);
+    if (strcmp(cmd, "field") == 0)
+        return cpd_cmd_field(argc - 1, argv + 1);
+    if (strcmp(cmd, "sweep") == 0)
+        return cpd_cmd_sweep(argc - 1, argv + 1);
+    if (strcmp(cmd, "bench") == 0)
+        return cpd_cmd_bench(argc - 1, argv + 1);
+    if (strcmp(cmd, "diff") == 0)
+        return cpdio_diff_main(argc - 1, argv + 1);
+    fprintf(stderr, "curiepend: unknown command '%s'\n\n", cmd);
+    usage(stderr);
+    return 2;
+}

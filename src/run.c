@@ -1,2 +1,296 @@
-/* placeholder: run */
-typedef int cpd_placeholder_run;
+/* `curiepend run`: scenario -> model + state -> step loop -> observers (CSV trace,
+ * renderer, PNG queue). Everything that can fail on bad input is checked before the
+ * first file is written. */
+#include <dirent.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "curiepend/coupled.h"
+#include "curiepend/png_out.h"
+#include "curiepend/render.h"
+#include "curiepend/trace_csv.h"
+#include "progress.h"
+
+static volatile sig_atomic_t interrupted = 0;
+
+static void on_sigint(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
+
+static void run_usage(void)
+{
+    printf("usage: curiepend run [SCENARIO.ini] [--set section.key=value ...] [--out DIR] [--quiet] [--no-frames]\n"
+           "\n"
+           "Simulates the scenario (default: the paper's 20-second case) and writes\n"
+           "  DIR/trace.csv          one row per output step (output.trace_every), SI units in the names\n"
+           "  DIR/scenario.ini       the effective scenario, so the run can be repeated\n"
+           "  DIR/frames/frame_NNNNN.png  output.fps frames per simulated second (needs OSMesa)\n"
+           "  DIR/run_info.ini       program version, GL renderer, completion, wall time\n"
+           "\n"
+           "  --out DIR      output folder (default: out)\n"
+           "  --quiet        no progress bar (it is shown only when stderr is a terminal)\n"
+           "  --no-frames    trace only, no rendering\n"
+           "  --set k=v      override a scenario key, e.g. --set magnet.gap_m=0.015 (repeatable)\n"
+           "\n"
+           "Ctrl-C stops the run cleanly: the trace keeps the rows computed so far and\n"
+           "run_info.ini says complete = false. Files appear whole or not at all.\n");
+}
+
+typedef struct run_ctx {
+    const cpd_model *m;
+    cpd_state *s;
+    const char *out_dir;
+    int frames;
+    cpdr_renderer *renderer;
+    cpdio_png_queue *queue;
+    cpd_scene scene;
+    uint8_t *rgba;
+    long frames_written;
+    cpdio_trace trace;
+} run_ctx;
+
+static cpd_status write_scenario(const cpd_model *m, const char *dir)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/scenario.ini", dir);
+    cpdio_afile a;
+    cpd_status st = cpdio_afile_open(&a, path);
+    if (st.code)
+        return st;
+    fprintf(a.f, "; effective scenario of a curiepend run: 'curiepend run %s' repeats it\n", path);
+    cpd_scenario_write(&m->sc, a.f);
+    cpd_model_write_derived(m, a.f);
+    return cpdio_afile_commit(&a);
+}
+
+static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, const char *error)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/run_info.ini", c->out_dir);
+    cpdio_afile a;
+    cpd_status st = cpdio_afile_open(&a, path);
+    if (st.code)
+        return st;
+    fprintf(a.f, "[run]\nprogram = curiepend 0.1.0\ncomplete = %s\nsteps = %ld\nsteps_planned = %ld\n",
+            complete ? "true" : "false", c->s->step, c->m->nsteps);
+    fprintf(a.f, "t_end_s = %.10g\ntrace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->s->t_s, c->trace.rows,
+            c->frames_written, wall_s);
+    fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
+    if (error)
+        fprintf(a.f, "error = %s\n", error);
+    return cpdio_afile_commit(&a);
+}
+
+static cpd_status open_renderer(run_ctx *c)
+{
+    const cpd_scenario *sc = &c->m->sc;
+    const cpdr_options o = {
+        .width_px = sc->width_px,
+        .height_px = sc->height_px,
+        .msaa_samples = 4,
+        .layout = (int)sc->layout,
+        .cutaway = sc->cutaway,
+        .backend = CPDR_BACKEND_AUTO,
+        .font_path = NULL,
+    };
+    cpd_status st = cpdr_create(&o, &c->renderer);
+    if (st.code)
+        return st;
+    c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
+    if (!c->rgba)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
+    const cpdio_png_opts po = {.level = sc->png_level, .filter = 1};
+    return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &c->queue);
+}
+
+static cpd_status draw_frame(run_ctx *c)
+{
+    char path[4096];
+    if (!c->frames)
+        return cpd_ok();
+    cpd_status st = cpd_scene_update(c->m, c->s, &c->scene);
+    if (st.code)
+        return st;
+    st = cpdr_draw(c->renderer, &c->scene, c->rgba);
+    if (st.code)
+        return st;
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, c->frames_written);
+    st = cpdio_png_queue_submit(c->queue, path, c->rgba);
+    if (st.code)
+        return st;
+    c->frames_written++;
+    return cpd_ok();
+}
+
+/* a frame is due when the simulated time has reached k / fps (within half a step) */
+static int frame_due(const run_ctx *c)
+{
+    if (!c->frames)
+        return 0;
+    const double t_next = (double)c->frames_written / c->m->sc.fps;
+    return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
+}
+
+/* frames left over from an earlier, longer run in the same folder would mix in */
+static void remove_stale_frames(const run_ctx *c)
+{
+    char dir[4096], path[8192];
+    snprintf(dir, sizeof dir, "%s/frames", c->out_dir);
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        long k;
+        char tail[8];
+        if (sscanf(e->d_name, "frame_%ld.%4s", &k, tail) == 2 && strcmp(tail, "png") == 0 &&
+            k >= c->frames_written) {
+            snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+            remove(path);
+        }
+    }
+    closedir(d);
+}
+
+static cpd_status loop(run_ctx *c, int quiet)
+{
+    cpd_progress prog;
+    cpd_progress_start(&prog, c->m->nsteps, quiet);
+    cpd_status st = cpdio_trace_row(&c->trace, c->m, c->s);
+    if (!st.code && frame_due(c))
+        st = draw_frame(c);
+    while (!st.code && c->s->step < c->m->nsteps && !interrupted) {
+        st = cpd_step(c->m, c->s);
+        if (st.code)
+            break;
+        if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
+            st = cpdio_trace_row(&c->trace, c->m, c->s);
+        while (!st.code && frame_due(c))
+            st = draw_frame(c);
+        cpd_progress_update(&prog, c->s->step, c->s->t_s);
+    }
+    cpd_progress_finish(&prog, c->s->step, c->s->t_s);
+    return st;
+}
+
+static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
+{
+    c->out_dir = out_dir;
+    c->frames = !no_frames;
+    if (c->frames && !cpdr_available()) {
+        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
+                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
+        c->frames = 0;
+    }
+    cpd_status st = cpdio_prepare_dir(out_dir);
+    if (st.code)
+        return st;
+    if (c->frames) {
+        char frames_dir[4096];
+        snprintf(frames_dir, sizeof frames_dir, "%s/frames", out_dir);
+        st = cpdio_prepare_dir(frames_dir);
+        if (!st.code)
+            st = open_renderer(c);
+        if (st.code)
+            return st;
+    }
+    st = write_scenario(c->m, out_dir);
+    if (st.code)
+        return st;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/trace.csv", out_dir);
+    return cpdio_trace_open(&c->trace, path);
+}
+
+static cpd_status finish(run_ctx *c, cpd_status st, double t0)
+{
+    cpd_status q = c->queue ? cpdio_png_queue_finish(c->queue) : cpd_ok();
+    c->queue = NULL;
+    if (!st.code)
+        st = q;
+    cpd_status tc = cpdio_trace_close(&c->trace); /* complete rows so far are good rows */
+    if (!st.code)
+        st = tc;
+    const int complete = !st.code && !interrupted && c->s->step == c->m->nsteps;
+    if (complete)
+        remove_stale_frames(c);
+    cpd_status ri = write_run_info(c, complete, cpd_wall_s() - t0, st.code ? st.msg : NULL);
+    if (!st.code)
+        st = ri;
+    return st;
+}
+
+int cpd_cmd_run(int argc, char **argv)
+{
+    const char *out_dir = "out";
+    int quiet = 0, no_frames = 0;
+    const cpd_opt opts[] = {
+        {"--out", CPD_OPT_STRING, NULL, &out_dir},
+        {"--quiet", CPD_OPT_FLAG, &quiet, NULL},
+        {"--no-frames", CPD_OPT_FLAG, &no_frames, NULL},
+    };
+    cpd_cli cli;
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
+    if (st.code)
+        return cpd_cli_fail("run", st);
+    if (cli.help) {
+        run_usage();
+        return 0;
+    }
+    cpd_scenario sc;
+    st = cpd_cli_scenario(&cli, &sc);
+    if (st.code)
+        return cpd_cli_fail("run", st);
+    cpd_model m;
+    st = cpd_model_create(&sc, &m);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("run", st);
+    }
+    cpd_state s;
+    st = cpd_state_create(&m, &s);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("run", st);
+    }
+    run_ctx c;
+    memset(&c, 0, sizeof c);
+    c.m = &m;
+    c.s = &s;
+    const double t0 = cpd_wall_s();
+    st = setup(&c, out_dir, no_frames);
+    if (st.code) {
+        if (c.queue)
+            cpdio_png_queue_finish(c.queue);
+    } else {
+        signal(SIGINT, on_sigint);
+        signal(SIGTERM, on_sigint);
+        st = loop(&c, quiet);
+        st = finish(&c, st, t0);
+    }
+    const long steps_done = s.step, frames_done = c.frames_written;
+    if (c.renderer)
+        cpdr_destroy(c.renderer);
+    free(c.rgba);
+    cpd_scene_destroy(&c.scene);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    if (st.code)
+        return cpd_cli_fail("run", st);
+    if (interrupted) {
+        fprintf(stderr, "curiepend run: interrupted at step %ld; %s/trace.csv holds the rows so far\n", steps_done,
+                out_dir);
+        return 130;
+    }
+    if (!quiet)
+        fprintf(stderr, "curiepend run: %ld steps, %ld frames in %.2f s -> %s/\n", steps_done, frames_done,
+                cpd_wall_s() - t0, out_dir);
+    return 0;
+}

@@ -1,2 +1,177 @@
-/* placeholder: sweep_cmd */
-typedef int cpd_placeholder_sweep_cmd;
+/* `curiepend sweep force-temperature|torque-angle`: the paper's Fig. 2 and Fig. 3. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "curiepend/atomic_file.h"
+#include "curiepend/sweep.h"
+
+#define DEG (M_PI / 180.0)
+#define KELVIN 273.15
+#define MAX_GAPS 64
+
+static void sweep_usage(void)
+{
+    printf("usage:\n"
+           "  curiepend sweep force-temperature [SCENARIO.ini] [--set k=v ...] [--gaps LIST] [--theta DEG]\n"
+           "                  [--from C] [--to C] [--step C] [--out FILE]\n"
+           "      |F| versus a uniform bob temperature at a fixed angle (the paper's Fig. 2).\n"
+           "      Columns gap_m,T_C,F_x_N,F_y_N,F_z_N,F_abs_N. Defaults: gaps 0.01,0.015,0.02,\n"
+           "      theta 30, 25 to 365 C by 1 C.\n"
+           "  curiepend sweep torque-angle [SCENARIO.ini] [--set k=v ...] [--gaps LIST] [--T C]\n"
+           "                  [--from DEG] [--to DEG] [--step DEG] [--out FILE]\n"
+           "      Magnetic torque about +z versus angle at a uniform temperature (Fig. 3).\n"
+           "      Columns gap_m,theta_deg,tau_z_Nm (tau_z is the physical torque about +z; the\n"
+           "      paper's tau_mag is -tau_z). Defaults: same gaps, 345 C, -10 to 70 deg by 1 deg.\n"
+           "  CSV goes to standard output, or to FILE (written atomically) with --out.\n");
+}
+
+typedef struct sweep_args {
+    int torque;                 /* 0 force-temperature, 1 torque-angle */
+    double gaps[MAX_GAPS];
+    int ngaps;
+    double fixed;               /* theta (deg) or T (C) */
+    double from, to, step;
+    long count;
+    const char *out;
+} sweep_args;
+
+static cpd_status parse_range(sweep_args *a, const char *from, const char *to, const char *step)
+{
+    cpd_status st = cpd_ok();
+    if (from)
+        st = cpd_cli_double("--from", from, &a->from);
+    if (!st.code && to)
+        st = cpd_cli_double("--to", to, &a->to);
+    if (!st.code && step)
+        st = cpd_cli_double("--step", step, &a->step);
+    if (st.code)
+        return st;
+    if (!(a->step > 0.0))
+        return cpd_error(CPD_ERR_INPUT, "--step %g: must be > 0", a->step);
+    if (a->to < a->from)
+        return cpd_error(CPD_ERR_INPUT, "--from %g --to %g: 'to' must not be below 'from'", a->from, a->to);
+    const double n = floor((a->to - a->from) / a->step + 1e-9) + 1.0;
+    if (n > 1e6)
+        return cpd_error(CPD_ERR_INPUT, "--from/--to/--step give %.0f points (at most 1e6)", n);
+    a->count = (long)n;
+    return cpd_ok();
+}
+
+static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
+{
+    const char *gaps = NULL, *theta = NULL, *T = NULL, *from = NULL, *to = NULL, *step = NULL;
+    const cpd_opt opts[] = {
+        {"--gaps", CPD_OPT_STRING, NULL, &gaps}, {"--theta", CPD_OPT_STRING, NULL, &theta},
+        {"--T", CPD_OPT_STRING, NULL, &T},       {"--from", CPD_OPT_STRING, NULL, &from},
+        {"--to", CPD_OPT_STRING, NULL, &to},     {"--step", CPD_OPT_STRING, NULL, &step},
+        {"--out", CPD_OPT_STRING, NULL, &a->out},
+    };
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 7, cli);
+    if (st.code || cli->help)
+        return st;
+    a->gaps[0] = 0.01, a->gaps[1] = 0.015, a->gaps[2] = 0.02, a->ngaps = 3;
+    if (gaps && (st = cpd_cli_double_list("--gaps", gaps, a->gaps, MAX_GAPS, &a->ngaps)).code)
+        return st;
+    for (int i = 0; i < a->ngaps; i++)
+        if (!(a->gaps[i] > 0.0))
+            return cpd_error(CPD_ERR_INPUT, "--gaps: %g m: every gap must be > 0", a->gaps[i]);
+    if (a->torque) {
+        if (theta)
+            return cpd_error(CPD_ERR_INPUT, "--theta belongs to force-temperature (torque-angle sweeps theta)");
+        a->fixed = 345.0, a->from = -10.0, a->to = 70.0, a->step = 1.0;
+        if (T && (st = cpd_cli_double("--T", T, &a->fixed)).code)
+            return st;
+    } else {
+        if (T)
+            return cpd_error(CPD_ERR_INPUT, "--T belongs to torque-angle (force-temperature sweeps T)");
+        a->fixed = 30.0, a->from = 25.0, a->to = 365.0, a->step = 1.0;
+        if (theta && (st = cpd_cli_double("--theta", theta, &a->fixed)).code)
+            return st;
+    }
+    return parse_range(a, from, to, step);
+}
+
+/* every (gap, theta) of the sweep must leave the bob outside the magnet */
+static cpd_status check_clear(const cpd_model *m, double theta_deg)
+{
+    const double c[3] = {m->L_m * sin(theta_deg * DEG), -m->L_m * cos(theta_deg * DEG), 0.0};
+    if (cpd_magnet_distance(&m->magnet, c) <= m->R_m)
+        return cpd_error(CPD_ERR_INPUT, "gap %g m, theta %g deg: the bob intersects the magnet", m->sc.gap_m,
+                         theta_deg);
+    return cpd_ok();
+}
+
+static cpd_status sweep_gap(const cpd_scenario *sc, const sweep_args *a, double gap, FILE *out)
+{
+    cpd_model m;
+    cpd_state s;
+    cpd_status st = cpd_sweep_setup(sc, gap, &m, &s);
+    if (st.code)
+        return st;
+    for (long i = 0; !st.code && i < a->count; i++) {
+        const double v = a->from + (double)i * a->step;
+        const double theta_deg = a->torque ? v : a->fixed, T_C = a->torque ? a->fixed : v;
+        st = check_clear(&m, theta_deg);
+        if (st.code)
+            break;
+        double F[3], tau;
+        cpd_sweep_eval(&m, &s, theta_deg * DEG, T_C + KELVIN, F, &tau);
+        if (a->torque)
+            fprintf(out, "%.10g,%.10g,%.10g\n", gap, theta_deg, tau);
+        else
+            fprintf(out, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", gap, T_C, F[0], F[1], F[2],
+                    sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]));
+    }
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    return st;
+}
+
+int cpd_cmd_sweep(int argc, char **argv)
+{
+    sweep_args a;
+    memset(&a, 0, sizeof a);
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        sweep_usage();
+        return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "torque-angle") == 0)
+        a.torque = 1;
+    else if (strcmp(argv[1], "force-temperature") != 0)
+        return cpd_cli_fail("sweep", cpd_error(CPD_ERR_INPUT, "'%s': expected force-temperature or torque-angle",
+                                               argv[1]));
+    cpd_cli cli;
+    cpd_status st = parse_args(argc - 1, argv + 1, &a, &cli);
+    if (st.code)
+        return cpd_cli_fail("sweep", st);
+    if (cli.help) {
+        sweep_usage();
+        return 0;
+    }
+    cpd_scenario sc;
+    st = cpd_cli_scenario(&cli, &sc);
+    if (st.code)
+        return cpd_cli_fail("sweep", st);
+    cpdio_afile f;
+    FILE *out = stdout;
+    if (a.out) {
+        if ((st = cpdio_afile_open(&f, a.out)).code)
+            return cpd_cli_fail("sweep", st);
+        out = f.f;
+    }
+    fprintf(out, a.torque ? "gap_m,theta_deg,tau_z_Nm\n" : "gap_m,T_C,F_x_N,F_y_N,F_z_N,F_abs_N\n");
+    for (int g = 0; !st.code && g < a.ngaps; g++)
+        st = sweep_gap(&sc, &a, a.gaps[g], out);
+    if (a.out) {
+        if (st.code)
+            cpdio_afile_abort(&f);
+        else
+            st = cpdio_afile_commit(&f);
+    }
+    if (st.code)
+        return cpd_cli_fail("sweep", st);
+    return fflush(stdout) == 0 ? 0 : 1;
+}

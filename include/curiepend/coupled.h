@@ -26,11 +26,18 @@ cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad
 /* Ranz-Marshall Nusselt number as the paper writes it (eq:Nusselt); NAN for Re >= 1e5. */
 double cpd_nusselt(double Re, double Pr);
 
-/* Magnetization of every node at theta for the temperatures T, then the total force
- * and torque about +z through the pivot (eq:torque). Uses and updates M/Mabs in s
- * (the previous |M| is the warm start). */
-cpd_status cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                         double F_N[3], double *tau_z_Nm);
+/* Magnetization of every node at theta for the temperatures T (field, gradient and
+ * the self-consistent |M|; the previous |M| in s is the warm start). Leaves node
+ * positions, B and grad B in the state's workspace for cpd_force_torque. */
+void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K);
+
+/* Total force and torque about +z through the pivot (eq:torque) from the last
+ * cpd_magnetization_update, on the thermal control volumes. */
+void cpd_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm);
+
+/* Both of the above. */
+void cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K, double F_N[3],
+                   double *tau_z_Nm);
 
 /* Fill a scene snapshot for the renderer (copies the fields; appends to the history). */
 cpd_status cpd_scene_update(const cpd_model *m, const cpd_state *s, cpd_scene *scn);

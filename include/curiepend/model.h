@@ -83,6 +83,9 @@ typedef struct cpd_state {
     double *M_A_m;              /* magnetization per node, global frame (3n) */
     double *Mabs_A_m;           /* |M| per node (n) */
     cpd_diag diag;
+    /* profiling (set profile = 1 to accumulate wall seconds per part of cpd_step) */
+    int profile;
+    double prof_s[4];           /* thermal (incl. convection), field + magnetization, force, mechanics */
     /* workspace (owned) */
     cpd_thermal *thermal;
     double *T_new_K;            /* (n) */
