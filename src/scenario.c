@@ -460,13 +460,11 @@ static long mesh_nodes(int nr, int ngamma, int nphi)
 /* Is x inside the key's range? */
 static int in_range(const key_def *k, double x)
 {
-    if (!(x == x))
+    if (!isfinite(x))
         return 0;
     if ((k->flags & KF_MIN_OPEN) ? !(x > k->min) : !(x >= k->min))
         return 0;
-    if ((k->flags & KF_MAX_OPEN) ? !(x < k->max) : !(x <= k->max))
-        return 0;
-    return isfinite(x);
+    return (k->flags & KF_MAX_OPEN) ? x < k->max : x <= k->max;
 }
 
 /* Check a stored value of key k (after parsing, or in validate). msg gets the

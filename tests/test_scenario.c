@@ -239,6 +239,21 @@ static void test_round_trip(void)
     st = write_and_load(&s, &other, "every2.ini", &got);
     CHECK(st.code == CPD_OK && same(&s, &got), "every-key file loaded over another scenario");
 
+    /* `curiepend config` output: written scenario + [derived] reads back exactly */
+    {
+        FILE *fc = fopen(CPD_TEST_TMP "/config.ini", "w");
+        CHECK(fc != NULL, "open config.ini");
+        if (fc) {
+            cpd_scenario_write(&s, fc);
+            fputs("\n[derived]\nL_m = 0.115\ninertia_kg_m2 = 0.00165\nmagnet_center_x_m = 0.07\n"
+                  "magnet_center_y_m = -0.12\nbob_volume_m3 = 1.4e-05\nnodes = 2905\n", fc);
+            fclose(fc);
+        }
+        got = d;
+        st = cpd_scenario_load(&got, CPD_TEST_TMP "/config.ini");
+        CHECK(st.code == CPD_OK && same(&s, &got), "config output with [derived] reads back: %s", st.msg);
+    }
+
     /* awkward doubles: shortest repr must still be exact */
     s = d;
     s.mass_kg = 0.1 + 0.2;
@@ -342,6 +357,14 @@ static void test_file_errors(void)
     expect_file_error("key2.ini", "[bob]\nT_C = 30\n", 2, "bob.T_C", "30", "ambient.T_C");
     expect_file_error("key3.ini", "[magnet]\nsize_m = 0.02\n", 2, "magnet.size_m", "0.02",
                       "unknown key");
+    expect_file_error("key4.ini", "[magnet]\ncolour = red\n", 2, "magnet.colour", "red",
+                      "unknown key");
+    {
+        cpd_scenario s0;
+        cpd_scenario_defaults(&s0);
+        cpd_status st0 = cpd_scenario_load(&s0, CPD_TEST_TMP "/key4.ini");
+        CHECK(!contains(st0.msg, "did you mean"), "no suggestion for a far name: %s", st0.msg);
+    }
     expect_file_error("dup.ini", "[magnet]\ngap_m = 0.02\n[bob]\nradius_m=0.01\n[magnet]\ngap_m = 0.03\n", 6,
                       "magnet.gap_m", "0.03", "line 2");
     expect_file_error("noeq.ini", "[magnet]\ngap_m 0.02\n", 2, NULL, "gap_m 0.02", "malformed");
