@@ -256,6 +256,8 @@ static void format_value(char *buf, size_t n, const cpd_scenario *sc, const key_
         double x = dget(sc, k);
         if (isnan(x) && (k->flags & KF_AUTO))
             snprintf(buf, n, "auto");
+        else if (isnan(x) && (k->flags & KF_UNSET))
+            snprintf(buf, n, "(unset)");
         else
             format_double(buf, n, x);
         break;
