@@ -256,7 +256,7 @@ static void *xcalloc(size_t n, size_t size, int *fail)
     return p;
 }
 
-cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
+static cpd_status state_create(const cpd_model *m, cpd_state *s, int with_thermal)
 {
     memset(s, 0, sizeof *s);
     const size_t n = (size_t)m->grid.n;
@@ -295,7 +295,7 @@ cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
         .cg_rtol = m->sc.cg_rtol,
         .cg_max_iter = 0,
     };
-    st = cpd_thermal_create(&m->grid, &tp, &s->thermal);
+    st = with_thermal ? cpd_thermal_create(&m->grid, &tp, &s->thermal) : cpd_ok();
     if (st.code) {
         cpd_state_destroy(s);
         return st;
@@ -306,6 +306,16 @@ cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
     cpd_magnetics(m, s, s->theta_rad, s->T_K, s->diag.F_mag_N, &s->diag.tau_mag_Nm);
     summarize(m, s);
     return cpd_ok();
+}
+
+cpd_status cpd_state_create(const cpd_model *m, cpd_state *s)
+{
+    return state_create(m, s, 1);
+}
+
+cpd_status cpd_state_create_static(const cpd_model *m, cpd_state *s)
+{
+    return state_create(m, s, 0);
 }
 
 void cpd_state_destroy(cpd_state *s)

@@ -13,7 +13,7 @@ cpd_status cpd_sweep_setup(const cpd_scenario *sc, double gap_m, cpd_model *m, c
         cpd_model_destroy(m);
         return st;
     }
-    st = cpd_state_create(m, s);
+    st = cpd_state_create_static(m, s);
     if (st.code)
         cpd_model_destroy(m);
     return st;

@@ -97,6 +97,9 @@ typedef struct cpd_state {
 
 /* Allocate the state at the initial condition and evaluate the diagnostics there. */
 cpd_status cpd_state_create(const cpd_model *m, cpd_state *s);
+/* The same without the thermal solver: for sweeps and force evaluations at a
+ * prescribed temperature field (cpd_step must not be called on it). */
+cpd_status cpd_state_create_static(const cpd_model *m, cpd_state *s);
 void cpd_state_destroy(cpd_state *s);
 
 #ifdef __cplusplus
