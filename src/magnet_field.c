@@ -1,2 +1,510 @@
-/* placeholder: magnet_field */
-typedef int cpd_placeholder_magnet_field;
+/* Field of a uniformly magnetized cuboid and its analytic gradient (MODEL.md §4, §6).
+ *
+ * The corrected closed form of MODEL.md §6 (eq:engel_field as corrected there), with
+ * X = x - s1 a, Y = y - s2 b, Z = z - s3 c, G = |(X,Y,Z)|, S = s1 s2 s3:
+ *
+ *   B = 1/(4 pi) [ A_x  L_z  L_y ]
+ *                [ L_z  A_y  L_x ] J,   A_x = sum S atan(Y Z / (X G)),  L_z = sum S ln(G - Z),
+ *                [ L_y  L_x  A_z ]      (A_y, A_z, L_x, L_y cyclically).
+ *
+ * Evaluation (all of it exact rewrites of that sum, chosen for stability and speed):
+ *
+ * - logs: for a point with coordinate w >= 0 the term ln(G - W) is replaced by
+ *   -ln(G + W) (MODEL.md §6: the difference ln(G^2 - W^2) does not depend on the sign
+ *   of the corner, so it cancels in the signed sum), ln(G - W) is kept for w < 0.
+ *   With sigma = sign(w) the term is -sigma ln(f), f = G + sigma W.  f can still be a
+ *   difference G - |W| (only for the corner with s = sigma when |w| < half size); that
+ *   one is written f = R/(G + |W|), R the sum of the other two squares, so no factor
+ *   ever suffers cancellation.  The eight signed logs are one log of a ratio of
+ *   products, sum S ln f = ln(prod_{S>0} f / prod_{S<0} f): 3 logs per point, not 24.
+ *   The ratio is formed to a few ulp, so the absolute error of L is a few ulp, no
+ *   worse than the naive sum.
+ * - arctans: atan(u / v) = arg(v + i u) for v >= 0 (flip both signs if v < 0), and a
+ *   signed sum of args is the arg of a product of complex numbers (conjugated where
+ *   S < 0).  The product is accumulated with a winding count (each factor lies in the
+ *   closed right half plane, so one step wraps at most once), then one atan2 per
+ *   component: 3 atan2 per point, not 24.  A zero denominator gives the factor
+ *   (0, u) = +-pi/2; 0/0 gives the factor (1, 0) = 0, as MODEL.md §6 prescribes.
+ * - gradient: the tensor of derivatives of the matrix above is fully symmetric and
+ *   traceless (B = -grad of a harmonic scalar potential, linear in J), so 7 sums fix
+ *   all 18 derivatives:
+ *     dL_z/dz = dL_y/dy = dL_x/dx = -sum S / G                        (q)
+ *     dL_z/dx = -sigma_z sum S X / (G f_z), dL_z/dy likewise with Y   (d/dX ln f = X / (G f))
+ *     dL_y/dx, dL_y/dz, dL_x/dy, dL_x/dz likewise
+ *   and dA_x/dy = dL_z/dx, dA_x/dz = dL_y/dx, dA_x/dx = -(dL_z/dy + dL_y/dz)
+ *   (curl B = 0 and div B = 0 for J along x), cyclically for A_y, A_z.  1/G and the
+ *   three 1/f of a corner come from one division of their product.
+ *
+ * The kernel runs on blocks of CPD_FIELD_LANES points in structure-of-arrays form in a
+ * `#pragma omp simd` loop (the file is compiled with -fopenmp-simd -fno-math-errno),
+ * so gcc calls glibc's vector log/atan2 (libmvec).  Single-point calls go through
+ * the same block kernel (the point repeated in every lane), so a point gets
+ * bit-identical results whether it is evaluated alone or in a batch.
+ *
+ * Range: products of up to eight lengths are formed, so |p| and the sizes must stay
+ * well inside 1e18 m (and above 1e-18 m from an edge) to avoid over/underflow. */
+#include "curiepend/magnet_field.h"
+
+#include <math.h>
+#include <stddef.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* glibc declares its vector variants only under -ffast-math; the functions are
+ * always there (libm.so pulls in libmvec), so declare them here for the kernel. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) && \
+    !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                           \
+    (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
+extern double log(double) __attribute__((__simd__("notinbranch")));
+extern double atan2(double, double) __attribute__((__simd__("notinbranch")));
+#endif
+
+#define CPD_FIELD_LANES 4 /* points per kernel block */
+
+/* per-point sums the kernel produces (structure of arrays, one row per quantity) */
+enum {
+    SUM_AX, SUM_AY, SUM_AZ, /* arctan sums */
+    SUM_LX, SUM_LY, SUM_LZ, /* log sums */
+    SUM_Q,                  /* dL_x/dx = dL_y/dy = dL_z/dz */
+    SUM_LZX, SUM_LZY,       /* dL_z/dx, dL_z/dy */
+    SUM_LYX, SUM_LYZ,       /* dL_y/dx, dL_y/dz */
+    SUM_LXY, SUM_LXZ,       /* dL_x/dy, dL_x/dz */
+    SUM_FIELD_COUNT = SUM_Q,
+    SUM_COUNT = SUM_LXZ + 1
+};
+
+/* running product for one arctan sum: P = Pr + i Pi and its winding count */
+typedef struct arg_acc {
+    double re, im, turns;
+} arg_acc;
+
+/* multiply by (re, im) with re >= 0; count the turn when the arg passes +-pi */
+static inline __attribute__((always_inline)) void arg_mul(arg_acc *p, double re, double im)
+{
+    const double nre = p->re * re - p->im * im;
+    const double nim = p->re * im + p->im * re;
+    /* the sign bits decide, the same ones atan2 sees at the end (signed zeros included) */
+    /* (copysign and double selects, not signbit and ints: gcc vectorizes these) */
+    const double p_s = copysign(1.0, p->im), f_s = copysign(1.0, im), n_s = copysign(1.0, nim);
+    const double up = (p_s > 0.0 && f_s > 0.0 && n_s < 0.0) ? 1.0 : 0.0;
+    const double down = (p_s < 0.0 && f_s < 0.0 && n_s > 0.0) ? 1.0 : 0.0;
+    p->turns += up - down;
+    p->re = nre;
+    p->im = nim;
+}
+
+/* one arctan factor atan(u / v): the complex number (|v|, u sign v), 0/0 -> (1, 0) */
+static inline __attribute__((always_inline)) void arg_factor(arg_acc *p, double u, double v, int conj)
+{
+    double re = fabs(v);
+    double im = v < 0.0 ? -u : u;
+    if (re == 0.0 && im == 0.0)
+        re = 1.0;
+    arg_mul(p, re, conj ? -im : im);
+}
+
+static inline __attribute__((always_inline)) double arg_value(const arg_acc *p)
+{
+    return atan2(p->im, p->re) + 2.0 * M_PI * p->turns;
+}
+
+/* per-axis data of one point: the two corner offsets and their squares */
+typedef struct axis_data {
+    double W[2];     /* w - s h for s = +1 (index 0) and s = -1 (index 1) */
+    double W2[2];    /* squares */
+    double sigma;    /* sign(w), +1 for w >= 0 */
+    double wrong[2]; /* 1: G + sigma W = G - |W| would cancel, use R / (G + |W|); else 0 */
+} axis_data;
+
+static inline __attribute__((always_inline)) axis_data axis_setup(double w, double h)
+{
+    axis_data d;
+    d.W[0] = w - h;
+    d.W[1] = w + h;
+    d.W2[0] = d.W[0] * d.W[0];
+    d.W2[1] = d.W[1] * d.W[1];
+    d.sigma = w >= 0.0 ? 1.0 : -1.0;
+    /* sigma W < 0 only for the corner s = sigma, and only when |w| < h */
+    d.wrong[0] = (fabs(w) < h && w >= 0.0) ? 1.0 : 0.0;
+    d.wrong[1] = (fabs(w) < h && w < 0.0) ? 1.0 : 0.0;
+    return d;
+}
+
+/* accumulators of one point */
+typedef struct sums_acc {
+    arg_acc ax, ay, az;
+    double num[3], den[3]; /* log ratio products for L_x, L_y, L_z */
+    double d[7];           /* gradient sums, order SUM_Q .. SUM_LXZ */
+} sums_acc;
+
+/* one corner (i, j, k index s = +1 / -1 per axis); S = s1 s2 s3 */
+static inline __attribute__((always_inline)) void corner(sums_acc *acc, const axis_data *ax,
+                                                         const axis_data *ay, const axis_data *az,
+                                                         int i, int j, int k, int grad)
+{
+    const int S_pos = ((i + j + k) & 1) == 0;
+    const double X = ax->W[i], Y = ay->W[j], Z = az->W[k];
+    const double X2 = ax->W2[i], Y2 = ay->W2[j], Z2 = az->W2[k];
+    const double G = sqrt(X2 + Y2 + Z2);
+
+    /* f = fn / fd for each axis (see the file comment) */
+    const double tx = G + fabs(X), ty = G + fabs(Y), tz = G + fabs(Z);
+    const double fnx = ax->wrong[i] != 0.0 ? Y2 + Z2 : tx, fdx = ax->wrong[i] != 0.0 ? tx : 1.0;
+    const double fny = ay->wrong[j] != 0.0 ? X2 + Z2 : ty, fdy = ay->wrong[j] != 0.0 ? ty : 1.0;
+    const double fnz = az->wrong[k] != 0.0 ? X2 + Y2 : tz, fdz = az->wrong[k] != 0.0 ? tz : 1.0;
+    if (S_pos) {
+        acc->num[0] *= fnx, acc->den[0] *= fdx;
+        acc->num[1] *= fny, acc->den[1] *= fdy;
+        acc->num[2] *= fnz, acc->den[2] *= fdz;
+    } else {
+        acc->num[0] *= fdx, acc->den[0] *= fnx;
+        acc->num[1] *= fdy, acc->den[1] *= fny;
+        acc->num[2] *= fdz, acc->den[2] *= fnz;
+    }
+
+    /* atan(YZ/(XG)), atan(XZ/(YG)), atan(XY/(ZG)) */
+    arg_factor(&acc->ax, Y * Z, X * G, !S_pos);
+    arg_factor(&acc->ay, X * Z, Y * G, !S_pos);
+    arg_factor(&acc->az, X * Y, Z * G, !S_pos);
+
+    if (grad) {
+        /* 1/G and 1/f = fd/fn from one division */
+        const double nyz = fny * fnz;
+        const double inv = 1.0 / (G * fnx * nyz);
+        const double inv_G = fnx * nyz * inv;
+        const double gx = inv_G * fdx * (G * nyz * inv); /* 1/(G f_x) */
+        const double gy = inv_G * fdy * (G * fnx * fnz * inv);
+        const double gz = inv_G * fdz * (G * fnx * fny * inv);
+        const double s = S_pos ? 1.0 : -1.0;
+        acc->d[0] += s * inv_G;
+        acc->d[1] += s * X * gz;
+        acc->d[2] += s * Y * gz;
+        acc->d[3] += s * X * gy;
+        acc->d[4] += s * Z * gy;
+        acc->d[5] += s * Y * gx;
+        acc->d[6] += s * Z * gx;
+    }
+}
+
+/* the sums of one point; o[q * CPD_FIELD_LANES] receives quantity q */
+static inline __attribute__((always_inline)) void point_sums(double x, double y, double z,
+                                                             double a, double b, double c, int grad,
+                                                             double *o)
+{
+    const axis_data ax = axis_setup(x, a), ay = axis_setup(y, b), az = axis_setup(z, c);
+    sums_acc acc = {.ax = {1.0, 0.0, 0.0},
+                    .ay = {1.0, 0.0, 0.0},
+                    .az = {1.0, 0.0, 0.0},
+                    .num = {1.0, 1.0, 1.0},
+                    .den = {1.0, 1.0, 1.0},
+                    .d = {0.0}};
+    corner(&acc, &ax, &ay, &az, 0, 0, 0, grad);
+    corner(&acc, &ax, &ay, &az, 0, 0, 1, grad);
+    corner(&acc, &ax, &ay, &az, 0, 1, 0, grad);
+    corner(&acc, &ax, &ay, &az, 0, 1, 1, grad);
+    corner(&acc, &ax, &ay, &az, 1, 0, 0, grad);
+    corner(&acc, &ax, &ay, &az, 1, 0, 1, grad);
+    corner(&acc, &ax, &ay, &az, 1, 1, 0, grad);
+    corner(&acc, &ax, &ay, &az, 1, 1, 1, grad);
+
+    const int L = CPD_FIELD_LANES;
+    o[SUM_AX * L] = arg_value(&acc.ax);
+    o[SUM_AY * L] = arg_value(&acc.ay);
+    o[SUM_AZ * L] = arg_value(&acc.az);
+    /* term -sigma ln f summed with S */
+    o[SUM_LX * L] = -ax.sigma * log(acc.num[0] / acc.den[0]);
+    o[SUM_LY * L] = -ay.sigma * log(acc.num[1] / acc.den[1]);
+    o[SUM_LZ * L] = -az.sigma * log(acc.num[2] / acc.den[2]);
+    if (grad) {
+        o[SUM_Q * L] = -acc.d[0];
+        o[SUM_LZX * L] = -az.sigma * acc.d[1];
+        o[SUM_LZY * L] = -az.sigma * acc.d[2];
+        o[SUM_LYX * L] = -ay.sigma * acc.d[3];
+        o[SUM_LYZ * L] = -ay.sigma * acc.d[4];
+        o[SUM_LXY * L] = -ax.sigma * acc.d[5];
+        o[SUM_LXZ * L] = -ax.sigma * acc.d[6];
+    }
+}
+
+/* a block of CPD_FIELD_LANES points (magnet frame) -> sums[SUM_COUNT][LANES] */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunknown-pragmas"
+static void block_sums_field(const double half_m[3], const double *px, const double *py,
+                             const double *pz, double *sums)
+{
+    const double a = half_m[0], b = half_m[1], c = half_m[2];
+#pragma omp simd
+    for (int l = 0; l < CPD_FIELD_LANES; l++)
+        point_sums(px[l], py[l], pz[l], a, b, c, 0, sums + l);
+}
+
+static void block_sums_grad(const double half_m[3], const double *px, const double *py,
+                            const double *pz, double *sums)
+{
+    const double a = half_m[0], b = half_m[1], c = half_m[2];
+#pragma omp simd
+    for (int l = 0; l < CPD_FIELD_LANES; l++)
+        point_sums(px[l], py[l], pz[l], a, b, c, 1, sums + l);
+}
+#pragma GCC diagnostic pop
+
+/* ---------- far away: Gauss quadrature of the dipole kernel ----------
+ * The closed form is a signed sum of O(1) terms whose result is O(V / r^3): it loses
+ * about log10(r^3 / V) digits (measured against a quad-precision sum: 1.6e-10
+ * relative at 1.6 m from a 40x20x10 mm box, 4e-8 at 13 m).  Far away the field is
+ * instead the integral of the point-dipole field over the box,
+ *   B_i = 1/(4 pi) sum_k J_k int K_ik dV',  K_ik = (3 r_i r_k - delta_ik r^2) / r^5,  r = p - p',
+ * whose integrand is smooth there; a tensor Gauss-Legendre rule with 6 nodes per axis
+ * has an error falling like (half size / distance)^12.  At |p| = CPD_FIELD_FAR_RATIO
+ * half diagonals both forms are good to ~1e-13 relative for moderate aspect ratios
+ * (measured; worst ~3e-11 for a 25:1 needle, from the closed form just inside).  The
+ * same rule applied to
+ *   d_j K_ik = 3 (delta_ij r_k + delta_jk r_i + delta_ik r_j) / r^5 - 15 r_i r_j r_k / r^7
+ * gives the gradient, so B and G stay consistent there.  The default scenario's bob
+ * never reaches this zone (8 half diagonals of the 5 cm cube = 0.35 m). */
+#define CPD_FIELD_FAR_RATIO 8.0
+
+static const double gl6_x[6] = {-0.93246951420315202781, -0.66120938646626451366, -0.23861918608319690863,
+                                0.23861918608319690863,  0.66120938646626451366,  0.93246951420315202781};
+static const double gl6_w[6] = {0.17132449237917034504, 0.36076157304813860757, 0.46791393457269104739,
+                                0.46791393457269104739, 0.36076157304813860757, 0.17132449237917034504};
+
+static int is_far(const double half_m[3], double x, double y, double z)
+{
+    const double h2 = half_m[0] * half_m[0] + half_m[1] * half_m[1] + half_m[2] * half_m[2];
+    return x * x + y * y + z * z >= CPD_FIELD_FAR_RATIO * CPD_FIELD_FAR_RATIO * h2;
+}
+
+/* the same sums as point_sums (lane l of a block), by quadrature */
+static void far_sums(const double half_m[3], double x, double y, double z, int grad, double *o)
+{
+    /* moments: i3 = int 1/r^3, m2[] = int r_i r_k / r^5 (xx yy zz xy xz yz),
+     * m1[] = int r_k / r^5, m3[] = int r_i r_j r_k / r^7 (xyz xxy xyy xxz xzz yyz yzz) */
+    double i3 = 0.0, m2[6] = {0}, m1[3] = {0}, m3[7] = {0};
+    for (int i = 0; i < 6; i++) {
+        const double rx = x - half_m[0] * gl6_x[i];
+        for (int j = 0; j < 6; j++) {
+            const double ry = y - half_m[1] * gl6_x[j], wij = gl6_w[i] * gl6_w[j];
+            for (int k = 0; k < 6; k++) {
+                const double rz = z - half_m[2] * gl6_x[k], w = wij * gl6_w[k];
+                const double r2 = rx * rx + ry * ry + rz * rz, inv2 = 1.0 / r2;
+                const double inv3 = inv2 * sqrt(inv2), inv5 = inv3 * inv2;
+                const double w5 = w * inv5;
+                i3 += w * inv3;
+                m2[0] += w5 * rx * rx, m2[1] += w5 * ry * ry, m2[2] += w5 * rz * rz;
+                m2[3] += w5 * rx * ry, m2[4] += w5 * rx * rz, m2[5] += w5 * ry * rz;
+                if (grad) {
+                    const double w7 = w5 * inv2;
+                    m1[0] += w5 * rx, m1[1] += w5 * ry, m1[2] += w5 * rz;
+                    m3[0] += w7 * rx * ry * rz;
+                    m3[1] += w7 * rx * rx * ry, m3[2] += w7 * rx * ry * ry;
+                    m3[3] += w7 * rx * rx * rz, m3[4] += w7 * rx * rz * rz;
+                    m3[5] += w7 * ry * ry * rz, m3[6] += w7 * ry * rz * rz;
+                }
+            }
+        }
+    }
+    /* the rule is on [-1, 1]^3: scale by the Jacobian a b c */
+    const double jac = half_m[0] * half_m[1] * half_m[2];
+    const int L = CPD_FIELD_LANES;
+    o[SUM_AX * L] = jac * (3.0 * m2[0] - i3);
+    o[SUM_AY * L] = jac * (3.0 * m2[1] - i3);
+    o[SUM_AZ * L] = jac * (3.0 * m2[2] - i3);
+    o[SUM_LZ * L] = jac * 3.0 * m2[3]; /* M_xy */
+    o[SUM_LY * L] = jac * 3.0 * m2[4]; /* M_xz */
+    o[SUM_LX * L] = jac * 3.0 * m2[5]; /* M_yz */
+    if (grad) {
+        /* T(i,j,k) = d_k M_ij, fully symmetric */
+        o[SUM_Q * L] = jac * -15.0 * m3[0];                       /* T(x,y,z) */
+        o[SUM_LZX * L] = jac * (3.0 * m1[1] - 15.0 * m3[1]);      /* T(x,x,y) */
+        o[SUM_LZY * L] = jac * (3.0 * m1[0] - 15.0 * m3[2]);      /* T(x,y,y) */
+        o[SUM_LYX * L] = jac * (3.0 * m1[2] - 15.0 * m3[3]);      /* T(x,x,z) */
+        o[SUM_LYZ * L] = jac * (3.0 * m1[0] - 15.0 * m3[4]);      /* T(x,z,z) */
+        o[SUM_LXY * L] = jac * (3.0 * m1[2] - 15.0 * m3[5]);      /* T(y,y,z) */
+        o[SUM_LXZ * L] = jac * (3.0 * m1[1] - 15.0 * m3[6]);      /* T(y,z,z) */
+    }
+}
+
+/* replace the far lanes of a block by the quadrature */
+static void block_far_fix(const double half_m[3], const double *px, const double *py, const double *pz,
+                          int grad, double *sums)
+{
+    for (int l = 0; l < CPD_FIELD_LANES; l++)
+        if (is_far(half_m, px[l], py[l], pz[l]))
+            far_sums(half_m, px[l], py[l], pz[l], grad, sums + l);
+}
+
+/* B of lane l from the sums */
+static void sums_to_field(const double *sums, int l, const double J[3], double B[3])
+{
+    const int L = CPD_FIELD_LANES;
+    const double k = 1.0 / (4.0 * M_PI);
+    const double ax = sums[SUM_AX * L + l], ay = sums[SUM_AY * L + l], az = sums[SUM_AZ * L + l];
+    const double lx = sums[SUM_LX * L + l], ly = sums[SUM_LY * L + l], lz = sums[SUM_LZ * L + l];
+    B[0] = k * (ax * J[0] + lz * J[1] + ly * J[2]);
+    B[1] = k * (lz * J[0] + ay * J[1] + lx * J[2]);
+    B[2] = k * (ly * J[0] + lx * J[1] + az * J[2]);
+}
+
+/* G[3i+j] = dB_i/dx_j of lane l from the sums (symmetric, traceless by construction) */
+static void sums_to_grad(const double *sums, int l, const double J[3], double G[9])
+{
+    const int L = CPD_FIELD_LANES;
+    const double k = 1.0 / (4.0 * M_PI);
+    const double q = sums[SUM_Q * L + l];
+    const double lzx = sums[SUM_LZX * L + l], lzy = sums[SUM_LZY * L + l];
+    const double lyx = sums[SUM_LYX * L + l], lyz = sums[SUM_LYZ * L + l];
+    const double lxy = sums[SUM_LXY * L + l], lxz = sums[SUM_LXZ * L + l];
+    /* the arctan derivatives from curl B = 0 and div B = 0 */
+    const double axx = -(lzy + lyz), axy = lzx, axz = lyx;
+    const double ayx = lzy, ayy = -(lzx + lxz), ayz = lxy;
+    const double azx = lyz, azy = lxz, azz = -(lyx + lxy);
+    /* dB_i/dx_j = k sum_m d(M_im)/dx_j J_m, M = [[A_x, L_z, L_y], [L_z, A_y, L_x], [L_y, L_x, A_z]] */
+    G[0] = k * (axx * J[0] + lzx * J[1] + lyx * J[2]);
+    G[1] = k * (axy * J[0] + lzy * J[1] + q * J[2]);
+    G[2] = k * (axz * J[0] + q * J[1] + lyz * J[2]);
+    G[3] = k * (lzx * J[0] + ayx * J[1] + q * J[2]);
+    G[4] = k * (lzy * J[0] + ayy * J[1] + lxy * J[2]);
+    G[5] = k * (q * J[0] + ayz * J[1] + lxz * J[2]);
+    G[6] = k * (lyx * J[0] + q * J[1] + azx * J[2]);
+    G[7] = k * (q * J[0] + lxy * J[1] + azy * J[2]);
+    G[8] = k * (lyz * J[0] + lxz * J[1] + azz * J[2]);
+}
+
+/* one point through the block kernel (repeated in every lane) */
+static void single_point(const double half_m[3], const double J_T[3], const double p_m[3],
+                         double B_T[3], double *G_T_m)
+{
+    double px[CPD_FIELD_LANES], py[CPD_FIELD_LANES], pz[CPD_FIELD_LANES];
+    double sums[SUM_COUNT * CPD_FIELD_LANES];
+    for (int l = 0; l < CPD_FIELD_LANES; l++) {
+        px[l] = p_m[0];
+        py[l] = p_m[1];
+        pz[l] = p_m[2];
+    }
+    if (G_T_m) {
+        block_sums_grad(half_m, px, py, pz, sums);
+        block_far_fix(half_m, px, py, pz, 1, sums);
+        sums_to_grad(sums, 0, J_T, G_T_m);
+    } else {
+        block_sums_field(half_m, px, py, pz, sums);
+        block_far_fix(half_m, px, py, pz, 0, sums);
+    }
+    sums_to_field(sums, 0, J_T, B_T);
+}
+
+void cpd_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3])
+{
+    single_point(half_m, J_T, p_m, B_T, NULL);
+}
+
+void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3],
+                          double B_T[3], double G_T_m[9])
+{
+    single_point(half_m, J_T, p_m, B_T, G_T_m);
+}
+
+void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad,
+                     const double half_m[3], const double J_T[3])
+{
+    for (int i = 0; i < 3; i++) {
+        mag->center_m[i] = center_m[i];
+        mag->half_m[i] = half_m[i];
+        mag->J_T[i] = J_T[i];
+    }
+    mag->tilt_rad = tilt_rad;
+    mag->cos_tilt = cos(tilt_rad);
+    mag->sin_tilt = sin(tilt_rad);
+}
+
+/* global point -> magnet frame: Rz(-tilt) (p - centre) */
+static void to_local(const cpd_magnet *mag, const double p_m[3], double q[3])
+{
+    const double dx = p_m[0] - mag->center_m[0], dy = p_m[1] - mag->center_m[1];
+    q[0] = mag->cos_tilt * dx + mag->sin_tilt * dy;
+    q[1] = -mag->sin_tilt * dx + mag->cos_tilt * dy;
+    q[2] = p_m[2] - mag->center_m[2];
+}
+
+/* magnet-frame vector -> global: Rz(tilt) v */
+static void vec_to_global(const cpd_magnet *mag, const double v[3], double out[3])
+{
+    const double c = mag->cos_tilt, s = mag->sin_tilt;
+    out[0] = c * v[0] - s * v[1];
+    out[1] = s * v[0] + c * v[1];
+    out[2] = v[2];
+}
+
+/* magnet-frame gradient -> global: R G R^T, R = Rz(tilt) */
+static void grad_to_global(const cpd_magnet *mag, const double g[9], double out[9])
+{
+    const double c = mag->cos_tilt, s = mag->sin_tilt;
+    const double R[9] = {c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0};
+    double t[9]; /* R G */
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            t[3 * i + j] = R[3 * i] * g[j] + R[3 * i + 1] * g[3 + j] + R[3 * i + 2] * g[6 + j];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[3 * i + j] = t[3 * i] * R[3 * j] + t[3 * i + 1] * R[3 * j + 1] + t[3 * i + 2] * R[3 * j + 2];
+}
+
+void cpd_magnet_field(const cpd_magnet *mag, const double p_m[3], double B_T[3])
+{
+    double q[3], b[3];
+    to_local(mag, p_m, q);
+    cpd_field_local(mag->half_m, mag->J_T, q, b);
+    vec_to_global(mag, b, B_T);
+}
+
+void cpd_magnet_field_grad(const cpd_magnet *mag, const double p_m[3], double B_T[3], double G_T_m[9])
+{
+    cpd_magnet_field_grad_n(mag, 1, p_m, B_T, G_T_m);
+}
+
+void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    double px[CPD_FIELD_LANES], py[CPD_FIELD_LANES], pz[CPD_FIELD_LANES];
+    double sums[SUM_COUNT * CPD_FIELD_LANES];
+    for (int i0 = 0; i0 < n; i0 += CPD_FIELD_LANES) {
+        const int m = n - i0 < CPD_FIELD_LANES ? n - i0 : CPD_FIELD_LANES;
+        /* gather the block into the magnet frame; a short tail repeats its last point */
+        for (int l = 0; l < CPD_FIELD_LANES; l++) {
+            double q[3];
+            to_local(mag, p_m + 3 * (i0 + (l < m ? l : m - 1)), q);
+            px[l] = q[0];
+            py[l] = q[1];
+            pz[l] = q[2];
+        }
+        block_sums_grad(mag->half_m, px, py, pz, sums);
+        block_far_fix(mag->half_m, px, py, pz, 1, sums);
+        for (int l = 0; l < m; l++) {
+            double b[3], g[9];
+            sums_to_field(sums, l, mag->J_T, b);
+            sums_to_grad(sums, l, mag->J_T, g);
+            vec_to_global(mag, b, B_T + 3 * (i0 + l));
+            grad_to_global(mag, g, G_T_m + 9 * (i0 + l));
+        }
+    }
+}
+
+int cpd_magnet_contains(const cpd_magnet *mag, const double p_m[3])
+{
+    double q[3];
+    to_local(mag, p_m, q);
+    return fabs(q[0]) <= mag->half_m[0] && fabs(q[1]) <= mag->half_m[1] && fabs(q[2]) <= mag->half_m[2];
+}
+
+double cpd_magnet_distance(const cpd_magnet *mag, const double p_m[3])
+{
+    double q[3], d2 = 0.0;
+    to_local(mag, p_m, q);
+    for (int i = 0; i < 3; i++) {
+        const double e = fabs(q[i]) - mag->half_m[i];
+        if (e > 0.0)
+            d2 += e * e;
+    }
+    return sqrt(d2);
+}
