@@ -1,2 +1,38 @@
-/* placeholder: render_none */
-typedef int cpd_placeholder_render_none;
+/* The renderer stub linked when OSMesa (or FreeType) was not found at build time
+ * (STYLE.md habit 4): the simulator still builds and runs; frames fail fast. */
+#include "curiepend/render.h"
+
+#include <stddef.h>
+
+#define CPDR_NONE_MSG "frames need OSMesa: this curiepend was built without it (install libosmesa6-dev and rebuild)"
+
+int cpdr_available(void)
+{
+    return 0;
+}
+
+cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out)
+{
+    (void)opt;
+    if (out) *out = NULL;
+    return cpd_error(CPD_ERR_RUNTIME, CPDR_NONE_MSG);
+}
+
+cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
+{
+    (void)r;
+    (void)scene;
+    (void)rgba;
+    return cpd_error(CPD_ERR_RUNTIME, CPDR_NONE_MSG);
+}
+
+const char *cpdr_info(const cpdr_renderer *r)
+{
+    (void)r;
+    return "none | none | built without OSMesa";
+}
+
+void cpdr_destroy(cpdr_renderer *r)
+{
+    (void)r;
+}

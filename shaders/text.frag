@@ -1,0 +1,10 @@
+#version 330 core
+// the atlas holds FreeType's 8-bit coverage; glyphs sit on whole pixels (nearest filter)
+in vec2 v_uv;
+in vec4 v_color;
+uniform sampler2D u_atlas;
+out vec4 o_color;
+void main()
+{
+    o_color = vec4(v_color.rgb, v_color.a * texture(u_atlas, v_uv).r);
+}

@@ -1,0 +1,56 @@
+/* Frame layout and camera of the renderer (GL-free, private): where the HUD, the
+ * views, the colour bars and the strip chart go, and the orthographic camera of each
+ * view (looking down -z; world x right, y up -> pixels x right, y down). Exposed so the
+ * exact-pixel tests can predict where a world point must land. */
+#ifndef CURIEPEND_RENDER_VIEW_H
+#define CURIEPEND_RENDER_VIEW_H
+
+#include "curiepend/scene.h"
+#include "curiepend/status.h"
+
+typedef enum { CPDR_FIELD_TEMPERATURE = 0, CPDR_FIELD_MAGNETIZATION = 1 } cpdr_field;
+
+typedef struct cpdr_view {
+    int x, y, w, h;            /* view rectangle [px], top-left origin */
+    cpdr_field field;          /* what the bob shows */
+    double scale_px_m;         /* world metres -> pixels */
+    double origin_px[2];       /* pixel position of the pivot (world origin), y down */
+    int cbar_x, cbar_y, cbar_w, cbar_h; /* colour bar rectangle [px] */
+} cpdr_view;
+
+typedef struct cpdr_frame_layout {
+    int width_px, height_px;
+    int nviews;
+    cpdr_view view[2];
+    int margin_px;
+    int hud_h_px;                              /* heads-up band at the top */
+    int chart_x, chart_y, chart_w, chart_h;    /* theta(t) plot area [px] */
+    int font_hud_px, font_label_px;            /* text sizes, from the frame size only */
+} cpdr_frame_layout;
+
+/* Fixed colours (8-bit RGB) the exact-pixel tests rely on. */
+#define CPDR_RGB_BACKGROUND 32, 34, 40     /* #202228, dark neutral for talks */
+#define CPDR_RGB_NORTH 214, 56, 56         /* magnet half on the +magnetization side */
+#define CPDR_RGB_SOUTH 56, 107, 219        /* the other half */
+#define CPDR_RGB_MAGNET_OFF 102, 105, 115  /* magnet with zero remanence */
+
+/* Swing range the views are framed for (deg): the whole range stays in view. */
+#define CPDR_SWING_MIN_DEG (-60.0)
+#define CPDR_SWING_MAX_DEG 90.0
+
+/* Text sizes for a frame: HUD ~ 3.4% of the height (24 px at 720), labels ~ 2.6%. */
+void cpdr_font_sizes(int width_px, int height_px, int *hud_px, int *label_px);
+
+/* The layout of a frame for `layout` (cpd_layout). The camera depends only on the
+ * scene's fixed geometry (L, R, magnet), never on theta, so it is the same for every
+ * frame of a run. */
+cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s, cpdr_frame_layout *out);
+
+/* World point (x, y) [m] -> pixel coordinates (continuous; pixel (i, j) spans [i, i+1) x [j, j+1)). */
+static inline void cpdr_world_to_px(const cpdr_view *v, double x_m, double y_m, double px[2])
+{
+    px[0] = v->origin_px[0] + v->scale_px_m * x_m;
+    px[1] = v->origin_px[1] - v->scale_px_m * y_m;
+}
+
+#endif
