@@ -234,8 +234,22 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     cpd_force_torque(m, s, d->F_mag_N, &d->tau_mag_Nm);
     const double t3 = now_s(s);
     /* 4. mechanical update with the torque held over the step */
-    if (!m->sc.locked)
+    if (!m->sc.locked) {
         cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
+        if (m->sc.scheme == CPD_SCHEME_HEUN) {
+            /* stricter option (never the default, MODEL.md §5): the torque at the
+             * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
+             * a repeated step; second order in the magnetic forcing */
+            double F1[3], tau1;
+            cpd_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1);
+            d->tau_mag_Nm = 0.5 * (d->tau_mag_Nm + tau1);
+            for (int i = 0; i < 3; i++)
+                d->F_mag_N[i] = 0.5 * (d->F_mag_N[i] + F1[i]);
+            s->theta_rad = th;
+            s->omega_rad_s = om;
+            cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
+        }
+    }
     s->step++;
     if (s->profile) {
         s->prof_s[0] += t1 - t0;

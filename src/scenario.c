@@ -48,6 +48,7 @@ typedef struct key_def {
 static const char *const direction_names[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
 static const char *const conv_names[] = {"local", "center", "fixed"};
 static const char *const layout_names[] = {"split", "temperature", "magnetization"};
+static const char *const scheme_names[] = {"paper", "heun"};
 
 #define ABS_ZERO_C (-273.15)
 #define ANGLE_MAX_DEG 360.0
@@ -143,6 +144,8 @@ static const key_def keys[] = {
     /* [time] */
     D("time", "dt_s", dt_s, 0.001, 0, BIG, KF_MIN_OPEN, "s", "time step"),
     D("time", "t_end_s", t_end_s, 20, 0, BIG, KF_MIN_OPEN, "s", "duration"),
+    E("time", "scheme", scheme, CPD_SCHEME_PAPER, scheme_names,
+      "paper (torque at theta_n held, MODEL.md §5) or heun (stricter, see README)"),
     /* [mesh] (MODEL.md §3, grid.h); upper bounds come from the node count */
     I("mesh", "nr", nr, 10, 2, INT_MAX, KF_MESH, "", "radial nodes, centre and surface included"),
     I("mesh", "ngamma", ngamma, 13, 3, INT_MAX, KF_MESH, "", "polar nodes, both poles included"),
@@ -181,6 +184,7 @@ enum { NKEYS = (int)(sizeof keys / sizeof keys[0]) };
 /* the value stores behind an enum field are int-sized (read and written as int) */
 _Static_assert(sizeof(cpd_conv_model) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_layout) == sizeof(int), "enum field size");
+_Static_assert(sizeof(cpd_scheme) == sizeof(int), "enum field size");
 
 #define DERIVED_SECTION "derived"
 #define MAX_STEPS 1e8

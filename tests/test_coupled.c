@@ -103,9 +103,10 @@ static void test_free_swing(void)
     cpd_model_destroy(&m);
 }
 
-static double theta_after(double dt, double t_end)
+static double theta_after(double dt, double t_end, cpd_scheme scheme)
 {
     cpd_scenario sc = small_mesh();
+    sc.scheme = scheme;
     sc.power_W = 0.0, sc.T0_C = 300.0, sc.dt_s = dt, sc.t_end_s = t_end, sc.theta0_deg = 40.0;
     cpd_model m;
     cpd_state s;
@@ -129,11 +130,26 @@ static void test_coupled_order(void)
      * pre-asymptotic range at larger steps (successive orders 2.09, 1.80, 1.54, 1.33,
      * 1.19 from dt = 4 ms down), so the study starts at 0.25 ms. */
     const double T = 0.2, dt = 0.00025;
-    const double a = theta_after(dt, T), b = theta_after(dt / 2, T), c = theta_after(dt / 4, T);
+    const cpd_scheme P = CPD_SCHEME_PAPER, H = CPD_SCHEME_HEUN;
+    const double a = theta_after(dt, T, P), b = theta_after(dt / 2, T, P), c = theta_after(dt / 4, T, P);
     const double p = log(fabs(a - b) / fabs(b - c)) / log(2.0);
     printf("coupled scheme, magnet on: theta(0.2 s) = %.9f, %.9f, %.9f deg; observed order %.3f\n", a / DEG, b / DEG,
            c / DEG, p);
     CHECK(p > 0.8 && p < 1.3, "first-order splitting: %g", p);
+    /* the stricter option: second order, and the same limit */
+    const double ha = theta_after(0.004, T, H), hb = theta_after(0.002, T, H), hc = theta_after(0.001, T, H);
+    const double ph = log(fabs(ha - hb) / fabs(hb - hc)) / log(2.0);
+    const double lim_p = c + (c - b) / (pow(2.0, p) - 1.0), lim_h = hc + (hc - hb) / (pow(2.0, ph) - 1.0);
+    printf("heun scheme: theta(0.2 s) = %.9f, %.9f, %.9f deg (dt 4, 2, 1 ms); order %.3f; extrapolated limits "
+           "%.6f (paper) vs %.6f (heun) deg; paper scheme error at dt = 1 ms: %.4f deg\n",
+           ha / DEG, hb / DEG, hc / DEG, ph, lim_p / DEG, lim_h / DEG, (theta_after(0.001, T, P) - lim_h) / DEG);
+    CHECK(ph > 1.8 && ph < 2.2, "heun is second order: %g", ph);
+    /* the paper scheme's errors against heun's limit halve with dt: same limit, first order */
+    const double pe = log(fabs(b - lim_h) / fabs(c - lim_h)) / log(2.0);
+    printf("paper scheme against heun's limit: errors %.5f, %.5f, %.5f deg, order %.3f\n", (a - lim_h) / DEG,
+           (b - lim_h) / DEG, (c - lim_h) / DEG, pe);
+    CHECK(pe > 0.8 && pe < 1.3 && fabs(c - lim_h) < fabs(b - lim_h), "same limit at first order: %g", pe);
+    (void)lim_p;
 }
 
 static void test_determinism(void)

@@ -18,6 +18,7 @@ extern "C" {
 #endif
 
 typedef enum { CPD_CONV_LOCAL = 0, CPD_CONV_CENTER = 1, CPD_CONV_FIXED = 2 } cpd_conv_model;
+typedef enum { CPD_SCHEME_PAPER = 0, CPD_SCHEME_HEUN = 1 } cpd_scheme;
 typedef enum { CPD_LAYOUT_SPLIT = 0, CPD_LAYOUT_TEMPERATURE = 1, CPD_LAYOUT_MAGNETIZATION = 2 } cpd_layout;
 
 typedef struct cpd_scenario {
@@ -66,6 +67,7 @@ typedef struct cpd_scenario {
     /* [time] */
     double dt_s;
     double t_end_s;
+    cpd_scheme scheme;      /* paper: torque at theta_n held (MODEL.md §5); heun: trapezoid of theta_n and predicted theta_{n+1} */
     /* [mesh] */
     int nr, ngamma, nphi;
     /* [solver] */
