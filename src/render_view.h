@@ -46,6 +46,13 @@ void cpdr_font_sizes(int width_px, int height_px, int *hud_px, int *label_px);
  * frame of a run. */
 cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s, cpdr_frame_layout *out);
 
+/* Magnet corner k (0..3, counter-clockwise from (-x, -y) in the magnet frame), world
+ * coordinates [m], with the half sizes grown by pad_m. */
+void cpdr_magnet_corner(const cpd_scene *s, int k, double pad_m, double out[2]);
+
+/* Radius of the drawn heater window (a wedge from the pivot) [m]. */
+double cpdr_heater_radius_m(const cpd_scene *s);
+
 /* World point (x, y) [m] -> pixel coordinates (continuous; pixel (i, j) spans [i, i+1) x [j, j+1)). */
 static inline void cpdr_world_to_px(const cpdr_view *v, double x_m, double y_m, double px[2])
 {

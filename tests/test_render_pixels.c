@@ -1,0 +1,429 @@
+/* Exact-pixel checks of the renderer, no golden files (the MuJoCo render_test idea):
+ * solid colours land exactly where the camera model (render_view.h) says, and the
+ * bob's colour comes from the colour map per fragment in the MATERIAL frame.
+ * Skipped (77) when this build or this machine cannot render. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "colormap.h"
+#include "curiepend/render.h"
+#include "curiepend/scene.h"
+#include "render_view.h"
+
+#define W 640
+#define H 360
+#define PI_D 3.14159265358979323846
+
+static const uint8_t BG[3] = {CPDR_RGB_BACKGROUND};
+static const uint8_t NORTH[3] = {CPDR_RGB_NORTH};
+static const uint8_t SOUTH[3] = {CPDR_RGB_SOUTH};
+static const uint8_t MAG_OFF[3] = {CPDR_RGB_MAGNET_OFF};
+
+static uint8_t frame[W * H * 4];
+
+static const uint8_t *px(int x, int y)
+{
+    return frame + 4 * ((size_t)y * W + (size_t)x);
+}
+
+static int same_rgb(const uint8_t *p, const uint8_t rgb[3])
+{
+    return p[0] == rgb[0] && p[1] == rgb[1] && p[2] == rgb[2];
+}
+
+static int dist2(const uint8_t *p, const double rgb[3])
+{
+    double d = 0;
+    for (int c = 0; c < 3; c++) d += (p[c] - rgb[c]) * (p[c] - rgb[c]);
+    return (int)d;
+}
+
+/* open a renderer or decide to skip; returns NULL on skip (message printed) */
+static cpdr_renderer *open_renderer(int layout, int msaa, int cutaway)
+{
+    cpdr_options o = {W, H, msaa, layout, cutaway, CPDR_BACKEND_OSMESA, NULL};
+    cpdr_renderer *r = NULL;
+    cpd_status st = cpdr_create(&o, &r);
+    if (st.code) {
+        printf("skip: cannot create the renderer: %s\n", st.msg);
+        return NULL;
+    }
+    return r;
+}
+
+static int draw(cpdr_renderer *r, const cpd_scene *s)
+{
+    cpd_status st = cpdr_draw(r, s, frame);
+    CHECK(st.code == CPD_OK, "cpdr_draw: %s", st.msg);
+    return st.code == CPD_OK;
+}
+
+static void view_of(const cpd_scene *s, int layout, int i, cpdr_view *v)
+{
+    cpdr_frame_layout lay;
+    cpd_status st = cpdr_layout_compute(W, H, layout, s, &lay);
+    CHECK(st.code == CPD_OK, "layout: %s", st.msg);
+    *v = lay.view[i];
+}
+
+/* pixel containing world point (x, y) */
+static void world_pixel(const cpdr_view *v, double x_m, double y_m, int *ix, int *iy)
+{
+    double p[2];
+    cpdr_world_to_px(v, x_m, y_m, p);
+    *ix = (int)floor(p[0]);
+    *iy = (int)floor(p[1]);
+}
+
+/* a value `frac` of an index step above entry `index` (frac away from the 0.5 tie) */
+static float value_near_index(int index, float frac, const float range[2])
+{
+    return range[0] + ((float)index + frac) / 255.0f * (range[1] - range[0]);
+}
+
+static float value_at_index(int index, const float range[2])
+{
+    return value_near_index(index, 0.1f, range);
+}
+
+/* the disc centre (3x3 pixels) shows exactly the colour map's colour for a uniform field */
+static void check_centre_colour(const cpd_scene *s, const cpdr_view *v, cpd_cmap map, float value,
+                                const float range[2], const char *what)
+{
+    uint8_t want[3];
+    cpd_colormap_rgb8(map, cpd_colormap_index(value, range[0], range[1]), want);
+    int cx, cy;
+    world_pixel(v, s->bob_center_m[0], s->bob_center_m[1], &cx, &cy);
+    int bad = 0;
+    for (int dy = -1; dy <= 1; dy++)
+        for (int dx = -1; dx <= 1; dx++)
+            if (!same_rgb(px(cx + dx, cy + dy), want)) bad++;
+    const uint8_t *p = px(cx, cy);
+    CHECK(bad == 0, "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of 9 differ", what, cx, cy,
+          p[0], p[1], p[2], cpd_colormap_name(map), cpd_colormap_index(value, range[0], range[1]), want[0], want[1],
+          want[2], bad);
+    CHECK(p[3] == 255, "%s: alpha %d", what, p[3]);
+}
+
+static void test_uniform_bob(void)
+{
+    const double thetas_deg[3] = {0.0, 30.0, -45.0};
+    for (int msaa = 0; msaa <= 4; msaa += 4) {
+        cpdr_renderer *r = open_renderer(1, msaa, 0);
+        if (!r) return;
+        for (int t = 0; t < 3; t++) {
+            cpd_scene s;
+            const int index = 40 + 70 * t;
+            cpd_scene_make_uniform(&s, 6, 9, 16, thetas_deg[t] * PI_D / 180.0, 0.0f, 1e5f);
+            /* 0.6 of a step above: the nearest entry is index + 1 (round, not floor) */
+            const float frac = t == 1 ? 0.6f : 0.1f;
+            const int want_index = index + (t == 1);
+            const float T = value_near_index(index, frac, s.T_range_C);
+            for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = T;
+            if (draw(r, &s)) {
+                cpdr_view v;
+                view_of(&s, 1, 0, &v);
+                char what[96];
+                snprintf(what, sizeof what, "uniform T=%.3f C theta=%g deg msaa=%d", T, thetas_deg[t], msaa);
+                check_centre_colour(&s, &v, CPD_CMAP_INFERNO, T, s.T_range_C, what);
+                /* the published table, independently of cpd_colormap_rgb8's rounding */
+                const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+                int cx, cy;
+                world_pixel(&v, s.bob_center_m[0], s.bob_center_m[1], &cx, &cy);
+                for (int c = 0; c < 3; c++)
+                    CHECK(abs(px(cx, cy)[c] - (int)lround(255.0 * tab[want_index][c])) == 0,
+                          "%s: channel %d = %d vs table entry %d: %.6f", what, c, px(cx, cy)[c], want_index,
+                          tab[want_index][c]);
+                if (t == 0) {
+                    /* bounding-square corners are outside the disc: background, not bob */
+                    const double R = s.bob_radius_m, d = 0.85 * R;
+                    const double off[4][2] = {{d, d}, {-d, d}, {d, -d}, {-d, -d}};
+                    uint8_t bob_rgb[3];
+                    cpd_colormap_rgb8(CPD_CMAP_INFERNO, index, bob_rgb);
+                    for (int k = 0; k < 4; k++) {
+                        int qx, qy;
+                        world_pixel(&v, s.bob_center_m[0] + off[k][0], s.bob_center_m[1] + off[k][1], &qx, &qy);
+                        CHECK(!same_rgb(px(qx, qy), bob_rgb) && same_rgb(px(qx, qy), BG),
+                              "corner %d of the bob's square (%d,%d) = (%d,%d,%d): want background", k, qx, qy,
+                              px(qx, qy)[0], px(qx, qy)[1], px(qx, qy)[2]);
+                    }
+                    /* the projected disc has radius R * scale: inside at 0.9 R, outside at 1.1 R (+x) */
+                    int ix, iy, ox, oy;
+                    world_pixel(&v, s.bob_center_m[0] + 0.9 * R, s.bob_center_m[1], &ix, &iy);
+                    world_pixel(&v, s.bob_center_m[0] + 1.1 * R, s.bob_center_m[1], &ox, &oy);
+                    CHECK(!same_rgb(px(ix, iy), BG), "0.9 R right of the centre is background: disc too small");
+                    CHECK(same_rgb(px(ox, oy), BG), "1.1 R right of the centre is (%d,%d,%d), not background: disc too big",
+                          px(ox, oy)[0], px(ox, oy)[1], px(ox, oy)[2]);
+                    /* the frame corners are background */
+                    const int corner[4][2] = {{0, 0}, {W - 1, 0}, {0, H - 1}, {W - 1, H - 1}};
+                    for (int k = 0; k < 4; k++) {
+                        const uint8_t *p = px(corner[k][0], corner[k][1]);
+                        CHECK(same_rgb(p, BG) && p[3] == 255, "frame corner (%d,%d) = (%d,%d,%d,%d), want background",
+                              corner[k][0], corner[k][1], p[0], p[1], p[2], p[3]);
+                    }
+                    /* the rod: straight up from the bob to the pivot at theta = 0 */
+                    int rx, ry0, ry1;
+                    world_pixel(&v, 0.0, -0.25 * s.L_m, &rx, &ry0);
+                    world_pixel(&v, 0.0, -0.75 * s.L_m, &rx, &ry1);
+                    const uint8_t rod[3] = {184, 189, 199};
+                    int rod_bad = 0;
+                    for (int y = ry0; y <= ry1; y++) rod_bad += !same_rgb(px(rx, y), rod);
+                    CHECK(rod_bad == 0, "rod column x=%d rows %d..%d: %d pixels not rod-coloured", rx, ry0, ry1, rod_bad);
+                }
+            }
+            cpd_scene_destroy(&s);
+        }
+        cpdr_destroy(r);
+    }
+}
+
+/* magnetization layout (viridis) and the split layout (inferno left, viridis right) */
+static void test_layouts(void)
+{
+    for (int layout = 0; layout <= 2; layout += 2) {
+        cpdr_renderer *r = open_renderer(layout, 4, 0);
+        if (!r) return;
+        cpd_scene s;
+        cpd_scene_make_uniform(&s, 6, 9, 16, 10.0 * PI_D / 180.0, 0.0f, 0.0f);
+        const float T = value_at_index(200, s.T_range_C), M = value_at_index(77, s.M_range_A_m);
+        for (int i = 0; i < s.ngamma * s.nphi; i++) {
+            s.surface_T_C[i] = T;
+            s.surface_M_A_m[i] = M;
+        }
+        if (draw(r, &s)) {
+            cpdr_view v;
+            if (layout == 0) {
+                view_of(&s, 0, 0, &v);
+                CHECK(v.field == CPDR_FIELD_TEMPERATURE, "split: left view shows T");
+                check_centre_colour(&s, &v, CPD_CMAP_INFERNO, T, s.T_range_C, "split, left (T)");
+                view_of(&s, 0, 1, &v);
+                CHECK(v.field == CPDR_FIELD_MAGNETIZATION, "split: right view shows |M|");
+                check_centre_colour(&s, &v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "split, right (|M|)");
+            } else {
+                view_of(&s, 2, 0, &v);
+                check_centre_colour(&s, &v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "magnetization layout");
+            }
+            /* colour bar: top row is the hot end, bottom row the cold end (exact entries) */
+            const cpd_cmap map = v.field == CPDR_FIELD_MAGNETIZATION ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
+            const float *rg = v.field == CPDR_FIELD_MAGNETIZATION ? s.M_range_A_m : s.T_range_C;
+            for (int j = 0; j < v.cbar_h; j += v.cbar_h / 7) {
+                const float u = ((float)j + 0.5f) / (float)v.cbar_h;
+                uint8_t want[3];
+                cpd_colormap_rgb8(map, cpd_colormap_index(rg[0] + u * (rg[1] - rg[0]), rg[0], rg[1]), want);
+                const uint8_t *p = px(v.cbar_x + v.cbar_w / 2, v.cbar_y + v.cbar_h - 1 - j);
+                CHECK(same_rgb(p, want), "layout %d colour bar row %d from the bottom = (%d,%d,%d), want (%d,%d,%d)", layout,
+                      j, p[0], p[1], p[2], want[0], want[1], want[2]);
+            }
+        }
+        cpd_scene_destroy(&s);
+        cpdr_destroy(r);
+    }
+}
+
+/* the pole row (gamma = 0, +z) faces the camera: the disc centre shows rows 0-1 (the
+ * centre pixel lies a fraction of a row from the pole, so row 1 is set alike; a wrong
+ * row mapping, e.g. the south pole in front, shows the other value) */
+static void test_pole_row(void)
+{
+    cpdr_renderer *r = open_renderer(1, 4, 0);
+    if (!r) return;
+    cpd_scene s;
+    cpd_scene_make_uniform(&s, 6, 13, 24, 20.0 * PI_D / 180.0, 0.0f, 0.0f);
+    const float Tpole = value_at_index(180, s.T_range_C), Trest = value_at_index(20, s.T_range_C);
+    for (int j = 0; j < s.ngamma; j++)
+        for (int k = 0; k < s.nphi; k++) s.surface_T_C[j * s.nphi + k] = j <= 1 ? Tpole : Trest;
+    if (draw(r, &s)) {
+        cpdr_view v;
+        view_of(&s, 1, 0, &v);
+        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Tpole, s.T_range_C, "pole row at the disc centre");
+    }
+    cpd_scene_destroy(&s);
+    cpdr_destroy(r);
+}
+
+/* The field is attached to the material (MODEL.md section 1): hot where the material
+ * phi is near 0 (material +x). At theta = 0 that side faces +x on screen; at theta = 90
+ * deg, Rz(90) turns material +x to global +y, so the hot side must be at the top. */
+static void test_material_rotation(int cutaway)
+{
+    cpdr_renderer *r = open_renderer(1, 4, cutaway);
+    if (!r) return;
+    const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+    for (int t = 0; t < 2; t++) {
+        const double theta = t == 0 ? 0.0 : 90.0 * PI_D / 180.0;
+        cpd_scene s;
+        cpd_scene_make_uniform(&s, 9, 17, 32, theta, 0.0f, 0.0f);
+        const float hot = s.T_range_C[1], cold = s.T_range_C[0];
+        for (int k = 0; k < s.nphi; k++) {
+            const float v = cos(2.0 * PI_D * k / s.nphi) > 0.0 ? hot : cold;
+            for (int j = 0; j < s.ngamma; j++)
+                s.surface_T_C[j * s.nphi + k] = (j == 0 || j == s.ngamma - 1) ? 0.5f * (hot + cold) : v;
+            for (int i = 0; i < s.nr; i++) s.slice_T_C[i * s.nphi + k] = i == 0 ? 0.5f * (hot + cold) : v;
+        }
+        if (draw(r, &s)) {
+            cpdr_view v;
+            view_of(&s, 1, 0, &v);
+            /* material +x direction on screen: (cos theta, sin theta) */
+            const double R = s.bob_radius_m, ux = cos(theta), uy = sin(theta);
+            int hx, hy, cx, cy;
+            world_pixel(&v, s.bob_center_m[0] + 0.6 * R * ux, s.bob_center_m[1] + 0.6 * R * uy, &hx, &hy);
+            world_pixel(&v, s.bob_center_m[0] - 0.6 * R * ux, s.bob_center_m[1] - 0.6 * R * uy, &cx, &cy);
+            /* shading dims both sides alike (no highlight there), so compare distances */
+            const double f = cutaway ? 1.0 : 0.75 + 0.25 * sqrt(1.0 - 0.36);
+            double hot_rgb[3], cold_rgb[3];
+            for (int c = 0; c < 3; c++) {
+                hot_rgb[c] = 255.0 * tab[255][c] * f;
+                cold_rgb[c] = 255.0 * tab[0][c] * f;
+            }
+            const uint8_t *ph = px(hx, hy), *pc = px(cx, cy);
+            CHECK(dist2(ph, hot_rgb) <= 12 && dist2(pc, cold_rgb) <= 12,
+                  "%s theta=%g deg: material +x side (%d,%d)=(%d,%d,%d) should be hot (%.0f,%.0f,%.0f), -x side (%d,%d)=(%d,%d,%d) cold",
+                  cutaway ? "cutaway" : "surface", theta * 180 / PI_D, hx, hy, ph[0], ph[1], ph[2], hot_rgb[0], hot_rgb[1],
+                  hot_rgb[2], cx, cy, pc[0], pc[1], pc[2]);
+        }
+        cpd_scene_destroy(&s);
+    }
+    cpdr_destroy(r);
+}
+
+/* cutaway: the slice's centre rows (0-1, as for the pole) show at the disc centre, exactly */
+static void test_cutaway_centre(void)
+{
+    cpdr_renderer *r = open_renderer(1, 4, 1);
+    if (!r) return;
+    cpd_scene s;
+    cpd_scene_make_uniform(&s, 7, 9, 16, -15.0 * PI_D / 180.0, 0.0f, 0.0f);
+    const float Tc = value_at_index(140, s.T_range_C), To = value_at_index(240, s.T_range_C);
+    for (int i = 0; i < s.nr; i++)
+        for (int k = 0; k < s.nphi; k++) s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
+    for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = To; /* must not show */
+    if (draw(r, &s)) {
+        cpdr_view v;
+        view_of(&s, 1, 0, &v);
+        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Tc, s.T_range_C, "cutaway centre");
+        /* and the outer rows near the rim */
+        const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+        int ox, oy;
+        world_pixel(&v, s.bob_center_m[0] + 0.95 * s.bob_radius_m, s.bob_center_m[1], &ox, &oy);
+        const uint8_t *p = px(ox, oy);
+        const int idx = cpd_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
+        int ok = 1;
+        for (int c = 0; c < 3; c++) ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
+        CHECK(ok, "cutaway at 0.95 R = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
+    }
+    cpd_scene_destroy(&s);
+    cpdr_destroy(r);
+}
+
+/* magnet: N half (on the +magnetization side) red, S half blue, the boundary through
+ * the projected magnet_center, the face as wide as the box */
+static void test_magnet(void)
+{
+    cpdr_renderer *r = open_renderer(1, 4, 0);
+    if (!r) return;
+    for (int variant = 0; variant < 3; variant++) {
+        cpd_scene s;
+        cpd_scene_make_uniform(&s, 6, 9, 16, -30.0 * PI_D / 180.0, 100.0f, 0.0f);
+        if (variant == 1) s.magnet_dir[1] = -1.0; /* -y: north at the bottom */
+        if (variant == 2) s.magnet_on = 0;
+        if (!draw(r, &s)) {
+            cpd_scene_destroy(&s);
+            continue;
+        }
+        cpdr_view v;
+        view_of(&s, 1, 0, &v);
+        double c[2];
+        cpdr_world_to_px(&v, s.magnet_center_m[0], s.magnet_center_m[1], c);
+        const int cx = (int)floor(c[0]), cy = (int)floor(c[1]);
+        const uint8_t *up = variant == 1 ? SOUTH : NORTH, *down = variant == 1 ? NORTH : SOUTH;
+        if (variant == 2) {
+            CHECK(same_rgb(px(cx, cy), MAG_OFF), "magnet off: centre (%d,%d) = (%d,%d,%d), want the off colour", cx, cy,
+                  px(cx, cy)[0], px(cx, cy)[1], px(cx, cy)[2]);
+            cpd_scene_destroy(&s);
+            continue;
+        }
+        CHECK(same_rgb(px(cx, cy - 4), up), "variant %d: 4 px above the magnet centre (%d,%d) = (%d,%d,%d)", variant, cx,
+              cy - 4, px(cx, cy - 4)[0], px(cx, cy - 4)[1], px(cx, cy - 4)[2]);
+        CHECK(same_rgb(px(cx, cy + 4), down), "variant %d: 4 px below the magnet centre (%d,%d) = (%d,%d,%d)", variant, cx,
+              cy + 4, px(cx, cy + 4)[0], px(cx, cy + 4)[1], px(cx, cy + 4)[2]);
+        /* the N/S boundary row: the first row (going down) that is not the upper colour */
+        int yb = cy - 10;
+        while (yb < cy + 10 && same_rgb(px(cx, yb), up)) yb++;
+        CHECK(fabs((yb - 0.5) - c[1]) <= 1.0, "variant %d: N/S boundary at row %d, camera puts the centre at y = %.2f",
+              variant, yb, c[1]);
+        /* the face's extent along a row in the upper half clear of the arrow and letters */
+        const int y = cy - (int)lround(0.8 * s.magnet_half_m[1] * v.scale_px_m);
+        int xl = cx, xr = cx;
+        while (xl > 0 && same_rgb(px(xl - 1, y), up)) xl--;
+        while (xr < W - 1 && same_rgb(px(xr + 1, y), up)) xr++;
+        const double want_w = 2.0 * s.magnet_half_m[0] * v.scale_px_m;
+        CHECK(fabs(0.5 * (xl + xr + 1) - c[0]) <= 1.0 && fabs((xr - xl + 1) - want_w) <= 2.0,
+              "variant %d: face spans x %d..%d (centre %.1f, width %d), camera: centre %.2f, width %.2f", variant, xl, xr,
+              0.5 * (xl + xr + 1), xr - xl + 1, c[0], want_w);
+        cpd_scene_destroy(&s);
+    }
+    cpdr_destroy(r);
+}
+
+/* errors are values with messages that say what was wrong */
+static void test_errors(void)
+{
+    cpdr_renderer *r = NULL;
+    cpdr_options o = {W, H, 4, 7, 0, CPDR_BACKEND_OSMESA, NULL};
+    cpd_status st = cpdr_create(&o, &r);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code, st.msg);
+    o.layout = 0;
+    o.font_path = "/nonexistent/font.ttf";
+    st = cpdr_create(&o, &r);
+    CHECK(st.code != CPD_OK && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: code %d msg '%s'", st.code, st.msg);
+    o.font_path = NULL;
+    o.backend = CPDR_BACKEND_AUTO;
+    setenv("CURIEPEND_GL_BACKEND", "vulkan", 1);
+    st = cpdr_create(&o, &r);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "vulkan"), "bad backend env: code %d msg '%s'", st.code, st.msg);
+    setenv("CURIEPEND_GL_BACKEND", "osmesa", 1);
+    st = cpdr_create(&o, &r);
+    CHECK(st.code == CPD_OK, "CURIEPEND_GL_BACKEND=osmesa: %s", st.msg);
+    unsetenv("CURIEPEND_GL_BACKEND");
+    if (st.code) return;
+    const char *info = cpdr_info(r);
+    printf("cpdr_info: %s\n", info);
+    CHECK(strstr(info, " | osmesa") != NULL && strchr(info, '|') != strrchr(info, '|'), "info '%s'", info);
+    cpd_scene s;
+    cpd_scene_make_uniform(&s, 6, 9, 16, 0.0, 100.0f, 0.0f);
+    float *keep = s.surface_M_A_m;
+    s.surface_M_A_m = NULL;
+    st = cpdr_draw(r, &s, frame);
+    CHECK(st.code == CPD_ERR_INPUT, "scene without |M| in split layout: code %d", st.code);
+    s.surface_M_A_m = keep;
+    s.T_range_C[1] = s.T_range_C[0];
+    st = cpdr_draw(r, &s, frame);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "range"), "empty T range: code %d msg '%s'", st.code, st.msg);
+    cpd_scene_destroy(&s);
+    cpdr_destroy(r);
+}
+
+int main(void)
+{
+    if (!cpdr_available()) {
+        printf("skip: this curiepend was built without OSMesa\n");
+        return 77;
+    }
+    cpdr_renderer *probe = open_renderer(1, 0, 0);
+    if (!probe) return 77;
+    cpdr_destroy(probe);
+
+    test_uniform_bob();
+    test_layouts();
+    test_pole_row();
+    test_material_rotation(0);
+    test_material_rotation(1);
+    test_cutaway_centre();
+    test_magnet();
+    test_errors();
+    return check_exit("test_render_pixels");
+}
