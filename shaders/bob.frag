@@ -7,7 +7,7 @@
 // The material frame is Rz(theta) (MODEL.md section 1): material = Rz(-theta) * global.
 // Shading: colour * (0.75 + 0.25 n.v) with the view direction v = +z, plus a specular
 // highlight from an upper-left light that is exactly zero where n = v, so the centre
-// of the disc shows the colour map's colour unchanged.
+// of the disc shows the colour map's colour unchanged. A light rim outlines the disc.
 in vec2 v_local;
 uniform int u_mode;
 uniform float u_theta_rad;
@@ -56,5 +56,9 @@ void main()
                        (r * (u_grid.y - 1.0) + 0.5) / u_grid.y);
         col = cmap(texture(u_field, st).r);
     }
+    // a light rim in the outermost 1.5 px keeps a black (cold, inferno) bob visible on
+    // the dark background; it never reaches the centre
+    float rim = smoothstep(1.0 - 1.5 / u_radius_px, 1.0 - 0.5 / u_radius_px, rr);
+    col = mix(col, vec3(0.62, 0.64, 0.70), 0.85 * rim);
     o_color = vec4(col, alpha);
 }

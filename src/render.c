@@ -521,13 +521,17 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
     const double lw = fmax(1.0, r->h / 480.0);
     push_rect(r, x0, y0, x0 + cw, y0 + ch, col8(24, 26, 31, 255));
 
-    /* theta grid every 30 deg (every 60 or 90 deg when the chart is short), labelled */
+    /* theta grid every 30 deg; labels at the multiples of the smallest step of 30, 60 or
+     * 90 deg whose labels do not crowd (0 is always labelled) */
     const int lab = lay->font_label_px;
-    int k = 1;
-    while (k < 5 && ch * 30.0 * k / (hi - lo) < 1.05 * lab) k++;
-    for (double th = lo; th <= hi + 1e-9; th += 30.0 * k) {
+    for (double th = lo; th <= hi + 1e-9; th += 30.0) {
         const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
         push_rect(r, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw, th == 0.0 ? col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 140) : grid);
+    }
+    double label_step = 30.0;
+    while (label_step < 90.0 && ch * label_step / (hi - lo) < 1.2 * lab) label_step += 30.0;
+    for (double th = ceil(lo / label_step) * label_step; th <= hi + 1e-9; th += label_step) {
+        const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
         char buf[64];
         fmt_num(buf, sizeof buf, th, 0);
         push_text(r, FONT_LABEL, buf, x0 - 0.5 * lay->margin_px, centred_baseline(r, FONT_LABEL, y), 2, tc);

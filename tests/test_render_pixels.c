@@ -308,12 +308,12 @@ static void test_cutaway_centre(void)
         /* and the outer rows near the rim */
         const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
         int ox, oy;
-        world_pixel(&v, s.bob_center_m[0] + 0.95 * s.bob_radius_m, s.bob_center_m[1], &ox, &oy);
+        world_pixel(&v, s.bob_center_m[0] + 0.85 * s.bob_radius_m, s.bob_center_m[1], &ox, &oy);
         const uint8_t *p = px(ox, oy);
         const int idx = cpd_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
         int ok = 1;
         for (int c = 0; c < 3; c++) ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
-        CHECK(ok, "cutaway at 0.95 R = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
+        CHECK(ok, "cutaway at 0.85 R = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
     }
     cpd_scene_destroy(&s);
     cpdr_destroy(r);

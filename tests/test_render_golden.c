@@ -1,0 +1,167 @@
+/* Golden images (320x180, 4x MSAA, OSMesa): a cold bob at the magnet, a hot bob at the
+ * bottom, the split layout with non-uniform fields and a theta(t) history, and the
+ * cutaway. Compared with cpdio_diff on decoded pixels, exact by default.
+ *
+ * Regenerate (after an intended visual change, and look at the files!):
+ *     CURIEPEND_REGEN_GOLDEN=1 ./tests/test_render_golden
+ * writes tests/data/golden/<name>.png. On a mismatch the frame and a diff image are
+ * written to the test's scratch directory. Goldens are tied to the rasterizer
+ * (Mesa llvmpipe, Debian 12's Mesa 22.3); another Mesa may differ in edge pixels. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "check.h"
+#include "curiepend/png_out.h"
+#include "curiepend/render.h"
+#include "curiepend/scene.h"
+
+#define W 320
+#define H 180
+#define PI_D 3.14159265358979323846
+
+/* non-uniform fields and a damped swing history (the split golden) */
+static cpd_status demo_scene(cpd_scene *s)
+{
+    cpd_status st = cpd_scene_make_uniform(s, 8, 17, 32, 12.0 * PI_D / 180.0, 0.0f, 0.0f);
+    if (st.code) return st;
+    for (int j = 0; j < s->ngamma; j++)
+        for (int k = 0; k < s->nphi; k++) {
+            const double gamma = PI_D * j / (s->ngamma - 1), phi = 2.0 * PI_D * k / s->nphi;
+            const double pole = (j == 0 || j == s->ngamma - 1) ? 0.5 : 0.5 + 0.5 * cos(phi) * sin(gamma);
+            s->surface_T_C[j * s->nphi + k] = (float)(250.0 + 120.0 * pole);
+            s->surface_M_A_m[j * s->nphi + k] = (float)(4.0e5 * (1.0 - pole));
+        }
+    for (int i = 0; i < s->nr; i++)
+        for (int k = 0; k < s->nphi; k++) {
+            const double r = (double)i / (s->nr - 1), phi = 2.0 * PI_D * k / s->nphi;
+            const double w = i == 0 ? 0.5 : 0.5 + 0.5 * r * cos(phi);
+            s->slice_T_C[i * s->nphi + k] = (float)(250.0 + 120.0 * w);
+            s->slice_M_A_m[i * s->nphi + k] = (float)(4.0e5 * (1.0 - w));
+        }
+    s->t_s = 8.5;
+    s->omega_rad_s = -1.23;
+    s->T_min_C = 250.0;
+    s->T_max_C = 370.0;
+    s->T_mean_C = 310.0;
+    s->nhist = s->hist_cap = 400;
+    s->hist_t_s = malloc(400 * sizeof(float));
+    s->hist_theta_deg = malloc(400 * sizeof(float));
+    if (!s->hist_t_s || !s->hist_theta_deg) return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    for (int i = 0; i < 400; i++) {
+        const double t = 8.5 * i / 399.0;
+        s->hist_t_s[i] = (float)t;
+        s->hist_theta_deg[i] = (float)(30.0 + 35.0 * cos(2.6 * t) * exp(-0.12 * t));
+    }
+    return cpd_ok();
+}
+
+typedef struct golden_case {
+    const char *name;
+    int layout, cutaway;
+} golden_case;
+
+static cpd_status build_case(int which, cpd_scene *s)
+{
+    switch (which) {
+    case 0: { /* cold bob at the magnet: theta = 30 deg, T = 25 C, fully magnetized */
+        cpd_status st = cpd_scene_make_uniform(s, 6, 13, 24, 30.0 * PI_D / 180.0, 25.0f, 4.9e5f);
+        s->t_s = 1.0;
+        return st;
+    }
+    case 1: { /* hot bob at the bottom: theta = 0, T = 360 C (above Tc), |M| = 0, heater off */
+        cpd_status st = cpd_scene_make_uniform(s, 6, 13, 24, 0.0, 360.0f, 0.0f);
+        s->t_s = 2.0;
+        s->omega_rad_s = 0.8;
+        return st;
+    }
+    default: return demo_scene(s);
+    }
+}
+
+static void mkdir_p(const char *dir)
+{
+    char tmp[512];
+    snprintf(tmp, sizeof tmp, "%s", dir);
+    for (char *p = tmp + 1; *p; p++)
+        if (*p == '/') {
+            *p = '\0';
+            mkdir(tmp, 0755);
+            *p = '/';
+        }
+    mkdir(tmp, 0755);
+}
+
+int main(void)
+{
+    if (!cpdr_available()) {
+        printf("skip: this curiepend was built without OSMesa\n");
+        return 77;
+    }
+    const golden_case cases[] = {
+        {"cold_at_magnet", 1, 0},
+        {"hot_at_bottom", 1, 0},
+        {"split", 0, 0},
+        {"split_cutaway", 0, 1},
+    };
+    const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
+    mkdir_p(CPD_TEST_TMP);
+    static uint8_t frame[W * H * 4], diff[W * H * 4];
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const cpdr_options o = {W, H, 4, cases[c].layout, cases[c].cutaway, CPDR_BACKEND_OSMESA, NULL};
+        cpdr_renderer *r = NULL;
+        cpd_status st = cpdr_create(&o, &r);
+        if (st.code) {
+            printf("skip: cannot create the renderer: %s\n", st.msg);
+            return 77;
+        }
+        if (c == 0) printf("renderer: %s\n", cpdr_info(r));
+        cpd_scene s;
+        st = build_case(c < 2 ? (int)c : 2, &s);
+        CHECK(st.code == CPD_OK, "%s: scene: %s", cases[c].name, st.msg);
+        st = cpdr_draw(r, &s, frame);
+        CHECK(st.code == CPD_OK, "%s: draw: %s", cases[c].name, st.msg);
+        cpd_scene_destroy(&s);
+        cpdr_destroy(r);
+        if (st.code) continue;
+
+        char golden[512], actual[512], diffp[512];
+        snprintf(golden, sizeof golden, "%s/golden/%s.png", CPD_TEST_DATA, cases[c].name);
+        snprintf(actual, sizeof actual, "%s/%s.png", CPD_TEST_TMP, cases[c].name);
+        snprintf(diffp, sizeof diffp, "%s/%s_diff.png", CPD_TEST_TMP, cases[c].name);
+        if (regen) {
+            char dir[512];
+            snprintf(dir, sizeof dir, "%s/golden", CPD_TEST_DATA);
+            mkdir_p(dir);
+            const cpdio_png_opts po = {9, 2};
+            st = cpdio_png_write(golden, frame, W, H, &po);
+            CHECK(st.code == CPD_OK, "%s: writing the golden: %s", cases[c].name, st.msg);
+            printf("%s: regenerated %s\n", cases[c].name, golden);
+            continue;
+        }
+        uint8_t *ref = NULL;
+        int rw = 0, rh = 0;
+        st = cpdio_png_read(golden, &ref, &rw, &rh);
+        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1)", cases[c].name, st.msg);
+        if (st.code) continue;
+        CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
+        if (rw == W && rh == H) {
+            const cpdio_diff_opts dopt = {0, 0.0}; /* exact */
+            cpdio_diff_result res;
+            st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
+            CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
+            printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name, res.differing,
+                   res.total, res.max_channel_diff, res.psnr_db);
+            CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual, diffp);
+            if (!res.match) {
+                cpdio_png_write(actual, frame, W, H, NULL);
+                cpdio_png_write(diffp, diff, W, H, NULL);
+            }
+        }
+        free(ref);
+    }
+    return check_exit("test_render_golden");
+}
