@@ -21,10 +21,10 @@
  *   worse than the naive sum.
  * - arctans: atan(u / v) = arg(v + i u) for v >= 0 (flip both signs if v < 0), and a
  *   signed sum of args is the arg of a product of complex numbers (conjugated where
- *   S < 0).  The product is accumulated with a winding count (each factor lies in the
- *   closed right half plane, so one step wraps at most once), then one atan2 per
- *   component: 3 atan2 per point, not 24.  A zero denominator gives the factor
- *   (0, u) = +-pi/2; 0/0 gives the factor (1, 0) = 0, as MODEL.md §6 prescribes.
+ *   S < 0).  Factors are paired along z first (a pair of right-half-plane numbers
+ *   cannot wrap), then the four pairs are multiplied with a winding count, then one
+ *   atan2 per component: 3 atan2 per point, not 24.  A zero denominator gives the
+ *   factor (0, u) = +-pi/2; 0/0 gives the factor (1, 0) = 0, as MODEL.md §6 prescribes.
  * - gradient: the tensor of derivatives of the matrix above is fully symmetric and
  *   traceless (B = -grad of a harmonic scalar potential, linear in J), so 7 sums fix
  *   all 18 derivatives:
@@ -37,9 +37,12 @@
  *
  * The kernel runs on blocks of CPD_FIELD_LANES points in structure-of-arrays form in a
  * `#pragma omp simd` loop (the file is compiled with -fopenmp-simd -fno-math-errno),
- * so gcc calls glibc's vector log/atan2 (libmvec).  Single-point calls go through
- * the same block kernel (the point repeated in every lane), so a point gets
- * bit-identical results whether it is evaluated alone or in a batch.
+ * so gcc vectorizes it across points, calling glibc's vector log (libmvec); atan2 is
+ * inline (kernel_atan2).  Single-point calls go through the same block kernel (the
+ * point repeated in every lane), so a point gets bit-identical results whether it is
+ * evaluated alone or in a batch, and B from the field-only kernel equals B from the
+ * field+gradient kernel.  Far from the magnet a quadrature replaces the closed form
+ * (see far_sums).
  *
  * Range: products of up to eight lengths are formed, so |p| and the sizes must stay
  * well inside 1e18 m (and above 1e-18 m from an edge) to avoid over/underflow. */
@@ -58,10 +61,17 @@
     !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                           \
     (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
 extern double log(double) __attribute__((__simd__("notinbranch")));
-extern double atan2(double, double) __attribute__((__simd__("notinbranch")));
 #endif
 
 #define CPD_FIELD_LANES 4 /* points per kernel block */
+
+/* the corner loops must be unrolled before vectorization, so that gcc vectorizes the
+ * loop over the lanes of a block and not these (the pragma is gcc's; others ignore it) */
+#if defined(__GNUC__) && !defined(__clang__)
+#define CPD_UNROLL2 _Pragma("GCC unroll 2")
+#else
+#define CPD_UNROLL2
+#endif
 
 /* per-point sums the kernel produces (structure of arrays, one row per quantity) */
 enum {
@@ -75,45 +85,98 @@ enum {
     SUM_COUNT = SUM_LXZ + 1
 };
 
-/* running product for one arctan sum: P = Pr + i Pi and its winding count */
+/* a complex number for the arctan sums */
+typedef struct cplx {
+    double re, im;
+} cplx;
+
+/* one arctan factor atan(u / v) = arg(|v|, u sign v); the caller passes re = |v| and
+ * im = u sign v.  0/0 -> (1, 0), i.e. 0 (MODEL.md §6); a zero re alone gives +-pi/2. */
+static inline __attribute__((always_inline)) cplx arg_factor(double re, double im)
+{
+    const cplx f = {(re + fabs(im) == 0.0) ? 1.0 : re, im};
+    return f;
+}
+
+/* a pair of factors whose S differ in sign: p conj(q), or its conjugate when the first
+ * S < 0.  Both lie in the closed right half plane, so the pair's arg is the difference
+ * of theirs without wrapping, and the sign of its im is exact (a sum of products of
+ * equal signs), so +-pi come out with the right sign. */
+static inline __attribute__((always_inline)) cplx arg_pair(cplx p, cplx q, int first_pos)
+{
+    const double re = p.re * q.re + p.im * q.im;
+    const double im = p.im * q.re - p.re * q.im;
+    const cplx r = {re, first_pos ? im : -im};
+    return r;
+}
+
+/* running product of pairs with its winding count, in quarter turns */
 typedef struct arg_acc {
-    double re, im, turns;
+    double re, im, quarter_turns;
 } arg_acc;
 
-/* multiply by (re, im) with re >= 0; count the turn when the arg passes +-pi */
-static inline __attribute__((always_inline)) void arg_mul(arg_acc *p, double re, double im)
+/* multiply by f (arg in [-pi, pi]); the arg of the product wraps past +-pi exactly when
+ * both factors' ims have one sign and the product's the other.  With sign values
+ * sp, sf, sn = +-1 (the sign bits atan2 reads at the end, signed zeros included) the
+ * turn is (sp + sf)(1 - sp sn)/4: +1 for (+,+,-), -1 for (-,-,+), else 0; no selects. */
+static inline __attribute__((always_inline)) void arg_mul(arg_acc *p, cplx f)
 {
-    const double nre = p->re * re - p->im * im;
-    const double nim = p->re * im + p->im * re;
-    /* the sign bits decide, the same ones atan2 sees at the end (signed zeros included) */
-    /* (copysign and double selects, not signbit and ints: gcc vectorizes these) */
-    const double p_s = copysign(1.0, p->im), f_s = copysign(1.0, im), n_s = copysign(1.0, nim);
-    const double up = (p_s > 0.0 && f_s > 0.0 && n_s < 0.0) ? 1.0 : 0.0;
-    const double down = (p_s < 0.0 && f_s < 0.0 && n_s > 0.0) ? 1.0 : 0.0;
-    p->turns += up - down;
+    const double nre = p->re * f.re - p->im * f.im;
+    const double nim = p->re * f.im + p->im * f.re;
+    const double sp = copysign(1.0, p->im), sf = copysign(1.0, f.im), sn = copysign(1.0, nim);
+    p->quarter_turns += (sp + sf) * (1.0 - sp * sn);
     p->re = nre;
     p->im = nim;
 }
 
-/* one arctan factor atan(u / v): the complex number (|v|, u sign v), 0/0 -> (1, 0) */
-static inline __attribute__((always_inline)) void arg_factor(arg_acc *p, double u, double v, int conj)
+/* atan2(y, x) in (-pi, pi], inline so that it vectorizes with the rest of the kernel
+ * (glibc's vector atan2 costs more than the whole field otherwise).  Cephes' atan:
+ * reduce |y|/|x| to [0, 0.66] via pi/2 - atan(1/t) or pi/4 + atan((t-1)/(t+1)), then
+ * t + t^3 P(t^2)/Q(t^2); relative error ~1e-16.  Signed zeros and x < 0 as atan2:
+ * the sign of y picks +-pi.  (0, 0) never reaches it (factors are never 0). */
+static inline __attribute__((always_inline)) double kernel_atan2(double y, double x)
 {
-    double re = fabs(v);
-    double im = v < 0.0 ? -u : u;
-    if (re == 0.0 && im == 0.0)
-        re = 1.0;
-    arg_mul(p, re, conj ? -im : im);
+    static const double T3P8 = 2.41421356237309504880; /* tan(3 pi/8) */
+    static const double MOREBITS = 6.123233995736765886130e-17;
+    const double ax = fabs(x), ay = fabs(y);
+    const int big = ay > T3P8 * ax, mid = !big && ay > 0.66 * ax;
+    const double num = big ? -ax : (mid ? ay - ax : ay);
+    const double den = big ? ay : (mid ? ay + ax : ax);
+    const double base = big ? 0.5 * M_PI : (mid ? 0.25 * M_PI : 0.0);
+    const double extra = big ? MOREBITS : (mid ? 0.5 * MOREBITS : 0.0);
+    const double t = num / den, z = t * t;
+    const double P = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z -
+                       7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
+                     6.485021904942025371773e1;
+    const double Q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z +
+                       4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
+                     1.945506571482613964425e2;
+    const double first = base + (t * (z * P / Q) + t + extra); /* atan(|y|/|x|) in [0, pi/2] */
+    const double half = x < 0.0 || (x == 0.0 && copysign(1.0, x) < 0.0) ? M_PI - first : first;
+    return copysign(half, y);
 }
 
 static inline __attribute__((always_inline)) double arg_value(const arg_acc *p)
 {
-    return atan2(p->im, p->re) + 2.0 * M_PI * p->turns;
+    return kernel_atan2(p->im, p->re) + 0.5 * M_PI * p->quarter_turns;
 }
 
-/* per-axis data of one point: the two corner offsets and their squares */
+/* the arctan sum from its four pairs (index pairs 00, 01, 10, 11 of the outer two axes) */
+static inline __attribute__((always_inline)) double arg_sum(cplx p00, cplx p01, cplx p10, cplx p11)
+{
+    arg_acc acc = {p00.re, p00.im, 0.0};
+    arg_mul(&acc, p01);
+    arg_mul(&acc, p10);
+    arg_mul(&acc, p11);
+    return arg_value(&acc);
+}
+
+/* per-axis data of one point */
 typedef struct axis_data {
     double W[2];     /* w - s h for s = +1 (index 0) and s = -1 (index 1) */
     double W2[2];    /* squares */
+    double absW[2];  /* |W| */
+    double sgnW[2];  /* copysign(1, W) */
     double sigma;    /* sign(w), +1 for w >= 0 */
     double wrong[2]; /* 1: G + sigma W = G - |W| would cancel, use R / (G + |W|); else 0 */
 } axis_data;
@@ -123,8 +186,12 @@ static inline __attribute__((always_inline)) axis_data axis_setup(double w, doub
     axis_data d;
     d.W[0] = w - h;
     d.W[1] = w + h;
-    d.W2[0] = d.W[0] * d.W[0];
-    d.W2[1] = d.W[1] * d.W[1];
+    CPD_UNROLL2
+    for (int s = 0; s < 2; s++) {
+        d.W2[s] = d.W[s] * d.W[s];
+        d.absW[s] = fabs(d.W[s]);
+        d.sgnW[s] = copysign(1.0, d.W[s]);
+    }
     d.sigma = w >= 0.0 ? 1.0 : -1.0;
     /* sigma W < 0 only for the corner s = sigma, and only when |w| < h */
     d.wrong[0] = (fabs(w) < h && w >= 0.0) ? 1.0 : 0.0;
@@ -132,25 +199,22 @@ static inline __attribute__((always_inline)) axis_data axis_setup(double w, doub
     return d;
 }
 
-/* accumulators of one point */
+/* accumulators of the log and gradient sums of one point */
 typedef struct sums_acc {
-    arg_acc ax, ay, az;
     double num[3], den[3]; /* log ratio products for L_x, L_y, L_z */
     double d[7];           /* gradient sums, order SUM_Q .. SUM_LXZ */
 } sums_acc;
 
-/* one corner (i, j, k index s = +1 / -1 per axis); S = s1 s2 s3 */
-static inline __attribute__((always_inline)) void corner(sums_acc *acc, const axis_data *ax,
-                                                         const axis_data *ay, const axis_data *az,
-                                                         int i, int j, int k, int grad)
+/* the log and gradient terms of corner (i, j, k) (index s = +1 / -1 per axis), S = s1 s2 s3 */
+static inline __attribute__((always_inline)) void corner_logs(sums_acc *acc, const axis_data *ax,
+                                                              const axis_data *ay, const axis_data *az,
+                                                              int i, int j, int k, double G, int grad)
 {
     const int S_pos = ((i + j + k) & 1) == 0;
-    const double X = ax->W[i], Y = ay->W[j], Z = az->W[k];
     const double X2 = ax->W2[i], Y2 = ay->W2[j], Z2 = az->W2[k];
-    const double G = sqrt(X2 + Y2 + Z2);
 
     /* f = fn / fd for each axis (see the file comment) */
-    const double tx = G + fabs(X), ty = G + fabs(Y), tz = G + fabs(Z);
+    const double tx = G + ax->absW[i], ty = G + ay->absW[j], tz = G + az->absW[k];
     const double fnx = ax->wrong[i] != 0.0 ? Y2 + Z2 : tx, fdx = ax->wrong[i] != 0.0 ? tx : 1.0;
     const double fny = ay->wrong[j] != 0.0 ? X2 + Z2 : ty, fdy = ay->wrong[j] != 0.0 ? ty : 1.0;
     const double fnz = az->wrong[k] != 0.0 ? X2 + Y2 : tz, fdz = az->wrong[k] != 0.0 ? tz : 1.0;
@@ -164,27 +228,26 @@ static inline __attribute__((always_inline)) void corner(sums_acc *acc, const ax
         acc->num[2] *= fdz, acc->den[2] *= fnz;
     }
 
-    /* atan(YZ/(XG)), atan(XZ/(YG)), atan(XY/(ZG)) */
-    arg_factor(&acc->ax, Y * Z, X * G, !S_pos);
-    arg_factor(&acc->ay, X * Z, Y * G, !S_pos);
-    arg_factor(&acc->az, X * Y, Z * G, !S_pos);
-
     if (grad) {
-        /* 1/G and 1/f = fd/fn from one division */
-        const double nyz = fny * fnz;
+        /* 1/G and 1/(G f) = fd / (G fn) from one division */
+        const double X = ax->W[i], Y = ay->W[j], Z = az->W[k];
+        const double nxy = fnx * fny, nyz = fny * fnz, nxz = fnx * fnz;
         const double inv = 1.0 / (G * fnx * nyz);
         const double inv_G = fnx * nyz * inv;
-        const double gx = inv_G * fdx * (G * nyz * inv); /* 1/(G f_x) */
-        const double gy = inv_G * fdy * (G * fnx * fnz * inv);
-        const double gz = inv_G * fdz * (G * fnx * fny * inv);
-        const double s = S_pos ? 1.0 : -1.0;
-        acc->d[0] += s * inv_G;
-        acc->d[1] += s * X * gz;
-        acc->d[2] += s * Y * gz;
-        acc->d[3] += s * X * gy;
-        acc->d[4] += s * Z * gy;
-        acc->d[5] += s * Y * gx;
-        acc->d[6] += s * Z * gx;
+        const double gx = fdx * nyz * inv; /* 1/(G f_x) */
+        const double gy = fdy * nxz * inv;
+        const double gz = fdz * nxy * inv;
+        if (S_pos) {
+            acc->d[0] += inv_G;
+            acc->d[1] += X * gz, acc->d[2] += Y * gz;
+            acc->d[3] += X * gy, acc->d[4] += Z * gy;
+            acc->d[5] += Y * gx, acc->d[6] += Z * gx;
+        } else {
+            acc->d[0] -= inv_G;
+            acc->d[1] -= X * gz, acc->d[2] -= Y * gz;
+            acc->d[3] -= X * gy, acc->d[4] -= Z * gy;
+            acc->d[5] -= Y * gx, acc->d[6] -= Z * gx;
+        }
     }
 }
 
@@ -194,25 +257,48 @@ static inline __attribute__((always_inline)) void point_sums(double x, double y,
                                                              double *o)
 {
     const axis_data ax = axis_setup(x, a), ay = axis_setup(y, b), az = axis_setup(z, c);
-    sums_acc acc = {.ax = {1.0, 0.0, 0.0},
-                    .ay = {1.0, 0.0, 0.0},
-                    .az = {1.0, 0.0, 0.0},
-                    .num = {1.0, 1.0, 1.0},
-                    .den = {1.0, 1.0, 1.0},
-                    .d = {0.0}};
-    corner(&acc, &ax, &ay, &az, 0, 0, 0, grad);
-    corner(&acc, &ax, &ay, &az, 0, 0, 1, grad);
-    corner(&acc, &ax, &ay, &az, 0, 1, 0, grad);
-    corner(&acc, &ax, &ay, &az, 0, 1, 1, grad);
-    corner(&acc, &ax, &ay, &az, 1, 0, 0, grad);
-    corner(&acc, &ax, &ay, &az, 1, 0, 1, grad);
-    corner(&acc, &ax, &ay, &az, 1, 1, 0, grad);
-    corner(&acc, &ax, &ay, &az, 1, 1, 1, grad);
+    double G[2][2][2];
+    CPD_UNROLL2
+    for (int i = 0; i < 2; i++)
+        CPD_UNROLL2
+        for (int j = 0; j < 2; j++)
+            CPD_UNROLL2
+            for (int k = 0; k < 2; k++)
+                G[i][j][k] = sqrt(ax.W2[i] + ay.W2[j] + az.W2[k]);
+
+    sums_acc acc = {.num = {1.0, 1.0, 1.0}, .den = {1.0, 1.0, 1.0}, .d = {0.0}};
+    CPD_UNROLL2
+    for (int i = 0; i < 2; i++)
+        CPD_UNROLL2
+        for (int j = 0; j < 2; j++)
+            CPD_UNROLL2
+            for (int k = 0; k < 2; k++)
+                corner_logs(&acc, &ax, &ay, &az, i, j, k, G[i][j][k], grad);
+
+    /* arctan sums: factors (|X| G, sign(X) Y Z) etc., paired over k (S alternates in k) */
+    cplx px[2][2], py[2][2], pz[2][2];
+    CPD_UNROLL2
+    for (int i = 0; i < 2; i++)
+        CPD_UNROLL2
+        for (int j = 0; j < 2; j++) {
+            const int first_pos = ((i + j) & 1) == 0; /* S of corner (i, j, 0) > 0 */
+            cplx fx[2], fy[2], fz[2];
+            CPD_UNROLL2
+            for (int k = 0; k < 2; k++) {
+                const double g = G[i][j][k];
+                fx[k] = arg_factor(ax.absW[i] * g, ax.sgnW[i] * (ay.W[j] * az.W[k]));
+                fy[k] = arg_factor(ay.absW[j] * g, ay.sgnW[j] * (ax.W[i] * az.W[k]));
+                fz[k] = arg_factor(az.absW[k] * g, az.sgnW[k] * (ax.W[i] * ay.W[j]));
+            }
+            px[i][j] = arg_pair(fx[0], fx[1], first_pos);
+            py[i][j] = arg_pair(fy[0], fy[1], first_pos);
+            pz[i][j] = arg_pair(fz[0], fz[1], first_pos);
+        }
 
     const int L = CPD_FIELD_LANES;
-    o[SUM_AX * L] = arg_value(&acc.ax);
-    o[SUM_AY * L] = arg_value(&acc.ay);
-    o[SUM_AZ * L] = arg_value(&acc.az);
+    o[SUM_AX * L] = arg_sum(px[0][0], px[0][1], px[1][0], px[1][1]);
+    o[SUM_AY * L] = arg_sum(py[0][0], py[0][1], py[1][0], py[1][1]);
+    o[SUM_AZ * L] = arg_sum(pz[0][0], pz[0][1], pz[1][0], pz[1][1]);
     /* term -sigma ln f summed with S */
     o[SUM_LX * L] = -ax.sigma * log(acc.num[0] / acc.den[0]);
     o[SUM_LY * L] = -ay.sigma * log(acc.num[1] / acc.den[1]);
@@ -229,9 +315,21 @@ static inline __attribute__((always_inline)) void point_sums(double x, double y,
 }
 
 /* a block of CPD_FIELD_LANES points (magnet frame) -> sums[SUM_COUNT][LANES] */
+/* On x86-64 the block kernels are also built for AVX2 and picked at load time (an
+ * ifunc): 4 lanes per instruction and 3-operand forms make them ~2.6x faster, the
+ * binary still runs on any x86-64.  No FMA: the arithmetic is the same IEEE operations
+ * in both builds; only glibc's vector log (its SSE or AVX2 variant) may differ in the
+ * last bit between machines with and without AVX2.  -DCPD_FIELD_NO_CLONES turns it off. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(CPD_FIELD_NO_CLONES)
+#define CPD_FIELD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CPD_FIELD_CLONES
+#endif
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunknown-pragmas"
-static void block_sums_field(const double half_m[3], const double *px, const double *py,
+CPD_FIELD_CLONES static void block_sums_field(const double half_m[3], const double *px, const double *py,
                              const double *pz, double *sums)
 {
     const double a = half_m[0], b = half_m[1], c = half_m[2];
@@ -240,7 +338,7 @@ static void block_sums_field(const double half_m[3], const double *px, const dou
         point_sums(px[l], py[l], pz[l], a, b, c, 0, sums + l);
 }
 
-static void block_sums_grad(const double half_m[3], const double *px, const double *py,
+CPD_FIELD_CLONES static void block_sums_grad(const double half_m[3], const double *px, const double *py,
                             const double *pz, double *sums)
 {
     const double a = half_m[0], b = half_m[1], c = half_m[2];
@@ -437,18 +535,24 @@ static void vec_to_global(const cpd_magnet *mag, const double v[3], double out[3
     out[2] = v[2];
 }
 
-/* magnet-frame gradient -> global: R G R^T, R = Rz(tilt) */
+/* magnet-frame gradient -> global: R G R^T, R = Rz(tilt), written out for a rotation
+ * about z (the xy block turns twice, the xz column and zx row once, zz stays) */
 static void grad_to_global(const cpd_magnet *mag, const double g[9], double out[9])
 {
     const double c = mag->cos_tilt, s = mag->sin_tilt;
-    const double R[9] = {c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0};
-    double t[9]; /* R G */
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            t[3 * i + j] = R[3 * i] * g[j] + R[3 * i + 1] * g[3 + j] + R[3 * i + 2] * g[6 + j];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            out[3 * i + j] = t[3 * i] * R[3 * j] + t[3 * i + 1] * R[3 * j + 1] + t[3 * i + 2] * R[3 * j + 2];
+    /* T = R G (rows x, y mix) */
+    const double t00 = c * g[0] - s * g[3], t01 = c * g[1] - s * g[4], t02 = c * g[2] - s * g[5];
+    const double t10 = s * g[0] + c * g[3], t11 = s * g[1] + c * g[4], t12 = s * g[2] + c * g[5];
+    /* T R^T (columns x, y mix) */
+    out[0] = t00 * c - t01 * s;
+    out[1] = t00 * s + t01 * c;
+    out[2] = t02;
+    out[3] = t10 * c - t11 * s;
+    out[4] = t10 * s + t11 * c;
+    out[5] = t12;
+    out[6] = g[6] * c - g[7] * s;
+    out[7] = g[6] * s + g[7] * c;
+    out[8] = g[8];
 }
 
 void cpd_magnet_field(const cpd_magnet *mag, const double p_m[3], double B_T[3])
