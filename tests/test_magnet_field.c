@@ -255,6 +255,26 @@ static void test_naive_random(void)
     CHECK(worst_far <= 1e-13, "far zone vs long double: %.3g", worst_far);
     CHECK(nfar > 100, "too few far points (%d)", nfar);
 
+    /* 1-10 um from an edge, within its span: there a naive G - |W| would cancel
+     * (relative loss ~ 2 W^2 / R ~ 1e8 at 1 um); the long-double sum keeps ~1e-11, so
+     * a 1e-9 bound separates the stable rewrite R / (G + |W|) from the naive one */
+    double worst_edge = 0.0;
+    for (int n = 0; n < 600; n++) {
+        const int axis = n % 3; /* the edge runs along this axis */
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        double p[3], B[3], Bld[3];
+        const double d = pow(10.0, -6.0 + rnd(&s)), ang = 0.5 * M_PI * rnd(&s);
+        const double su = rnd(&s) < 0.5 ? -1.0 : 1.0, sv = rnd(&s) < 0.5 ? -1.0 : 1.0;
+        p[axis] = (2.0 * rnd(&s) - 1.0) * 0.9 * h[axis];
+        p[u] = su * (h[u] + d * cos(ang));
+        p[v] = sv * (h[v] + d * sin(ang));
+        cpd_field_local(h, J, p, B);
+        field_naive_ld(h, J, p, Bld);
+        worst_edge = fmax(worst_edge, diff3(B, Bld) / norm3(Bld));
+    }
+    printf("600 points 1-10 um from an edge vs long-double sum: worst relative %.3g\n", worst_edge);
+    CHECK(worst_edge <= 1e-9, "near edges vs long double: %.3g", worst_edge);
+
     /* the switch to the far form is continuous (both sides agree to ~1e-13) */
     double worst_sw = 0.0;
     for (int n = 0; n < 200; n++) {
