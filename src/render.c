@@ -557,32 +557,40 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
     push_rect(r, tx - 0.5 * lw, y0, tx + 0.5 * lw, y0 + ch, col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 110));
 
-    /* the curve: one quad per pixel column spanning the values in it (connected to the
-     * previous column), so the cost is bounded by the chart width, not by nhist */
+    /* the curve: dense samples (several per pixel column) become one quad per column
+     * spanning its values, so the cost is bounded by the chart width, not by nhist;
+     * sparse samples (one per frame) are joined by straight segments */
     if (!s->hist_t_s || !s->hist_theta_deg || s->nhist < 1) return;
     const rgba8 cc = col8(110, 205, 240, 255);
     const double thick = fmax(1.5, r->h / 360.0);
     const int ncol = (int)cw;
     int cur = -1;
-    double ymin = 0, ymax = 0, yprev = 0;
+    double ymin = 0, ymax = 0, xprev = 0, yprev = 0;
     for (int i = 0; i <= s->nhist; i++) {
         int col = ncol;
-        double y = 0.0;
+        double x = 0.0, y = 0.0;
         if (i < s->nhist) {
             const double th = fmin(fmax((double)s->hist_theta_deg[i], lo), hi);
             y = y0 + ch - (th - lo) / (hi - lo) * ch;
-            col = clampi((int)floor(s->hist_t_s[i] / t_end * cw), 0, ncol - 1);
+            x = x0 + fmin(fmax(s->hist_t_s[i] / t_end, 0.0), 1.0) * cw;
+            col = clampi((int)floor(x - x0), 0, ncol - 1);
         }
         if (col != cur) {
             if (cur >= 0)
                 push_rect(r, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick, x0 + cur + 1 + 0.5 * (thick - 1.0),
                           ymax + 0.5 * thick, cc);
             if (i == s->nhist) break;
-            ymin = ymax = cur >= 0 ? yprev : y;
+            if (cur >= 0 && col > cur + 1) {
+                const double a[2] = {xprev, yprev}, b[2] = {x, y};
+                push_line(r, a, b, thick, cc);
+                ymin = ymax = y;
+            } else
+                ymin = ymax = cur >= 0 ? yprev : y;
             cur = col;
         }
         if (y < ymin) ymin = y;
         if (y > ymax) ymax = y;
+        xprev = x;
         yprev = y;
     }
 }

@@ -70,6 +70,15 @@ static cpd_status build_case(int which, cpd_scene *s)
     case 0: { /* cold bob at the magnet: theta = 30 deg, T = 25 C, fully magnetized */
         cpd_status st = cpd_scene_make_uniform(s, 6, 13, 24, 30.0 * PI_D / 180.0, 25.0f, 4.9e5f);
         s->t_s = 1.0;
+        /* a sparse history (one sample per frame): the chart joins it with segments */
+        s->nhist = s->hist_cap = 11;
+        s->hist_t_s = malloc(11 * sizeof(float));
+        s->hist_theta_deg = malloc(11 * sizeof(float));
+        if (!s->hist_t_s || !s->hist_theta_deg) return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+        for (int i = 0; i <= 10; i++) {
+            s->hist_t_s[i] = 0.1f * (float)i;
+            s->hist_theta_deg[i] = (float)(30.0 + 30.0 * cos(0.3 * i));
+        }
         return st;
     }
     case 1: { /* hot bob at the bottom: theta = 0, T = 360 C (above Tc), |M| = 0, heater off */
