@@ -643,20 +643,66 @@ static const char *shader_source(const char *name)
     return NULL;
 }
 
+/* CURIEPEND_SHADER_DIR=dir reads the shaders from dir/<name> instead of the embedded
+ * copies (to edit shaders without rebuilding); *text is malloc'ed */
+static cpd_status read_shader_file(const char *dir, const char *name, char *path, size_t npath, char **text)
+{
+    snprintf(path, npath, "%s/%s", dir, name);
+    FILE *f = fopen(path, "rb");
+    if (!f) return cpd_error(CPD_ERR_RUNTIME, "shader %s cannot be opened (CURIEPEND_SHADER_DIR=%s)", path, dir);
+    char *buf = NULL;
+    size_t n = 0, cap = 0;
+    for (;;) {
+        if (n + 4096 + 1 > cap) {
+            char *nb = realloc(buf, cap = 2 * cap + 8192);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                return cpd_error(CPD_ERR_RUNTIME, "out of memory reading shader %s", path);
+            }
+            buf = nb;
+        }
+        const size_t got = fread(buf + n, 1, 4096, f);
+        n += got;
+        if (got < 4096) break;
+    }
+    const int err = ferror(f);
+    fclose(f);
+    if (err) {
+        free(buf);
+        return cpd_error(CPD_ERR_RUNTIME, "shader %s: read error", path);
+    }
+    buf[n] = '\0';
+    *text = buf;
+    return cpd_ok();
+}
+
 static cpd_status compile_shader(cpdr_renderer *r, GLenum type, const char *name, GLuint *out)
 {
-    const char *src = shader_source(name);
-    if (!src) return cpd_error(CPD_ERR_RUNTIME, "shader shaders/%s is not embedded in this build", name);
+    char path[512];
+    char *owned = NULL;
+    const char *dir = getenv("CURIEPEND_SHADER_DIR");
+    const char *src;
+    if (dir && *dir) {
+        cpd_status st = read_shader_file(dir, name, path, sizeof path, &owned);
+        if (st.code) return st;
+        src = owned;
+    } else {
+        snprintf(path, sizeof path, "shaders/%s", name);
+        src = shader_source(name);
+        if (!src) return cpd_error(CPD_ERR_RUNTIME, "shader %s is not embedded in this build", path);
+    }
     const GLuint sh = r->gl.CreateShader(type);
     r->gl.ShaderSource(sh, 1, &src, NULL);
     r->gl.CompileShader(sh);
+    free(owned);
     GLint ok = 0;
     r->gl.GetShaderiv(sh, GL_COMPILE_STATUS, &ok);
     if (!ok) {
         char log[400] = "";
         r->gl.GetShaderInfoLog(sh, sizeof log, NULL, log);
         r->gl.DeleteShader(sh);
-        return cpd_error(CPD_ERR_RUNTIME, "shader shaders/%s failed to compile: %s", name, log);
+        return cpd_error(CPD_ERR_RUNTIME, "shader %s failed to compile: %s", path, log);
     }
     *out = sh;
     return cpd_ok();

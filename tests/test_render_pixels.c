@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "check.h"
 #include "colormap.h"
@@ -369,6 +370,51 @@ static void test_magnet(void)
     cpdr_destroy(r);
 }
 
+/* copy shaders/<name> into dir, optionally appending a line that breaks it */
+static int copy_shader(const char *dir, const char *name, const char *append)
+{
+    char src[512], dst[512];
+    snprintf(src, sizeof src, "%s/../../shaders/%s", CPD_TEST_DATA, name);
+    snprintf(dst, sizeof dst, "%s/%s", dir, name);
+    FILE *in = fopen(src, "rb"), *out = fopen(dst, "wb");
+    int ok = in && out;
+    char buf[4096];
+    size_t n;
+    while (ok && (n = fread(buf, 1, sizeof buf, in)) > 0) ok = fwrite(buf, 1, n, out) == n;
+    if (ok && append) ok = fputs(append, out) >= 0;
+    if (in) fclose(in);
+    if (out && fclose(out) != 0) ok = 0;
+    return ok;
+}
+
+/* a shader that does not compile: the message names the file and carries GL's log */
+static void test_shader_error(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/shaders", CPD_TEST_TMP);
+    mkdir(CPD_TEST_TMP, 0755);
+    mkdir(dir, 0755);
+    const char *names[6] = {"flat.vert", "flat.frag", "text.vert", "text.frag", "bob.vert", "bob.frag"};
+    int ok = 1;
+    for (int i = 0; i < 6; i++) ok &= copy_shader(dir, names[i], i == 5 ? "\nvoid broken() { undeclared_thing = 1; }\n" : NULL);
+    CHECK(ok, "copying the shaders to %s", dir);
+    if (!ok) return;
+    setenv("CURIEPEND_SHADER_DIR", dir, 1);
+    cpdr_options o = {W, H, 0, 1, 0, CPDR_BACKEND_OSMESA, NULL};
+    cpdr_renderer *r = NULL;
+    cpd_status st = cpdr_create(&o, &r);
+    printf("broken shader: %s\n", st.msg);
+    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "bob.frag failed to compile") && strstr(st.msg, "undeclared_thing"),
+          "broken bob.frag: code %d msg '%s'", st.code, st.msg);
+    cpdr_destroy(r);
+    /* the same files unbroken render as the embedded ones do */
+    ok = copy_shader(dir, "bob.frag", NULL);
+    st = cpdr_create(&o, &r);
+    CHECK(ok && st.code == CPD_OK, "shaders from CURIEPEND_SHADER_DIR: %s", st.msg);
+    cpdr_destroy(r);
+    unsetenv("CURIEPEND_SHADER_DIR");
+}
+
 /* errors are values with messages that say what was wrong */
 static void test_errors(void)
 {
@@ -425,5 +471,6 @@ int main(void)
     test_cutaway_centre();
     test_magnet();
     test_errors();
+    test_shader_error();
     return check_exit("test_render_pixels");
 }
