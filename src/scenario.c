@@ -167,10 +167,12 @@ static const key_def keys[] = {
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names,
       "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
-    D("output", "T_min_C", T_min_C, 25, -BIG, BIG, 0, "degC", "temperature colour range, low end"),
-    D("output", "T_max_C", T_max_C, 360, -BIG, BIG, 0, "degC", "temperature colour range, high end"),
+    D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
+      "temperature colour range, low end; auto: see README"),
+    D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
+      "temperature colour range, high end; auto: see README"),
     D("output", "M_max_A_m", M_max_A_m, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO, "A/m",
-      "|M| colour range is [0, M_max]; auto = Ms(T_min)"),
+      "|M| colour range is [0, M_max]; auto = Ms at the low end of the T range"),
 };
 
 #undef D
@@ -962,7 +964,10 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
     if (sc->conv_model == CPD_CONV_FIXED && isnan(sc->h_W_m2K))
         return key_error(sc, "convection", "h_W_m2K",
                          "convection.model = fixed needs convection.h_W_m2K");
-    if (!(sc->T_min_C < sc->T_max_C))
+    if (isnan(sc->T_min_C) != isnan(sc->T_max_C))
+        return key_error(sc, "output", isnan(sc->T_min_C) ? "T_min_C" : "T_max_C",
+                         "set both ends of the colour range, or neither (auto)");
+    if (!isnan(sc->T_min_C) && !(sc->T_min_C < sc->T_max_C))
         return key_error(sc, "output", "T_max_C", "the colour range needs T_min_C < T_max_C");
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");

@@ -77,7 +77,7 @@ static void test_defaults(void)
     CHECK(s.trace_every == 1 && s.fps == 30 && s.width_px == 1280 && s.height_px == 720 &&
               s.png_level == 1 && s.layout == CPD_LAYOUT_SPLIT && s.cutaway == 0,
           "output");
-    CHECK(s.T_min_C == 25 && s.T_max_C == 360 && isnan(s.M_max_A_m), "colour ranges");
+    CHECK(isnan(s.T_min_C) && isnan(s.T_max_C) && isnan(s.M_max_A_m), "colour ranges auto");
     cpd_status st = cpd_scenario_validate(&s);
     CHECK(st.code == CPD_OK, "defaults validate: %s", st.msg);
     /* padding is zeroed: two default structs are byte-identical */
@@ -650,8 +650,10 @@ static void test_validate(void)
     expect_invalid(&s, "fixed without h", "convection.h_W_m2K");
     s.h_W_m2K = 10;
     CHECK(cpd_scenario_validate(&s).code == CPD_OK, "fixed with h validates");
-    s = d, s.T_min_C = 360;
+    s = d, s.T_min_C = 360, s.T_max_C = 300;
     expect_invalid(&s, "colour range", "T_min_C < T_max_C");
+    s = d, s.T_min_C = 360;
+    expect_invalid(&s, "half-set colour range", "both ends");
     s = d, s.dt_s = 21;
     expect_invalid(&s, "dt > t_end", "time.dt_s = 21");
     s = d, s.dt_s = 20;
