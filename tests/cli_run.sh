@@ -75,7 +75,48 @@ awk -F, 'NR>1 && $2==300 {print $6}' "$tmp/ft.csv" | awk 'NR>1 && $1>=prev {exit
 [ ! -s "$tmp/ta_stdout.txt" ] && [ "$(wc -l <"$tmp/ta.csv")" = 10 ] && ok "torque-angle --out writes 9 rows" ||
     fail "torque-angle --out: $(cat "$tmp/ta.csv")"
 
-# 6. help texts
+# 6. Ctrl-C: the run stops cleanly, the trace holds whole rows, run_info says incomplete
+"$exe" run --quiet --no-frames --out "$tmp/int" --set time.t_end_s=1000 &
+pid=$!
+for _ in $(seq 50); do [ -f "$tmp/int/scenario.ini" ] && break; sleep 0.1; done
+sleep 0.5
+kill -INT $pid
+wait $pid
+rc=$?
+[ "$rc" = 130 ] && ok "SIGINT exits 130" || fail "SIGINT exit $rc"
+if [ -f "$tmp/int/trace.csv" ] && awk -F, -v n="$(head -n1 "$tmp/int/trace.csv" | awk -F, '{print NF}')" \
+    'NF != n {exit 1}' "$tmp/int/trace.csv" && [ "$(wc -l <"$tmp/int/trace.csv")" -gt 2 ]; then
+    ok "interrupted trace has $(($(wc -l <"$tmp/int/trace.csv") - 1)) whole rows"
+else
+    fail "interrupted trace missing or torn"
+fi
+grep -q "complete = false" "$tmp/int/run_info.ini" && ok "run_info complete = false" || fail "run_info after SIGINT"
+ls "$tmp/int" | grep -q '\.tmp\.' && fail "temporary left after SIGINT" || ok "no temporary after SIGINT"
+
+# 7. frames: count, names, and byte-identical PNGs across runs and llvmpipe thread counts
+frames_args=(--quiet --set time.t_end_s=0.1 --set output.width_px=192 --set output.height_px=108)
+LP_NUM_THREADS=1 "$exe" run "${frames_args[@]}" --out "$tmp/f1" 2>"$tmp/ferr.txt"
+if grep -q "frames need OSMesa" "$tmp/ferr.txt"; then
+    echo "note: this build has no OSMesa; frame checks skipped"
+else
+    nf=$(ls "$tmp/f1/frames" | grep -c '^frame_[0-9]\{5\}\.png$')
+    [ "$nf" = 4 ] && ok "4 frames for 0.1 s at 30 fps (t = 0, 1/30, 2/30, 3/30)" || fail "frames: $nf, want 4"
+    LP_NUM_THREADS=4 "$exe" run "${frames_args[@]}" --out "$tmp/f2"
+    same=1
+    for f in "$tmp"/f1/frames/*.png; do cmp -s "$f" "$tmp/f2/frames/$(basename "$f")" || same=0; done
+    [ "$same" = 1 ] && ok "frames byte-identical with LP_NUM_THREADS 1 and 4" || fail "frames differ between runs"
+    cmp -s "$tmp/f1/trace.csv" "$tmp/f2/trace.csv" && ok "trace identical with frames" || fail "trace differs"
+    grep -q "^gl = .*llvmpipe\|^gl = .*Mesa" "$tmp/f1/run_info.ini" && ok "GL renderer recorded" ||
+        fail "run_info gl: $(grep '^gl' "$tmp/f1/run_info.ini")"
+    "$exe" diff "$tmp/f1/frames/frame_00000.png" "$tmp/f2/frames/frame_00000.png" >/dev/null && ok "diff: frames match" ||
+        fail "diff says frames differ"
+    # a shorter run into the same folder removes the now stale frames
+    "$exe" run "${frames_args[@]}" --set time.t_end_s=0.05 --out "$tmp/f1"
+    nf=$(ls "$tmp/f1/frames" | grep -c '^frame_')
+    [ "$nf" = 2 ] && ok "stale frames removed" || fail "frames after shorter rerun: $nf, want 2"
+fi
+
+# 8. help texts
 for c in run config field sweep bench diff; do
     "$exe" $c --help >"$tmp/help.txt" 2>&1 && grep -qi "usage" "$tmp/help.txt" || fail "$c --help"
 done
