@@ -151,7 +151,7 @@ static const key_def keys[] = {
     I("mesh", "ngamma", ngamma, 13, 3, INT_MAX, KF_MESH, "", "polar nodes, both poles included"),
     I("mesh", "nphi", nphi, 24, 3, INT_MAX, KF_MESH, "", "azimuthal nodes"),
     /* [solver] */
-    I("solver", "picard_max", picard_max, 2, 1, 50, 0, "",
+    I("solver", "picard_max", picard_max, 1, 1, 50, 0, "",
       "radiation re-linearizations per step"),
     D("solver", "picard_tol_K", picard_tol_K, 1e-6, 0, BIG, KF_MIN_OPEN, "K",
       "Picard stop when max |dT| falls below this"),
