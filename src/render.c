@@ -4,9 +4,14 @@
  * per-renderer table through the backend's get_proc_address (no link-time libGL).
  *
  * A frame is a few batched draw calls: flat 2-D geometry under the bob (heater
- * window, swing arc, rod, pivot, magnet), one sphere impostor per view (per-fragment
- * field lookup + colour map, shaders/bob.frag), flat geometry over it (colour bars,
- * strip chart) and one text batch. Vertex arrays are sized at creation; drawing a
+ * window, swing arc, rod, pivot, magnet), two sphere impostors per view (per-fragment
+ * field lookup + colour map, shaders/bob.frag): the bob in the scene and its
+ * magnified close-up (the inset, placed by render_layout.c), flat geometry over them
+ * (inset outline, colour bars, strip chart) and one text batch. The inset uses the same
+ * shader, field texture, colour map, range and theta as the scene's bob, so a value
+ * has the same colour in both and features turn with the material frame alike. With
+ * cutaway on, the scene's bob keeps the surface and the inset shows the slice through
+ * the plane of motion (material z = 0). Vertex arrays are sized at creation; drawing a
  * frame allocates nothing. Pixel rows are emitted top row first by projecting pixel
  * row 0 to GL row 0 (see shaders/flat.vert), so the read-back needs no flip. */
 #include "curiepend/render.h"
@@ -136,6 +141,11 @@ typedef struct prog_bob_loc {
     GLint viewport, mode, theta, radius, range, grid, field, cmap;
 } prog_bob_loc;
 
+typedef struct layout_key {
+    double L_m, bob_radius_m, magnet_center_m[3], magnet_half_m[3], magnet_tilt_rad, heater_min_rad, heater_max_rad;
+    double heater_present;
+} layout_key;
+
 struct cpdr_renderer {
     cpd_glctx *ctx;
     gl_fns gl;
@@ -158,7 +168,12 @@ struct cpdr_renderer {
     text_vtx *text;
     int text_n, text_cap;
     cpdr_glyph_quad *quads;
-    bob_vtx bob[12];
+    bob_vtx bob[24]; /* quad 2 i: the bob in view i; quad 2 i + 1: its inset */
+    /* the layout depends only on the scene's fixed geometry (render_view.h) and
+     * placing the inset costs ~1 ms, so it is kept while that geometry is unchanged */
+    layout_key lay_key;
+    cpdr_frame_layout lay;
+    int lay_valid;
     int overflow; /* a batch ran out of room (a bug: the capacities are worst cases) */
     int gl_loaded; /* every entry point of gl_fns is set */
 };
@@ -476,6 +491,20 @@ static void field_range(const cpd_scene *s, cpdr_field f, float range[2])
     const float *src = f == CPDR_FIELD_MAGNETIZATION ? s->M_range_A_m : s->T_range_C;
     range[0] = src[0];
     range[1] = src[1];
+}
+
+/* the inset's outline ring (just outside the magnified bob) and its label:
+ * "bob, xN", or "slice, xN" when the inset shows the cutaway */
+static void draw_inset_frame(cpdr_renderer *r, const cpdr_view *v)
+{
+    const double w = v->inset_outline_px;
+    push_ring(r, v->inset_c_px, v->inset_r_px + 0.5 * w, w, col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 255));
+    char mag[32], buf[64];
+    snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
+    /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
+    snprintf(buf, sizeof buf, "%s, x%s", r->cutaway ? "slice" : "bob", mag);
+    push_text(r, FONT_LABEL, buf, v->inset_label_px[0], centred_baseline(r, FONT_LABEL, v->inset_label_px[1]), 1,
+              col_rgb(RGB_TEXT, 255));
 }
 
 static void draw_colorbar(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s)
@@ -976,10 +1005,10 @@ const char *cpdr_info(const cpdr_renderer *r)
 static cpd_status check_scene(const cpdr_renderer *r, const cpd_scene *s)
 {
     if (!s) return cpd_error(CPD_ERR_INPUT, "render: scene is NULL");
-    if (s->nphi < 1 || (!r->cutaway && s->ngamma < 2) || (r->cutaway && s->nr < 2))
+    if (s->nphi < 1 || s->ngamma < 2 || (r->cutaway && s->nr < 2))
         return cpd_error(CPD_ERR_INPUT, "render: scene grid ngamma=%d nphi=%d nr=%d too small", s->ngamma, s->nphi, s->nr);
     const int need_T = r->layout != 2, need_M = r->layout != 1;
-    if (!r->cutaway && ((need_T && !s->surface_T_C) || (need_M && !s->surface_M_A_m)))
+    if ((need_T && !s->surface_T_C) || (need_M && !s->surface_M_A_m))
         return cpd_error(CPD_ERR_INPUT, "render: scene has no surface field to draw");
     if (r->cutaway && ((need_T && !s->slice_T_C) || (need_M && !s->slice_M_A_m)))
         return cpd_error(CPD_ERR_INPUT, "render: scene has no slice field for the cutaway view");
@@ -989,16 +1018,14 @@ static cpd_status check_scene(const cpdr_renderer *r, const cpd_scene *s)
     return cpd_ok();
 }
 
-/* the impostor quad of view i (6 vertices at r->bob + 6 i) */
-static void build_bob_quad(cpdr_renderer *r, int i, const cpdr_view *v, const cpd_scene *s)
+/* impostor quad q (6 vertices at r->bob + 6 q): a disc of radius rad_px around c */
+static void build_bob_quad(cpdr_renderer *r, int q, const double c[2], double rad_px)
 {
-    double c[2];
-    cpdr_world_to_px(v, s->bob_center_m[0], s->bob_center_m[1], c);
-    const double R = s->bob_radius_m * v->scale_px_m, e = R + 1.5;
+    const double R = rad_px, e = R + 1.5;
     const double px[4][2] = {{c[0] - e, c[1] - e}, {c[0] + e, c[1] - e}, {c[0] + e, c[1] + e}, {c[0] - e, c[1] + e}};
     static const int order[6] = {0, 1, 2, 0, 2, 3};
     for (int k = 0; k < 6; k++) {
-        bob_vtx *b = &r->bob[6 * i + k];
+        bob_vtx *b = &r->bob[6 * q + k];
         b->x = (float)px[order[k]][0];
         b->y = (float)px[order[k]][1];
         b->lx = (float)((px[order[k]][0] - c[0]) / R);
@@ -1006,11 +1033,21 @@ static void build_bob_quad(cpdr_renderer *r, int i, const cpdr_view *v, const cp
     }
 }
 
-static void draw_bob(cpdr_renderer *r, int i, const cpdr_view *v, const cpd_scene *s)
+/* the bob of view i (quad 2 i) and its inset (quad 2 i + 1) */
+static void build_bob_quads(cpdr_renderer *r, int i, const cpdr_view *v, const cpd_scene *s)
+{
+    double c[2];
+    cpdr_world_to_px(v, s->bob_center_m[0], s->bob_center_m[1], c);
+    build_bob_quad(r, 2 * i, c, s->bob_radius_m * v->scale_px_m);
+    build_bob_quad(r, 2 * i + 1, v->inset_c_px, v->inset_r_px);
+}
+
+/* quad q with the field of view v: the surface (slice = 0) or the slice (slice = 1) */
+static void draw_bob(cpdr_renderer *r, int q, const cpdr_view *v, const cpd_scene *s, int slice, double rad_px)
 {
     gl_fns *gl = &r->gl;
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
-    const int slot = r->cutaway ? (mag ? FIELD_SLICE_M : FIELD_SLICE_T) : (mag ? FIELD_SURF_M : FIELD_SURF_T);
+    const int slot = slice ? (mag ? FIELD_SLICE_M : FIELD_SLICE_T) : (mag ? FIELD_SURF_M : FIELD_SURF_T);
     float range[2];
     field_range(s, v->field, range);
     gl->ActiveTexture(GL_TEXTURE0);
@@ -1018,12 +1055,40 @@ static void draw_bob(cpdr_renderer *r, int i, const cpdr_view *v, const cpd_scen
     gl->ActiveTexture(GL_TEXTURE1);
     gl->BindTexture(GL_TEXTURE_2D, r->tex_cmap[mag ? 1 : 0]);
     gl->ActiveTexture(GL_TEXTURE0);
-    gl->Uniform1i(r->bob_loc.mode, r->cutaway);
+    gl->Uniform1i(r->bob_loc.mode, slice);
     gl->Uniform1f(r->bob_loc.theta, (float)s->theta_rad);
-    gl->Uniform1f(r->bob_loc.radius, (float)(s->bob_radius_m * v->scale_px_m));
+    gl->Uniform1f(r->bob_loc.radius, (float)rad_px);
     gl->Uniform2f(r->bob_loc.range, range[0], range[1]);
-    gl->Uniform2f(r->bob_loc.grid, (float)s->nphi, (float)(r->cutaway ? s->nr : s->ngamma));
-    gl->DrawArrays(GL_TRIANGLES, 6 * i, 6);
+    gl->Uniform2f(r->bob_loc.grid, (float)s->nphi, (float)(slice ? s->nr : s->ngamma));
+    gl->DrawArrays(GL_TRIANGLES, 6 * q, 6);
+}
+
+/* every scene field cpdr_layout_compute reads */
+static layout_key key_of(const cpd_scene *s)
+{
+    layout_key k;
+    memset(&k, 0, sizeof k);
+    k.L_m = s->L_m;
+    k.bob_radius_m = s->bob_radius_m;
+    memcpy(k.magnet_center_m, s->magnet_center_m, sizeof k.magnet_center_m);
+    memcpy(k.magnet_half_m, s->magnet_half_m, sizeof k.magnet_half_m);
+    k.magnet_tilt_rad = s->magnet_tilt_rad;
+    k.heater_min_rad = s->heater_min_rad;
+    k.heater_max_rad = s->heater_max_rad;
+    k.heater_present = s->heater_present;
+    return k;
+}
+
+static cpd_status frame_layout(cpdr_renderer *r, const cpd_scene *s)
+{
+    const layout_key k = key_of(s);
+    if (r->lay_valid && memcmp(&k, &r->lay_key, sizeof k) == 0) return cpd_ok();
+    r->lay_valid = 0;
+    cpd_status st = cpdr_layout_compute(r->w, r->h, r->layout, s, &r->lay);
+    if (st.code) return st;
+    r->lay_key = k;
+    r->lay_valid = 1;
+    return cpd_ok();
 }
 
 cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
@@ -1031,8 +1096,8 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
     if (!r || !rgba) return cpd_error(CPD_ERR_INPUT, "render: renderer or pixel buffer is NULL");
     cpd_status st = check_scene(r, scene);
     if (st.code) return st;
-    cpdr_frame_layout lay;
-    if ((st = cpdr_layout_compute(r->w, r->h, r->layout, scene, &lay)).code) return st;
+    if ((st = frame_layout(r, scene)).code) return st;
+    const cpdr_frame_layout lay = r->lay;
     if ((st = cpd_glctx_make_current(r->ctx)).code) return st;
     gl_fns *gl = &r->gl;
 
@@ -1044,10 +1109,11 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
         draw_swing_arc(r, &lay.view[i], scene);
         draw_rod_and_pivot(r, &lay.view[i], scene);
         draw_magnet(r, &lay.view[i], scene);
-        build_bob_quad(r, i, &lay.view[i], scene);
+        build_bob_quads(r, i, &lay.view[i], scene);
     }
     const int n_under = r->flat_n;
     for (int i = 0; i < lay.nviews; i++) {
+        draw_inset_frame(r, &lay.view[i]);
         draw_colorbar(r, &lay.view[i], scene);
         if (i > 0) push_rect(r, lay.view[i].x - 0.5, lay.view[i].y, lay.view[i].x + 0.5, lay.view[i].y + lay.view[i].h,
                              col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 80));
@@ -1058,12 +1124,11 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
 
     /* field textures: only the ones this layout shows */
     const int need_T = r->layout != 2, need_M = r->layout != 1;
+    if (need_T) upload_field(r, FIELD_SURF_T, scene->surface_T_C, scene->nphi, scene->ngamma);
+    if (need_M) upload_field(r, FIELD_SURF_M, scene->surface_M_A_m, scene->nphi, scene->ngamma);
     if (r->cutaway) {
         if (need_T) upload_field(r, FIELD_SLICE_T, scene->slice_T_C, scene->nphi, scene->nr);
         if (need_M) upload_field(r, FIELD_SLICE_M, scene->slice_M_A_m, scene->nphi, scene->nr);
-    } else {
-        if (need_T) upload_field(r, FIELD_SURF_T, scene->surface_T_C, scene->nphi, scene->ngamma);
-        if (need_M) upload_field(r, FIELD_SURF_M, scene->surface_M_A_m, scene->nphi, scene->ngamma);
     }
 
     gl->BindFramebuffer(GL_FRAMEBUFFER, r->samples ? r->fbo_ms : r->fbo_rs);
@@ -1086,8 +1151,12 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
     gl->UseProgram(r->prog_bob);
     gl->BindVertexArray(r->vao[2]);
     gl->BindBuffer(GL_ARRAY_BUFFER, r->vbo[2]);
-    gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)(6 * lay.nviews * sizeof(bob_vtx)), r->bob);
-    for (int i = 0; i < lay.nviews; i++) draw_bob(r, i, &lay.view[i], scene);
+    gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)(12 * lay.nviews * sizeof(bob_vtx)), r->bob);
+    for (int i = 0; i < lay.nviews; i++) {
+        const cpdr_view *v = &lay.view[i];
+        draw_bob(r, 2 * i, v, scene, 0, scene->bob_radius_m * v->scale_px_m);
+        draw_bob(r, 2 * i + 1, v, scene, r->cutaway, v->inset_r_px);
+    }
 
     gl->UseProgram(r->prog_flat);
     gl->BindVertexArray(r->vao[0]);

@@ -16,6 +16,15 @@ typedef struct cpdr_view {
     double scale_px_m;         /* world metres -> pixels */
     double origin_px[2];       /* pixel position of the pivot (world origin), y down */
     int cbar_x, cbar_y, cbar_w, cbar_h; /* colour bar rectangle [px] */
+    /* magnified close-up of the bob (the inset): a disc in a free corner of the view,
+     * clear of the swing sector, heater window, magnet and colour-bar title; the bob
+     * drawn there has radius inset_r_px = inset_mag * (bob radius in px), inset_mag a
+     * multiple of 0.5 so the "x N" label is exact */
+    double inset_c_px[2];      /* centre (continuous pixel coordinates, y down) */
+    double inset_r_px;         /* radius of the magnified bob [px] */
+    double inset_mag;          /* magnification */
+    double inset_outline_px;   /* outline ring width, drawn just outside inset_r_px */
+    double inset_label_px[2];  /* centre of the label line under the disc */
 } cpdr_view;
 
 typedef struct cpdr_frame_layout {
@@ -37,6 +46,11 @@ typedef struct cpdr_frame_layout {
 /* Swing range the views are framed for (deg): the whole range stays in view. */
 #define CPDR_SWING_MIN_DEG (-60.0)
 #define CPDR_SWING_MAX_DEG 90.0
+
+/* Inset radius as a fraction of the view height: at least MIN (the main scene is
+ * shrunk until it fits), the largest up to MAX that fits at that scale. */
+#define CPDR_INSET_FRAC_MAX 0.35
+#define CPDR_INSET_FRAC_MIN 0.25
 
 /* Text sizes for a frame: HUD ~ 3.4% of the height (24 px at 720), labels ~ 2.6%. */
 void cpdr_font_sizes(int width_px, int height_px, int *hud_px, int *label_px);

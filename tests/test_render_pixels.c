@@ -1,6 +1,7 @@
 /* Exact-pixel checks of the renderer, no golden files (the MuJoCo render_test idea):
  * solid colours land exactly where the camera model (render_view.h) says, and the
- * bob's colour comes from the colour map per fragment in the MATERIAL frame.
+ * bob's colour comes from the colour map per fragment in the MATERIAL frame, in the
+ * scene and in its magnified inset alike.
  * Skipped (77) when this build or this machine cannot render. */
 #include <math.h>
 #include <stdint.h>
@@ -91,23 +92,45 @@ static float value_at_index(int index, const float range[2])
     return value_near_index(index, 0.1f, range);
 }
 
-/* the disc centre (3x3 pixels) shows exactly the colour map's colour for a uniform field */
-static void check_centre_colour(const cpd_scene *s, const cpdr_view *v, cpd_cmap map, float value,
-                                const float range[2], const char *what)
+/* A disc (centre c_px, radius rad_px) at its centre shows exactly the colour map's
+ * colour for a uniform field: the pixel holding the centre and those of its 3x3
+ * neighbours whose centres lie within 0.1 radius (there the shading factor
+ * 0.75 + 0.25 n.z is above 0.9987, under half an 8-bit step; needs rad_px > 7.1). */
+static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map, float value, const float range[2],
+                              const char *what)
 {
     uint8_t want[3];
     cpd_colormap_rgb8(map, cpd_colormap_index(value, range[0], range[1]), want);
-    int cx, cy;
-    world_pixel(v, s->bob_center_m[0], s->bob_center_m[1], &cx, &cy);
-    int bad = 0;
+    const int cx = (int)floor(c_px[0]), cy = (int)floor(c_px[1]);
+    int bad = 0, n = 0;
     for (int dy = -1; dy <= 1; dy++)
-        for (int dx = -1; dx <= 1; dx++)
+        for (int dx = -1; dx <= 1; dx++) {
+            if (hypot(cx + dx + 0.5 - c_px[0], cy + dy + 0.5 - c_px[1]) > 0.1 * rad_px && (dx || dy)) continue;
+            n++;
             if (!same_rgb(px(cx + dx, cy + dy), want)) bad++;
+        }
     const uint8_t *p = px(cx, cy);
-    CHECK(bad == 0, "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of 9 differ", what, cx, cy,
-          p[0], p[1], p[2], cpd_colormap_name(map), cpd_colormap_index(value, range[0], range[1]), want[0], want[1],
-          want[2], bad);
+    CHECK(rad_px > 7.1 && bad == 0, "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of %d differ (radius %.1f px)",
+          what, cx, cy, p[0], p[1], p[2], cpd_colormap_name(map), cpd_colormap_index(value, range[0], range[1]), want[0],
+          want[1], want[2], bad, n, rad_px);
     CHECK(p[3] == 255, "%s: alpha %d", what, p[3]);
+}
+
+/* the scene's bob (its centre and radius from the camera) */
+static void check_centre_colour(const cpd_scene *s, const cpdr_view *v, cpd_cmap map, float value,
+                                const float range[2], const char *what)
+{
+    double c[2];
+    cpdr_world_to_px(v, s->bob_center_m[0], s->bob_center_m[1], c);
+    check_disc_centre(c, s->bob_radius_m * v->scale_px_m, map, value, range, what);
+}
+
+/* the inset: where the layout puts it */
+static void check_inset_centre(const cpdr_view *v, cpd_cmap map, float value, const float range[2], const char *what)
+{
+    char w[160];
+    snprintf(w, sizeof w, "%s, inset", what);
+    check_disc_centre(v->inset_c_px, v->inset_r_px, map, value, range, w);
 }
 
 static void test_uniform_bob(void)
@@ -131,6 +154,7 @@ static void test_uniform_bob(void)
                 char what[96];
                 snprintf(what, sizeof what, "uniform T=%.3f C theta=%g deg msaa=%d", T, thetas_deg[t], msaa);
                 check_centre_colour(&s, &v, CPD_CMAP_INFERNO, T, s.T_range_C, what);
+                check_inset_centre(&v, CPD_CMAP_INFERNO, T, s.T_range_C, what);
                 /* the published table, independently of cpd_colormap_rgb8's rounding */
                 const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
                 int cx, cy;
@@ -201,12 +225,15 @@ static void test_layouts(void)
                 view_of(&s, 0, 0, &v);
                 CHECK(v.field == CPDR_FIELD_TEMPERATURE, "split: left view shows T");
                 check_centre_colour(&s, &v, CPD_CMAP_INFERNO, T, s.T_range_C, "split, left (T)");
+                check_inset_centre(&v, CPD_CMAP_INFERNO, T, s.T_range_C, "split, left (T)");
                 view_of(&s, 0, 1, &v);
                 CHECK(v.field == CPDR_FIELD_MAGNETIZATION, "split: right view shows |M|");
                 check_centre_colour(&s, &v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "split, right (|M|)");
+                check_inset_centre(&v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "split, right (|M|)");
             } else {
                 view_of(&s, 2, 0, &v);
                 check_centre_colour(&s, &v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "magnetization layout");
+                check_inset_centre(&v, CPD_CMAP_VIRIDIS, M, s.M_range_A_m, "magnetization layout");
             }
             /* colour bar: top row is the hot end, bottom row the cold end (exact entries) */
             const cpd_cmap map = v.field == CPDR_FIELD_MAGNETIZATION ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
@@ -246,16 +273,40 @@ static void test_pole_row(void)
     cpdr_destroy(r);
 }
 
+/* the hot side of a disc (centre c_px, radius rad_px) faces material +x, i.e. screen
+ * (cos theta, sin theta) with y up: compare 0.6 radius either way with the table's
+ * end colours times the shading there (1 for the flat slice) */
+static void check_hot_side(const double c_px[2], double rad_px, double theta, int slice, const char *what)
+{
+    const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+    const double ux = cos(theta), uy = sin(theta);
+    const int hx = (int)floor(c_px[0] + 0.6 * rad_px * ux), hy = (int)floor(c_px[1] - 0.6 * rad_px * uy);
+    const int cx = (int)floor(c_px[0] - 0.6 * rad_px * ux), cy = (int)floor(c_px[1] + 0.6 * rad_px * uy);
+    /* shading dims both sides alike (no highlight there), so compare distances */
+    const double f = slice ? 1.0 : 0.75 + 0.25 * sqrt(1.0 - 0.36);
+    double hot_rgb[3], cold_rgb[3];
+    for (int c = 0; c < 3; c++) {
+        hot_rgb[c] = 255.0 * tab[255][c] * f;
+        cold_rgb[c] = 255.0 * tab[0][c] * f;
+    }
+    const uint8_t *ph = px(hx, hy), *pc = px(cx, cy);
+    CHECK(dist2(ph, hot_rgb) <= 12 && dist2(pc, cold_rgb) <= 12,
+          "%s theta=%g deg: material +x side (%d,%d)=(%d,%d,%d) should be hot (%.0f,%.0f,%.0f), -x side (%d,%d)=(%d,%d,%d) cold",
+          what, theta * 180 / PI_D, hx, hy, ph[0], ph[1], ph[2], hot_rgb[0], hot_rgb[1], hot_rgb[2], cx, cy, pc[0], pc[1],
+          pc[2]);
+}
+
 /* The field is attached to the material (MODEL.md section 1): hot where the material
  * phi is near 0 (material +x). At theta = 0 that side faces +x on screen; at theta = 90
- * deg, Rz(90) turns material +x to global +y, so the hot side must be at the top. */
+ * deg, Rz(90) turns material +x to global +y, so the hot side must be at the top --
+ * in the scene's bob and in the inset alike. With cutaway on, the scene's bob keeps
+ * the surface and the inset shows the slice (the same hot/cold halves in both). */
 static void test_material_rotation(int cutaway)
 {
     cpdr_renderer *r = open_renderer(1, 4, cutaway);
     if (!r) return;
-    const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
-    for (int t = 0; t < 2; t++) {
-        const double theta = t == 0 ? 0.0 : 90.0 * PI_D / 180.0;
+    for (int t = 0; t < 3; t++) {
+        const double theta = (t == 0 ? 0.0 : t == 1 ? 90.0 : -50.0) * PI_D / 180.0;
         cpd_scene s;
         cpd_scene_make_uniform(&s, 9, 17, 32, theta, 0.0f, 0.0f);
         const float hot = s.T_range_C[1], cold = s.T_range_C[0];
@@ -268,30 +319,18 @@ static void test_material_rotation(int cutaway)
         if (draw(r, &s)) {
             cpdr_view v;
             view_of(&s, 1, 0, &v);
-            /* material +x direction on screen: (cos theta, sin theta) */
-            const double R = s.bob_radius_m, ux = cos(theta), uy = sin(theta);
-            int hx, hy, cx, cy;
-            world_pixel(&v, s.bob_center_m[0] + 0.6 * R * ux, s.bob_center_m[1] + 0.6 * R * uy, &hx, &hy);
-            world_pixel(&v, s.bob_center_m[0] - 0.6 * R * ux, s.bob_center_m[1] - 0.6 * R * uy, &cx, &cy);
-            /* shading dims both sides alike (no highlight there), so compare distances */
-            const double f = cutaway ? 1.0 : 0.75 + 0.25 * sqrt(1.0 - 0.36);
-            double hot_rgb[3], cold_rgb[3];
-            for (int c = 0; c < 3; c++) {
-                hot_rgb[c] = 255.0 * tab[255][c] * f;
-                cold_rgb[c] = 255.0 * tab[0][c] * f;
-            }
-            const uint8_t *ph = px(hx, hy), *pc = px(cx, cy);
-            CHECK(dist2(ph, hot_rgb) <= 12 && dist2(pc, cold_rgb) <= 12,
-                  "%s theta=%g deg: material +x side (%d,%d)=(%d,%d,%d) should be hot (%.0f,%.0f,%.0f), -x side (%d,%d)=(%d,%d,%d) cold",
-                  cutaway ? "cutaway" : "surface", theta * 180 / PI_D, hx, hy, ph[0], ph[1], ph[2], hot_rgb[0], hot_rgb[1],
-                  hot_rgb[2], cx, cy, pc[0], pc[1], pc[2]);
+            double c[2];
+            cpdr_world_to_px(&v, s.bob_center_m[0], s.bob_center_m[1], c);
+            check_hot_side(c, s.bob_radius_m * v.scale_px_m, theta, 0, cutaway ? "cutaway, scene bob (surface)" : "surface");
+            check_hot_side(v.inset_c_px, v.inset_r_px, theta, cutaway, cutaway ? "cutaway, inset (slice)" : "surface, inset");
         }
         cpd_scene_destroy(&s);
     }
     cpdr_destroy(r);
 }
 
-/* cutaway: the slice's centre rows (0-1, as for the pole) show at the disc centre, exactly */
+/* cutaway: the slice's centre rows (0-1, as for the pole) show at the inset's centre,
+ * exactly, and its outer rows near its rim; the scene's bob shows the surface */
 static void test_cutaway_centre(void)
 {
     cpdr_renderer *r = open_renderer(1, 4, 1);
@@ -299,25 +338,77 @@ static void test_cutaway_centre(void)
     cpd_scene s;
     cpd_scene_make_uniform(&s, 7, 9, 16, -15.0 * PI_D / 180.0, 0.0f, 0.0f);
     const float Tc = value_at_index(140, s.T_range_C), To = value_at_index(240, s.T_range_C);
+    const float Ts = value_at_index(60, s.T_range_C);
     for (int i = 0; i < s.nr; i++)
         for (int k = 0; k < s.nphi; k++) s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
-    for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = To; /* must not show */
+    for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = Ts;
     if (draw(r, &s)) {
         cpdr_view v;
         view_of(&s, 1, 0, &v);
-        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Tc, s.T_range_C, "cutaway centre");
-        /* and the outer rows near the rim */
+        check_inset_centre(&v, CPD_CMAP_INFERNO, Tc, s.T_range_C, "cutaway centre");
+        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Ts, s.T_range_C, "cutaway: the scene's bob shows the surface");
         const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
-        int ox, oy;
-        world_pixel(&v, s.bob_center_m[0] + 0.85 * s.bob_radius_m, s.bob_center_m[1], &ox, &oy);
+        const int ox = (int)floor(v.inset_c_px[0] + 0.85 * v.inset_r_px), oy = (int)floor(v.inset_c_px[1]);
         const uint8_t *p = px(ox, oy);
         const int idx = cpd_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
         int ok = 1;
         for (int c = 0; c < 3; c++) ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
-        CHECK(ok, "cutaway at 0.85 R = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
+        CHECK(ok, "cutaway inset at 0.85 r = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
     }
     cpd_scene_destroy(&s);
     cpdr_destroy(r);
+}
+
+/* The inset is where the layout says and as large as it says: inside at 0.9 r in four
+ * directions (the bob's colour), background just outside its outline on the sides
+ * away from the label; radius = magnification x the scene bob's radius; its outline
+ * ring (dim grey) between; and it sits clear of the scene's bob over the swing. */
+static void test_inset_geometry(void)
+{
+    for (int layout = 0; layout <= 1; layout++) {
+        cpdr_renderer *r = open_renderer(layout, 4, 0);
+        if (!r) return;
+        cpd_scene s;
+        cpd_scene_make_uniform(&s, 6, 9, 16, 25.0 * PI_D / 180.0, 0.0f, 0.0f);
+        const float T = value_at_index(170, s.T_range_C), M = value_at_index(90, s.M_range_A_m);
+        for (int i = 0; i < s.ngamma * s.nphi; i++) {
+            s.surface_T_C[i] = T;
+            s.surface_M_A_m[i] = M;
+        }
+        if (draw(r, &s)) {
+            for (int i = 0; i < (layout == 0 ? 2 : 1); i++) {
+                cpdr_view v;
+                view_of(&s, layout, i, &v);
+                const double *c = v.inset_c_px, rad = v.inset_r_px;
+                printf("layout %d view %d: inset centre (%.1f, %.1f) radius %.1f px = %.3f of the view height, x%.1f; scene bob %.1f px\n",
+                       layout, i, c[0], c[1], rad, rad / v.h, v.inset_mag, s.bob_radius_m * v.scale_px_m);
+                CHECK(fabs(rad - v.inset_mag * s.bob_radius_m * v.scale_px_m) < 1e-9 && v.inset_mag == floor(2 * v.inset_mag) / 2,
+                      "radius %.3f = x%.2f the scene bob's %.3f px", rad, v.inset_mag, s.bob_radius_m * v.scale_px_m);
+                CHECK(rad >= CPDR_INSET_FRAC_MIN * v.h && rad <= CPDR_INSET_FRAC_MAX * v.h, "inset radius %.1f of view height %d", rad, v.h);
+                const double dir[4][2] = {{1, 0}, {-1, 0}, {0, -1}, {0, 1}};
+                for (int d = 0; d < 4; d++) {
+                    const int ix = (int)floor(c[0] + 0.9 * rad * dir[d][0]), iy = (int)floor(c[1] + 0.9 * rad * dir[d][1]);
+                    CHECK(!same_rgb(px(ix, iy), BG), "view %d: inside the inset at 0.9 r (%d,%d) is background", i, ix, iy);
+                    if (d == 3) continue; /* the label is below */
+                    const double out = rad + v.inset_outline_px + 2.0;
+                    const int ox = (int)floor(c[0] + out * dir[d][0]), oy = (int)floor(c[1] + out * dir[d][1]);
+                    CHECK(same_rgb(px(ox, oy), BG), "view %d: just outside the inset (%d,%d) = (%d,%d,%d), want background", i,
+                          ox, oy, px(ox, oy)[0], px(ox, oy)[1], px(ox, oy)[2]);
+                }
+                /* the inset never covers the scene's bob anywhere on its swing */
+                double worst = INFINITY;
+                for (int k = 0; k <= 60; k++) {
+                    const double th = (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D / 180.0;
+                    double b[2];
+                    cpdr_world_to_px(&v, s.L_m * sin(th), -s.L_m * cos(th), b);
+                    worst = fmin(worst, hypot(b[0] - c[0], b[1] - c[1]) - rad - s.bob_radius_m * v.scale_px_m);
+                }
+                CHECK(worst > v.inset_outline_px, "view %d: inset and swinging bob %.1f px apart", i, worst);
+            }
+        }
+        cpd_scene_destroy(&s);
+        cpdr_destroy(r);
+    }
 }
 
 /* magnet: N half (on the +magnetization side) red, S half blue, the boundary through
@@ -469,6 +560,7 @@ int main(void)
     test_material_rotation(0);
     test_material_rotation(1);
     test_cutaway_centre();
+    test_inset_geometry();
     test_magnet();
     test_errors();
     test_shader_error();
