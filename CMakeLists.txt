@@ -51,7 +51,7 @@ target_include_directories(curiepend_core PUBLIC ${CMAKE_SOURCE_DIR}/include PRI
 target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(curiepend_core PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} PkgConfig::INIH PUBLIC ${M_LIBRARY})
 # the field kernel may use vector math (libmvec) without errno
-set_source_files_properties(src/magnet_field.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
+set_source_files_properties(src/magnet_field.c src/magnetization.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
 
 # ---- files: PNG, CSV, colour maps (GL-free) ----
 add_library(curiepend_io STATIC

@@ -89,25 +89,23 @@ void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad
     }
     cpd_node_positions(m, theta_rad, s->pos_m);
     cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m, s->B_T, s->G_T_m);
-    int itmax = 0;
+    double *H = s->H_A_m;
     for (int i = 0; i < n; i++) {
         const double *B = s->B_T + 3 * i;
-        const double Bmag = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]);
-        const double Ms = cpd_mag_Ms(&m->law, T_K[i]);
-        int it = 0;
-        /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous
-         * |M| is the warm start */
-        const double mabs = cpd_mag_solve(&m->law, Ms, Bmag / CPD_MU0, s->Mabs_A_m[i], &it);
-        if (it > itmax)
-            itmax = it;
-        const double sc = Bmag > 0.0 ? mabs / Bmag : 0.0;
+        H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
+    }
+    /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous |M| is
+     * the warm start */
+    cpd_mag_solve_n(&m->law, n, T_K, H, s->Mabs_A_m, &s->diag.mag_iterations_max);
+    for (int i = 0; i < n; i++) {
+        const double *B = s->B_T + 3 * i;
+        const double Bmag = H[i] * CPD_MU0;
+        const double sc = Bmag > 0.0 ? s->Mabs_A_m[i] / Bmag : 0.0;
         double *M = s->M_A_m + 3 * i;
         M[0] = sc * B[0];
         M[1] = sc * B[1];
         M[2] = sc * B[2];
-        s->Mabs_A_m[i] = mabs;
     }
-    s->diag.mag_iterations_max = itmax;
 }
 
 void cpd_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
@@ -277,6 +275,7 @@ static cpd_status state_create(const cpd_model *m, cpd_state *s, int with_therma
     int fail = 0;
     s->T_K = xcalloc(n, sizeof(double), &fail);
     s->T_new_K = xcalloc(n, sizeof(double), &fail);
+    s->H_A_m = xcalloc(n, sizeof(double), &fail);
     s->M_A_m = xcalloc(3 * n, sizeof(double), &fail);
     s->Mabs_A_m = xcalloc(n, sizeof(double), &fail);
     s->h_W_m2K = xcalloc((size_t)m->grid.nsurf, sizeof(double), &fail);
@@ -338,6 +337,7 @@ void cpd_state_destroy(cpd_state *s)
         cpd_thermal_destroy(s->thermal);
     free(s->T_K);
     free(s->T_new_K);
+    free(s->H_A_m);
     free(s->M_A_m);
     free(s->Mabs_A_m);
     free(s->h_W_m2K);

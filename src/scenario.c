@@ -147,7 +147,7 @@ static const key_def keys[] = {
     E("time", "scheme", scheme, CPD_SCHEME_PAPER, scheme_names,
       "paper (torque at theta_n held, MODEL.md §5) or heun (stricter, see README)"),
     /* [mesh] (MODEL.md §3, grid.h); upper bounds come from the node count */
-    I("mesh", "nr", nr, 10, 2, INT_MAX, KF_MESH, "", "radial nodes, centre and surface included"),
+    I("mesh", "nr", nr, 9, 2, INT_MAX, KF_MESH, "", "radial nodes, centre and surface included"),
     I("mesh", "ngamma", ngamma, 13, 3, INT_MAX, KF_MESH, "", "polar nodes, both poles included"),
     I("mesh", "nphi", nphi, 24, 3, INT_MAX, KF_MESH, "", "azimuthal nodes"),
     /* [solver] */

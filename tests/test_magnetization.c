@@ -67,8 +67,38 @@ static void test_limits(void)
     CHECK(cpd_mag_solve(&law, Ms, 0.7 * Ms, -1.0, NULL) < Ms * tanh(0.7), "N > 0 lowers M");
 }
 
+static void test_batched(void)
+{
+    /* the vectorized batch agrees with the scalar solve to the tolerance, with and
+     * without warm starts, across Tc and down to zero field */
+    enum { NB = 1000 };
+    double T[NB], H[NB], m[NB], w[NB];
+    for (int i = 0; i < NB; i++) {
+        T[i] = 300.0 + 0.35 * i;          /* crosses Tc = 631.15 K */
+        H[i] = i % 7 == 0 ? 0.0 : 10.0 * pow(1.013, i);
+        m[i] = -1.0;
+        w[i] = (i % 3 == 0) ? -1.0 : 0.7 * cpd_mag_Ms(&law, T[i]);
+    }
+    int it = 0;
+    cpd_mag_solve_n(&law, NB, T, H, m, &it);
+    cpd_mag_solve_n(&law, NB, T, H, w, NULL);
+    double worst = 0.0;
+    for (int i = 0; i < NB; i++) {
+        const double Ms = cpd_mag_Ms(&law, T[i]);
+        const double ref = cpd_mag_solve(&law, Ms, H[i], -1.0, NULL);
+        const double e = Ms > 0.0 ? fmax(fabs(m[i] - ref), fabs(w[i] - ref)) / Ms : fabs(m[i]) + fabs(w[i]);
+        if (e > worst)
+            worst = e;
+        if (Ms == 0.0 || H[i] == 0.0)
+            CHECK(m[i] == 0.0 && w[i] == 0.0, "batched zero at T %g H %g", T[i], H[i]);
+    }
+    printf("batched vs scalar: worst |dm|/Ms %.3g (max iterations %d)\n", worst, it);
+    CHECK(worst <= 4e-12, "batched agrees with scalar: %g", worst);
+}
+
 int main(void)
 {
+    test_batched();
     test_Ms();
     test_solve();
     test_limits();

@@ -26,6 +26,12 @@ double cpd_mag_Ms(const cpd_mag_law *law, double T_K);
  * Returns m [A/m]; *iters (optional) gets the Newton iterations used. */
 double cpd_mag_solve(const cpd_mag_law *law, double Ms_A_m, double H_A_m, double m_guess, int *iters);
 
+/* Batched: n nodes with temperatures T and field magnitudes H; m_inout holds the warm
+ * starts (negative = none) and receives |M|. Two vectorized Newton steps per node,
+ * the scalar safeguarded solve where they do not meet the tolerance. */
+void cpd_mag_solve_n(const cpd_mag_law *law, int n, const double *T_K, const double *H_A_m, double *m_inout,
+                     int *iters_max);
+
 /* The residual m - Ms tanh((H - N m)/Ms), for tests. */
 double cpd_mag_residual(const cpd_mag_law *law, double Ms_A_m, double H_A_m, double m);
 

@@ -89,6 +89,7 @@ typedef struct cpd_state {
     /* workspace (owned) */
     cpd_thermal *thermal;
     double *T_new_K;            /* (n) */
+    double *H_A_m;              /* |H_ext| per node (n) */
     double *h_W_m2K;            /* (nsurf) */
     double *pos_m;              /* node positions, global frame (3n) */
     double *B_T;                /* (3n) */
