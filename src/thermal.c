@@ -28,10 +28,11 @@
  * wavenumber m = 0 .. nphi/2 (the azimuthal edges add 2 (1 - cos(2 pi m/nphi)) k g to
  * the diagonal; the caps and the centre couple to the phi-mean only, i.e. to m = 0).
  * Each of these small SPD systems is factored once by CHOLMOD (simplicial LL', AMD) at
- * create; the factors are copied so a step calls no library and allocates nothing.
- * Measured against one CHOLMOD factor of the whole 3-D matrix: that factor has ~128k
- * nonzeros at the default 2395 nodes (METIS; 156k AMD) and one solve costs ~170 us,
- * while the per-mode factors hold ~12k and the DFT-solve-DFT costs ~20 us. */
+ * create; the factors are copied, so a step calls no library and allocates nothing.
+ * Why not one factor of the 3-D matrix: at the default 2395 nodes it holds 127k (METIS)
+ * to 156k (AMD) nonzeros and its best solve (cholmod_solve2) takes ~90 us, three per
+ * step; the mode factors hold 8.4k and DFT + solves + inverse DFT take ~18 us (2.1 GHz
+ * EPYC, -O2).  A step there costs ~80 us with 3 CG iterations (cg_rtol 1e-13). */
 #include "curiepend/thermal.h"
 
 #include <cholmod.h>
@@ -70,7 +71,7 @@ struct cpd_thermal {
     int *single;   /* node of each cap and the centre, mode-0 unknown nrr + s (nsingle) */
     int *ringbase; /* node of ring rho at k = 0 (nrr) */
     v2d *W;        /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
-    v2d *fold;     /* transform scratch (npair) */
+    v2d *fold;     /* transform scratch (3 npair) */
     int n0;        /* mode 0: unknowns nrr + nsingle */
     int *pinv0, *Lp0, *Li0; /* position of unknown u in the factor's order (n0), pattern */
     double *Lx0, *Linv0, *y0;
@@ -104,6 +105,9 @@ static cpd_status check_param(const char *name, double v, int positive)
                          positive ? ">" : ">=");
     return cpd_ok();
 }
+
+static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z);
+static void conduct(const cpd_thermal *th, const double *restrict x, double *restrict y);
 
 /* ring (returns -1, sets rho = (i-1) nring + j-1 and k) or cap/centre (returns s) */
 static int classify(const cpd_thermal *th, int node, int *rho, int *k)
@@ -203,8 +207,12 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
                              "thermal: the conduction matrix is not positive definite (mode %d, column %d)", m, col);
         return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD factorization failed (mode %d, status %d)", m, s);
     }
-    /* simplicial, packed, LL': the form the solves in precond read */
-    if (!cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, L, cc) || !L->is_ll || L->is_super) {
+    /* simplicial, packed, LL' with the diagonal first in each column: the form the solves
+     * in precond read */
+    int ok = cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, L, cc) && L->is_ll && !L->is_super;
+    for (int j = 0; ok && j < nm; j++)
+        ok = ((const int *)L->i)[((const int *)L->p)[j]] == j;
+    if (!ok) {
         int s = cc->status;
         cholmod_free_factor(&L, cc);
         return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD could not convert the factor (mode %d, status %d)", m,
@@ -229,8 +237,8 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     const int H = th->npair;
     th->single = malloc(sizeof(int) * (size_t)th->nsingle);
     th->ringbase = malloc(sizeof(int) * (size_t)(th->nrr ? th->nrr : 1));
-    th->W = malloc(sizeof(v2d) * (size_t)(H ? H * H : 1));
-    th->fold = malloc(sizeof(v2d) * (size_t)(H ? H : 1));
+    th->W = malloc(sizeof(v2d) * (H ? (size_t)H * (size_t)H : 1));
+    th->fold = malloc(sizeof(v2d) * 3 * (size_t)(H ? H : 1));
     double *dref = malloc(sizeof(double) * (size_t)th->n);
     if (!th->single || !th->ringbase || !th->W || !th->fold || !dref) {
         free(dref);
@@ -245,8 +253,8 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     th->single[2 * th->nsh] = 0;
     for (int m = 1; m <= H; m++)
         for (int k = 1; k <= H; k++) {
-            double a = 2.0 * M_PI * ((m * k) % N) / N; /* reduced first: exact arguments */
-            th->W[(m - 1) * H + k - 1] = (v2d){sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a)};
+            double a = 2.0 * M_PI * (double)(((long long)m * k) % N) / N; /* reduced first: exact */
+            th->W[(size_t)(m - 1) * H + k - 1] = (v2d){sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a)};
         }
     th->sref = th->p.h_ref_W_m2K + 4.0 * th->p.emissivity * CPD_SIGMA_SB * pow(th->p.T_ref_K, 3);
     for (int i = 0; i < th->n; i++)
@@ -428,6 +436,24 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
         thermal_free(th);
         return st;
     }
+    /* the CG of a step takes A_ref p from a recursion that holds only if precond inverts
+     * A_ref exactly (it does, to ~5e-16, when the grid is rotation-invariant): check once */
+    double *x = th->d, *y = th->r, *zz = th->z, ex = 0.0, xx = 0.0;
+    for (int i = 0; i < n; i++)
+        x[i] = sin(1.0 + 0.7 * i);
+    conduct(th, x, y);
+    for (int i = 0; i < n; i++)
+        y[i] += (th->Cdt[i] + (i >= th->first_surface ? th->area[i - th->first_surface] * th->sref : 0.0)) * x[i];
+    precond(th, y, zz);
+    for (int i = 0; i < n; i++)
+        ex += (zz[i] - x[i]) * (zz[i] - x[i]), xx += x[i] * x[i];
+    if (!(ex <= 1e-20 * xx)) {
+        thermal_free(th);
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "thermal: the azimuthal factorization does not invert the reference matrix "
+                         "(relative error %g): the grid is not rotation-invariant in phi",
+                         sqrt(ex / xx));
+    }
     *out = th;
     return cpd_ok();
 }
@@ -488,17 +514,20 @@ static void solveb(const cpd_thermal *th)
 
 /* z = A_ref^{-1} r: real DFT over phi per ring, a solve per wavenumber, inverse DFT.
  * The transform folds x_k with x_{N-k}: (x_k + x_{N-k}, x_k - x_{N-k}) times the
- * (cos, sin) table gives the (cos, sin) coefficients of every wavenumber together,
- * (N/2)^2 two-lane products per ring instead of N^2. */
+ * (cos, sin) table gives the (cos, sin) coefficients of every wavenumber together.
+ * For even N = 2M it folds again, k with M - k, whose table entries are (-1)^m (C, -S):
+ * even and odd m then each need half the k.  (N/2)(N/4) two-lane products per ring
+ * instead of the N^2 of the plain DFT. */
 static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z)
 {
     const int N = th->nphi, H = th->npair, B = th->nblk, nrr = th->nrr, even = (N % 2 == 0);
+    const int M = N / 2, K2 = even ? (M - 1) / 2 : H, mid = even && M % 2 == 0 ? M / 2 - 1 : -1;
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
     const v2d *restrict W = th->W;
-    v2d *restrict f = th->fold;
+    v2d *restrict f = th->fold, *restrict gp = th->fold + H, *restrict gm = th->fold + 2 * H;
     for (int rho = 0; rho < nrr; rho++) {
         const double *x = r + th->ringbase[rho];
-        const double x0 = x[0], xh = even ? x[N / 2] : 0.0;
+        const double x0 = x[0], xh = even ? x[M] : 0.0;
         double se = 0.0, ae = 0.0; /* sum and alternating sum of the folded evens */
         for (int k = 1; k <= H; k++) {
             double e = x[k] + x[N - k];
@@ -508,15 +537,31 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
         }
         th->y0[th->pinv0[rho]] = (x0 + xh + se) * rsN;
         v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
-        for (int m = 1; m <= H; m++) {
-            const v2d *Wm = W + (size_t)(m - 1) * H;
-            v2d acc = {s2N * (x0 + (m % 2 ? -xh : xh)), 0.0};
-            for (int k = 0; k < H; k++)
-                acc += f[k] * Wm[k];
-            yr[m - 1] = acc;
+        if (even) {
+            for (int k = 0; k < K2; k++) { /* k+1 with M-(k+1) */
+                v2d a = f[k], b = f[M - 2 - k];
+                gp[k] = (v2d){a[0] + b[0], a[1] - b[1]};
+                gm[k] = (v2d){a[0] - b[0], a[1] + b[1]};
+            }
+            for (int m = 1; m <= H; m++) {
+                const v2d *Wm = W + (size_t)(m - 1) * H, *g = (m % 2) ? gm : gp;
+                v2d acc = {s2N * (x0 + (m % 2 ? -xh : xh)), 0.0};
+                for (int k = 0; k < K2; k++)
+                    acc += g[k] * Wm[k];
+                if (mid >= 0)
+                    acc += f[mid] * Wm[mid];
+                yr[m - 1] = acc;
+            }
+            yr[B - 1] = (v2d){(x0 + (M % 2 ? -xh : xh) + ae) * rsN, 0.0};
+        } else {
+            for (int m = 1; m <= H; m++) {
+                const v2d *Wm = W + (size_t)(m - 1) * H;
+                v2d acc = {s2N * x0, 0.0};
+                for (int k = 0; k < H; k++)
+                    acc += f[k] * Wm[k];
+                yr[m - 1] = acc;
+            }
         }
-        if (even)
-            yr[B - 1] = (v2d){(x0 + ((N / 2) % 2 ? -xh : xh) + ae) * rsN, 0.0};
     }
     for (int s = 0; s < th->nsingle; s++)
         th->y0[th->pinv0[nrr + s]] = r[th->single[s]];
@@ -530,18 +575,40 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
         const double base = th->y0[th->pinv0[rho]] * rsN;
         const double nyq = even ? yr[B - 1][0] * rsN : 0.0;
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
-        for (int k = 0; k < H; k++)
-            f[k] = (v2d){0.0, 0.0};
-        for (int m = 1; m <= H; m++) {
-            const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
-            sa += ab[0];
-            aa += (m % 2) ? -ab[0] : ab[0];
+        if (even) { /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
+            v2d fm = {0.0, 0.0};
+            for (int k = 0; k < K2; k++)
+                gp[k] = gm[k] = (v2d){0.0, 0.0};
+            for (int m = 1; m <= H; m++) {
+                const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
+                v2d *g = (m % 2) ? gm : gp;
+                sa += ab[0];
+                aa += (m % 2) ? -ab[0] : ab[0];
+                for (int k = 0; k < K2; k++)
+                    g[k] += ab * Wm[k];
+                if (mid >= 0)
+                    fm += ab * Wm[mid];
+            }
+            for (int k = 0; k < K2; k++) {
+                v2d s = gp[k] + gm[k], d = gp[k] - gm[k];
+                f[k] = s;
+                f[M - 2 - k] = (v2d){d[0], -d[1]};
+            }
+            if (mid >= 0)
+                f[mid] = fm;
+        } else {
             for (int k = 0; k < H; k++)
-                f[k] += ab * Wm[k];
+                f[k] = (v2d){0.0, 0.0};
+            for (int m = 1; m <= H; m++) {
+                const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
+                sa += ab[0];
+                for (int k = 0; k < H; k++)
+                    f[k] += ab * Wm[k];
+            }
         }
         x[0] = base + s2N * sa + nyq;
         if (even)
-            x[N / 2] = base + s2N * aa + ((N / 2) % 2 ? -nyq : nyq);
+            x[M] = base + s2N * aa + (M % 2 ? -nyq : nyq);
         for (int k = 1; k <= H; k++) {
             double c = f[k - 1][0], sn = f[k - 1][1];
             x[k] = base + c + sn + ((k % 2) ? -nyq : nyq);
@@ -648,6 +715,11 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
         !isfinite(Tinf))
         return cpd_error(CPD_ERR_INPUT, "thermal step: bad surface condition (h %s, q_in %g, eps %g, T_inf %g)",
                          h ? "set" : "NULL", q_in, eps, Tinf);
+
+    for (int l = 0; l < ns; l++)
+        if (!(h[l] >= 0.0) || !isfinite(h[l]))
+            return cpd_error(CPD_ERR_INPUT, "thermal step: h = %g W/(m^2 K) at surface node %d, need finite >= 0",
+                             h[l], l);
 
     /* interior rows -K T_old, fixed over the Picard iterations; d = 0, r = rhs */
     conduct(th, T_old_K, th->rhs);

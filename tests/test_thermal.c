@@ -99,18 +99,20 @@ static void test_inputs(void)
     cpd_status st = cpd_thermal_create(&g, &p, &th);
     CHECK(st.code == CPD_OK, "create: %s", st.msg);
     double *T = calloc((size_t)g.n, sizeof(double)), *T2 = calloc((size_t)g.n, sizeof(double));
-    double *h = calloc((size_t)g.nsurf, sizeof(double));
+    double *h = calloc((size_t)g.nsurf, sizeof(double)), *hbad = calloc((size_t)g.nsurf, sizeof(double));
+    hbad[3] = -1.0;
     cpd_thermal_energy e;
     cpd_thermal_bc bcs[] = {
         {.h_W_m2K = NULL, .T_inf_K = 300.0},
         {.h_W_m2K = h, .q_in_W_m2 = -1.0, .T_inf_K = 300.0},
         {.h_W_m2K = h, .T_inf_K = 0.0},
         {.h_W_m2K = h, .T_inf_K = 300.0, .emissivity = NAN},
+        {.h_W_m2K = hbad, .T_inf_K = 300.0},
     };
     for (size_t c = 0; c < sizeof bcs / sizeof bcs[0]; c++)
         CHECK(cpd_thermal_step(th, &bcs[c], T, T2, &e).code == CPD_ERR_INPUT, "bad surface condition %zu accepted",
               c);
-    free(T), free(T2), free(h);
+    free(T), free(T2), free(h), free(hbad);
     cpd_thermal_destroy(th);
     cpd_grid_destroy(&g);
 }
@@ -525,7 +527,7 @@ static void test_symmetries(void)
     for (int l = 0; l < ns; l++) {
         const double *x = xyz(&a, a.g.first_surface + l);
         double ph = atan2(x[1], x[0]);
-        a.h[l] = 20.0 + 15.0 * cos(ph - 0.3) + 5.0 * sin(2.0 * ph) + 8.0 * x[2] / R_BOB;
+        a.h[l] = 30.0 + 12.0 * cos(ph - 0.3) + 5.0 * sin(2.0 * ph) + 8.0 * x[2] / R_BOB; /* >= 5 */
     }
     b.h[0] = a.h[0], b.h[ns - 1] = a.h[ns - 1];
     for (int j = 1; j < ng - 1; j++)
