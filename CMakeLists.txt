@@ -38,6 +38,7 @@ add_library(curiepend_core STATIC
   src/scenario.c
   src/grid.c
   src/thermal.c
+  src/thermal_direct.c
   src/magnet_field.c
   src/magnetization.c
   src/pendulum.c

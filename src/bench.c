@@ -10,6 +10,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/coupled.h"
+#include "curiepend/thermal_direct.h"
 #include "progress.h"
 
 typedef struct mesh3 {
@@ -22,7 +23,7 @@ static void bench_usage(void)
            "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
            "split into thermal solve (with convection), field + magnetization, force/torque and\n"
            "mechanics; compares the analytic field gradient with central differences and the\n"
-           "reused factorization with refactoring every step; then times the whole run\n"
+           "thermal solver with a 3-D CHOLMOD factorization every step; then times the whole run\n"
            "(default: the paper's 20 s) without frames.\n");
 }
 
@@ -63,26 +64,30 @@ static double time_analytic(const cpd_model *m, cpd_state *s, int reps)
     return (cpd_wall_s() - t0) / ((double)reps * m->grid.n);
 }
 
-/* the alternative to one reused factorization: assemble, analyze and factor anew */
-static double time_refactor(const cpd_model *m, const cpd_state *s, int reps)
+/* the alternative to the reused factorization: a 3-D CHOLMOD factorization of the
+ * step's matrix every step (thermal_direct.c); also its solve alone, i.e. what one
+ * CG iteration would cost with a single reused 3-D factor as the preconditioner */
+static cpd_status time_direct(const cpd_model *m, const cpd_state *s, int reps, cpd_thermal_direct_stats *best)
 {
     const cpd_thermal_params tp = {
         .rho_cp_J_m3K = m->rho_cp_J_m3K,
         .k_W_mK = m->k_W_mK,
         .dt_s = m->dt_s,
-        .h_ref_W_m2K = s->diag.h_mean_W_m2K,
-        .T_ref_K = s->diag.T_mean_K,
-        .emissivity = m->emissivity,
-        .cg_rtol = m->sc.cg_rtol,
     };
-    const double t0 = cpd_wall_s();
-    for (int r = 0; r < reps; r++) {
-        cpd_thermal *th = NULL;
-        if (cpd_thermal_create(&m->grid, &tp, &th).code)
-            return NAN;
-        cpd_thermal_destroy(th);
+    const cpd_thermal_bc bc = {.h_W_m2K = s->h_W_m2K, .q_in_W_m2 = m->q_heater_W_m2, .T_inf_K = m->T_inf_K,
+                               .emissivity = m->emissivity, .picard_max = 1};
+    double *T = malloc(sizeof(double) * (size_t)m->grid.n);
+    if (!T)
+        return cpd_error(CPD_ERR_RUNTIME, "bench: out of memory");
+    cpd_status st = cpd_ok();
+    for (int r = 0; r < reps && !st.code; r++) {
+        cpd_thermal_direct_stats d;
+        st = cpd_thermal_direct_step(&m->grid, &tp, &bc, s->T_K, T, &d);
+        if (r == 0 || d.analyze_s + d.factor_s + d.solve_s < best->analyze_s + best->factor_s + best->solve_s)
+            *best = d;
     }
-    return (cpd_wall_s() - t0) / reps;
+    free(T);
+    return st;
 }
 
 static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
@@ -108,16 +113,19 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
     const double total = (cpd_wall_s() - t0) / steps;
     if (!st.code) {
         const double us = 1e6 / steps;
-        printf("mesh %2d x %2d x %2d  %6d nodes  nnz(L) %8.0f  step %8.1f us = thermal %7.1f + field+M %7.1f + "
+        printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + field+M %7.1f + "
                "force %6.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
                mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
                s.prof_s[0] * us, s.prof_s[1] * us, s.prof_s[2] * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
                s.diag.cg_iterations);
         const double an = time_analytic(&m, &s, 20), cd = time_central_diff(&m, &s, 5);
-        const double rf = time_refactor(&m, &s, 5);
-        printf("    field+gradient: analytic %.1f ns/node, central differences %.1f ns/node (%.1fx); "
-               "refactor every step %.1f us vs reused factor + CG %.1f us\n",
-               1e9 * an, 1e9 * cd, cd / an, 1e6 * rf, s.prof_s[0] * us);
+        cpd_thermal_direct_stats d = {0};
+        st = time_direct(&m, &s, 3, &d);
+        printf("    field+gradient: analytic %.1f ns/node, central differences %.1f ns/node (%.1fx)\n", 1e9 * an,
+               1e9 * cd, cd / an);
+        printf("    thermal: per-mode factors + CG %.1f us/step; 3-D CHOLMOD factor (nnz(L) %.0f): analyze %.0f + "
+               "factorize %.0f + solve %.0f us per refactored step, its solve alone %.0f us\n",
+               s.prof_s[0] * us, d.nnz_L, 1e6 * d.analyze_s, 1e6 * d.factor_s, 1e6 * d.solve_s, 1e6 * d.solve_s);
     }
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);

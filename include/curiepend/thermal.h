@@ -6,8 +6,12 @@
  * The system (C/dt + K + S) T' = C/dt T + b is SPD; C = rho*cp*V (diagonal),
  * K the conduction Laplacian (row sums zero: conservative), S the surface diagonal
  * (h + 4 eps sigma T*^3) * A.  S changes every step by a tiny fraction of C/dt, so
- * one CHOLMOD factorization of a reference matrix is reused for the whole run as the
- * preconditioner of a conjugate-gradient solve (see thermal.c for the tolerance).
+ * the exact inverse of a reference matrix A_ref, factored once by CHOLMOD, is reused for
+ * the whole run as the preconditioner of a conjugate-gradient solve on the true matrix.
+ * A_ref is rotationally symmetric about the polar axis, so a DFT over phi splits it
+ * into one small (r, gamma) system per azimuthal wavenumber, each factored once
+ * (thermal.c explains why this beats one 3-D factor; thermal_direct.h is the 3-D
+ * reference the tests compare against).
  */
 #ifndef CURIEPEND_THERMAL_H
 #define CURIEPEND_THERMAL_H
@@ -66,7 +70,7 @@ double cpd_thermal_stored_J(const cpd_thermal *th, const double *T_K, double T_r
 /* Volume-weighted mean temperature. */
 double cpd_thermal_mean_K(const cpd_thermal *th, const double *T_K);
 
-/* Nonzeros of the Cholesky factor (for the benchmark). */
+/* Nonzeros of the Cholesky factors, summed over the azimuthal modes (for the benchmark). */
 double cpd_thermal_factor_nnz(const cpd_thermal *th);
 
 void cpd_thermal_destroy(cpd_thermal *th);

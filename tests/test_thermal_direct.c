@@ -1,0 +1,67 @@
+/* The production thermal solver (per-azimuthal-mode factors as the preconditioner of
+ * CG on the true matrix) against an independent direct solve of the same step with a
+ * fresh 3-D CHOLMOD factorization: same temperatures to round-off, for non-uniform
+ * surface h (which breaks the rotational symmetry the preconditioner relies on), the
+ * heater and linearized radiation, small and large steps. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "curiepend/thermal_direct.h"
+
+static void compare(int nr, int ng, int nphi, double dt)
+{
+    cpd_grid g;
+    memset(&g, 0, sizeof g);
+    cpd_status st = cpd_grid_create(&g, nr, ng, nphi, 0.015);
+    CHECK(st.code == 0, "grid: %s", st.msg);
+    if (st.code)
+        return;
+    const cpd_thermal_params p = {.rho_cp_J_m3K = 8765.0 * 555.0, .k_W_mK = 65.0, .dt_s = dt,
+                                  .h_ref_W_m2K = 10.0, .T_ref_K = 631.0, .emissivity = 0.8, .cg_rtol = 1e-13};
+    double *h = malloc(sizeof(double) * g.nsurf), *T0 = malloc(sizeof(double) * g.n);
+    double *T1 = malloc(sizeof(double) * g.n), *T2 = malloc(sizeof(double) * g.n);
+    for (int q = 0; q < g.nsurf; q++) {
+        const double *x = g.pos0_m + 3 * (g.first_surface + q);
+        h[q] = 5.0 + 2000.0 * fabs(x[0]) + 500.0 * (x[1] > 0 ? x[1] : 0.0); /* non-uniform, asymmetric */
+    }
+    for (int i = 0; i < g.n; i++) {
+        const double *x = g.pos0_m + 3 * i;
+        T0[i] = 600.0 + 2000.0 * x[0] * x[1] + 300.0 * x[2]; /* non-uniform start */
+    }
+    const cpd_thermal_bc bc = {.h_W_m2K = h, .q_in_W_m2 = 17683.9, .T_inf_K = 298.15, .emissivity = 0.8,
+                               .picard_max = 1, .picard_tol_K = 1e-6};
+    cpd_thermal *th = NULL;
+    st = cpd_thermal_create(&g, &p, &th);
+    CHECK(st.code == 0, "create: %s", st.msg);
+    cpd_thermal_energy e;
+    if (!st.code)
+        st = cpd_thermal_step(th, &bc, T0, T1, &e);
+    CHECK(st.code == 0, "step: %s", st.msg);
+    cpd_thermal_direct_stats ds;
+    st = cpd_thermal_direct_step(&g, &p, &bc, T0, T2, &ds);
+    CHECK(st.code == 0, "direct: %s", st.msg);
+    double dmax = 0.0, emax = 0.0;
+    for (int i = 0; i < g.n; i++) {
+        dmax = fmax(dmax, fabs(T2[i] - T0[i]));
+        emax = fmax(emax, fabs(T1[i] - T2[i]));
+    }
+    printf("mesh %2dx%2dx%2d dt %-5g: max |T_cg - T_direct| = %.3e K for a largest step change of %.4g K "
+           "(relative %.2e; CG iterations %d; 3-D factor nnz %.0f)\n",
+           nr, ng, nphi, dt, emax, dmax, emax / dmax, e.cg_iterations, ds.nnz_L);
+    /* the direct solve computes T' itself, so its rounding is ~1e-13 of |T| (~600 K);
+     * a wrong preconditioner or a loose CG shows as errors of order 1e-3 of the change */
+    CHECK(emax <= 1e-10 * dmax + 1e-13 * 600.0, "solvers agree: %g K of %g K", emax, dmax);
+    cpd_thermal_destroy(th);
+    cpd_grid_destroy(&g);
+    free(h), free(T0), free(T1), free(T2);
+}
+
+int main(void)
+{
+    compare(9, 13, 24, 1e-3);
+    compare(9, 13, 24, 0.5);
+    compare(6, 9, 15, 0.05); /* odd nphi */
+    compare(12, 17, 32, 2.0);
+    return check_exit("test_thermal_direct");
+}
