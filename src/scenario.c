@@ -155,7 +155,7 @@ static const key_def keys[] = {
       "radiation re-linearizations per step"),
     D("solver", "picard_tol_K", picard_tol_K, 1e-6, 0, BIG, KF_MIN_OPEN, "K",
       "Picard stop when max |dT| falls below this"),
-    D("solver", "cg_rtol", cg_rtol, 1e-13, 1e-16, 1e-6, 0, "",
+    D("solver", "cg_rtol", cg_rtol, 1e-11, 1e-16, 1e-6, 0, "",
       "relative residual tolerance of iterative solves"),
     /* [output] */
     I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps",

@@ -73,7 +73,7 @@ static void test_defaults(void)
           "air");
     CHECK(s.dt_s == 0.001 && s.t_end_s == 20, "time");
     CHECK(s.nr == 9 && s.ngamma == 13 && s.nphi == 24, "mesh %d %d %d", s.nr, s.ngamma, s.nphi);
-    CHECK(s.picard_max == 1 && s.picard_tol_K == 1e-6 && s.cg_rtol == 1e-13, "solver");
+    CHECK(s.picard_max == 1 && s.picard_tol_K == 1e-6 && s.cg_rtol == 1e-11, "solver");
     CHECK(s.trace_every == 1 && s.fps == 30 && s.width_px == 1280 && s.height_px == 720 &&
               s.png_level == 1 && s.layout == CPD_LAYOUT_SPLIT && s.cutaway == 0,
           "output");
