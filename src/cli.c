@@ -89,6 +89,20 @@ cpd_status cpd_cli_scenario(const cpd_cli *cli, cpd_scenario *sc)
     return cpd_scenario_validate(sc);
 }
 
+cpd_status cpd_cli_model(const cpd_cli *cli, cpd_model *m)
+{
+    cpd_scenario sc;
+    cpd_status st = cpd_cli_scenario(cli, &sc);
+    if (st.code) {
+        memset(m, 0, sizeof *m);
+        return st;
+    }
+    st = cpd_model_create(&sc, m);
+    if (st.code)
+        cpd_model_destroy(m);
+    return st;
+}
+
 cpd_status cpd_cli_double(const char *opt, const char *text, double *out)
 {
     char *end = NULL;

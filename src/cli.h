@@ -3,6 +3,7 @@
 #ifndef CPD_CLI_H
 #define CPD_CLI_H
 
+#include "curiepend/model.h"
 #include "curiepend/scenario.h"
 #include "curiepend/status.h"
 
@@ -29,6 +30,10 @@ cpd_status cpd_cli_parse(int argc, char **argv, const cpd_opt *opts, int nopts, 
 
 /* Defaults, then the file, then every --set in order, then validation. */
 cpd_status cpd_cli_scenario(const cpd_cli *cli, cpd_scenario *sc);
+
+/* The scenario as cpd_cli_scenario, then the derived model; on failure nothing is
+ * left to free. */
+cpd_status cpd_cli_model(const cpd_cli *cli, cpd_model *m);
 
 /* Parse a comma-separated list of finite doubles ("0.01,0.015,0.02"). */
 cpd_status cpd_cli_double_list(const char *opt, const char *text, double *out, int max, int *n);

@@ -18,16 +18,10 @@ int cpd_cmd_config(int argc, char **argv)
                "that is skipped when the file is read back.\n");
         return 0;
     }
-    cpd_scenario sc;
-    st = cpd_cli_scenario(&cli, &sc);
+    cpd_model m;
+    st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("config", st);
-    cpd_model m;
-    st = cpd_model_create(&sc, &m);
-    if (st.code) {
-        cpd_model_destroy(&m);
-        return cpd_cli_fail("config", st);
-    }
     cpd_scenario_write(&m.sc, stdout);
     cpd_model_write_derived(&m, stdout);
     cpd_model_destroy(&m);

@@ -125,16 +125,10 @@ int cpd_cmd_field(int argc, char **argv)
     }
     if (!points)
         return cpd_cli_fail("field", cpd_error(CPD_ERR_INPUT, "--points FILE is required"));
-    cpd_scenario sc;
-    st = cpd_cli_scenario(&cli, &sc);
+    cpd_model m;
+    st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("field", st);
-    cpd_model m;
-    st = cpd_model_create(&sc, &m);
-    if (st.code) {
-        cpd_model_destroy(&m);
-        return cpd_cli_fail("field", st);
-    }
     FILE *in = strcmp(points, "-") == 0 ? stdin : fopen(points, "r");
     if (!in) {
         st = cpd_error(CPD_ERR_INPUT, "--points %s: cannot open: %s", points, strerror(errno));

@@ -244,16 +244,10 @@ int cpd_cmd_run(int argc, char **argv)
         run_usage();
         return 0;
     }
-    cpd_scenario sc;
-    st = cpd_cli_scenario(&cli, &sc);
+    cpd_model m;
+    st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("run", st);
-    cpd_model m;
-    st = cpd_model_create(&sc, &m);
-    if (st.code) {
-        cpd_model_destroy(&m);
-        return cpd_cli_fail("run", st);
-    }
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {
