@@ -337,24 +337,25 @@ static void test_series(void)
     for (int q = 0; q < 3; q++) /* large h, one linearization: Q_conv at T' is what is applied */
         CHECK(e[q].res <= 1e-9, "series nr = %d: energy residual %g of the terms", nrs[q], e[q].res);
 
-    /* the table for choosing the mesh, and Richardson's estimate for nr = 10 from nr = 19 */
+    /* the table for choosing the mesh, and Richardson's estimate for the default
+     * nr = 9 from nr = 17 (dr halves) */
     printf("series error (theta*, Bi = 1, Fo = 0.3) by mesh.nr:\n");
-    const int tab[] = {6, 8, 10, 12, 14, 19, 28, 37};
-    errs3 e10 = {0, 0, 0, 0}, e19 = {0, 0, 0, 0};
+    const int tab[] = {6, 8, 9, 10, 12, 14, 17, 28, 37};
+    errs3 e9 = {0, 0, 0, 0}, e17 = {0, 0, 0, 0};
     for (size_t q = 0; q < sizeof tab / sizeof tab[0]; q++) {
         errs3 t = series_run(tab[q], Bi, Fo, nstep);
         printf("  nr=%2d  centre %+.3e  surface %+.3e  mean %+.3e\n", tab[q], t.c, t.s, t.m);
-        if (tab[q] == 10)
-            e10 = t;
-        if (tab[q] == 19)
-            e19 = t;
+        if (tab[q] == 9)
+            e9 = t;
+        if (tab[q] == 17)
+            e17 = t;
     }
-    /* dr halves from nr = 10 to 19: error(10) ~ (T10 - T19) * 4/3 = (e10 - e19) * 4/3 */
-    errs3 rich = {(e10.c - e19.c) * 4.0 / 3.0, (e10.s - e19.s) * 4.0 / 3.0, (e10.m - e19.m) * 4.0 / 3.0, 0.0};
-    printf("  nr=10 Richardson estimate (from nr=19): centre %+.3e  surface %+.3e  mean %+.3e (true above)\n", rich.c,
-           rich.s, rich.m);
-    CHECK(fabs(rich.c - e10.c) < 0.05 * fabs(e10.c) && fabs(rich.m - e10.m) < 0.05 * fabs(e10.m),
-          "Richardson misses the nr = 10 error: %g vs %g", rich.c, e10.c);
+    /* second order: error(9) ~ (T9 - T17) * 4/3 = (e9 - e17) * 4/3 */
+    errs3 rich = {(e9.c - e17.c) * 4.0 / 3.0, (e9.s - e17.s) * 4.0 / 3.0, (e9.m - e17.m) * 4.0 / 3.0, 0.0};
+    printf("  nr=9 (default) Richardson estimate (from nr=17): centre %+.3e  surface %+.3e  mean %+.3e (true above)\n",
+           rich.c, rich.s, rich.m);
+    CHECK(fabs(rich.c - e9.c) < 0.05 * fabs(e9.c) && fabs(rich.m - e9.m) < 0.05 * fabs(e9.m),
+          "Richardson misses the nr = 9 error: %g vs %g", rich.c, e9.c);
 }
 
 /* ---- decaying eigenmodes of the insulated sphere: the angular terms ---- */
