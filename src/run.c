@@ -201,9 +201,6 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
         if (st.code)
             return st;
     }
-    st = write_scenario(c->m, out_dir);
-    if (st.code)
-        return st;
     char path[4096];
     snprintf(path, sizeof path, "%s/trace.csv", out_dir);
     return cpdio_trace_open(&c->trace, path);
@@ -218,6 +215,12 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     cpd_status tc = cpdio_trace_close(&c->trace); /* complete rows so far are good rows */
     if (!st.code)
         st = tc;
+    /* the scenario is written after its trace, so the pair in the folder always matches */
+    if (!tc.code) {
+        cpd_status ws = write_scenario(c->m, c->out_dir);
+        if (!st.code)
+            st = ws;
+    }
     const int complete = !st.code && !interrupted && c->s->step == c->m->nsteps;
     if (complete)
         remove_stale_frames(c);

@@ -1,6 +1,8 @@
 #include "curiepend/trace_csv.h"
 
+#include <errno.h>
 #include <math.h>
+#include <string.h>
 
 #define KELVIN 273.15
 
@@ -35,7 +37,8 @@ cpd_status cpdio_trace_row(cpdio_trace *t, const cpd_model *m, const cpd_state *
                           d->h_mean_W_m2K, d->Re_max, d->Q_in_J, d->Q_conv_J, d->Q_rad_J, d->E_stored_J,
                           d->energy_residual_J);
     if (n < 0)
-        return cpd_error(CPD_ERR_RUNTIME, "%s: write failed", t->file.path);
+        return cpd_error(CPD_ERR_RUNTIME, "%s: write failed: %s (the previous file, if any, is kept)", t->file.path,
+                         strerror(errno));
     t->rows++;
     return cpd_ok();
 }

@@ -74,6 +74,22 @@ rc=$?
 if [ "$rc" = 1 ]; then echo "ok [out in /proc] -> 1: $(cat "$tmp/stderr.txt")"
 else echo "FAIL [out in /proc]: exit $rc: $(cat "$tmp/stderr.txt")"; fails=$((fails + 1)); fi
 
+# a full disk mid-run (simulated with a file-size limit): exit 1, the previous good
+# trace and scenario stay byte-identical, no temporary is left
+"$exe" run --quiet --no-frames --out "$tmp/full" --set time.t_end_s=0.01 2>/dev/null
+sum_before=$(cat "$tmp/full/trace.csv" "$tmp/full/scenario.ini" | cksum)
+checks=$((checks + 1))
+(trap '' XFSZ; ulimit -f 200; "$exe" run --quiet --no-frames --out "$tmp/full" --set time.t_end_s=2) 2>"$tmp/stderr.txt"
+rc=$?
+sum_after=$(cat "$tmp/full/trace.csv" "$tmp/full/scenario.ini" | cksum)
+if [ "$rc" = 1 ] && [ "$sum_before" = "$sum_after" ] && ! ls "$tmp/full" | grep -q '\.tmp\.' &&
+    grep -q "File too large" "$tmp/stderr.txt"; then
+    echo "ok [full disk] -> 1, previous files kept: $(cat "$tmp/stderr.txt")"
+else
+    echo "FAIL [full disk]: exit $rc, files changed: $([ "$sum_before" = "$sum_after" ] && echo no || echo yes), $(ls "$tmp/full"): $(cat "$tmp/stderr.txt")"
+    fails=$((fails + 1))
+fi
+
 # field: a bad points file prints no CSV
 printf 'x,y,z\n0.1,0.2,0\n0.1,oops,0\n' >"$tmp/bad_points.csv"
 checks=$((checks + 1))

@@ -78,7 +78,7 @@ awk -F, 'NR>1 && $2==300 {print $6}' "$tmp/ft.csv" | awk 'NR>1 && $1>=prev {exit
 # 6. Ctrl-C: the run stops cleanly, the trace holds whole rows, run_info says incomplete
 "$exe" run --quiet --no-frames --out "$tmp/int" --set time.t_end_s=1000 &
 pid=$!
-for _ in $(seq 50); do [ -f "$tmp/int/scenario.ini" ] && break; sleep 0.1; done
+for _ in $(seq 50); do ls "$tmp/int" 2>/dev/null | grep -q 'trace.csv.tmp' && break; sleep 0.1; done
 sleep 0.5
 kill -INT $pid
 wait $pid
@@ -91,6 +91,7 @@ else
     fail "interrupted trace missing or torn"
 fi
 grep -q "complete = false" "$tmp/int/run_info.ini" && ok "run_info complete = false" || fail "run_info after SIGINT"
+[ -f "$tmp/int/scenario.ini" ] && ok "scenario.ini written with the interrupted trace" || fail "no scenario.ini after SIGINT"
 ls "$tmp/int" | grep -q '\.tmp\.' && fail "temporary left after SIGINT" || ok "no temporary after SIGINT"
 
 # 7. frames: count, names, and byte-identical PNGs across runs and llvmpipe thread counts
