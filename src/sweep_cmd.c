@@ -1,6 +1,7 @@
 /* `curiepend sweep force-temperature|torque-angle`: the paper's Fig. 2 and Fig. 3. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -155,12 +156,18 @@ int cpd_cmd_sweep(int argc, char **argv)
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
         return cpd_cli_fail("sweep", st);
+    /* the CSV is built in memory (or in the atomic file) and appears only when every
+     * point succeeded: an error never leaves partial output */
     cpdio_afile f;
-    FILE *out = stdout;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = NULL;
     if (a.out) {
         if ((st = cpdio_afile_open(&f, a.out)).code)
             return cpd_cli_fail("sweep", st);
         out = f.f;
+    } else if (!(out = open_memstream(&buf, &len))) {
+        return cpd_cli_fail("sweep", cpd_error(CPD_ERR_RUNTIME, "out of memory"));
     }
     fprintf(out, a.torque ? "gap_m,theta_deg,tau_z_Nm\n" : "gap_m,T_C,F_x_N,F_y_N,F_z_N,F_abs_N\n");
     for (int g = 0; !st.code && g < a.ngaps; g++)
@@ -170,6 +177,11 @@ int cpd_cmd_sweep(int argc, char **argv)
             cpdio_afile_abort(&f);
         else
             st = cpdio_afile_commit(&f);
+    } else {
+        fclose(out);
+        if (!st.code && fwrite(buf, 1, len, stdout) != len)
+            st = cpd_error(CPD_ERR_RUNTIME, "standard output: write failed");
+        free(buf);
     }
     if (st.code)
         return cpd_cli_fail("sweep", st);

@@ -104,6 +104,13 @@ checks=$((checks + 1))
 rc=$?
 if [ "$rc" = 2 ] && grep -q "inside the magnet" "$tmp/stderr.txt"; then echo "ok [field inside magnet] -> 2"
 else echo "FAIL [field inside magnet]: exit $rc: $(cat "$tmp/stderr.txt")"; fails=$((fails + 1)); fi
+# sweep: a point inside the magnet fails the whole sweep with no partial CSV
+checks=$((checks + 1))
+"$exe" sweep torque-angle --gaps 0.01,0.001 --set magnet.size_x_m=0.2 --from 20 --to 80 --step 10 >"$tmp/stdout.txt" 2>"$tmp/stderr.txt"
+rc=$?
+if [ "$rc" = 2 ] && [ ! -s "$tmp/stdout.txt" ] && grep -q "intersects" "$tmp/stderr.txt"; then
+    echo "ok [sweep into the magnet] -> 2, no CSV: $(cat "$tmp/stderr.txt")"
+else echo "FAIL [sweep into the magnet]: exit $rc, stdout $(wc -c <"$tmp/stdout.txt") bytes: $(cat "$tmp/stderr.txt")"; fails=$((fails + 1)); fi
 # sweep: bad ranges
 for args in "force-temperature --step 0" "torque-angle --from 10 --to 0" "force-temperature --gaps 0.01,-1" "nonsense"; do
     checks=$((checks + 1))
