@@ -30,6 +30,8 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+# FreeType: text of the figures (curiepend_io, src/plot.c) and of the renderer's overlays
+pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_library(M_LIBRARY m REQUIRED)
 
 # ---- simulation core: no GL, no libpng (the build enforces the seam) ----
@@ -60,9 +62,10 @@ add_library(curiepend_io STATIC
   src/trace_csv.c
   src/atomic_file.c
   src/colormap.c
+  src/plot.c
 )
 target_include_directories(curiepend_io PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(curiepend_io PUBLIC curiepend_core PkgConfig::PNG Threads::Threads)
+target_link_libraries(curiepend_io PUBLIC curiepend_core PkgConfig::PNG Threads::Threads PRIVATE PkgConfig::FREETYPE)
 
 # ---- renderer: the only place GL headers appear ----
 set(CPD_HAVE_OSMESA OFF)
@@ -70,8 +73,7 @@ if(CPD_WITH_OSMESA)
   pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
   pkg_check_modules(EGL IMPORTED_TARGET egl)
   pkg_check_modules(GLES IMPORTED_TARGET opengl)
-  pkg_check_modules(FREETYPE IMPORTED_TARGET freetype2)
-  if(OSMESA_FOUND AND FREETYPE_FOUND)
+  if(OSMESA_FOUND)
     set(CPD_HAVE_OSMESA ON)
   endif()
 endif()
@@ -97,7 +99,7 @@ if(CPD_HAVE_OSMESA)
   endif()
   target_compile_definitions(curiepend_render PRIVATE CPD_FONT_DEFAULT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 else()
-  message(STATUS "curiepend: OSMesa or FreeType not found, building without frames")
+  message(STATUS "curiepend: OSMesa not found or not wanted, building without frames")
   add_library(curiepend_render STATIC src/render_none.c src/render_layout.c)
   target_include_directories(curiepend_render PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(curiepend_render PUBLIC curiepend_io)
