@@ -242,12 +242,19 @@ static cpd_status draw_text(const canvas *c, textctx *t, const char *s, int size
 
 /* ---- ticks ---- */
 
+/* the 1/2/5 x 10^k step whose interval count is nearest the target (ties: the larger step) */
 static double nice_step(double span, int target)
 {
-    const double raw = span / (double)(target > 0 ? target : 1);
-    const double p = pow(10.0, floor(log10(raw)));
-    const double f = raw / p;
-    return (f <= 1.0 + 1e-9 ? 1.0 : f <= 2.0 + 1e-9 ? 2.0 : f <= 5.0 + 1e-9 ? 5.0 : 10.0) * p;
+    const double want = (double)(target > 0 ? target : 1);
+    const double p = pow(10.0, floor(log10(span / want)));
+    static const double mult[5] = {1.0, 2.0, 5.0, 10.0, 20.0};
+    double best = p, best_err = INFINITY;
+    for (int k = 0; k < 5; k++) {
+        const double err = fabs(span / (mult[k] * p) - want);
+        if (err <= best_err + 1e-9)
+            best = mult[k] * p, best_err = err;
+    }
+    return best;
 }
 
 int cpdio_plot_ticks(double lo, double hi, int target, double *ticks, int cap, double *step)
@@ -631,6 +638,14 @@ static long legend_overlap(const fig_ctx *g, int p, int bx, int by, int bw, int 
                 hits += x >= bx - 4 && x < bx + bw + 4 && y >= by - 4 && y < by + bh + 4;
             }
         }
+    }
+    /* reference lines (and their labels near them) count like data */
+    for (int r = 0; r < pn->nrefs; r++) {
+        const int vert = pn->refs[r].vertical;
+        const double at = vert ? map_x(A, pn->refs[r].value) : map_y(A, pn->refs[r].value);
+        const int crosses = vert ? at >= bx - 40 && at < bx + bw + 40 : at >= by - 20 && at < by + bh + 20;
+        if (crosses)
+            hits += vert ? bh / 3 : bw / 3;
     }
     return hits;
 }

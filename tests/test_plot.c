@@ -41,9 +41,11 @@ static void test_ticks(void)
     n = cpdio_plot_ticks(-10.0, 70.0, 8, t, 64, &step);
     CHECK(step == 10.0 && n == 9 && t[0] == -10.0 && t[8] == 70.0, "-10..70: step %g, %d ticks", step, n);
     n = cpdio_plot_ticks(-0.2, 0.26, 7, t, 64, &step);
-    CHECK(fabs(step - 0.1) < 1e-15 && n == 5 && t[2] == 0.0, "-0.2..0.26: step %g, %d ticks, t[2] %g", step, n, t[2]);
+    CHECK(fabs(step - 0.05) < 1e-15 && n == 10 && t[4] == 0.0, "-0.2..0.26: step %g, %d ticks, t[4] %g", step, n, t[4]);
     n = cpdio_plot_ticks(0.0, 7.3, 7, t, 64, &step);
-    CHECK(step == 2.0 && n == 4, "0..7.3: step %g, %d ticks", step, n);
+    CHECK(step == 1.0 && n == 8 && t[7] == 7.0, "0..7.3: step %g, %d ticks", step, n);
+    n = cpdio_plot_ticks(0.0, 10.0, 4, t, 64, &step);
+    CHECK(step == 2.0 && n == 6, "0..10 in about 4: step %g (2.5 is not a 1/2/5 step), %d ticks", step, n);
     n = cpdio_plot_ticks(1.0, 1.0, 7, t, 64, &step);
     CHECK(n == 0, "zero range gives no ticks (%d)", n);
 }
@@ -78,8 +80,8 @@ int main(void)
           A->y_max);
 
     /* each series' predicted row is exactly its colour (2 px line: the row holding the
-     * mapped y is fully covered); 3 rows away is white; column at x = 3 (no grid line) */
-    const int col = (int)floor(map_x(A, 3.0));
+     * mapped y is fully covered); 3 rows away is white; column at x = 3.5 (no grid line) */
+    const int col = (int)floor(map_x(A, 3.5));
     for (int s = 0; s < 2; s++) {
         uint8_t c[3];
         cpdio_plot_color(s, c);
