@@ -112,6 +112,7 @@ add_executable(curiepend
   src/run.c
   src/field_cmd.c
   src/sweep_cmd.c
+  src/plot_cmd.c
   src/bench.c
   src/progress.c
   src/config_cmd.c

@@ -28,6 +28,7 @@ static void usage(FILE *f)
             "  field    magnet field B at points read from a file (--points FILE)\n"
             "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
             "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
+            "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
             "  diff     compare two PNG images pixel by pixel\n"
             "\n"
             "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
@@ -59,6 +60,8 @@ int main(int argc, char **argv)
         return cpd_cmd_sweep(argc - 1, argv + 1);
     if (strcmp(cmd, "bench") == 0)
         return cpd_cmd_bench(argc - 1, argv + 1);
+    if (strcmp(cmd, "plot") == 0)
+        return cpd_cmd_plot(argc - 1, argv + 1);
     if (strcmp(cmd, "diff") == 0)
         return cpdio_diff_main(argc - 1, argv + 1);
     fprintf(stderr, "curiepend: unknown command '%s'\n\n", cmd);

@@ -374,6 +374,8 @@ static cpd_status check_figure(const cpdio_plot_figure *f)
         return cpd_error(CPD_ERR_INPUT, "plot: x range %g..%g: need finite x_min < x_max", f->x_min, f->x_max);
     for (int p = 0; p < f->npanels; p++) {
         const cpdio_plot_panel *pn = &f->panels[p];
+        if (pn->color_offset < 0)
+            return cpd_error(CPD_ERR_INPUT, "plot: panel %d: colour offset %d < 0", p + 1, pn->color_offset);
         if (pn->nseries < 1 || pn->nseries > CPDIO_PLOT_MAX_SERIES || !pn->series)
             return cpd_error(CPD_ERR_INPUT, "plot: panel %d has %d series (allowed 1..%d)", p + 1, pn->nseries,
                              CPDIO_PLOT_MAX_SERIES);
@@ -616,7 +618,7 @@ static void draw_series(fig_ctx *g, int p)
         for (long i = 1; i < se->n; i++)
             cov_segment(&g->cb, map_x(A, se->x[i - 1]), map_y(A, se->y[i - 1]), map_x(A, se->x[i]),
                         map_y(A, se->y[i]), g->z.line_hw);
-        cov_composite(&g->cb, &g->c, palette[s % 8]);
+        cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
     }
 }
 
@@ -692,7 +694,7 @@ static cpd_status draw_legend(fig_ctx *g, int p)
             continue;
         const int yc = by + z->pad / 2 + k * row + row / 2;
         cov_segment(&g->cb, bx + z->pad, yc, bx + z->pad + sample, yc, z->line_hw * 1.25);
-        cov_composite(&g->cb, &g->c, palette[s % 8]);
+        cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
         st = draw_text(&g->c, &g->t, pn->series[s].label, z->legend, bx + z->pad + sample + z->pad / 2, yc, AL_START,
                        AL_CENTER, 0, col_text);
         k++;

@@ -38,6 +38,7 @@ typedef struct cpdio_plot_panel {
     int nrefs;
     int y_fixed;                        /* 1: use y_min..y_max; 0: data range + 5 % */
     double y_min, y_max;
+    int color_offset;                   /* palette index of the first series (stacked panels differ) */
 } cpdio_plot_panel;
 
 typedef struct cpdio_plot_figure {

@@ -174,7 +174,7 @@ static cpd_status plot_sweep(const sweep_args *a, const cpd_scenario *sc, const 
     }
     /* the Tc line only when Tc lies in the swept range (it would otherwise stretch the axis) */
     const int nrefs = a->torque || (sc->Tc_C >= a->from && sc->Tc_C <= a->to);
-    const cpdio_plot_panel pn = {a->torque ? "τ_{z} (N·m)" : "|F| (N)", se, a->ngaps, &ref, nrefs, 0, 0.0, 0.0};
+    const cpdio_plot_panel pn = {a->torque ? "τ_{z} (N·m)" : "|F| (N)", se, a->ngaps, &ref, nrefs, 0, 0.0, 0.0, 0};
     const cpdio_plot_figure fig = {1200, 800, title, a->torque ? "θ (deg)" : "T (°C)", &pn, 1, 0, 0.0, 0.0, NULL};
     return cpdio_plot_write_png(a->plot, &fig);
 }

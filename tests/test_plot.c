@@ -62,7 +62,7 @@ int main(void)
         x[i] = i, y1[i] = 2.5, y2[i] = 7.5;
     cpdio_plot_series se[2] = {{x, y1, 11, NULL}, {x, y2, 11, NULL}};
     cpdio_plot_ref ref = {1, 5.0, NULL};
-    cpdio_plot_panel pn = {"y (m)", se, 2, &ref, 1, 1, 0.0, 10.0};
+    cpdio_plot_panel pn = {"y (m)", se, 2, &ref, 1, 1, 0.0, 10.0, 0};
     cpdio_plot_figure fig = {W, H, "title", "x (s)", &pn, 1, 0, 0.0, 0.0, NULL};
 
     uint8_t *a = malloc((size_t)W * H * 4), *b = malloc((size_t)W * H * 4);
