@@ -163,11 +163,11 @@ int cpd_cmd_plot(int argc, char **argv)
         return 0;
     }
     if (!cli.scenario_path)
-        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "plot: which trace? (curiepend plot TRACE.csv --out FILE.png)"));
+        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "which trace? (curiepend plot TRACE.csv --out FILE.png)"));
     if (cli.nsets)
-        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "plot: --set does not apply (plot reads a trace, not a scenario)"));
+        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--set does not apply (plot reads a trace, not a scenario)"));
     if (!out)
-        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "plot: --out FILE.png is required"));
+        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--out FILE.png is required"));
     /* the column list, split in a copy */
     char list[1024];
     if (strlen(columns) >= sizeof list)
