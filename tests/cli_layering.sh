@@ -7,10 +7,7 @@ set -u
 exe=$1
 src=$(cd "$2/.." && pwd)
 build=$(dirname "$exe")
-fails=0
-checks=0
-ok() { checks=$((checks + 1)); echo "ok: $*"; }
-fail() { checks=$((checks + 1)); fails=$((fails + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib_check.sh"
 
 core="status scenario grid thermal thermal_direct magnet_field magnetization pendulum model coupled scene scene_fill sweep"
 bad=""
@@ -39,5 +36,4 @@ if [ -f "$lib" ] && command -v nm >/dev/null; then
 else
     echo "note: $lib or nm not found; symbol checks skipped"
 fi
-echo "cli_layering: $((checks - fails)) passed, $fails failed"
-[ "$fails" = 0 ]
+finish cli_layering

@@ -9,10 +9,7 @@ exe=$1
 tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
-fails=0
-checks=0
-ok() { checks=$((checks + 1)); echo "ok: $*"; }
-fail() { checks=$((checks + 1)); fails=$((fails + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib_check.sh"
 # width and height from the PNG header (bytes 16..23, big-endian)
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{printf "%dx%d", $1*16777216+$2*65536+$3*256+$4, $5*16777216+$6*65536+$7*256+$8}'; }
 decodes() { "$exe" diff "$1" "$1" >/dev/null 2>&1; }
@@ -87,5 +84,4 @@ expect2 "unknown option" "unknown option" "$tmp/run/trace.csv" --out "$tmp/bad.p
 "$exe" plot --help | grep -q "usage" && "$exe" sweep --help | grep -q -- "--plot" && "$exe" --help | grep -q "  plot " &&
     ok "help texts mention plot" || fail "help texts"
 
-echo "cli_plot: $((checks - fails)) passed, $fails failed"
-[ "$fails" = 0 ]
+finish cli_plot

@@ -11,10 +11,7 @@ tests=$2
 tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
-fails=0
-checks=0
-ok() { checks=$((checks + 1)); echo "ok: $*"; }
-fail() { checks=$((checks + 1)); fails=$((fails + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib_check.sh"
 
 # 1. a short run of the paper's case
 "$exe" run --quiet --no-frames --out "$tmp/a" --set time.t_end_s=0.2 2>"$tmp/err.txt"
@@ -123,5 +120,4 @@ for c in run config field sweep bench diff; do
 done
 "$exe" --help | grep -q "commands:" && ok "help texts" || fail "curiepend --help"
 
-echo "cli_run: $((checks - fails)) passed, $fails failed"
-[ "$fails" = 0 ]
+finish cli_run
