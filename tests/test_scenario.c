@@ -404,7 +404,7 @@ static void test_file_errors(void)
                       "(0, 0.001]");
     expect_file_error("cg.ini", "[solver]\ncg_rtol = 1e-17\n", 2, "solver.cg_rtol", "1e-17", NULL);
     expect_file_error("fps.ini", "[output]\nfps = 1001\n", 2, "output.fps", "1001", NULL);
-    expect_file_error("px.ini", "[output]\nwidth_px = 15\n", 2, "output.width_px", "15", "[16, 8192]");
+    expect_file_error("px.ini", "[output]\nwidth_px = 63\n", 2, "output.width_px", "63", "[64, 8192]");
     expect_file_error("png.ini", "[output]\npng_level = 10\n", 2, "output.png_level", "10", NULL);
     /* absurd meshes: alone, and as a combination reported at the last mesh line */
     expect_file_error("mesh_abs.ini", "[mesh]\nnr = 100000000\n", 2, "mesh.nr", "100000000", NULL);
