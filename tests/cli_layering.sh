@@ -27,9 +27,9 @@ if [ -f "$lib" ] && command -v nm >/dev/null; then
     for l in core io render; do
         f="$build/libcuriepend_$l.a"
         [ -f "$f" ] || continue
-        # defined global symbols (T/D/B/R), minus gcc's clone resolvers
+        # defined global symbols (T/D/B/R), minus clone suffixes and compiler-made __ names
         offp=$(nm -g --defined-only "$f" | awk 'NF==3 && $2 ~ /[TDBR]/ {print $3}' | sed 's/\..*//' |
-            grep -Ev '^(cpd_|cpdr_|cpdio_|cpdu_)' | sort -u | head)
+            grep -Ev '^(cpd_|cpdr_|cpdio_|cpdu_|__)' | sort -u | head)
         [ -z "$offp" ] && ok "libcuriepend_$l.a exports only cpd_/cpdr_/cpdio_ names" ||
             fail "libcuriepend_$l.a exports unprefixed: $(echo $offp)"
     done
