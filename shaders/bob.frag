@@ -46,7 +46,7 @@ void main()
         vec3 base = cmap(texture(u_field, st).r);
         vec3 l = normalize(vec3(-0.45, 0.55, 0.70));
         vec3 h = normalize(l + vec3(0.0, 0.0, 1.0));
-        float spec = 0.28 * smoothstep(0.975, 0.998, dot(n, h));
+        float spec = 0.16 * smoothstep(0.985, 0.999, dot(n, h)); // small and dim: colours stay readable
         col = base * (0.75 + 0.25 * n.z) + vec3(spec);
     } else {
         vec2 m = vec2(c * p.x + s * p.y, -s * p.x + c * p.y);
