@@ -49,10 +49,11 @@ add_library(curiepend_core STATIC
   src/scene.c
   src/scene_fill.c
   src/sweep.c
+  src/workers.c
 )
 target_include_directories(curiepend_core PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(curiepend_core PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} PkgConfig::INIH PUBLIC ${M_LIBRARY})
+target_link_libraries(curiepend_core PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} PkgConfig::INIH PUBLIC ${M_LIBRARY} Threads::Threads)
 # the field kernel may use vector math (libmvec) without errno
 set_source_files_properties(src/magnet_field.c src/magnetization.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
 

@@ -1,6 +1,8 @@
 /* The coupled thermal-magnetic-mechanical step (MODEL.md §5) and its parts. */
 #include "curiepend/coupled.h"
 
+#include "workers.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -78,6 +80,41 @@ cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad
     return cpd_ok();
 }
 
+/* one node range of the magnetization update (field, gradient, |M|, M) */
+typedef struct mag_job {
+    const cpd_model *m;
+    cpd_state *s;
+    const double *T_K;
+    int iters[64]; /* per part */
+} mag_job;
+
+static void magnetize_range(void *ctx, int part, int lo, int hi)
+{
+    mag_job *j = ctx;
+    const cpd_model *m = j->m;
+    cpd_state *s = j->s;
+    const int n = hi - lo;
+    cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
+                            s->G_T_m + 9 * (size_t)lo);
+    double *H = s->H_A_m;
+    for (int i = lo; i < hi; i++) {
+        const double *B = s->B_T + 3 * i;
+        H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
+    }
+    /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous |M| is
+     * the warm start */
+    cpd_mag_solve_n(&m->law, n, j->T_K + lo, H + lo, s->Mabs_A_m + lo, &j->iters[part]);
+    for (int i = lo; i < hi; i++) {
+        const double *B = s->B_T + 3 * i;
+        const double Bmag = H[i] * CPD_MU0;
+        const double sc = Bmag > 0.0 ? s->Mabs_A_m[i] / Bmag : 0.0;
+        double *M = s->M_A_m + 3 * i;
+        M[0] = sc * B[0];
+        M[1] = sc * B[1];
+        M[2] = sc * B[2];
+    }
+}
+
 void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
 {
     const int n = m->grid.n;
@@ -88,24 +125,17 @@ void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad
         return;
     }
     cpd_node_positions(m, theta_rad, s->pos_m);
-    cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m, s->B_T, s->G_T_m);
-    double *H = s->H_A_m;
-    for (int i = 0; i < n; i++) {
-        const double *B = s->B_T + 3 * i;
-        H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
-    }
-    /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous |M| is
-     * the warm start */
-    cpd_mag_solve_n(&m->law, n, T_K, H, s->Mabs_A_m, &s->diag.mag_iterations_max);
-    for (int i = 0; i < n; i++) {
-        const double *B = s->B_T + 3 * i;
-        const double Bmag = H[i] * CPD_MU0;
-        const double sc = Bmag > 0.0 ? s->Mabs_A_m[i] / Bmag : 0.0;
-        double *M = s->M_A_m + 3 * i;
-        M[0] = sc * B[0];
-        M[1] = sc * B[1];
-        M[2] = sc * B[2];
-    }
+    mag_job job = {.m = m, .s = s, .T_K = T_K};
+    /* every node depends on itself alone: the split over threads changes no bit */
+    if (s->workers)
+        cpd_workers_run(s->workers, n, magnetize_range, &job);
+    else
+        magnetize_range(&job, 0, 0, n);
+    int itmax = 0;
+    for (int p = 0; p < cpd_workers_count(s->workers); p++)
+        if (job.iters[p] > itmax)
+            itmax = job.iters[p];
+    s->diag.mag_iterations_max = itmax;
 }
 
 void cpd_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
@@ -309,6 +339,8 @@ static cpd_status state_create(const cpd_model *m, cpd_state *s, int with_therma
         .cg_max_iter = 0,
     };
     st = with_thermal ? cpd_thermal_create(&m->grid, &tp, &s->thermal) : cpd_ok();
+    if (!st.code && m->sc.threads > 1)
+        st = cpd_workers_create(m->sc.threads, &s->workers);
     if (st.code) {
         cpd_state_destroy(s);
         return st;
@@ -335,6 +367,7 @@ void cpd_state_destroy(cpd_state *s)
 {
     if (s->thermal)
         cpd_thermal_destroy(s->thermal);
+    cpd_workers_destroy(s->workers);
     free(s->T_K);
     free(s->T_new_K);
     free(s->H_A_m);

@@ -154,10 +154,13 @@ static void test_coupled_order(void)
 
 static void test_determinism(void)
 {
-    cpd_scenario sc = small_mesh();
+    /* the same scenario twice, once with the per-node work on three threads: every
+     * node depends on itself alone, so the states must agree bit for bit */
+    cpd_scenario sc = small_mesh(), sc3 = small_mesh();
+    sc3.threads = 3;
     cpd_model m1, m2;
     cpd_state s1, s2;
-    if (!make(&sc, &m1, &s1) || !make(&sc, &m2, &s2))
+    if (!make(&sc, &m1, &s1) || !make(&sc3, &m2, &s2))
         return;
     for (int i = 0; i < 300; i++) {
         cpd_step(&m1, &s1);
@@ -166,6 +169,7 @@ static void test_determinism(void)
     CHECK(s1.theta_rad == s2.theta_rad && s1.omega_rad_s == s2.omega_rad_s, "same theta");
     CHECK(memcmp(s1.T_K, s2.T_K, sizeof(double) * m1.grid.n) == 0, "same temperatures");
     CHECK(memcmp(&s1.diag, &s2.diag, sizeof s1.diag) == 0, "same diagnostics");
+    CHECK(memcmp(s1.M_A_m, s2.M_A_m, sizeof(double) * 3 * m1.grid.n) == 0, "same magnetization");
     cpd_state_destroy(&s1);
     cpd_state_destroy(&s2);
     cpd_model_destroy(&m1);

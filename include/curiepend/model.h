@@ -88,6 +88,7 @@ typedef struct cpd_state {
     double prof_s[4];           /* thermal (incl. convection), field + magnetization, force, mechanics */
     /* workspace (owned) */
     cpd_thermal *thermal;
+    struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
     double *T_new_K;            /* (n) */
     double *H_A_m;              /* |H_ext| per node (n) */
     double *h_W_m2K;            /* (nsurf) */
