@@ -34,6 +34,14 @@ static void usage(FILE *f)
             "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
 }
 
+static const struct {
+    const char *name;
+    int (*fn)(int argc, char **argv);
+} commands[] = {
+    {"run", cpd_cmd_run},     {"config", cpd_cmd_config}, {"field", cpd_cmd_field}, {"sweep", cpd_cmd_sweep},
+    {"bench", cpd_cmd_bench}, {"plot", cpd_cmd_plot},     {"diff", cpdio_diff_main},
+};
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -50,20 +58,9 @@ int main(int argc, char **argv)
         printf("curiepend " CPD_VERSION "\n");
         return 0;
     }
-    if (strcmp(cmd, "run") == 0)
-        return cpd_cmd_run(argc - 1, argv + 1);
-    if (strcmp(cmd, "config") == 0)
-        return cpd_cmd_config(argc - 1, argv + 1);
-    if (strcmp(cmd, "field") == 0)
-        return cpd_cmd_field(argc - 1, argv + 1);
-    if (strcmp(cmd, "sweep") == 0)
-        return cpd_cmd_sweep(argc - 1, argv + 1);
-    if (strcmp(cmd, "bench") == 0)
-        return cpd_cmd_bench(argc - 1, argv + 1);
-    if (strcmp(cmd, "plot") == 0)
-        return cpd_cmd_plot(argc - 1, argv + 1);
-    if (strcmp(cmd, "diff") == 0)
-        return cpdio_diff_main(argc - 1, argv + 1);
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(cmd, commands[i].name) == 0)
+            return commands[i].fn(argc - 1, argv + 1);
     fprintf(stderr, "curiepend: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return 2;

@@ -15,12 +15,6 @@ static void direction_vector(int direction, double v[3])
     v[direction / 2] = (direction % 2) ? -1.0 : 1.0;
 }
 
-/* distance from point c (global) to the surface of the magnet box, 0 inside */
-static double box_distance(const cpd_magnet *mag, const double c[3])
-{
-    return cpd_magnet_distance(mag, c);
-}
-
 static void bob_center(double L_m, double theta_rad, double c[3])
 {
     c[0] = L_m * sin(theta_rad);
@@ -54,13 +48,13 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
                                    sc->size_z_m * sc->size_z_m);
     double lo = L_m, hi = L_m + target + diag + 1e-3;
     place_magnet(sc, hi, mag);
-    if (!(box_distance(mag, c) >= target))
+    if (!(cpd_magnet_distance(mag, c) >= target))
         return cpd_error(CPD_ERR_INPUT, "magnet.gap_m = %g: cannot place the magnet (no distance along the "
                          "magnet.angle_deg ray gives this gap)", gap_m);
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
         const double mid = 0.5 * (lo + hi);
         place_magnet(sc, mid, mag);
-        if (box_distance(mag, c) < target)
+        if (cpd_magnet_distance(mag, c) < target)
             lo = mid;
         else
             hi = mid;
@@ -79,7 +73,7 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
     for (int i = 0; i <= n; i++) {
         const double th = -M_PI + 2.0 * M_PI * i / n;
         bob_center(L_m, th, c);
-        const double d = box_distance(mag, c) - R_m;
+        const double d = cpd_magnet_distance(mag, c) - R_m;
         if (d < best) {
             best = d;
             best_th = th;
@@ -92,14 +86,14 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
         double c1[3], c2[3];
         bob_center(L_m, x1, c1);
         bob_center(L_m, x2, c2);
-        if (box_distance(mag, c1) < box_distance(mag, c2))
+        if (cpd_magnet_distance(mag, c1) < cpd_magnet_distance(mag, c2))
             b = x2;
         else
             a = x1;
     }
     const double th = 0.5 * (a + b);
     bob_center(L_m, th, c);
-    const double d = box_distance(mag, c) - R_m;
+    const double d = cpd_magnet_distance(mag, c) - R_m;
     if (d < best) {
         best = d;
         best_th = th;
@@ -166,7 +160,7 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (sc->locked) {
         double c[3];
         bob_center(m->L_m, m->theta0_rad, c);
-        if (box_distance(&m->magnet, c) - m->R_m <= 0.0)
+        if (cpd_magnet_distance(&m->magnet, c) - m->R_m <= 0.0)
             return cpd_error(CPD_ERR_INPUT, "pendulum.theta0_deg = %g: the locked bob intersects the magnet",
                              sc->theta0_deg);
     } else if (m->min_clearance_m <= 0.0) {
