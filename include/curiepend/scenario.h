@@ -89,9 +89,21 @@ typedef struct cpd_scenario {
 /* The built-in defaults: the paper's case (Tables 1-2, MODEL.md §8). */
 void cpd_scenario_defaults(cpd_scenario *sc);
 
-/* Read an INI file over sc (defaults should be set first). A [derived] section is
- * skipped. Does not validate cross-key consistency: call cpd_scenario_validate. */
-cpd_status cpd_scenario_load(cpd_scenario *sc, const char *path);
+/* Output-only section of a written scenario ([derived]); loaders skip it. */
+#define CPD_SCENARIO_DERIVED_SECTION "derived"
+
+/* Key-level access for file loaders (the INI loader lives in the io library,
+ * curiepend/scenario_ini.h): the key table stays here, in one place.
+ * cpd_scenario_key_index: index of section.key, or -1 with a did-you-mean `why`.
+ * cpd_scenario_key_apply: parse and range-check a value into sc; 0 with `why`
+ * on error (sc unchanged then). cpd_scenario_key_text: "section.key = value". */
+int cpd_scenario_key_count(void);
+int cpd_scenario_key_index(const char *section, const char *key, char *why, size_t n);
+int cpd_scenario_key_is_mesh(int index);
+int cpd_scenario_key_apply(cpd_scenario *sc, int index, const char *value, char *why, size_t n);
+void cpd_scenario_key_text(const cpd_scenario *sc, int index, char *buf, size_t n);
+int cpd_scenario_mesh_ok(const cpd_scenario *sc, char *why, size_t n);
+void cpd_scenario_suggest_key(char *buf, size_t n, const char *section, const char *key);
 
 /* Apply one "section.key=value" override; `origin` names it in errors (e.g. "--set"). */
 cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char *origin);

@@ -1,7 +1,7 @@
 /* Scenarios (MODEL.md §8): defaults, every key name, write -> load round trip,
  * every error class with file:line/key/value in the message, --set, [derived],
  * number syntax (fractions; nan/inf/hex rejected), validation, example files. */
-#include "curiepend/scenario.h"
+#include "curiepend/scenario_ini.h"
 #include "curiepend/grid.h"
 
 #include <errno.h>
@@ -15,7 +15,7 @@
 
 #include "check.h"
 
-#define MEDIA CPD_TEST_DATA "/../../media/scenarios/"
+#define MEDIA CPD_SOURCE_DIR "/media/scenarios/"
 
 static char tmp_path[512];
 
@@ -208,7 +208,7 @@ static cpd_status write_and_load(const cpd_scenario *s, const cpd_scenario *base
     CHECK(rc == 0, "write rc %d", rc);
     fclose(f);
     *out = *base;
-    return cpd_scenario_load(out, path);
+    return cpdio_scenario_load(out, path);
 }
 
 static uint64_t lcg_state = 0x853c49e6748fea9bULL;
@@ -250,7 +250,7 @@ static void test_round_trip(void)
             fclose(fc);
         }
         got = d;
-        st = cpd_scenario_load(&got, CPD_TEST_TMP "/config.ini");
+        st = cpdio_scenario_load(&got, CPD_TEST_TMP "/config.ini");
         CHECK(st.code == CPD_OK && same(&s, &got), "config output with [derived] reads back: %s", st.msg);
     }
 
@@ -336,7 +336,7 @@ static void expect_file_error(const char *name, const char *text, int line, cons
     const char *path = write_file(name, text);
     char where[600];
     snprintf(where, sizeof where, "%s:%d: ", path, line);
-    cpd_status st = cpd_scenario_load(&s, path);
+    cpd_status st = cpdio_scenario_load(&s, path);
     CHECK(st.code == CPD_ERR_INPUT, "%s: code %d (%s)", name, st.code, st.msg);
     CHECK(strncmp(st.msg, where, strlen(where)) == 0, "%s: want prefix '%s', got '%s'", name, where,
           st.msg);
@@ -362,7 +362,7 @@ static void test_file_errors(void)
     {
         cpd_scenario s0;
         cpd_scenario_defaults(&s0);
-        cpd_status st0 = cpd_scenario_load(&s0, CPD_TEST_TMP "/key4.ini");
+        cpd_status st0 = cpdio_scenario_load(&s0, CPD_TEST_TMP "/key4.ini");
         CHECK(!contains(st0.msg, "did you mean"), "no suggestion for a far name: %s", st0.msg);
     }
     expect_file_error("dup.ini", "[magnet]\ngap_m = 0.02\n[bob]\nradius_m=0.01\n[magnet]\ngap_m = 0.03\n", 6,
@@ -425,22 +425,22 @@ static void test_file_errors(void)
     CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, "derived"), "set derived: %s", st.msg);
 
     /* unreadable files name the path and the system's reason */
-    st = cpd_scenario_load(&s, CPD_TEST_TMP "/does_not_exist.ini");
+    st = cpdio_scenario_load(&s, CPD_TEST_TMP "/does_not_exist.ini");
     CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, CPD_TEST_TMP "/does_not_exist.ini") &&
               contains(st.msg, strerror(ENOENT)),
           "missing file: %s", st.msg);
-    st = cpd_scenario_load(&s, CPD_TEST_TMP);
+    st = cpdio_scenario_load(&s, CPD_TEST_TMP);
     CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, CPD_TEST_TMP) &&
               contains(st.msg, strerror(EISDIR)),
           "directory: %s", st.msg);
-    st = cpd_scenario_load(&s, "");
+    st = cpdio_scenario_load(&s, "");
     CHECK(st.code == CPD_ERR_INPUT, "empty path: %s", st.msg);
     printf("sample messages:\n  %s\n", st.msg);
-    st = cpd_scenario_load(&s, write_file("show1.ini", "[magnet]\ngap_m = -0.01\n"));
+    st = cpdio_scenario_load(&s, write_file("show1.ini", "[magnet]\ngap_m = -0.01\n"));
     printf("  %s\n", st.msg);
-    st = cpd_scenario_load(&s, write_file("show2.ini", "[magnet]\ngapm = 0.01\n"));
+    st = cpdio_scenario_load(&s, write_file("show2.ini", "[magnet]\ngapm = 0.01\n"));
     printf("  %s\n", st.msg);
-    st = cpd_scenario_load(&s, write_file("show3.ini", "[mesh]\nnr = 100000\n"));
+    st = cpdio_scenario_load(&s, write_file("show3.ini", "[mesh]\nnr = 100000\n"));
     printf("  %s\n", st.msg);
 }
 
@@ -452,7 +452,7 @@ static void test_file_ok(void)
 
     /* [derived] is skipped entirely: unknown keys, garbage, duplicates */
     s = d;
-    cpd_status st = cpd_scenario_load(
+    cpd_status st = cpdio_scenario_load(
         &s, write_file("derived.ini", "[magnet]\ngap_m = 0.02\n[derived]\nL_m = 0.115\n"
                                       "nodes = 2905\nnodes = 3\nwhatever = not a number\n"
                                       "gap_m =\n[time]\nt_end_s = 5\n"));
@@ -464,7 +464,7 @@ static void test_file_ok(void)
 
     /* comments, inline comments, blank lines, indentation, CRLF, spacing, case */
     s = d;
-    st = cpd_scenario_load(
+    st = cpdio_scenario_load(
         &s, write_file("layout.ini", "\xef\xbb\xbf; leading BOM and comment\r\n# hash comment\r\n"
                                      "[magnet]\r\n  gap_m=0.015 ; inline\r\n\tdirection = X\r\n"
                                      "\r\n[pendulum]\r\n    locked = ON\r\n  mass_kg   :  0.2\r\n"
@@ -476,21 +476,21 @@ static void test_file_ok(void)
 
     /* an empty file and a comment-only file change nothing */
     s = d;
-    st = cpd_scenario_load(&s, write_file("empty_file.ini", ""));
+    st = cpdio_scenario_load(&s, write_file("empty_file.ini", ""));
     CHECK(st.code == CPD_OK && same(&s, &d), "empty file: %s", st.msg);
-    st = cpd_scenario_load(&s, write_file("comments.ini", "; nothing\n\n[magnet]\n; here\n"));
+    st = cpdio_scenario_load(&s, write_file("comments.ini", "; nothing\n\n[magnet]\n; here\n"));
     CHECK(st.code == CPD_OK && same(&s, &d), "comment file: %s", st.msg);
 
     /* load does not validate cross-key consistency (validate does) */
     s = d;
-    st = cpd_scenario_load(&s, write_file("inverted.ini", "[heater]\ntheta_min_deg = 50\n"));
+    st = cpdio_scenario_load(&s, write_file("inverted.ini", "[heater]\ntheta_min_deg = 50\n"));
     CHECK(st.code == CPD_OK, "inverted window loads: %s", st.msg);
     st = cpd_scenario_validate(&s);
     CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, "theta_m"), "inverted window: %s", st.msg);
 
     /* mesh combination is checked after the whole file: order does not matter */
     s = d;
-    st = cpd_scenario_load(&s, write_file("mesh_order.ini", "[mesh]\nnr = 50000\nngamma = 3\nnphi = 3\n"));
+    st = cpdio_scenario_load(&s, write_file("mesh_order.ini", "[mesh]\nnr = 50000\nngamma = 3\nnphi = 3\n"));
     CHECK(st.code == CPD_OK && s.nr == 50000, "small combined mesh in any order: %s", st.msg);
 }
 
@@ -605,7 +605,7 @@ static void test_set(void)
     s.gap_m = d.gap_m;
     CHECK(same(&s, &d), "only gap changed");
     /* --set after load overrides the file */
-    st = cpd_scenario_load(&s, write_file("set_over.ini", "[magnet]\ngap_m = 0.02\n"));
+    st = cpdio_scenario_load(&s, write_file("set_over.ini", "[magnet]\ngap_m = 0.02\n"));
     CHECK(st.code == CPD_OK && s.gap_m == 0.02, "load: %s", st.msg);
     st = cpd_scenario_set(&s, "magnet.gap_m=0.025", "--set");
     CHECK(st.code == CPD_OK && s.gap_m == 0.025, "set over file");
@@ -707,7 +707,7 @@ static void test_examples(void)
         char path[512];
         snprintf(path, sizeof path, "%s%s", MEDIA, names[i]);
         cpd_scenario s = d;
-        cpd_status st = cpd_scenario_load(&s, path);
+        cpd_status st = cpdio_scenario_load(&s, path);
         CHECK(st.code == CPD_OK, "%s: %s", names[i], st.msg);
         st = cpd_scenario_validate(&s);
         CHECK(st.code == CPD_OK, "%s validate: %s", names[i], st.msg);
@@ -719,13 +719,13 @@ static void test_examples(void)
         }
     }
     cpd_scenario s = d;
-    cpd_scenario_load(&s, MEDIA "wide_gap.ini");
+    cpdio_scenario_load(&s, MEDIA "wide_gap.ini");
     CHECK(s.gap_m == 0.02, "wide gap %g", s.gap_m);
     s = d;
-    cpd_scenario_load(&s, MEDIA "locked_conduction.ini");
+    cpdio_scenario_load(&s, MEDIA "locked_conduction.ini");
     CHECK(s.locked == 1, "locked");
     s = d;
-    cpd_scenario_load(&s, MEDIA "fixed_h.ini");
+    cpdio_scenario_load(&s, MEDIA "fixed_h.ini");
     CHECK(s.conv_model == CPD_CONV_FIXED && s.h_W_m2K > 0, "fixed h");
 }
 

@@ -9,7 +9,7 @@ exe=$1
 tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
-. "$(dirname "$0")/lib_check.sh"
+. "$(dirname "$0")/../support/lib_check.sh"
 # width and height from the PNG header (bytes 16..23, big-endian)
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{printf "%dx%d", $1*16777216+$2*65536+$3*256+$4, $5*16777216+$6*65536+$7*256+$8}'; }
 decodes() { "$exe" diff "$1" "$1" >/dev/null 2>&1; }

@@ -465,7 +465,7 @@ static void test_magnet(void)
 static int copy_shader(const char *dir, const char *name, const char *append)
 {
     char src[512], dst[512];
-    snprintf(src, sizeof src, "%s/../../shaders/%s", CPD_TEST_DATA, name);
+    snprintf(src, sizeof src, "%s/shaders/%s", CPD_SOURCE_DIR, name);
     snprintf(dst, sizeof dst, "%s/%s", dir, name);
     FILE *in = fopen(src, "rb"), *out = fopen(dst, "wb");
     int ok = in && out;

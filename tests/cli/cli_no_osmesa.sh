@@ -4,7 +4,7 @@
 # TMP_DIR with -DCPD_WITH_OSMESA=OFF (about 20 s on two cores).
 # usage: bash cli_no_osmesa.sh CURIEPEND_EXE TESTS_DIR TMP_DIR
 set -u
-src=$(cd "$2/.." && pwd)
+src=$(cd "$2/../.." && pwd)
 tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1

@@ -11,7 +11,7 @@ tests=$2
 tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
-. "$(dirname "$0")/lib_check.sh"
+. "$(dirname "$0")/../support/lib_check.sh"
 
 # 1. a short run of the paper's case
 "$exe" run --quiet --no-frames --out "$tmp/a" --set time.t_end_s=0.2 2>"$tmp/err.txt"

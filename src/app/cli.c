@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include "curiepend/scenario_ini.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,7 +79,7 @@ cpd_status cpd_cli_scenario(const cpd_cli *cli, cpd_scenario *sc)
 {
     cpd_scenario_defaults(sc);
     if (cli->scenario_path) {
-        cpd_status st = cpd_scenario_load(sc, cli->scenario_path);
+        cpd_status st = cpdio_scenario_load(sc, cli->scenario_path);
         if (st.code)
             return st;
     }

@@ -1,12 +1,10 @@
 /* Scenarios (MODEL.md §8): one const table of keys drives defaults, parsing
- * (INI files through libinih, and --set), range checks, validation, writing and
+ * (--set here; INI files in src/io/scenario_ini.c), range checks, validation, writing and
  * the error messages, so that a key exists in exactly one place.
  *
  * Errors never modify the scenario: load and set work on a copy and commit it
  * only when every line was accepted. */
 #include "curiepend/scenario.h"
-
-#include <ini.h>
 
 #include <ctype.h>
 #include <errno.h>
@@ -190,9 +188,8 @@ _Static_assert(sizeof(cpd_conv_model) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_layout) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_scheme) == sizeof(int), "enum field size");
 
-#define DERIVED_SECTION "derived"
+#define DERIVED_SECTION CPD_SCENARIO_DERIVED_SECTION
 #define MAX_STEPS 1e8
-#define MAX_FILE_BYTES (1L << 20)
 
 static double *dfield(cpd_scenario *sc, const key_def *k)
 {
@@ -708,197 +705,55 @@ static int lookup(const char *section, const char *key, char *msg, size_t n)
     return i;
 }
 
-/* ---- INI file loading (libinih) --------------------------------------- */
+/* ---- key-level access for file loaders (src/io/scenario_ini.c) ------- */
 
-typedef struct load_ctx {
-    cpd_scenario sc;        /* working copy, committed on success */
-    const char *path;
-    const char *buf;        /* whole file */
-    size_t len, pos;
-    int line;               /* lines handed to inih = the line being parsed */
-    int err_line;           /* first error seen by the reader or handler, 0 = none */
-    char err[sizeof(((cpd_status *)0)->msg)];
-    int set_line[NKEYS];    /* line each key was set on, 0 = not in this file */
-    int mesh_key, mesh_line; /* last mesh key set, for the combination message */
-} load_ctx;
-
-/* Record the first error: "FILE:LINE: section.key = value: why". */
-static void load_fail(load_ctx *c, const char *section, const char *key, const char *value,
-                      const char *why)
+int cpd_scenario_key_count(void)
 {
-    if (c->err_line)
-        return;
-    c->err_line = c->line;
-    char name[160];
-    snprintf(name, sizeof name, "%s%s%s", section, section[0] ? "." : "", key);
-    snprintf(c->err, sizeof c->err, "%s:%d: %s = %s: %s", c->path, c->line, name, value, why);
+    return NKEYS;
 }
 
-/* inih reader over the in-memory file: one line per call, so c->line is exact.
- * Leading blanks are dropped so that an indented line is an ordinary line, not
- * an inih multi-line continuation of the previous value. */
-static char *reader(char *str, int num, void *stream)
+int cpd_scenario_key_index(const char *section, const char *key, char *why, size_t n)
 {
-    load_ctx *c = stream;
-    if (c->pos >= c->len)
-        return NULL;
-    const char *start = c->buf + c->pos;
-    const char *nl = memchr(start, '\n', c->len - c->pos);
-    size_t linelen = nl ? (size_t)(nl - start) : c->len - c->pos;
-    c->pos += linelen + (nl ? 1 : 0);
-    c->line++;
-    while (linelen > 0 && (*start == ' ' || *start == '\t'))
-        start++, linelen--;
-    if (memchr(start, '\0', linelen) && !c->err_line) {
-        c->err_line = c->line;
-        snprintf(c->err, sizeof c->err, "%s:%d: malformed line (contains a NUL byte)", c->path,
-                 c->line);
-        linelen = 0;
-    } else if (num < 3 || linelen > (size_t)num - 3) {
-        if (!c->err_line) {
-            c->err_line = c->line;
-            snprintf(c->err, sizeof c->err, "%s:%d: line too long (more than %d characters)",
-                     c->path, c->line, num - 3);
-        }
-        linelen = 0;
-    }
-    memcpy(str, start, linelen);
-    str[linelen] = '\n';
-    str[linelen + 1] = '\0';
-    return str;
+    return lookup(section, key, why, n);
 }
 
-static int handler(void *user, const char *section, const char *name, const char *value)
+int cpd_scenario_key_is_mesh(int index)
 {
-    load_ctx *c = user;
-    char why[400];
-    if (c->err_line || strcmp(section, DERIVED_SECTION) == 0)
-        return 1; /* first error wins; [derived] is output only (MODEL.md §8) */
-    if (name[0] == '\0') {
-        load_fail(c, "", "", value, "malformed line (no key before '=')");
+    return index >= 0 && index < NKEYS && (keys[index].flags & KF_MESH) != 0;
+}
+
+int cpd_scenario_key_apply(cpd_scenario *sc, int index, const char *value, char *why, size_t n)
+{
+    if (index < 0 || index >= NKEYS) {
+        snprintf(why, n, "no such key");
         return 0;
     }
-    if (section[0] == '\0') {
-        char hint[128];
-        suggest_key(hint, sizeof hint, "", name);
-        snprintf(why, sizeof why, "key outside any [section]%s", hint);
-        load_fail(c, "", name, value, why);
+    cpd_scenario tmp = *sc;
+    if (!apply_value(&tmp, &keys[index], value, why, n))
         return 0;
-    }
-    int i = lookup(section, name, why, sizeof why);
-    if (i < 0) {
-        load_fail(c, section, name, value, why);
-        return 0;
-    }
-    if (c->set_line[i]) {
-        snprintf(why, sizeof why, "duplicate key (already set on line %d)", c->set_line[i]);
-        load_fail(c, section, name, value, why);
-        return 0;
-    }
-    c->set_line[i] = c->line;
-    if (!apply_value(&c->sc, &keys[i], value, why, sizeof why)) {
-        load_fail(c, section, name, value, why);
-        return 0;
-    }
-    if (keys[i].flags & KF_MESH)
-        c->mesh_key = i, c->mesh_line = c->line;
+    *sc = tmp;
     return 1;
 }
 
-/* The text of line `line` (1-based) of buf, trimmed, for quoting. */
-static void quote_line(char *out, size_t n, const char *buf, size_t len, int line)
+void cpd_scenario_key_text(const cpd_scenario *sc, int index, char *buf, size_t n)
 {
-    size_t pos = 0;
-    for (int l = 1; l < line && pos < len; l++) {
-        const char *nl = memchr(buf + pos, '\n', len - pos);
-        pos = nl ? (size_t)(nl - buf) + 1 : len;
+    char value[64];
+    if (index < 0 || index >= NKEYS) {
+        snprintf(buf, n, "?");
+        return;
     }
-    const char *s = buf + pos;
-    size_t sl = 0;
-    while (pos + sl < len && s[sl] != '\n' && s[sl] != '\r' && s[sl] != '\0')
-        sl++;
-    while (sl > 0 && (*s == ' ' || *s == '\t'))
-        s++, sl--;
-    if (sl > 80)
-        sl = 80;
-    snprintf(out, n, "%.*s", (int)sl, s);
+    format_value(value, sizeof value, sc, &keys[index]);
+    snprintf(buf, n, "%s.%s = %s", keys[index].section, keys[index].key, value);
 }
 
-/* Read the whole file (small) into a malloc'ed buffer. */
-static cpd_status read_file(const char *path, char **out, size_t *outlen)
+int cpd_scenario_mesh_ok(const cpd_scenario *sc, char *why, size_t n)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return cpd_error(CPD_ERR_INPUT, "%s: cannot open scenario: %s", path, strerror(errno));
-    char *buf = malloc((size_t)MAX_FILE_BYTES + 1);
-    if (!buf) {
-        fclose(f);
-        return cpd_error(CPD_ERR_RUNTIME, "%s: out of memory", path);
-    }
-    size_t len = fread(buf, 1, (size_t)MAX_FILE_BYTES + 1, f);
-    int err = ferror(f) ? errno : 0;
-    fclose(f);
-    if (err) {
-        free(buf);
-        return cpd_error(CPD_ERR_INPUT, "%s: cannot read scenario: %s", path, strerror(err));
-    }
-    if (len > (size_t)MAX_FILE_BYTES) {
-        free(buf);
-        return cpd_error(CPD_ERR_INPUT, "%s: not a scenario (larger than %ld bytes)", path,
-                         MAX_FILE_BYTES);
-    }
-    *out = buf;
-    *outlen = len;
-    return cpd_ok();
+    return check_mesh(sc, why, n);
 }
 
-cpd_status cpd_scenario_load(cpd_scenario *sc, const char *path)
+void cpd_scenario_suggest_key(char *buf, size_t n, const char *section, const char *key)
 {
-    if (!path || !path[0])
-        return cpd_error(CPD_ERR_INPUT, "scenario: empty file name");
-    load_ctx *c = calloc(1, sizeof *c);
-    if (!c)
-        return cpd_error(CPD_ERR_RUNTIME, "%s: out of memory", path);
-    char *buf = NULL;
-    cpd_status st = read_file(path, &buf, &c->len);
-    if (st.code) {
-        free(c);
-        return st;
-    }
-    c->sc = *sc;
-    c->path = path;
-    c->buf = buf;
-    int rc = ini_parse_stream(reader, c, handler, c);
-    if (rc > 0 && (c->err_line == 0 || rc < c->err_line)) {
-        /* an earlier line inih could not parse (no '=', unclosed '[') */
-        char text[96];
-        quote_line(text, sizeof text, buf, c->len, rc);
-        st = cpd_error(CPD_ERR_INPUT,
-                       "%s:%d: malformed line \"%s\": expected [section], key = value or a ; comment",
-                       path, rc, text);
-    } else if (c->err_line) {
-        st = cpd_error(CPD_ERR_INPUT, "%s", c->err);
-    } else if (rc < 0) {
-        st = cpd_error(CPD_ERR_RUNTIME, "%s: inih failed (%d)", path, rc);
-    } else {
-        char why[200], value[32];
-        if (!check_mesh(&c->sc, why, sizeof why)) {
-            /* name the last mesh line of this file, or the file if none set */
-            const key_def *k = &keys[c->mesh_key];
-            if (c->mesh_line) {
-                format_value(value, sizeof value, &c->sc, k);
-                st = cpd_error(CPD_ERR_INPUT, "%s:%d: %s.%s = %s: %s", path, c->mesh_line,
-                               k->section, k->key, value, why);
-            } else {
-                st = cpd_error(CPD_ERR_INPUT, "%s: %s", path, why);
-            }
-        } else {
-            *sc = c->sc;
-        }
-    }
-    free(buf);
-    free(c);
-    return st;
+    suggest_key(buf, n, section, key);
 }
 
 /* ---- --set ------------------------------------------------------------ */

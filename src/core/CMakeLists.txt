@@ -1,0 +1,28 @@
+# curiepend_core: the simulation (docs/style.md "Layers"). GL-free, png-free,
+# FreeType-free, inih-free: the layering test (tests/cli/cli_layering.sh) checks it.
+add_library(curiepend_core STATIC
+  status.c
+  scenario.c
+  grid.c
+  thermal.c
+  thermal_direct.c
+  magnet_field.c
+  magnetization.c
+  pendulum.c
+  model.c
+  coupled.c
+  scene.c
+  scene_fill.c
+  sweep.c
+  workers.c
+)
+target_include_directories(curiepend_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(curiepend_core
+  PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY}
+  PUBLIC ${M_LIBRARY} Threads::Threads)
+# the field kernel may use vector math (libmvec) without errno
+set_source_files_properties(magnet_field.c magnetization.c PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd")

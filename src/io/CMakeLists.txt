@@ -1,0 +1,14 @@
+# curiepend_io: files (docs/style.md "Layers"): PNG, CSV, atomic files, plots.
+add_library(curiepend_io STATIC
+  png_out.c
+  trace_csv.c
+  atomic_file.c
+  plot.c
+  scenario_ini.c
+)
+target_include_directories(curiepend_io
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+         $<INSTALL_INTERFACE:include>)
+target_link_libraries(curiepend_io
+  PUBLIC curiepend_core PkgConfig::PNG Threads::Threads
+  PRIVATE PkgConfig::FREETYPE PkgConfig::INIH)
