@@ -13,9 +13,9 @@ extern "C" {
 #endif
 
 typedef struct cpdio_afile {
-    FILE *f;           /* write here */
-    char path[4096];   /* destination */
-    char tmp[4096];    /* temporary name */
+    FILE *f;         /* write here */
+    char path[4096]; /* destination */
+    char tmp[4096];  /* temporary name */
 } cpdio_afile;
 
 cpd_status cpdio_afile_open(cpdio_afile *a, const char *path);

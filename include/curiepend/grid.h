@@ -38,9 +38,9 @@ typedef struct cpd_grid {
     double *area_m2;   /* outer (r = R) face area of surface nodes (nsurf); sums to 4 pi R^2 */
     /* conduction graph: each undirected pair once; heat flow a->b = k*g*(T_a - T_b) */
     int nedge;
-    int *edge_a;       /* (nedge) */
-    int *edge_b;       /* (nedge) */
-    double *edge_g_m;  /* geometric conductance area/distance [m] (nedge) */
+    int *edge_a;      /* (nedge) */
+    int *edge_b;      /* (nedge) */
+    double *edge_g_m; /* geometric conductance area/distance [m] (nedge) */
 } cpd_grid;
 
 /* Largest node count accepted (memory guard for absurd meshes). */
@@ -57,7 +57,7 @@ void cpd_grid_destroy(cpd_grid *g);
 long cpd_grid_node_count(int nr, int ngamma, int nphi);
 
 /* Index helpers (see the numbering above). */
-int cpd_grid_ring(const cpd_grid *g, int i, int j, int k);  /* 1<=i<nr, 1<=j<ngamma-1 */
+int cpd_grid_ring(const cpd_grid *g, int i, int j, int k); /* 1<=i<nr, 1<=j<ngamma-1 */
 int cpd_grid_pole(const cpd_grid *g, int i, int south);    /* 1<=i<nr */
 
 #ifdef __cplusplus

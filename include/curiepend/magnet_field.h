@@ -18,21 +18,21 @@ typedef struct cpd_magnet {
     double center_m[3]; /* magnet centre, global frame */
     double tilt_rad;    /* psi: rotation of the body about +z */
     double cos_tilt, sin_tilt;
-    double half_m[3];   /* half side lengths, magnet frame */
-    double J_T[3];      /* polarization mu0*M, magnet frame */
+    double half_m[3]; /* half side lengths, magnet frame */
+    double J_T[3];    /* polarization mu0*M, magnet frame */
 } cpd_magnet;
 
 /* Fill a magnet (computes cos/sin of the tilt). */
-void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad,
-                     const double half_m[3], const double J_T[3]);
+void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad, const double half_m[3],
+                     const double J_T[3]);
 
 /* B at p, magnet frame (centre at origin). Finite everywhere outside the magnet,
  * including face planes and edge-extension lines. */
 void cpd_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3]);
 
 /* B and its analytic gradient at p, magnet frame. */
-void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3],
-                          double B_T[3], double G_T_m[9]);
+void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3],
+                          double G_T_m[9]);
 
 /* Global-frame versions. */
 void cpd_magnet_field(const cpd_magnet *mag, const double p_m[3], double B_T[3]);

@@ -11,11 +11,11 @@ extern "C" {
 #endif
 
 typedef struct cpd_mag_law {
-    double Ms0_A_m;   /* zero-temperature saturation magnetization */
-    double Tc_K;      /* Curie temperature */
-    double beta;      /* critical exponent */
-    double N_demag;   /* demagnetization factor (1/3 for a sphere) */
-    double rtol;      /* relative tolerance of the scalar solve, |dm| <= rtol * Ms */
+    double Ms0_A_m; /* zero-temperature saturation magnetization */
+    double Tc_K;    /* Curie temperature */
+    double beta;    /* critical exponent */
+    double N_demag; /* demagnetization factor (1/3 for a sphere) */
+    double rtol;    /* relative tolerance of the scalar solve, |dm| <= rtol * Ms */
 } cpd_mag_law;
 
 /* Saturation magnetization at T (eq:sat_mag); 0 for T >= Tc. */

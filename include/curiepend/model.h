@@ -17,29 +17,29 @@ extern "C" {
 #endif
 
 typedef struct cpd_model {
-    cpd_scenario sc;            /* the effective scenario, as the user gave it */
+    cpd_scenario sc; /* the effective scenario, as the user gave it */
     /* mechanics (MODEL.md §2) */
-    double L_m;                 /* pivot to bob centre, l + R */
-    double R_m;                 /* bob radius */
-    cpd_pendulum pend;          /* I, c, m g L */
+    double L_m;        /* pivot to bob centre, l + R */
+    double R_m;        /* bob radius */
+    cpd_pendulum pend; /* I, c, m g L */
     double mass_kg;
     double theta0_rad, omega0_rad_s;
     /* thermal (MODEL.md §3) */
     double rho_cp_J_m3K, k_W_mK;
     double T0_K, T_inf_K, emissivity;
-    double q_heater_W_m2;       /* P / (4 pi R^2) */
+    double q_heater_W_m2; /* P / (4 pi R^2) */
     double heater_min_rad, heater_max_rad;
-    double Pr;                  /* air Prandtl number */
+    double Pr; /* air Prandtl number */
     /* magnetics (MODEL.md §4, §6) */
     cpd_mag_law law;
-    cpd_magnet magnet;          /* pose derived from the gap */
-    int magnet_on;              /* remanence > 0 */
-    double magnet_distance_m;   /* pivot to magnet centre along the theta_m ray */
-    double min_clearance_m;     /* smallest bob-surface to magnet distance over a full turn */
+    cpd_magnet magnet;        /* pose derived from the gap */
+    int magnet_on;            /* remanence > 0 */
+    double magnet_distance_m; /* pivot to magnet centre along the theta_m ray */
+    double min_clearance_m;   /* smallest bob-surface to magnet distance over a full turn */
     double min_clearance_theta_rad;
     /* time */
     double dt_s;
-    long nsteps;                /* round(t_end / dt) */
+    long nsteps; /* round(t_end / dt) */
     /* grid */
     cpd_grid grid;
     double bob_volume_m3;
@@ -60,18 +60,18 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f);
 
 /* What the step observed (for the trace and the renderer). */
 typedef struct cpd_diag {
-    double tau_mag_Nm;          /* physical magnetic torque about +z (MODEL.md §2) */
-    double tau_gravity_Nm;      /* -m g L sin(theta) at the current theta */
-    double F_mag_N[3];          /* total magnetic force, global frame */
+    double tau_mag_Nm;     /* physical magnetic torque about +z (MODEL.md §2) */
+    double tau_gravity_Nm; /* -m g L sin(theta) at the current theta */
+    double F_mag_N[3];     /* total magnetic force, global frame */
     int heater_on;
-    double h_mean_W_m2K;        /* area-weighted mean convection coefficient */
-    double Re_max;              /* largest local Reynolds number used */
+    double h_mean_W_m2K;              /* area-weighted mean convection coefficient */
+    double Re_max;                    /* largest local Reynolds number used */
     double Q_in_J, Q_conv_J, Q_rad_J; /* cumulative since the start */
-    double E_stored_J;          /* stored heat relative to the start */
-    double energy_residual_J;   /* E_stored - (Q_in - Q_conv - Q_rad), cumulative */
-    double step_residual_J;     /* the last step's residual */
+    double E_stored_J;                /* stored heat relative to the start */
+    double energy_residual_J;         /* E_stored - (Q_in - Q_conv - Q_rad), cumulative */
+    double step_residual_J;           /* the last step's residual */
     double T_min_K, T_mean_K, T_max_K, T_center_K;
-    double M_mean_A_m;          /* volume-weighted mean |M| */
+    double M_mean_A_m; /* volume-weighted mean |M| */
     int cg_iterations, mag_iterations_max;
 } cpd_diag;
 
@@ -79,22 +79,22 @@ typedef struct cpd_state {
     long step;
     double t_s;
     double theta_rad, omega_rad_s;
-    double *T_K;                /* temperature per node (n) */
-    double *M_A_m;              /* magnetization per node, global frame (3n) */
-    double *Mabs_A_m;           /* |M| per node (n) */
+    double *T_K;      /* temperature per node (n) */
+    double *M_A_m;    /* magnetization per node, global frame (3n) */
+    double *Mabs_A_m; /* |M| per node (n) */
     cpd_diag diag;
     /* profiling (set profile = 1 to accumulate wall seconds per part of cpd_step) */
     int profile;
-    double prof_s[4];           /* thermal (incl. convection), field + magnetization, force, mechanics */
+    double prof_s[4]; /* thermal (incl. convection), field + magnetization, force, mechanics */
     /* workspace (owned) */
     cpd_thermal *thermal;
     struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
-    double *T_new_K;            /* (n) */
-    double *H_A_m;              /* |H_ext| per node (n) */
-    double *h_W_m2K;            /* (nsurf) */
-    double *pos_m;              /* node positions, global frame (3n) */
-    double *B_T;                /* (3n) */
-    double *G_T_m;              /* (9n) */
+    double *T_new_K;             /* (n) */
+    double *H_A_m;               /* |H_ext| per node (n) */
+    double *h_W_m2K;             /* (nsurf) */
+    double *pos_m;               /* node positions, global frame (3n) */
+    double *B_T;                 /* (3n) */
+    double *G_T_m;               /* (9n) */
 } cpd_state;
 
 /* Allocate the state at the initial condition and evaluate the diagnostics there. */

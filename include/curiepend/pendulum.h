@@ -12,9 +12,9 @@ extern "C" {
 #endif
 
 typedef struct cpd_pendulum {
-    double I_kg_m2;          /* moment of inertia about the pivot */
-    double c_kg_m2_s;        /* viscous damping at the pivot */
-    double mgL_Nm;           /* m g L */
+    double I_kg_m2;   /* moment of inertia about the pivot */
+    double c_kg_m2_s; /* viscous damping at the pivot */
+    double mgL_Nm;    /* m g L */
 } cpd_pendulum;
 
 /* theta'' for a given state and held torque. */

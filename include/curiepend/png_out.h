@@ -33,16 +33,16 @@ cpd_status cpdio_png_queue_finish(cpdio_png_queue *q);
 
 /* Pixel comparison (decoded pixels, never file bytes). */
 typedef struct cpdio_diff_opts {
-    int channel_tol;        /* a pixel differs when any channel differs by more than this (0 = exact) */
-    double max_frac;        /* fail when more than this fraction of pixels differ (0 = none may) */
+    int channel_tol; /* a pixel differs when any channel differs by more than this (0 = exact) */
+    double max_frac; /* fail when more than this fraction of pixels differ (0 = none may) */
 } cpdio_diff_opts;
 
 typedef struct cpdio_diff_result {
-    long differing;         /* pixels with a channel difference > channel_tol */
+    long differing; /* pixels with a channel difference > channel_tol */
     long total;
-    int max_channel_diff;   /* 0..255 */
-    double psnr_db;         /* INFINITY when identical */
-    int match;              /* 1 within tolerance */
+    int max_channel_diff; /* 0..255 */
+    double psnr_db;       /* INFINITY when identical */
+    int match;            /* 1 within tolerance */
 } cpdio_diff_result;
 
 cpd_status cpdio_diff(const uint8_t *a, const uint8_t *b, int w, int h, const cpdio_diff_opts *o,

@@ -19,12 +19,12 @@ typedef struct cpdr_renderer cpdr_renderer;
 typedef enum { CPDR_BACKEND_AUTO = 0, CPDR_BACKEND_OSMESA = 1, CPDR_BACKEND_EGL = 2 } cpdr_backend;
 
 typedef struct cpdr_options {
-    int width_px, height_px;  /* frame size */
-    int msaa_samples;         /* 4 by default; 0 or 1 = off */
-    int layout;               /* cpd_layout from scenario.h */
-    int cutaway;              /* draw the slice through the plane of motion */
-    cpdr_backend backend;     /* AUTO: env CURIEPEND_GL_BACKEND=osmesa|egl, else osmesa */
-    const char *font_path;    /* NULL = DejaVu Sans from fonts-dejavu-core */
+    int width_px, height_px; /* frame size */
+    int msaa_samples;        /* 4 by default; 0 or 1 = off */
+    int layout;              /* cpd_layout from scenario.h */
+    int cutaway;             /* draw the slice through the plane of motion */
+    cpdr_backend backend;    /* AUTO: env CURIEPEND_GL_BACKEND=osmesa|egl, else osmesa */
+    const char *font_path;   /* NULL = DejaVu Sans from fonts-dejavu-core */
 } cpdr_options;
 
 /* 1 if this build can render (OSMesa found at build time). */

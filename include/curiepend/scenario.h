@@ -26,11 +26,11 @@ typedef struct cpd_scenario {
     double rod_length_m;
     double mass_kg;
     double damping_kg_m2_s;
-    double inertia_kg_m2;   /* NAN = auto: m L^2 + 2/5 m R^2 */
+    double inertia_kg_m2; /* NAN = auto: m L^2 + 2/5 m R^2 */
     double gravity_m_s2;
     double theta0_deg;
     double omega0_rad_s;
-    int locked;             /* hold theta at theta0, omega = 0 */
+    int locked; /* hold theta at theta0, omega = 0 */
     /* [bob] */
     double radius_m;
     double density_kg_m3;
@@ -43,20 +43,20 @@ typedef struct cpd_scenario {
     double beta;
     double Ms0_A_m;
     double demag_factor;
-    double tolerance;       /* relative tolerance of the self-consistent |M| solve */
+    double tolerance; /* relative tolerance of the self-consistent |M| solve */
     /* [magnet] */
     double size_x_m, size_y_m, size_z_m;
-    double remanence_T;     /* 0 turns the magnet off */
-    int direction;          /* 0..5 = +x -x +y -y +z -z (magnet frame) */
-    double angle_deg;       /* theta_m */
-    double tilt_deg;        /* psi */
+    double remanence_T; /* 0 turns the magnet off */
+    int direction;      /* 0..5 = +x -x +y -y +z -z (magnet frame) */
+    double angle_deg;   /* theta_m */
+    double tilt_deg;    /* psi */
     double gap_m;
     /* [heater] */
     double power_W;
     double theta_min_deg, theta_max_deg;
     /* [convection] */
     cpd_conv_model conv_model;
-    double h_W_m2K;         /* NAN unless set; required for fixed */
+    double h_W_m2K; /* NAN unless set; required for fixed */
     /* [ambient] */
     double ambient_T_C;
     /* [air] */
@@ -67,23 +67,24 @@ typedef struct cpd_scenario {
     /* [time] */
     double dt_s;
     double t_end_s;
-    cpd_scheme scheme;      /* paper: torque at theta_n held (MODEL.md §5); heun: trapezoid of theta_n and predicted theta_{n+1} */
+    cpd_scheme
+        scheme; /* paper: torque at theta_n held (MODEL.md §5); heun: trapezoid of theta_n and predicted theta_{n+1} */
     /* [mesh] */
     int nr, ngamma, nphi;
     /* [solver] */
-    int picard_max;         /* radiation re-linearizations per step */
+    int picard_max; /* radiation re-linearizations per step */
     double picard_tol_K;
     double cg_rtol;
-    int threads;            /* threads for the per-node field and magnetization work */
+    int threads; /* threads for the per-node field and magnetization work */
     /* [output] */
-    int trace_every;        /* write a trace row every N steps */
-    double fps;             /* frames per simulated second */
+    int trace_every; /* write a trace row every N steps */
+    double fps;      /* frames per simulated second */
     int width_px, height_px;
-    int png_level;          /* zlib level 0..9 */
+    int png_level; /* zlib level 0..9 */
     cpd_layout layout;
-    int cutaway;            /* show the slice through the plane of motion */
-    double T_min_C, T_max_C;   /* colour range of temperature */
-    double M_max_A_m;          /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
+    int cutaway;             /* show the slice through the plane of motion */
+    double T_min_C, T_max_C; /* colour range of temperature */
+    double M_max_A_m;        /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
 } cpd_scenario;
 
 /* The built-in defaults: the paper's case (Tables 1-2, MODEL.md §8). */

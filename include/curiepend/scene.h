@@ -17,31 +17,31 @@ extern "C" {
 
 typedef struct cpd_scene {
     /* geometry [m, rad], global frame */
-    double theta_rad;          /* pendulum angle (bob material frame = Rz(theta)) */
-    double L_m;                /* pivot to bob centre */
+    double theta_rad; /* pendulum angle (bob material frame = Rz(theta)) */
+    double L_m;       /* pivot to bob centre */
     double bob_radius_m;
     double bob_center_m[3];
     double magnet_center_m[3];
-    double magnet_half_m[3];   /* half sizes, magnet frame */
-    double magnet_tilt_rad;    /* rotation of the magnet body about +z */
-    double magnet_dir[3];      /* unit magnetization direction, magnet frame (0 if off) */
+    double magnet_half_m[3]; /* half sizes, magnet frame */
+    double magnet_tilt_rad;  /* rotation of the magnet body about +z */
+    double magnet_dir[3];    /* unit magnetization direction, magnet frame (0 if off) */
     int magnet_on;
     double heater_min_rad, heater_max_rad; /* heated angular window of theta */
-    int heater_on;             /* heater currently on */
-    int heater_present;        /* heater power > 0 */
+    int heater_on;                         /* heater currently on */
+    int heater_present;                    /* heater power > 0 */
 
     /* surface fields on the material grid: rows j = 0..ngamma-1 (gamma_j = j*pi/(ngamma-1),
      * row 0 = north pole gamma=0 on +z, rows 0 and ngamma-1 constant), columns
      * k = 0..nphi-1 (phi_k = 2*pi*k/nphi, from material +x toward +y). */
     int ngamma, nphi;
-    float *surface_T_C;        /* (ngamma*nphi) */
-    float *surface_M_A_m;      /* |M| (ngamma*nphi) */
+    float *surface_T_C;   /* (ngamma*nphi) */
+    float *surface_M_A_m; /* |M| (ngamma*nphi) */
 
     /* slice through the plane of motion (material z = 0): rows i = 0..nr-1
      * (r_i = i*R/(nr-1), row 0 = the centre), columns k as above */
     int nr;
-    float *slice_T_C;          /* (nr*nphi) */
-    float *slice_M_A_m;        /* (nr*nphi) */
+    float *slice_T_C;   /* (nr*nphi) */
+    float *slice_M_A_m; /* (nr*nphi) */
 
     /* colour ranges, fixed for the whole run */
     float T_range_C[2];
@@ -65,8 +65,8 @@ void cpd_scene_destroy(cpd_scene *s);
 /* A synthetic scene for tests and golden images: uniform temperature T_C and |M|
  * M_A_m on a grid of the given size, bob at theta, default paper geometry
  * (L = 0.115 m, R = 0.015 m, 5 cm magnet at 30 deg, gap 1 cm). */
-cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad,
-                                  float T_C, float M_A_m);
+cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad, float T_C,
+                                  float M_A_m);
 
 #ifdef __cplusplus
 }

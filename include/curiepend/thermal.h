@@ -28,14 +28,14 @@ extern "C" {
 typedef struct cpd_thermal cpd_thermal; /* opaque solver workspace */
 
 typedef struct cpd_thermal_params {
-    double rho_cp_J_m3K;   /* rho * Cp */
-    double k_W_mK;         /* conductivity */
-    double dt_s;           /* time step */
-    double h_ref_W_m2K;    /* surface coefficient the reference factorization uses */
-    double T_ref_K;        /* temperature for the reference radiation term */
-    double emissivity;     /* for the reference radiation term */
-    double cg_rtol;        /* relative residual of the CG solve (default 1e-13 if 0) */
-    int cg_max_iter;       /* default 50 if 0 */
+    double rho_cp_J_m3K; /* rho * Cp */
+    double k_W_mK;       /* conductivity */
+    double dt_s;         /* time step */
+    double h_ref_W_m2K;  /* surface coefficient the reference factorization uses */
+    double T_ref_K;      /* temperature for the reference radiation term */
+    double emissivity;   /* for the reference radiation term */
+    double cg_rtol;      /* relative residual of the CG solve (default 1e-13 if 0) */
+    int cg_max_iter;     /* default 50 if 0 */
 } cpd_thermal_params;
 
 typedef struct cpd_thermal_bc {
@@ -48,12 +48,12 @@ typedef struct cpd_thermal_bc {
 } cpd_thermal_bc;
 
 typedef struct cpd_thermal_energy { /* one step, all in J */
-    double Q_in_J;        /* heat absorbed from the heater */
-    double Q_conv_J;      /* heat lost by convection */
-    double Q_rad_J;       /* heat lost by (linearized, as applied) radiation */
-    double dE_J;          /* change of stored heat sum C (T' - T) */
-    double residual_J;    /* dE - (Q_in - Q_conv - Q_rad) */
-    int cg_iterations;    /* total CG iterations in the step */
+    double Q_in_J;                  /* heat absorbed from the heater */
+    double Q_conv_J;                /* heat lost by convection */
+    double Q_rad_J;                 /* heat lost by (linearized, as applied) radiation */
+    double dE_J;                    /* change of stored heat sum C (T' - T) */
+    double residual_J;              /* dE - (Q_in - Q_conv - Q_rad) */
+    int cg_iterations;              /* total CG iterations in the step */
     int picard_iterations;
 } cpd_thermal_energy;
 
@@ -61,8 +61,8 @@ typedef struct cpd_thermal_energy { /* one step, all in J */
 cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cpd_thermal **out);
 
 /* One backward-Euler step from T_old to T_new (K, arrays of g->n; may not alias). */
-cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K,
-                            double *T_new_K, cpd_thermal_energy *e);
+cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K, double *T_new_K,
+                            cpd_thermal_energy *e);
 
 /* Stored heat relative to T_ref: sum rho cp V (T - T_ref) [J]. */
 double cpd_thermal_stored_J(const cpd_thermal *th, const double *T_K, double T_ref_K);

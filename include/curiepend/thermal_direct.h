@@ -13,10 +13,10 @@ extern "C" {
 #endif
 
 typedef struct cpd_thermal_direct_stats {
-    double nnz_L;          /* nonzeros of the 3-D Cholesky factor */
-    double analyze_s;      /* symbolic analysis (ordering) */
-    double factor_s;       /* numeric factorization */
-    double solve_s;        /* one forward/back solve */
+    double nnz_L;     /* nonzeros of the 3-D Cholesky factor */
+    double analyze_s; /* symbolic analysis (ordering) */
+    double factor_s;  /* numeric factorization */
+    double solve_s;   /* one forward/back solve */
 } cpd_thermal_direct_stats;
 
 /* One step from T_old (one linearization, no Picard) into T_new. */

@@ -40,7 +40,7 @@ static double time_central_diff(const cpd_model *m, const cpd_state *s, int reps
             const double *p = s->pos_m + 3 * i;
             cpd_magnet_field(&m->magnet, p, B);
             for (int j = 0; j < 3; j++) {
-                double pp[3] = {p[0], p[1], p[2]}, pm[3] = {p[0], p[1], p[2]}, Bp[3], Bm[3];
+                double pp[3] = { p[0], p[1], p[2] }, pm[3] = { p[0], p[1], p[2] }, Bp[3], Bm[3];
                 pp[j] += h;
                 pm[j] -= h;
                 cpd_magnet_field(&m->magnet, pp, Bp);
@@ -67,15 +67,19 @@ static double time_analytic(const cpd_model *m, cpd_state *s, int reps)
 /* the alternative to the reused factorization: a 3-D CHOLMOD factorization of the
  * step's matrix every step (thermal_direct.c); also its solve alone, i.e. what one
  * CG iteration would cost with a single reused 3-D factor as the preconditioner */
-static cpd_status time_direct(const cpd_model *m, const cpd_state *s, int reps, cpd_thermal_direct_stats *best)
+static cpd_status time_direct(const cpd_model *m, const cpd_state *s, int reps,
+                              cpd_thermal_direct_stats *best)
 {
     const cpd_thermal_params tp = {
         .rho_cp_J_m3K = m->rho_cp_J_m3K,
         .k_W_mK = m->k_W_mK,
         .dt_s = m->dt_s,
     };
-    const cpd_thermal_bc bc = {.h_W_m2K = s->h_W_m2K, .q_in_W_m2 = m->q_heater_W_m2, .T_inf_K = m->T_inf_K,
-                               .emissivity = m->emissivity, .picard_max = 1};
+    const cpd_thermal_bc bc = { .h_W_m2K = s->h_W_m2K,
+                                .q_in_W_m2 = m->q_heater_W_m2,
+                                .T_inf_K = m->T_inf_K,
+                                .emissivity = m->emissivity,
+                                .picard_max = 1 };
     double *T = malloc(sizeof(double) * (size_t)m->grid.n);
     if (!T)
         return cpd_error(CPD_ERR_RUNTIME, "bench: out of memory");
@@ -113,19 +117,22 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
     const double total = (cpd_wall_s() - t0) / steps;
     if (!st.code) {
         const double us = 1e6 / steps;
-        printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + field+M %7.1f + "
+        printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + "
+               "field+M %7.1f + "
                "force %6.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
                mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
                s.prof_s[0] * us, s.prof_s[1] * us, s.prof_s[2] * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
                s.diag.cg_iterations);
         const double an = time_analytic(&m, &s, 20), cd = time_central_diff(&m, &s, 5);
-        cpd_thermal_direct_stats d = {0};
+        cpd_thermal_direct_stats d = { 0 };
         st = time_direct(&m, &s, 3, &d);
-        printf("    field+gradient: analytic %.1f ns/node, central differences %.1f ns/node (%.1fx)\n", 1e9 * an,
-               1e9 * cd, cd / an);
-        printf("    thermal: per-mode factors + CG %.1f us/step; 3-D CHOLMOD factor (nnz(L) %.0f): analyze %.0f + "
+        printf("    field+gradient: analytic %.1f ns/node, central differences %.1f ns/node (%.1fx)\n",
+               1e9 * an, 1e9 * cd, cd / an);
+        printf("    thermal: per-mode factors + CG %.1f us/step; 3-D CHOLMOD factor (nnz(L) %.0f): analyze "
+               "%.0f + "
                "factorize %.0f + solve %.0f us per refactored step, its solve alone %.0f us\n",
-               s.prof_s[0] * us, d.nnz_L, 1e6 * d.analyze_s, 1e6 * d.factor_s, 1e6 * d.solve_s, 1e6 * d.solve_s);
+               s.prof_s[0] * us, d.nnz_L, 1e6 * d.analyze_s, 1e6 * d.factor_s, 1e6 * d.solve_s,
+               1e6 * d.solve_s);
     }
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
@@ -148,9 +155,11 @@ static cpd_status full_run(const cpd_scenario *sc)
         st = cpd_step(&m, &s);
     const double wall = cpd_wall_s() - t0;
     if (!st.code)
-        printf("full run: %ld steps (%.3g s simulated) on %d nodes in %.2f s wall (%.1fx faster than real time), "
+        printf("full run: %ld steps (%.3g s simulated) on %d nodes in %.2f s wall (%.1fx faster than real "
+               "time), "
                "final theta %.3f deg\n",
-               m.nsteps, m.nsteps * m.dt_s, m.grid.n, wall, m.nsteps * m.dt_s / wall, s.theta_rad * 180.0 / M_PI);
+               m.nsteps, m.nsteps * m.dt_s, m.grid.n, wall, m.nsteps * m.dt_s / wall,
+               s.theta_rad * 180.0 / M_PI);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
     return st;
@@ -161,8 +170,8 @@ int cpd_cmd_bench(int argc, char **argv)
     const char *steps_text = NULL;
     int no_full = 0;
     const cpd_opt opts[] = {
-        {"--steps", CPD_OPT_STRING, NULL, &steps_text},
-        {"--no-full-run", CPD_OPT_FLAG, &no_full, NULL},
+        { "--steps", CPD_OPT_STRING, NULL, &steps_text },
+        { "--no-full-run", CPD_OPT_FLAG, &no_full, NULL },
     };
     cpd_cli cli;
     cpd_status st = cpd_cli_parse(argc, argv, opts, 2, &cli);
@@ -182,9 +191,9 @@ int cpd_cmd_bench(int argc, char **argv)
     if (st.code)
         return cpd_cli_fail("bench", st);
     const mesh3 meshes[3] = {
-        {sc.nr, sc.ngamma, sc.nphi},
-        {2 * sc.nr - 1, 2 * sc.ngamma - 1, 2 * sc.nphi},
-        {3 * sc.nr - 2, 3 * sc.ngamma - 2, 3 * sc.nphi},
+        { sc.nr, sc.ngamma, sc.nphi },
+        { 2 * sc.nr - 1, 2 * sc.ngamma - 1, 2 * sc.nphi },
+        { 3 * sc.nr - 2, 3 * sc.ngamma - 2, 3 * sc.nphi },
     };
     printf("curiepend bench: %ld steps per mesh after 100 warm-up steps, one thread\n", (long)steps);
     for (int i = 0; i < 3 && !st.code; i++) {

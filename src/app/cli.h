@@ -10,18 +10,18 @@
 typedef enum { CPD_OPT_FLAG, CPD_OPT_STRING } cpd_opt_kind;
 
 typedef struct cpd_opt {
-    const char *name;     /* "--out" */
+    const char *name; /* "--out" */
     cpd_opt_kind kind;
-    int *flag;            /* CPD_OPT_FLAG: set to 1 */
-    const char **value;   /* CPD_OPT_STRING: the argument */
+    int *flag;          /* CPD_OPT_FLAG: set to 1 */
+    const char **value; /* CPD_OPT_STRING: the argument */
 } cpd_opt;
 
 #define CPD_CLI_MAX_SETS 512
 
 typedef struct cpd_cli {
-    const char *scenario_path;           /* NULL = built-in defaults */
+    const char *scenario_path; /* NULL = built-in defaults */
     int nsets;
-    const char *sets[CPD_CLI_MAX_SETS];  /* "section.key=value" */
+    const char *sets[CPD_CLI_MAX_SETS]; /* "section.key=value" */
     int help;
 } cpd_cli;
 

@@ -76,12 +76,13 @@ static cpd_status read_points(const cpd_model *m, FILE *in, const char *name, do
                 continue; /* a header line */
             line[strcspn(line, "\r\n")] = '\0';
             free(p);
-            return cpd_error(CPD_ERR_INPUT, "%s:%ld: '%s': expected x,y,z (three finite numbers in metres)", name,
-                             lineno, line);
+            return cpd_error(CPD_ERR_INPUT, "%s:%ld: '%s': expected x,y,z (three finite numbers in metres)",
+                             name, lineno, line);
         }
         if (cpd_magnet_contains(&m->magnet, x)) {
-            const cpd_status st = cpd_error(CPD_ERR_INPUT, "%s:%ld: point (%g, %g, %g) m is inside the magnet",
-                                            name, lineno, x[0], x[1], x[2]);
+            const cpd_status st =
+                cpd_error(CPD_ERR_INPUT, "%s:%ld: point (%g, %g, %g) m is inside the magnet", name, lineno,
+                          x[0], x[1], x[2]);
             free(p);
             return st;
         }
@@ -105,7 +106,8 @@ static cpd_status process(const cpd_model *m, FILE *in, const char *name)
     for (long i = 0; i < n; i++) {
         double B[3];
         cpd_magnet_field(&m->magnet, p + 3 * i, B);
-        printf("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", p[3 * i], p[3 * i + 1], p[3 * i + 2], B[0], B[1], B[2]);
+        printf("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", p[3 * i], p[3 * i + 1], p[3 * i + 2], B[0], B[1],
+               B[2]);
     }
     free(p);
     return cpd_ok();
@@ -114,7 +116,7 @@ static cpd_status process(const cpd_model *m, FILE *in, const char *name)
 int cpd_cmd_field(int argc, char **argv)
 {
     const char *points = NULL;
-    const cpd_opt opts[] = {{"--points", CPD_OPT_STRING, NULL, &points}};
+    const cpd_opt opts[] = { { "--points", CPD_OPT_STRING, NULL, &points } };
     cpd_cli cli;
     cpd_status st = cpd_cli_parse(argc, argv, opts, 1, &cli);
     if (st.code)

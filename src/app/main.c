@@ -11,41 +11,41 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "curiepend " CPD_VERSION " - the thermomagnetic (Curie-point) pendulum\n"
-            "\n"
-            "A nickel ball on a rigid pendulum swings near a permanent magnet; heated past its\n"
-            "Curie point it loses its magnetization, falls away, cools and is pulled back.\n"
-            "3-D heat conduction in the ball, the magnet's field and the ball's magnetization,\n"
-            "and the pendulum's motion advance together every time step.\n"
-            "\n"
-            "usage: curiepend COMMAND [SCENARIO.ini] [--set section.key=value ...] [options]\n"
-            "\n"
-            "commands:\n"
-            "  run      simulate; write OUT/trace.csv, OUT/scenario.ini and frames (default; no\n"
-            "           arguments runs the paper's 20-second case)\n"
-            "  config   print the effective scenario and its [derived] section\n"
-            "  field    magnet field B at points read from a file (--points FILE)\n"
-            "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
-            "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
-            "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
-            "  diff     compare two PNG images pixel by pixel\n"
-            "\n"
-            "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
+    fprintf(f, "curiepend " CPD_VERSION " - the thermomagnetic (Curie-point) pendulum\n"
+               "\n"
+               "A nickel ball on a rigid pendulum swings near a permanent magnet; heated past its\n"
+               "Curie point it loses its magnetization, falls away, cools and is pulled back.\n"
+               "3-D heat conduction in the ball, the magnet's field and the ball's magnetization,\n"
+               "and the pendulum's motion advance together every time step.\n"
+               "\n"
+               "usage: curiepend COMMAND [SCENARIO.ini] [--set section.key=value ...] [options]\n"
+               "\n"
+               "commands:\n"
+               "  run      simulate; write OUT/trace.csv, OUT/scenario.ini and frames (default; no\n"
+               "           arguments runs the paper's 20-second case)\n"
+               "  config   print the effective scenario and its [derived] section\n"
+               "  field    magnet field B at points read from a file (--points FILE)\n"
+               "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
+               "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
+               "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
+               "  diff     compare two PNG images pixel by pixel\n"
+               "\n"
+               "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
 }
 
 static const struct {
     const char *name;
     int (*fn)(int argc, char **argv);
 } commands[] = {
-    {"run", cpd_cmd_run},     {"config", cpd_cmd_config}, {"field", cpd_cmd_field}, {"sweep", cpd_cmd_sweep},
-    {"bench", cpd_cmd_bench}, {"plot", cpd_cmd_plot},     {"diff", cpdio_diff_main},
+    { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
+    { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
+    { "diff", cpdio_diff_main },
 };
 
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        char *args[] = {"run", NULL};
+        char *args[] = { "run", NULL };
         fprintf(stderr, "curiepend: running the paper's case (curiepend run); 'curiepend --help' for more\n");
         return cpd_cmd_run(1, args);
     }

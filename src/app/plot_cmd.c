@@ -27,11 +27,19 @@ static void plot_usage(void)
 static const char *axis_label(const char *col)
 {
     static const char *const map[][2] = {
-        {"theta_deg", "θ (deg)"},         {"omega_rad_s", "θ′ (rad/s)"},   {"t_s", "t (s)"},
-        {"tau_mag_Nm", "τ_{mag} (N·m)"},  {"tau_gravity_Nm", "τ_{g} (N·m)"}, {"T_min_C", "T_{min} (°C)"},
-        {"T_mean_C", "T_{mean} (°C)"},    {"T_max_C", "T_{max} (°C)"},   {"T_center_C", "T_{center} (°C)"},
-        {"M_mean_A_m", "|M|_{mean} (A/m)"}, {"F_mag_x_N", "F_{x} (N)"},  {"F_mag_y_N", "F_{y} (N)"},
-        {"F_mag_z_N", "F_{z} (N)"},
+        { "theta_deg", "θ (deg)" },
+        { "omega_rad_s", "θ′ (rad/s)" },
+        { "t_s", "t (s)" },
+        { "tau_mag_Nm", "τ_{mag} (N·m)" },
+        { "tau_gravity_Nm", "τ_{g} (N·m)" },
+        { "T_min_C", "T_{min} (°C)" },
+        { "T_mean_C", "T_{mean} (°C)" },
+        { "T_max_C", "T_{max} (°C)" },
+        { "T_center_C", "T_{center} (°C)" },
+        { "M_mean_A_m", "|M|_{mean} (A/m)" },
+        { "F_mag_x_N", "F_{x} (N)" },
+        { "F_mag_y_N", "F_{y} (N)" },
+        { "F_mag_z_N", "F_{z} (N)" },
     };
     for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
         if (strcmp(col, map[i][0]) == 0)
@@ -63,7 +71,8 @@ typedef struct trace_cols {
     long n, cap;
 } trace_cols;
 
-static cpd_status find_columns(const char *path, char **hdr, int nh, const char **names, int nnames, trace_cols *tc)
+static cpd_status find_columns(const char *path, char **hdr, int nh, const char **names, int nnames,
+                               trace_cols *tc)
 {
     tc->nwant = nnames + 1;
     for (int k = 0; k < tc->nwant; k++) {
@@ -150,9 +159,9 @@ int cpd_cmd_plot(int argc, char **argv)
 {
     const char *out = NULL, *columns = "theta_deg,omega_rad_s", *title = NULL;
     const cpd_opt opts[] = {
-        {"--out", CPD_OPT_STRING, NULL, &out},
-        {"--columns", CPD_OPT_STRING, NULL, &columns},
-        {"--title", CPD_OPT_STRING, NULL, &title},
+        { "--out", CPD_OPT_STRING, NULL, &out },
+        { "--columns", CPD_OPT_STRING, NULL, &columns },
+        { "--title", CPD_OPT_STRING, NULL, &title },
     };
     cpd_cli cli;
     cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
@@ -163,9 +172,11 @@ int cpd_cmd_plot(int argc, char **argv)
         return 0;
     }
     if (!cli.scenario_path)
-        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "which trace? (curiepend plot TRACE.csv --out FILE.png)"));
+        return cpd_cli_fail(
+            "plot", cpd_error(CPD_ERR_INPUT, "which trace? (curiepend plot TRACE.csv --out FILE.png)"));
     if (cli.nsets)
-        return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--set does not apply (plot reads a trace, not a scenario)"));
+        return cpd_cli_fail(
+            "plot", cpd_error(CPD_ERR_INPUT, "--set does not apply (plot reads a trace, not a scenario)"));
     if (!out)
         return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--out FILE.png is required"));
     /* the column list, split in a copy */
@@ -189,11 +200,11 @@ int cpd_cmd_plot(int argc, char **argv)
         cpdio_plot_series se[CPDIO_PLOT_MAX_PANELS];
         cpdio_plot_panel pn[CPDIO_PLOT_MAX_PANELS];
         for (int i = 0; i < nn; i++) {
-            se[i] = (cpdio_plot_series){tc.v[0], tc.v[i + 1], tc.n, NULL};
-            pn[i] = (cpdio_plot_panel){axis_label(names[i]), &se[i], 1, NULL, 0, 0, 0.0, 0.0, i};
+            se[i] = (cpdio_plot_series){ tc.v[0], tc.v[i + 1], tc.n, NULL };
+            pn[i] = (cpdio_plot_panel){ axis_label(names[i]), &se[i], 1, NULL, 0, 0, 0.0, 0.0, i };
         }
         const int h = nn == 1 ? 800 : nn == 2 ? 900 : 300 + 300 * nn;
-        const cpdio_plot_figure fig = {1200, h, title, "t (s)", pn, nn, 0, 0.0, 0.0, NULL};
+        const cpdio_plot_figure fig = { 1200, h, title, "t (s)", pn, nn, 0, 0.0, 0.0, NULL };
         st = cpdio_plot_write_png(out, &fig);
     }
     for (int k = 0; k < tc.nwant; k++)

@@ -30,8 +30,8 @@ static void draw(const cpd_progress *p, long step, double t_sim_s, double now)
     for (int i = 0; i < width; i++)
         bar[i] = i < filled ? '#' : '-';
     bar[width] = '\0';
-    fprintf(stderr, "\r[%s] %3.0f%%  step %ld/%ld  t = %.2f s  ETA %.0f s ", bar, 100.0 * frac, step, p->total,
-            t_sim_s, eta);
+    fprintf(stderr, "\r[%s] %3.0f%%  step %ld/%ld  t = %.2f s  ETA %.0f s ", bar, 100.0 * frac, step,
+            p->total, t_sim_s, eta);
     fflush(stderr);
 }
 

@@ -26,7 +26,8 @@ static void on_sigint(int sig)
 
 static void run_usage(void)
 {
-    printf("usage: curiepend run [SCENARIO.ini] [--set section.key=value ...] [--out DIR] [--quiet] [--no-frames]\n"
+    printf("usage: curiepend run [SCENARIO.ini] [--set section.key=value ...] [--out DIR] [--quiet] "
+           "[--no-frames]\n"
            "\n"
            "Simulates the scenario (default: the paper's 20-second case) and writes\n"
            "  DIR/trace.csv          one row per output step (output.trace_every), SI units in the names\n"
@@ -106,7 +107,7 @@ static cpd_status open_renderer(run_ctx *c)
     c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
     if (!c->rgba)
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
-    const cpdio_png_opts po = {.level = sc->png_level, .filter = 1};
+    const cpdio_png_opts po = { .level = sc->png_level, .filter = 1 };
     return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &c->queue);
 }
 
@@ -235,9 +236,9 @@ int cpd_cmd_run(int argc, char **argv)
     const char *out_dir = "out";
     int quiet = 0, no_frames = 0;
     const cpd_opt opts[] = {
-        {"--out", CPD_OPT_STRING, NULL, &out_dir},
-        {"--quiet", CPD_OPT_FLAG, &quiet, NULL},
-        {"--no-frames", CPD_OPT_FLAG, &no_frames, NULL},
+        { "--out", CPD_OPT_STRING, NULL, &out_dir },
+        { "--quiet", CPD_OPT_FLAG, &quiet, NULL },
+        { "--no-frames", CPD_OPT_FLAG, &no_frames, NULL },
     };
     cpd_cli cli;
     cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
@@ -282,8 +283,8 @@ int cpd_cmd_run(int argc, char **argv)
     if (st.code)
         return cpd_cli_fail("run", st);
     if (interrupted) {
-        fprintf(stderr, "curiepend run: interrupted at step %ld; %s/trace.csv holds the rows so far\n", steps_done,
-                out_dir);
+        fprintf(stderr, "curiepend run: interrupted at step %ld; %s/trace.csv holds the rows so far\n",
+                steps_done, out_dir);
         return 130;
     }
     if (!quiet)

@@ -33,14 +33,14 @@ static void sweep_usage(void)
 }
 
 typedef struct sweep_args {
-    int torque;                 /* 0 force-temperature, 1 torque-angle */
+    int torque; /* 0 force-temperature, 1 torque-angle */
     double gaps[MAX_GAPS];
     int ngaps;
-    double fixed;               /* theta (deg) or T (C) */
+    double fixed; /* theta (deg) or T (C) */
     double from, to, step;
     long count;
     const char *out;
-    const char *plot;           /* PNG path or NULL */
+    const char *plot; /* PNG path or NULL */
 } sweep_args;
 
 /* the swept values and the plotted quantity, per gap (ngaps * count each) */
@@ -74,10 +74,10 @@ static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
 {
     const char *gaps = NULL, *theta = NULL, *T = NULL, *from = NULL, *to = NULL, *step = NULL;
     const cpd_opt opts[] = {
-        {"--gaps", CPD_OPT_STRING, NULL, &gaps}, {"--theta", CPD_OPT_STRING, NULL, &theta},
-        {"--T", CPD_OPT_STRING, NULL, &T},       {"--from", CPD_OPT_STRING, NULL, &from},
-        {"--to", CPD_OPT_STRING, NULL, &to},     {"--step", CPD_OPT_STRING, NULL, &step},
-        {"--out", CPD_OPT_STRING, NULL, &a->out}, {"--plot", CPD_OPT_STRING, NULL, &a->plot},
+        { "--gaps", CPD_OPT_STRING, NULL, &gaps },  { "--theta", CPD_OPT_STRING, NULL, &theta },
+        { "--T", CPD_OPT_STRING, NULL, &T },        { "--from", CPD_OPT_STRING, NULL, &from },
+        { "--to", CPD_OPT_STRING, NULL, &to },      { "--step", CPD_OPT_STRING, NULL, &step },
+        { "--out", CPD_OPT_STRING, NULL, &a->out }, { "--plot", CPD_OPT_STRING, NULL, &a->plot },
     };
     cpd_status st = cpd_cli_parse(argc, argv, opts, 8, cli);
     if (st.code || cli->help)
@@ -90,7 +90,8 @@ static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
             return cpd_error(CPD_ERR_INPUT, "--gaps: %g m: every gap must be > 0", a->gaps[i]);
     if (a->torque) {
         if (theta)
-            return cpd_error(CPD_ERR_INPUT, "--theta belongs to force-temperature (torque-angle sweeps theta)");
+            return cpd_error(CPD_ERR_INPUT,
+                             "--theta belongs to force-temperature (torque-angle sweeps theta)");
         a->fixed = 345.0, a->from = -10.0, a->to = 70.0, a->step = 1.0;
         if (T && (st = cpd_cli_double("--T", T, &a->fixed)).code)
             return st;
@@ -108,15 +109,16 @@ static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
         return cpd_error(CPD_ERR_INPUT, "--plot: %d gaps (a figure holds at most %d)", a->ngaps,
                          CPDIO_PLOT_MAX_SERIES);
     if (a->plot && a->count < 2)
-        return cpd_error(CPD_ERR_INPUT, "--plot: the sweep has one point (--from %g --to %g): a line needs two",
-                         a->from, a->to);
+        return cpd_error(CPD_ERR_INPUT,
+                         "--plot: the sweep has one point (--from %g --to %g): a line needs two", a->from,
+                         a->to);
     return cpd_ok();
 }
 
 /* every (gap, theta) of the sweep must leave the bob outside the magnet */
 static cpd_status check_clear(const cpd_model *m, double theta_deg)
 {
-    const double c[3] = {m->L_m * sin(theta_deg * DEG), -m->L_m * cos(theta_deg * DEG), 0.0};
+    const double c[3] = { m->L_m * sin(theta_deg * DEG), -m->L_m * cos(theta_deg * DEG), 0.0 };
     if (cpd_magnet_distance(&m->magnet, c) <= m->R_m)
         return cpd_error(CPD_ERR_INPUT, "gap %g m, theta %g deg: the bob intersects the magnet", m->sc.gap_m,
                          theta_deg);
@@ -160,22 +162,25 @@ static cpd_status plot_sweep(const sweep_args *a, const cpd_scenario *sc, const 
     char labels[CPDIO_PLOT_MAX_SERIES][64], ref_label[64], title[160];
     for (int g = 0; g < a->ngaps; g++) {
         snprintf(labels[g], sizeof labels[g], "L_{gap} = %g cm", a->gaps[g] * 100.0);
-        se[g] = (cpdio_plot_series){d->x + (size_t)g * (size_t)a->count, d->y + (size_t)g * (size_t)a->count, a->count,
-                                    labels[g]};
+        se[g] = (cpdio_plot_series){ d->x + (size_t)g * (size_t)a->count, d->y + (size_t)g * (size_t)a->count,
+                                     a->count, labels[g] };
     }
     cpdio_plot_ref ref;
     if (a->torque) {
         snprintf(title, sizeof title, "Magnetic torque against angle, T = %g °C", a->fixed);
-        ref = (cpdio_plot_ref){0, 0.0, NULL};
+        ref = (cpdio_plot_ref){ 0, 0.0, NULL };
     } else {
         snprintf(title, sizeof title, "Magnetic force against bob temperature, θ = %g°", a->fixed);
         snprintf(ref_label, sizeof ref_label, "T_{c} = %g °C", sc->Tc_C);
-        ref = (cpdio_plot_ref){1, sc->Tc_C, ref_label};
+        ref = (cpdio_plot_ref){ 1, sc->Tc_C, ref_label };
     }
     /* the Tc line only when Tc lies in the swept range (it would otherwise stretch the axis) */
     const int nrefs = a->torque || (sc->Tc_C >= a->from && sc->Tc_C <= a->to);
-    const cpdio_plot_panel pn = {a->torque ? "τ_{z} (N·m)" : "|F| (N)", se, a->ngaps, &ref, nrefs, 0, 0.0, 0.0, 0};
-    const cpdio_plot_figure fig = {1200, 800, title, a->torque ? "θ (deg)" : "T (°C)", &pn, 1, 0, 0.0, 0.0, NULL};
+    const cpdio_plot_panel pn = {
+        a->torque ? "τ_{z} (N·m)" : "|F| (N)", se, a->ngaps, &ref, nrefs, 0, 0.0, 0.0, 0
+    };
+    const cpdio_plot_figure fig = { 1200, 800, title, a->torque ? "θ (deg)" : "T (°C)", &pn, 1, 0,
+                                    0.0,  0.0, NULL };
     return cpdio_plot_write_png(a->plot, &fig);
 }
 
@@ -190,8 +195,8 @@ int cpd_cmd_sweep(int argc, char **argv)
     if (strcmp(argv[1], "torque-angle") == 0)
         a.torque = 1;
     else if (strcmp(argv[1], "force-temperature") != 0)
-        return cpd_cli_fail("sweep", cpd_error(CPD_ERR_INPUT, "'%s': expected force-temperature or torque-angle",
-                                               argv[1]));
+        return cpd_cli_fail(
+            "sweep", cpd_error(CPD_ERR_INPUT, "'%s': expected force-temperature or torque-angle", argv[1]));
     cpd_cli cli;
     cpd_status st = parse_args(argc - 1, argv + 1, &a, &cli);
     if (st.code)
@@ -217,7 +222,7 @@ int cpd_cmd_sweep(int argc, char **argv)
     } else if (!(out = open_memstream(&buf, &len))) {
         return cpd_cli_fail("sweep", cpd_error(CPD_ERR_RUNTIME, "out of memory"));
     }
-    sweep_data d = {NULL, NULL};
+    sweep_data d = { NULL, NULL };
     if (a.plot) {
         const size_t n = (size_t)a.ngaps * (size_t)a.count;
         d.x = malloc(n * sizeof *d.x), d.y = malloc(n * sizeof *d.y);

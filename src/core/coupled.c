@@ -65,10 +65,11 @@ cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad
             if (Re > remax)
                 remax = Re;
             if (Re >= RE_MAX_CORRELATION)
-                return cpd_error(CPD_ERR_RUNTIME,
-                                 "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
-                                 "(Re < 1e5, MODEL.md §3); not extrapolated",
-                                 Re, omega_rad_s);
+                return cpd_error(
+                    CPD_ERR_RUNTIME,
+                    "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
+                    "(Re < 1e5, MODEL.md §3); not extrapolated",
+                    Re, omega_rad_s);
             h = cpd_nusselt(Re, m->Pr) * kD;
         }
         h_W_m2K[q] = h;
@@ -125,7 +126,7 @@ void cpd_magnetization_update(const cpd_model *m, cpd_state *s, double theta_rad
         return;
     }
     cpd_node_positions(m, theta_rad, s->pos_m);
-    mag_job job = {.m = m, .s = s, .T_K = T_K};
+    mag_job job = { .m = m, .s = s, .T_K = T_K };
     /* every node depends on itself alone: the split over threads changes no bit */
     if (s->workers)
         cpd_workers_run(s->workers, n, magnetize_range, &job);
@@ -202,13 +203,16 @@ static cpd_status check_finite(const cpd_model *m, const cpd_state *s)
 {
     if (!isfinite(s->theta_rad) || !isfinite(s->omega_rad_s) || !isfinite(s->diag.T_max_K) ||
         !isfinite(s->diag.T_min_K) || !isfinite(s->diag.tau_mag_Nm))
-        return cpd_error(CPD_ERR_RUNTIME, "non-finite state at step %ld (t = %.6g s): theta = %g, omega = %g, "
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "non-finite state at step %ld (t = %.6g s): theta = %g, omega = %g, "
                          "T range [%g, %g] K, tau = %g",
                          s->step, s->t_s, s->theta_rad, s->omega_rad_s, s->diag.T_min_K, s->diag.T_max_K,
                          s->diag.tau_mag_Nm);
     if (s->diag.T_min_K <= 0.0)
-        return cpd_error(CPD_ERR_RUNTIME, "temperature fell to %g K at step %ld (t = %.6g s): time step too large "
-                         "for the radiation linearization?", s->diag.T_min_K, s->step, s->t_s);
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "temperature fell to %g K at step %ld (t = %.6g s): time step too large "
+                         "for the radiation linearization?",
+                         s->diag.T_min_K, s->step, s->t_s);
     (void)m;
     return cpd_ok();
 }

@@ -87,9 +87,10 @@ static cpd_status count_error(int nr, int ngamma, int nphi)
     if (nr < 2)
         return cpd_error(CPD_ERR_INPUT, "mesh.nr = %d is out of range: need mesh.nr >= 2", nr);
     if (ngamma < 3)
-        return cpd_error(CPD_ERR_INPUT,
-                         "mesh.ngamma = %d is out of range: need mesh.ngamma >= 3 (odd puts a ring on the equator)",
-                         ngamma);
+        return cpd_error(
+            CPD_ERR_INPUT,
+            "mesh.ngamma = %d is out of range: need mesh.ngamma >= 3 (odd puts a ring on the equator)",
+            ngamma);
     if (nphi < 3)
         return cpd_error(CPD_ERR_INPUT, "mesh.nphi = %d is out of range: need mesh.nphi >= 3", nphi);
     long long ring = (long long)(ngamma - 2) * (long long)nphi;
@@ -142,11 +143,11 @@ cpd_status cpd_grid_create(cpd_grid *g, int nr, int ngamma, int nphi, double R_m
     double *omega = malloc(sizeof(double) * (size_t)nshell); /* solid angle per angular node */
     double *sing = malloc(sizeof(double) * (size_t)ngamma);  /* sin(gamma_j) */
     double *cosg = malloc(sizeof(double) * (size_t)ngamma);
-    double *sinf = malloc(sizeof(double) * (size_t)ngamma);  /* sin of the face gamma_j + dg/2 */
+    double *sinf = malloc(sizeof(double) * (size_t)ngamma); /* sin of the face gamma_j + dg/2 */
     double *cosp = malloc(sizeof(double) * (size_t)nphi);
     double *sinp = malloc(sizeof(double) * (size_t)nphi);
-    if (!g->pos0_m || !g->volume_m3 || !g->area_m2 || !g->edge_a || !g->edge_b || !g->edge_g_m ||
-        !omega || !sing || !cosg || !sinf || !cosp || !sinp) {
+    if (!g->pos0_m || !g->volume_m3 || !g->area_m2 || !g->edge_a || !g->edge_b || !g->edge_g_m || !omega ||
+        !sing || !cosg || !sinf || !cosp || !sinp) {
         free(omega), free(sing), free(cosg), free(sinf), free(cosp), free(sinp);
         cpd_grid_destroy(g);
         return cpd_error(CPD_ERR_RUNTIME, "grid: out of memory for %d nodes", n);
@@ -205,12 +206,12 @@ cpd_status cpd_grid_create(cpd_grid *g, int nr, int ngamma, int nphi, double R_m
 
     /* edges, each undirected pair once: per shell radial (inward), polar, azimuthal */
     int e = 0;
-#define ADD_EDGE(A, B, G)                                                      \
-    do {                                                                       \
-        g->edge_a[e] = (A);                                                    \
-        g->edge_b[e] = (B);                                                    \
-        g->edge_g_m[e] = (G);                                                  \
-        e++;                                                                   \
+#define ADD_EDGE(A, B, G)     \
+    do {                      \
+        g->edge_a[e] = (A);   \
+        g->edge_b[e] = (B);   \
+        g->edge_g_m[e] = (G); \
+        e++;                  \
     } while (0)
     for (int i = 1; i <= nsh; i++) {
         int base = 1 + (i - 1) * nshell;

@@ -58,7 +58,7 @@
 /* glibc declares its vector variants only under -ffast-math; the functions are
  * always there (libm.so pulls in libmvec), so declare them here for the kernel. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) && \
-    !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                           \
+    !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                            \
     (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
 extern double log(double) __attribute__((__simd__("notinbranch")));
 #endif
@@ -75,12 +75,19 @@ extern double log(double) __attribute__((__simd__("notinbranch")));
 
 /* per-point sums the kernel produces (structure of arrays, one row per quantity) */
 enum {
-    SUM_AX, SUM_AY, SUM_AZ, /* arctan sums */
-    SUM_LX, SUM_LY, SUM_LZ, /* log sums */
-    SUM_Q,                  /* dL_x/dx = dL_y/dy = dL_z/dz */
-    SUM_LZX, SUM_LZY,       /* dL_z/dx, dL_z/dy */
-    SUM_LYX, SUM_LYZ,       /* dL_y/dx, dL_y/dz */
-    SUM_LXY, SUM_LXZ,       /* dL_x/dy, dL_x/dz */
+    SUM_AX,
+    SUM_AY,
+    SUM_AZ, /* arctan sums */
+    SUM_LX,
+    SUM_LY,
+    SUM_LZ, /* log sums */
+    SUM_Q,  /* dL_x/dx = dL_y/dy = dL_z/dz */
+    SUM_LZX,
+    SUM_LZY, /* dL_z/dx, dL_z/dy */
+    SUM_LYX,
+    SUM_LYZ, /* dL_y/dx, dL_y/dz */
+    SUM_LXY,
+    SUM_LXZ, /* dL_x/dy, dL_x/dz */
     SUM_FIELD_COUNT = SUM_Q,
     SUM_COUNT = SUM_LXZ + 1
 };
@@ -94,7 +101,7 @@ typedef struct cplx {
  * im = u sign v.  0/0 -> (1, 0), i.e. 0 (MODEL.md §6); a zero re alone gives +-pi/2. */
 static inline __attribute__((always_inline)) cplx arg_factor(double re, double im)
 {
-    const cplx f = {(re + fabs(im) == 0.0) ? 1.0 : re, im};
+    const cplx f = { (re + fabs(im) == 0.0) ? 1.0 : re, im };
     return f;
 }
 
@@ -106,7 +113,7 @@ static inline __attribute__((always_inline)) cplx arg_pair(cplx p, cplx q, int f
 {
     const double re = p.re * q.re + p.im * q.im;
     const double im = p.im * q.re - p.re * q.im;
-    const cplx r = {re, first_pos ? im : -im};
+    const cplx r = { re, first_pos ? im : -im };
     return r;
 }
 
@@ -145,12 +152,17 @@ static inline __attribute__((always_inline)) double kernel_atan2(double y, doubl
     const double base = big ? 0.5 * M_PI : (mid ? 0.25 * M_PI : 0.0);
     const double extra = big ? MOREBITS : (mid ? 0.5 * MOREBITS : 0.0);
     const double t = num / den, z = t * t;
-    const double P = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z -
-                       7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
-                     6.485021904942025371773e1;
-    const double Q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z +
-                       4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
-                     1.945506571482613964425e2;
+    const double P =
+        (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z -
+         1.228866684490136173410e2) *
+            z -
+        6.485021904942025371773e1;
+    const double Q =
+        ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) *
+             z +
+         4.853903996359136964868e2) *
+            z +
+        1.945506571482613964425e2;
     const double first = base + (t * (z * P / Q) + t + extra); /* atan(|y|/|x|) in [0, pi/2] */
     const double half = x < 0.0 || (x == 0.0 && copysign(1.0, x) < 0.0) ? M_PI - first : first;
     return copysign(half, y);
@@ -164,7 +176,7 @@ static inline __attribute__((always_inline)) double arg_value(const arg_acc *p)
 /* the arctan sum from its four pairs (index pairs 00, 01, 10, 11 of the outer two axes) */
 static inline __attribute__((always_inline)) double arg_sum(cplx p00, cplx p01, cplx p10, cplx p11)
 {
-    arg_acc acc = {p00.re, p00.im, 0.0};
+    arg_acc acc = { p00.re, p00.im, 0.0 };
     arg_mul(&acc, p01);
     arg_mul(&acc, p10);
     arg_mul(&acc, p11);
@@ -207,8 +219,8 @@ typedef struct sums_acc {
 
 /* the log and gradient terms of corner (i, j, k) (index s = +1 / -1 per axis), S = s1 s2 s3 */
 static inline __attribute__((always_inline)) void corner_logs(sums_acc *acc, const axis_data *ax,
-                                                              const axis_data *ay, const axis_data *az,
-                                                              int i, int j, int k, double G, int grad)
+                                                              const axis_data *ay, const axis_data *az, int i,
+                                                              int j, int k, double G, int grad)
 {
     const int S_pos = ((i + j + k) & 1) == 0;
     const double X2 = ax->W2[i], Y2 = ay->W2[j], Z2 = az->W2[k];
@@ -252,48 +264,47 @@ static inline __attribute__((always_inline)) void corner_logs(sums_acc *acc, con
 }
 
 /* the sums of one point; o[q * CPD_FIELD_LANES] receives quantity q */
-static inline __attribute__((always_inline)) void point_sums(double x, double y, double z,
-                                                             double a, double b, double c, int grad,
-                                                             double *o)
+static inline __attribute__((always_inline)) void point_sums(double x, double y, double z, double a, double b,
+                                                             double c, int grad, double *o)
 {
     const axis_data ax = axis_setup(x, a), ay = axis_setup(y, b), az = axis_setup(z, c);
     double G[2][2][2];
     CPD_UNROLL2
     for (int i = 0; i < 2; i++)
         CPD_UNROLL2
-        for (int j = 0; j < 2; j++)
-            CPD_UNROLL2
-            for (int k = 0; k < 2; k++)
-                G[i][j][k] = sqrt(ax.W2[i] + ay.W2[j] + az.W2[k]);
+    for (int j = 0; j < 2; j++)
+        CPD_UNROLL2
+    for (int k = 0; k < 2; k++)
+        G[i][j][k] = sqrt(ax.W2[i] + ay.W2[j] + az.W2[k]);
 
-    sums_acc acc = {.num = {1.0, 1.0, 1.0}, .den = {1.0, 1.0, 1.0}, .d = {0.0}};
+    sums_acc acc = { .num = { 1.0, 1.0, 1.0 }, .den = { 1.0, 1.0, 1.0 }, .d = { 0.0 } };
     CPD_UNROLL2
     for (int i = 0; i < 2; i++)
         CPD_UNROLL2
-        for (int j = 0; j < 2; j++)
-            CPD_UNROLL2
-            for (int k = 0; k < 2; k++)
-                corner_logs(&acc, &ax, &ay, &az, i, j, k, G[i][j][k], grad);
+    for (int j = 0; j < 2; j++)
+        CPD_UNROLL2
+    for (int k = 0; k < 2; k++)
+        corner_logs(&acc, &ax, &ay, &az, i, j, k, G[i][j][k], grad);
 
     /* arctan sums: factors (|X| G, sign(X) Y Z) etc., paired over k (S alternates in k) */
     cplx px[2][2], py[2][2], pz[2][2];
     CPD_UNROLL2
     for (int i = 0; i < 2; i++)
         CPD_UNROLL2
-        for (int j = 0; j < 2; j++) {
-            const int first_pos = ((i + j) & 1) == 0; /* S of corner (i, j, 0) > 0 */
-            cplx fx[2], fy[2], fz[2];
-            CPD_UNROLL2
-            for (int k = 0; k < 2; k++) {
-                const double g = G[i][j][k];
-                fx[k] = arg_factor(ax.absW[i] * g, ax.sgnW[i] * (ay.W[j] * az.W[k]));
-                fy[k] = arg_factor(ay.absW[j] * g, ay.sgnW[j] * (ax.W[i] * az.W[k]));
-                fz[k] = arg_factor(az.absW[k] * g, az.sgnW[k] * (ax.W[i] * ay.W[j]));
-            }
-            px[i][j] = arg_pair(fx[0], fx[1], first_pos);
-            py[i][j] = arg_pair(fy[0], fy[1], first_pos);
-            pz[i][j] = arg_pair(fz[0], fz[1], first_pos);
+    for (int j = 0; j < 2; j++) {
+        const int first_pos = ((i + j) & 1) == 0; /* S of corner (i, j, 0) > 0 */
+        cplx fx[2], fy[2], fz[2];
+        CPD_UNROLL2
+        for (int k = 0; k < 2; k++) {
+            const double g = G[i][j][k];
+            fx[k] = arg_factor(ax.absW[i] * g, ax.sgnW[i] * (ay.W[j] * az.W[k]));
+            fy[k] = arg_factor(ay.absW[j] * g, ay.sgnW[j] * (ax.W[i] * az.W[k]));
+            fz[k] = arg_factor(az.absW[k] * g, az.sgnW[k] * (ax.W[i] * ay.W[j]));
         }
+        px[i][j] = arg_pair(fx[0], fx[1], first_pos);
+        py[i][j] = arg_pair(fy[0], fy[1], first_pos);
+        pz[i][j] = arg_pair(fz[0], fz[1], first_pos);
+    }
 
     const int L = CPD_FIELD_LANES;
     o[SUM_AX * L] = arg_sum(px[0][0], px[0][1], px[1][0], px[1][1]);
@@ -330,7 +341,7 @@ static inline __attribute__((always_inline)) void point_sums(double x, double y,
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunknown-pragmas"
 CPD_FIELD_CLONES static void block_sums_field(const double half_m[3], const double *px, const double *py,
-                             const double *pz, double *sums)
+                                              const double *pz, double *sums)
 {
     const double a = half_m[0], b = half_m[1], c = half_m[2];
 #pragma omp simd
@@ -339,7 +350,7 @@ CPD_FIELD_CLONES static void block_sums_field(const double half_m[3], const doub
 }
 
 CPD_FIELD_CLONES static void block_sums_grad(const double half_m[3], const double *px, const double *py,
-                            const double *pz, double *sums)
+                                             const double *pz, double *sums)
 {
     const double a = half_m[0], b = half_m[1], c = half_m[2];
 #pragma omp simd
@@ -364,10 +375,10 @@ CPD_FIELD_CLONES static void block_sums_grad(const double half_m[3], const doubl
  * never reaches this zone (8 half diagonals of the 5 cm cube = 0.35 m). */
 #define CPD_FIELD_FAR_RATIO 8.0
 
-static const double gl6_x[6] = {-0.93246951420315202781, -0.66120938646626451366, -0.23861918608319690863,
-                                0.23861918608319690863,  0.66120938646626451366,  0.93246951420315202781};
-static const double gl6_w[6] = {0.17132449237917034504, 0.36076157304813860757, 0.46791393457269104739,
-                                0.46791393457269104739, 0.36076157304813860757, 0.17132449237917034504};
+static const double gl6_x[6] = { -0.93246951420315202781, -0.66120938646626451366, -0.23861918608319690863,
+                                 0.23861918608319690863,  0.66120938646626451366,  0.93246951420315202781 };
+static const double gl6_w[6] = { 0.17132449237917034504, 0.36076157304813860757, 0.46791393457269104739,
+                                 0.46791393457269104739, 0.36076157304813860757, 0.17132449237917034504 };
 
 static int is_far(const double half_m[3], double x, double y, double z)
 {
@@ -380,7 +391,7 @@ static void far_sums(const double half_m[3], double x, double y, double z, int g
 {
     /* moments: i3 = int 1/r^3, m2[] = int r_i r_k / r^5 (xx yy zz xy xz yz),
      * m1[] = int r_k / r^5, m3[] = int r_i r_j r_k / r^7 (xyz xxy xyy xxz xzz yyz yzz) */
-    double i3 = 0.0, m2[6] = {0}, m1[3] = {0}, m3[7] = {0};
+    double i3 = 0.0, m2[6] = { 0 }, m1[3] = { 0 }, m3[7] = { 0 };
     for (int i = 0; i < 6; i++) {
         const double rx = x - half_m[0] * gl6_x[i];
         for (int j = 0; j < 6; j++) {
@@ -415,13 +426,13 @@ static void far_sums(const double half_m[3], double x, double y, double z, int g
     o[SUM_LX * L] = jac * 3.0 * m2[5]; /* M_yz */
     if (grad) {
         /* T(i,j,k) = d_k M_ij, fully symmetric */
-        o[SUM_Q * L] = jac * -15.0 * m3[0];                       /* T(x,y,z) */
-        o[SUM_LZX * L] = jac * (3.0 * m1[1] - 15.0 * m3[1]);      /* T(x,x,y) */
-        o[SUM_LZY * L] = jac * (3.0 * m1[0] - 15.0 * m3[2]);      /* T(x,y,y) */
-        o[SUM_LYX * L] = jac * (3.0 * m1[2] - 15.0 * m3[3]);      /* T(x,x,z) */
-        o[SUM_LYZ * L] = jac * (3.0 * m1[0] - 15.0 * m3[4]);      /* T(x,z,z) */
-        o[SUM_LXY * L] = jac * (3.0 * m1[2] - 15.0 * m3[5]);      /* T(y,y,z) */
-        o[SUM_LXZ * L] = jac * (3.0 * m1[1] - 15.0 * m3[6]);      /* T(y,z,z) */
+        o[SUM_Q * L] = jac * -15.0 * m3[0];                  /* T(x,y,z) */
+        o[SUM_LZX * L] = jac * (3.0 * m1[1] - 15.0 * m3[1]); /* T(x,x,y) */
+        o[SUM_LZY * L] = jac * (3.0 * m1[0] - 15.0 * m3[2]); /* T(x,y,y) */
+        o[SUM_LYX * L] = jac * (3.0 * m1[2] - 15.0 * m3[3]); /* T(x,x,z) */
+        o[SUM_LYZ * L] = jac * (3.0 * m1[0] - 15.0 * m3[4]); /* T(x,z,z) */
+        o[SUM_LXY * L] = jac * (3.0 * m1[2] - 15.0 * m3[5]); /* T(y,y,z) */
+        o[SUM_LXZ * L] = jac * (3.0 * m1[1] - 15.0 * m3[6]); /* T(y,z,z) */
     }
 }
 
@@ -472,8 +483,8 @@ static void sums_to_grad(const double *sums, int l, const double J[3], double G[
 }
 
 /* one point through the block kernel (repeated in every lane) */
-static void single_point(const double half_m[3], const double J_T[3], const double p_m[3],
-                         double B_T[3], double *G_T_m)
+static void single_point(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3],
+                         double *G_T_m)
 {
     double px[CPD_FIELD_LANES], py[CPD_FIELD_LANES], pz[CPD_FIELD_LANES];
     double sums[SUM_COUNT * CPD_FIELD_LANES];
@@ -498,14 +509,14 @@ void cpd_field_local(const double half_m[3], const double J_T[3], const double p
     single_point(half_m, J_T, p_m, B_T, NULL);
 }
 
-void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3],
-                          double B_T[3], double G_T_m[9])
+void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3],
+                          double G_T_m[9])
 {
     single_point(half_m, J_T, p_m, B_T, G_T_m);
 }
 
-void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad,
-                     const double half_m[3], const double J_T[3])
+void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad, const double half_m[3],
+                     const double J_T[3])
 {
     for (int i = 0; i < 3; i++) {
         mag->center_m[i] = center_m[i];

@@ -6,7 +6,7 @@
  * there, so declare the ones the batched solve uses (this file is compiled with
  * -fopenmp-simd -fno-math-errno, see CMakeLists.txt) */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__) && \
-    !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                           \
+    !defined(__FAST_MATH__) && (__GNUC__ >= 6) &&                                            \
     (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
 extern double expm1(double) __attribute__((__simd__("notinbranch")));
 extern double exp(double) __attribute__((__simd__("notinbranch")));
@@ -103,7 +103,8 @@ CPD_MAG_CLONES
 void cpd_mag_solve_n(const cpd_mag_law *law, int n, const double *T_K, const double *H_A_m, double *m_inout,
                      int *iters_max)
 {
-    const double N = law->N_demag, invTc = 1.0 / law->Tc_K, beta = law->beta, Ms0 = law->Ms0_A_m, rtol = law->rtol;
+    const double N = law->N_demag, invTc = 1.0 / law->Tc_K, beta = law->beta, Ms0 = law->Ms0_A_m,
+                 rtol = law->rtol;
     /* acceptance of the second Newton iterate, as in cpd_mag_solve: s^2 <= K Ms^2 */
     const double K = N > 0.0 ? 0.5 * rtol / (0.385 * N * N) : INFINITY;
     const double invN = N > 0.0 ? 1.0 / N : INFINITY;

@@ -25,8 +25,8 @@ static void bob_center(double L_m, double theta_rad, double c[3])
 static void place_magnet(const cpd_scenario *sc, double distance_m, cpd_magnet *mag)
 {
     const double th_m = sc->angle_deg * DEG;
-    const double center[3] = {distance_m * sin(th_m), -distance_m * cos(th_m), 0.0};
-    const double half[3] = {0.5 * sc->size_x_m, 0.5 * sc->size_y_m, 0.5 * sc->size_z_m};
+    const double center[3] = { distance_m * sin(th_m), -distance_m * cos(th_m), 0.0 };
+    const double half[3] = { 0.5 * sc->size_x_m, 0.5 * sc->size_y_m, 0.5 * sc->size_z_m };
     double dir[3], J[3];
     direction_vector(sc->direction, dir);
     for (int i = 0; i < 3; i++)
@@ -44,13 +44,15 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
     double c[3];
     bob_center(L_m, sc->angle_deg * DEG, c);
     const double target = R_m + gap_m;
-    const double diag = 0.5 * sqrt(sc->size_x_m * sc->size_x_m + sc->size_y_m * sc->size_y_m +
-                                   sc->size_z_m * sc->size_z_m);
+    const double diag =
+        0.5 * sqrt(sc->size_x_m * sc->size_x_m + sc->size_y_m * sc->size_y_m + sc->size_z_m * sc->size_z_m);
     double lo = L_m, hi = L_m + target + diag + 1e-3;
     place_magnet(sc, hi, mag);
     if (!(cpd_magnet_distance(mag, c) >= target))
-        return cpd_error(CPD_ERR_INPUT, "magnet.gap_m = %g: cannot place the magnet (no distance along the "
-                         "magnet.angle_deg ray gives this gap)", gap_m);
+        return cpd_error(CPD_ERR_INPUT,
+                         "magnet.gap_m = %g: cannot place the magnet (no distance along the "
+                         "magnet.angle_deg ray gives this gap)",
+                         gap_m);
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
         const double mid = 0.5 * (lo + hi);
         place_magnet(sc, mid, mag);
@@ -164,12 +166,13 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
             return cpd_error(CPD_ERR_INPUT, "pendulum.theta0_deg = %g: the locked bob intersects the magnet",
                              sc->theta0_deg);
     } else if (m->min_clearance_m <= 0.0) {
-        return cpd_error(CPD_ERR_INPUT,
-                         "magnet intersects the bob's path: at theta = %.2f deg the bob surface is %.3g m inside "
-                         "the magnet (magnet.gap_m = %g, magnet.angle_deg = %g, magnet.tilt_deg = %g, sizes %g x %g x "
-                         "%g m); increase magnet.gap_m or change the pose",
-                         m->min_clearance_theta_rad / DEG, -m->min_clearance_m, sc->gap_m, sc->angle_deg,
-                         sc->tilt_deg, sc->size_x_m, sc->size_y_m, sc->size_z_m);
+        return cpd_error(
+            CPD_ERR_INPUT,
+            "magnet intersects the bob's path: at theta = %.2f deg the bob surface is %.3g m inside "
+            "the magnet (magnet.gap_m = %g, magnet.angle_deg = %g, magnet.tilt_deg = %g, sizes %g x %g x "
+            "%g m); increase magnet.gap_m or change the pose",
+            m->min_clearance_theta_rad / DEG, -m->min_clearance_m, sc->gap_m, sc->angle_deg, sc->tilt_deg,
+            sc->size_x_m, sc->size_y_m, sc->size_z_m);
     }
     st = cpd_grid_create(&m->grid, sc->nr, sc->ngamma, sc->nphi, m->R_m);
     if (st.code)

@@ -33,20 +33,20 @@ typedef struct key_def {
     const char *section;
     const char *key;
     key_type type;
-    size_t offset;             /* offsetof(cpd_scenario, field) */
-    double def;                /* default (the paper's case, MODEL.md §8) */
-    double min, max;           /* range, see KF_MIN_OPEN / KF_MAX_OPEN */
+    size_t offset;   /* offsetof(cpd_scenario, field) */
+    double def;      /* default (the paper's case, MODEL.md §8) */
+    double min, max; /* range, see KF_MIN_OPEN / KF_MAX_OPEN */
     unsigned flags;
-    const char *const *names;  /* KT_ENUM: value names, index = stored value */
+    const char *const *names; /* KT_ENUM: value names, index = stored value */
     int nnames;
-    const char *unit;          /* unit for messages and comments ("" if none) */
-    const char *help;          /* one-line meaning, written as a comment */
+    const char *unit; /* unit for messages and comments ("" if none) */
+    const char *help; /* one-line meaning, written as a comment */
 } key_def;
 
-static const char *const direction_names[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
-static const char *const conv_names[] = {"local", "center", "fixed"};
-static const char *const layout_names[] = {"split", "temperature", "magnetization"};
-static const char *const scheme_names[] = {"paper", "heun"};
+static const char *const direction_names[] = { "+x", "-x", "+y", "-y", "+z", "-z" };
+static const char *const conv_names[] = { "local", "center", "fixed" };
+static const char *const layout_names[] = { "split", "temperature", "magnetization" };
+static const char *const scheme_names[] = { "paper", "heun" };
 
 #define ABS_ZERO_C (-273.15)
 #define ANGLE_MAX_DEG 360.0
@@ -54,14 +54,23 @@ static const char *const scheme_names[] = {"paper", "heun"};
 
 /* row builders keep the table readable */
 #define OFF(f) offsetof(cpd_scenario, f)
-#define D(sec, k, f, d, lo, hi, fl, unit, help) \
-    {sec, k, KT_DOUBLE, OFF(f), d, lo, hi, fl, NULL, 0, unit, help}
-#define I(sec, k, f, d, lo, hi, fl, unit, help) \
-    {sec, k, KT_INT, OFF(f), d, lo, hi, fl, NULL, 0, unit, help}
-#define B(sec, k, f, d, help) {sec, k, KT_BOOL, OFF(f), d, 0, 1, 0, NULL, 0, "", help}
-#define E(sec, k, f, d, names, help)                                          \
-    {sec, k, KT_ENUM, OFF(f), d, 0, (double)(sizeof names / sizeof names[0]) - 1, \
-     0, names, (int)(sizeof names / sizeof names[0]), "", help}
+#define D(sec, k, f, d, lo, hi, fl, unit, help)                       \
+    {                                                                 \
+        sec, k, KT_DOUBLE, OFF(f), d, lo, hi, fl, NULL, 0, unit, help \
+    }
+#define I(sec, k, f, d, lo, hi, fl, unit, help)                    \
+    {                                                              \
+        sec, k, KT_INT, OFF(f), d, lo, hi, fl, NULL, 0, unit, help \
+    }
+#define B(sec, k, f, d, help)                                  \
+    {                                                          \
+        sec, k, KT_BOOL, OFF(f), d, 0, 1, 0, NULL, 0, "", help \
+    }
+#define E(sec, k, f, d, names, help)                                                           \
+    {                                                                                          \
+        sec, k, KT_ENUM, OFF(f), d, 0, (double)(sizeof names / sizeof names[0]) - 1, 0, names, \
+            (int)(sizeof names / sizeof names[0]), "", help                                    \
+    }
 
 static const key_def keys[] = {
     /* [pendulum] (MODEL.md §2) */
@@ -70,30 +79,27 @@ static const key_def keys[] = {
     D("pendulum", "mass_kg", mass_kg, 0.124, 0, BIG, KF_MIN_OPEN, "kg", "mass m of the bob (Table 2)"),
     D("pendulum", "damping_kg_m2_s", damping_kg_m2_s, 0.005, 0, BIG, 0, "kg m^2/s",
       "c, viscous damping at the pivot"),
-    D("pendulum", "inertia_kg_m2", inertia_kg_m2, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO,
-      "kg m^2", "I about the pivot; auto = m L^2 + 2/5 m R^2"),
+    D("pendulum", "inertia_kg_m2", inertia_kg_m2, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO, "kg m^2",
+      "I about the pivot; auto = m L^2 + 2/5 m R^2"),
     D("pendulum", "gravity_m_s2", gravity_m_s2, 9.81, 0, BIG, 0, "m/s^2", "gravity g"),
     D("pendulum", "theta0_deg", theta0_deg, 30, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "initial angle, counter-clockwise from the downward vertical"),
-    D("pendulum", "omega0_rad_s", omega0_rad_s, 0, -BIG, BIG, 0, "rad/s",
-      "initial angular velocity"),
+    D("pendulum", "omega0_rad_s", omega0_rad_s, 0, -BIG, BIG, 0, "rad/s", "initial angular velocity"),
     B("pendulum", "locked", locked, 0, "hold theta at theta0 (omega = 0): thermal and magnetic parts only"),
     /* [bob] (MODEL.md §3) */
     D("bob", "radius_m", radius_m, 0.015, 0, BIG, KF_MIN_OPEN, "m", "bob radius R"),
     D("bob", "density_kg_m3", density_kg_m3, 8765, 0, BIG, KF_MIN_OPEN, "kg/m^3", "bob density rho"),
-    D("bob", "heat_capacity_J_kgK", heat_capacity_J_kgK, 555, 0, BIG, KF_MIN_OPEN,
-      "J/(kg K)", "bob heat capacity Cp"),
-    D("bob", "conductivity_W_mK", conductivity_W_mK, 65, 0, BIG, KF_MIN_OPEN, "W/(m K)", "bob conductivity k"),
+    D("bob", "heat_capacity_J_kgK", heat_capacity_J_kgK, 555, 0, BIG, KF_MIN_OPEN, "J/(kg K)",
+      "bob heat capacity Cp"),
+    D("bob", "conductivity_W_mK", conductivity_W_mK, 65, 0, BIG, KF_MIN_OPEN, "W/(m K)",
+      "bob conductivity k"),
     D("bob", "emissivity", emissivity, 0.8, 0, 1, 0, "", "emissivity epsilon (0 turns radiation off)"),
-    D("bob", "T0_C", T0_C, 357.8, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC",
-      "initial uniform temperature"),
+    D("bob", "T0_C", T0_C, 357.8, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "initial uniform temperature"),
     /* [magnetization] (MODEL.md §4) */
-    D("magnetization", "Tc_C", Tc_C, 358, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC",
-      "Curie temperature Tc"),
+    D("magnetization", "Tc_C", Tc_C, 358, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "Curie temperature Tc"),
     D("magnetization", "beta", beta, 0.36, 0, BIG, KF_MIN_OPEN, "",
       "critical exponent of Ms(T) = Ms0 (1 - T/Tc)^beta"),
-    D("magnetization", "Ms0_A_m", Ms0_A_m, 5.1e5, 0, BIG, 0, "A/m",
-      "Ms0, saturation magnetization at 0 K"),
+    D("magnetization", "Ms0_A_m", Ms0_A_m, 5.1e5, 0, BIG, 0, "A/m", "Ms0, saturation magnetization at 0 K"),
     D("magnetization", "demag_factor", demag_factor, 1.0 / 3.0, 0, 1, 0, "",
       "N in H_eff = H_ext - N M (sphere: 1/3)"),
     D("magnetization", "tolerance", tolerance, 1e-12, 0, 1e-3, KF_MIN_OPEN, "",
@@ -131,14 +137,13 @@ static const key_def keys[] = {
     D("ambient", "T_C", ambient_T_C, 25, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC",
       "T_inf of the air and the surroundings"),
     /* [air] (dry air at 300 K, MODEL.md §3) */
-    D("air", "density_kg_m3", air_density_kg_m3, 1.1614, 0, BIG, KF_MIN_OPEN, "kg/m^3",
-      "air density rho_f"),
+    D("air", "density_kg_m3", air_density_kg_m3, 1.1614, 0, BIG, KF_MIN_OPEN, "kg/m^3", "air density rho_f"),
     D("air", "viscosity_Pa_s", air_viscosity_Pa_s, 1.846e-5, 0, BIG, KF_MIN_OPEN, "Pa s",
       "air dynamic viscosity mu_f"),
-    D("air", "heat_capacity_J_kgK", air_heat_capacity_J_kgK, 1007, 0, BIG, KF_MIN_OPEN,
-      "J/(kg K)", "air heat capacity Cp_f"),
-    D("air", "conductivity_W_mK", air_conductivity_W_mK, 0.0263, 0, BIG, KF_MIN_OPEN,
-      "W/(m K)", "air conductivity k_inf"),
+    D("air", "heat_capacity_J_kgK", air_heat_capacity_J_kgK, 1007, 0, BIG, KF_MIN_OPEN, "J/(kg K)",
+      "air heat capacity Cp_f"),
+    D("air", "conductivity_W_mK", air_conductivity_W_mK, 0.0263, 0, BIG, KF_MIN_OPEN, "W/(m K)",
+      "air conductivity k_inf"),
     /* [time] */
     D("time", "dt_s", dt_s, 0.001, 0, BIG, KF_MIN_OPEN, "s", "time step"),
     D("time", "t_end_s", t_end_s, 20, 0, BIG, KF_MIN_OPEN, "s", "duration"),
@@ -149,8 +154,7 @@ static const key_def keys[] = {
     I("mesh", "ngamma", ngamma, 13, 3, INT_MAX, KF_MESH, "", "polar nodes, both poles included"),
     I("mesh", "nphi", nphi, 24, 3, INT_MAX, KF_MESH, "", "azimuthal nodes"),
     /* [solver] */
-    I("solver", "picard_max", picard_max, 1, 1, 50, 0, "",
-      "radiation re-linearizations per step"),
+    I("solver", "picard_max", picard_max, 1, 1, 50, 0, "", "radiation re-linearizations per step"),
     D("solver", "picard_tol_K", picard_tol_K, 1e-6, 0, BIG, KF_MIN_OPEN, "K",
       "Picard stop when max |dT| falls below this"),
     D("solver", "cg_rtol", cg_rtol, 1e-11, 1e-16, 1e-6, 0, "",
@@ -158,14 +162,12 @@ static const key_def keys[] = {
     I("solver", "threads", threads, 1, 1, 64, 0, "",
       "threads for the per-node field + magnetization (results do not depend on it)"),
     /* [output] */
-    I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps",
-      "write a trace row every N steps"),
+    I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps", "write a trace row every N steps"),
     D("output", "fps", fps, 30, 0, 1000, KF_MIN_OPEN, "1/s", "frames per simulated second"),
     I("output", "width_px", width_px, 1280, 64, 8192, 0, "px", "frame width (the renderer's range)"),
     I("output", "height_px", height_px, 720, 36, 8192, 0, "px", "frame height (the renderer's range)"),
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
-    E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names,
-      "split, temperature or magnetization"),
+    E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
     D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
       "temperature colour range, low end; auto: see README"),
@@ -304,14 +306,12 @@ static void format_allowed(char *buf, size_t n, const key_def *k)
     int has_lo = isfinite(k->min) && !(k->type == KT_INT && k->min <= INT_MIN);
     int has_hi = isfinite(k->max) && !(k->type == KT_INT && k->max >= INT_MAX);
     if (has_lo && has_hi)
-        snprintf(buf, n, "must be %sin %c%s, %s%c%s%s", what, (k->flags & KF_MIN_OPEN) ? '(' : '[',
-                 lo, hi, (k->flags & KF_MAX_OPEN) ? ')' : ']', unit, alt);
+        snprintf(buf, n, "must be %sin %c%s, %s%c%s%s", what, (k->flags & KF_MIN_OPEN) ? '(' : '[', lo, hi,
+                 (k->flags & KF_MAX_OPEN) ? ')' : ']', unit, alt);
     else if (has_lo)
-        snprintf(buf, n, "must be %s%s %s%s%s", what, (k->flags & KF_MIN_OPEN) ? ">" : ">=", lo,
-                 unit, alt);
+        snprintf(buf, n, "must be %s%s %s%s%s", what, (k->flags & KF_MIN_OPEN) ? ">" : ">=", lo, unit, alt);
     else if (has_hi)
-        snprintf(buf, n, "must be %s%s %s%s%s", what, (k->flags & KF_MAX_OPEN) ? "<" : "<=", hi,
-                 unit, alt);
+        snprintf(buf, n, "must be %s%s %s%s%s", what, (k->flags & KF_MAX_OPEN) ? "<" : "<=", hi, unit, alt);
     else
         snprintf(buf, n, "must be a finite %snumber%s%s", what, unit, alt);
 }
@@ -430,8 +430,8 @@ static int str_ieq(const char *a, const char *b)
 
 static int parse_bool(const char *s, int *out)
 {
-    static const char *const yes[] = {"true", "yes", "on", "1"};
-    static const char *const no[] = {"false", "no", "off", "0"};
+    static const char *const yes[] = { "true", "yes", "on", "1" };
+    static const char *const no[] = { "false", "no", "off", "0" };
     for (int i = 0; i < 4; i++) {
         if (str_ieq(s, yes[i])) {
             *out = 1;
@@ -498,12 +498,15 @@ static int check_value(const cpd_scenario *sc, const key_def *k, char *msg, size
         if (k->flags & KF_MESH) {
             /* alone, with the other two counts at their minimum: bounds each count
              * whatever order the keys come in (the combination is checked later) */
-            int c[3] = {2, 3, 3};
-            c[k->offset == offsetof(cpd_scenario, nr) ? 0
-              : k->offset == offsetof(cpd_scenario, ngamma) ? 1 : 2] = v;
+            int c[3] = { 2, 3, 3 };
+            c[k->offset == offsetof(cpd_scenario, nr)       ? 0
+              : k->offset == offsetof(cpd_scenario, ngamma) ? 1
+                                                            : 2] = v;
             if (mesh_nodes(c[0], c[1], c[2]) < 0) {
-                snprintf(msg, n, "too large: the grid would exceed %d nodes even with the other counts at their minimum",
-                         CPD_GRID_MAX_NODES);
+                snprintf(
+                    msg, n,
+                    "too large: the grid would exceed %d nodes even with the other counts at their minimum",
+                    CPD_GRID_MAX_NODES);
                 return 0;
             }
         }
@@ -575,8 +578,7 @@ static int check_mesh(const cpd_scenario *sc, char *msg, size_t n)
 {
     if (mesh_nodes(sc->nr, sc->ngamma, sc->nphi) < 0) {
         double nodes = 1.0 + (sc->nr - 1.0) * (2.0 + (sc->ngamma - 2.0) * sc->nphi);
-        snprintf(msg, n,
-                 "mesh nr x ngamma x nphi = %d x %d x %d gives %.0f nodes; at most %d allowed",
+        snprintf(msg, n, "mesh nr x ngamma x nphi = %d x %d x %d gives %.0f nodes; at most %d allowed",
                  sc->nr, sc->ngamma, sc->nphi, nodes, CPD_GRID_MAX_NODES);
         return 0;
     }
@@ -778,8 +780,7 @@ cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char
     char *dot = strchr(text, '.');
     if (!dot || dot == text || dot[1] == '\0') {
         suggest_key(hint, sizeof hint, "", dot ? dot + 1 : text);
-        return cpd_error(CPD_ERR_INPUT, "%s %s=%s: expected section.key=value%s", who, text,
-                         value, hint);
+        return cpd_error(CPD_ERR_INPUT, "%s %s=%s: expected section.key=value%s", who, text, value, hint);
     }
     *dot = '\0';
     const char *section = text, *key = dot + 1;
@@ -797,8 +798,7 @@ cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char
 /* ---- validation ------------------------------------------------------- */
 
 /* "scenario: section.key = value: why" */
-static cpd_status key_error(const cpd_scenario *sc, const char *section, const char *key,
-                            const char *why)
+static cpd_status key_error(const cpd_scenario *sc, const char *section, const char *key, const char *why)
 {
     char value[64] = "?";
     int i = find_key(section, key);
@@ -819,8 +819,7 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
         return key_error(sc, "heater", "theta_max_deg",
                          "the heated window needs theta_min_deg < theta_max_deg");
     if (sc->conv_model == CPD_CONV_FIXED && isnan(sc->h_W_m2K))
-        return key_error(sc, "convection", "h_W_m2K",
-                         "convection.model = fixed needs convection.h_W_m2K");
+        return key_error(sc, "convection", "h_W_m2K", "convection.model = fixed needs convection.h_W_m2K");
     if (isnan(sc->T_min_C) != isnan(sc->T_max_C))
         return key_error(sc, "output", isnan(sc->T_min_C) ? "T_min_C" : "T_max_C",
                          "set both ends of the colour range, or neither (auto)");
@@ -829,8 +828,8 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");
     if (!(sc->t_end_s / sc->dt_s <= MAX_STEPS)) {
-        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed",
-                 sc->t_end_s / sc->dt_s, MAX_STEPS);
+        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed", sc->t_end_s / sc->dt_s,
+                 MAX_STEPS);
         return key_error(sc, "time", "dt_s", why);
     }
     if (!check_mesh(sc, why, sizeof why))

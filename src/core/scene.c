@@ -12,7 +12,8 @@
 
 void cpd_scene_destroy(cpd_scene *s)
 {
-    if (!s) return;
+    if (!s)
+        return;
     free(s->surface_T_C);
     free(s->surface_M_A_m);
     free(s->slice_T_C);
@@ -25,17 +26,21 @@ void cpd_scene_destroy(cpd_scene *s)
 static float *filled(int n, float v)
 {
     float *a = malloc((size_t)n * sizeof *a);
-    if (a) for (int i = 0; i < n; i++) a[i] = v;
+    if (a)
+        for (int i = 0; i < n; i++)
+            a[i] = v;
     return a;
 }
 
-cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad,
-                                  float T_C, float M_A_m)
+cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad, float T_C,
+                                  float M_A_m)
 {
-    if (!s) return cpd_error(CPD_ERR_INPUT, "cpd_scene_make_uniform: scene is NULL");
+    if (!s)
+        return cpd_error(CPD_ERR_INPUT, "cpd_scene_make_uniform: scene is NULL");
     memset(s, 0, sizeof *s);
     if (nr < 2 || ngamma < 3 || nphi < 3)
-        return cpd_error(CPD_ERR_INPUT, "cpd_scene_make_uniform: grid nr=%d ngamma=%d nphi=%d too small (need >= 2, 3, 3)",
+        return cpd_error(CPD_ERR_INPUT,
+                         "cpd_scene_make_uniform: grid nr=%d ngamma=%d nphi=%d too small (need >= 2, 3, 3)",
                          nr, ngamma, nphi);
 
     /* default paper geometry (the built-in scenario: rod 0.1 m + R 0.015 m, 5 cm cube at

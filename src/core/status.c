@@ -5,7 +5,7 @@
 
 cpd_status cpd_ok(void)
 {
-    cpd_status s = {CPD_OK, ""};
+    cpd_status s = { CPD_OK, "" };
     return s;
 }
 

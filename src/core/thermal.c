@@ -51,28 +51,28 @@ typedef double v2d __attribute__((vector_size(16)));
 struct cpd_thermal {
     int n, first_surface, nsurf;
     cpd_thermal_params p;
-    double *C;     /* rho cp V [J/K] (n) */
-    double *Cdt;   /* C/dt [W/K] (n) */
-    double *area;  /* surface area [m^2] (nsurf) */
+    double *C;    /* rho cp V [J/K] (n) */
+    double *Cdt;  /* C/dt [W/K] (n) */
+    double *area; /* surface area [m^2] (nsurf) */
     double area_total, volume_total;
     /* conduction, both triangles, CSR without the diagonal: (K x)_i = sum w (x_i - x_j) */
-    int *rp, *ci;  /* (n+1), (2 nedge) */
-    double *w;     /* k g [W/K] (2 nedge) */
-    double sref;   /* S_ref / area = h_ref + 4 eps_ref sigma T_ref^3 [W/(m^2 K)] */
-    double *dS;    /* S - S_ref of the current system on the surface [W/K] (nsurf) */
+    int *rp, *ci; /* (n+1), (2 nedge) */
+    double *w;    /* k g [W/K] (2 nedge) */
+    double sref;  /* S_ref / area = h_ref + 4 eps_ref sigma T_ref^3 [W/(m^2 K)] */
+    double *dS;   /* S - S_ref of the current system on the surface [W/K] (nsurf) */
     /* A_ref^{-1} by azimuthal modes.  Factors L L' = P A_m P' with L strictly lower by
      * columns (diagonal inverted apart).  Mode 0 (rings, caps, centre) has its own; the
      * modes m = 1 .. nphi/2 (rings only) differ only on the diagonal, so they share one
      * pattern and ordering and are solved together, mode index innermost; the
      * alternating mode m = nphi/2 of an even nphi rides in the cos lane of the last. */
     int nphi, nring, nshell, nsh, nrr, nsingle; /* nrr = nsh * nring rings per phi */
-    int npair;     /* wavenumbers with a (cos, sin) pair: (nphi - 1) / 2 */
-    int nblk;      /* wavenumbers in the block: nphi / 2 */
-    int *single;   /* node of each cap and the centre, mode-0 unknown nrr + s (nsingle) */
-    int *ringbase; /* node of ring rho at k = 0 (nrr) */
-    v2d *W;        /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
-    v2d *fold;     /* transform scratch (3 npair) */
-    int n0;        /* mode 0: unknowns nrr + nsingle */
+    int npair;                                  /* wavenumbers with a (cos, sin) pair: (nphi - 1) / 2 */
+    int nblk;                                   /* wavenumbers in the block: nphi / 2 */
+    int *single;            /* node of each cap and the centre, mode-0 unknown nrr + s (nsingle) */
+    int *ringbase;          /* node of ring rho at k = 0 (nrr) */
+    v2d *W;                 /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
+    v2d *fold;              /* transform scratch (3 npair) */
+    int n0;                 /* mode 0: unknowns nrr + nsingle */
     int *pinv0, *Lp0, *Li0; /* position of unknown u in the factor's order (n0), pattern */
     double *Lx0, *Linv0, *y0;
     int *pinvb, *Lpb, *Lib; /* the block: nrr unknowns */
@@ -80,8 +80,8 @@ struct cpd_thermal {
     double factor_nnz;
     /* step workspace (n each) and surface scratch (nsurf each) */
     double *rhs, *d, *r, *z, *pv, *wv; /* wv = A_ref pv */
-    double *kTs;   /* (K T_old) on the surface */
-    double *Ts;    /* linearization point */
+    double *kTs;                       /* (K T_old) on the surface */
+    double *Ts;                        /* linearization point */
 };
 
 static void thermal_free(cpd_thermal *th)
@@ -92,11 +92,15 @@ static void thermal_free(cpd_thermal *th)
     free(th->pinvb), free(th->Lpb), free(th->Lib), free(th->Lxb), free(th->Linvb), free(th->yb);
     free(th->C), free(th->Cdt), free(th->area), free(th->rp), free(th->ci), free(th->w), free(th->dS);
     free(th->single), free(th->ringbase), free(th->W), free(th->fold);
-    free(th->rhs), free(th->d), free(th->r), free(th->z), free(th->pv), free(th->wv), free(th->kTs), free(th->Ts);
+    free(th->rhs), free(th->d), free(th->r), free(th->z), free(th->pv), free(th->wv), free(th->kTs),
+        free(th->Ts);
     free(th);
 }
 
-void cpd_thermal_destroy(cpd_thermal *th) { thermal_free(th); }
+void cpd_thermal_destroy(cpd_thermal *th)
+{
+    thermal_free(th);
+}
 
 static cpd_status check_param(const char *name, double v, int positive)
 {
@@ -147,11 +151,11 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
     int *ti = t->i, *tj = t->j;
     double *tx = t->x;
     size_t nz = 0;
-#define OFFDIAG(A, B, V)                                                       \
-    do {                                                                       \
-        ti[nz] = (A) < (B) ? (A) : (B);                                        \
-        tj[nz] = (A) < (B) ? (B) : (A);                                        \
-        tx[nz++] = (V);                                                        \
+#define OFFDIAG(A, B, V)                \
+    do {                                \
+        ti[nz] = (A) < (B) ? (A) : (B); \
+        tj[nz] = (A) < (B) ? (B) : (A); \
+        tx[nz++] = (V);                 \
     } while (0)
     for (int rho = 0; rho < th->nrr; rho++)
         diag[rho] = dref[ring_node(th, rho)];
@@ -204,7 +208,8 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
         cholmod_free_factor(&L, cc);
         if (s == CHOLMOD_NOT_POSDEF)
             return cpd_error(CPD_ERR_RUNTIME,
-                             "thermal: the conduction matrix is not positive definite (mode %d, column %d)", m, col);
+                             "thermal: the conduction matrix is not positive definite (mode %d, column %d)",
+                             m, col);
         return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD factorization failed (mode %d, status %d)", m, s);
     }
     /* simplicial, packed, LL' with the diagonal first in each column: the form the solves
@@ -215,8 +220,8 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
     if (!ok) {
         int s = cc->status;
         cholmod_free_factor(&L, cc);
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD could not convert the factor (mode %d, status %d)", m,
-                         s);
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "thermal: CHOLMOD could not convert the factor (mode %d, status %d)", m, s);
     }
     *out = L;
     return cpd_ok();
@@ -242,7 +247,8 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     double *dref = malloc(sizeof(double) * (size_t)th->n);
     if (!th->single || !th->ringbase || !th->W || !th->fold || !dref) {
         free(dref);
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the azimuthal transform (mesh.nphi = %d)", N);
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "thermal: out of memory for the azimuthal transform (mesh.nphi = %d)", N);
     }
     for (int rho = 0; rho < th->nrr; rho++)
         th->ringbase[rho] = ring_node(th, rho);
@@ -254,7 +260,7 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     for (int m = 1; m <= H; m++)
         for (int k = 1; k <= H; k++) {
             double a = 2.0 * M_PI * (double)(((long long)m * k) % N) / N; /* reduced first: exact */
-            th->W[(size_t)(m - 1) * H + k - 1] = (v2d){sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a)};
+            th->W[(size_t)(m - 1) * H + k - 1] = (v2d){ sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a) };
         }
     th->sref = th->p.h_ref_W_m2K + 4.0 * th->p.emissivity * CPD_SIGMA_SB * pow(th->p.T_ref_K, 3);
     for (int i = 0; i < th->n; i++)
@@ -338,14 +344,15 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
         }
         if (!same) {
             cholmod_free_factor(&L, &cc);
-            st = cpd_error(CPD_ERR_RUNTIME, "thermal: the factor of azimuthal mode %d has another pattern", m);
+            st =
+                cpd_error(CPD_ERR_RUNTIME, "thermal: the factor of azimuthal mode %d has another pattern", m);
             break;
         }
         for (int j = 0; j < nb; j++) {
             double dj = 1.0 / Lx[Lp[j]];
-            th->Linvb[(size_t)j * B + (m - 1)] = (v2d){dj, dj};
+            th->Linvb[(size_t)j * B + (m - 1)] = (v2d){ dj, dj };
             for (int pp = Lp[j] + 1, q = th->Lpb[j]; pp < Lp[j + 1]; pp++, q++)
-                th->Lxb[(size_t)q * B + (m - 1)] = (v2d){Lx[pp], Lx[pp]};
+                th->Lxb[(size_t)q * B + (m - 1)] = (v2d){ Lx[pp], Lx[pp] };
         }
         cholmod_free_factor(&L, &cc);
     }
@@ -426,7 +433,8 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
         if (!(kg > 0.0) || !isfinite(kg)) {
             free(fill);
             thermal_free(th);
-            return cpd_error(CPD_ERR_INPUT, "thermal: edge %d (%d-%d) has conductance %g W/K, need > 0", e, a, b, kg);
+            return cpd_error(CPD_ERR_INPUT, "thermal: edge %d (%d-%d) has conductance %g W/K, need > 0", e, a,
+                             b, kg);
         }
         th->ci[fill[a]] = b, th->w[fill[a]++] = kg;
         th->ci[fill[b]] = a, th->w[fill[b]++] = kg;
@@ -443,7 +451,8 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
         x[i] = sin(1.0 + 0.7 * i);
     conduct(th, x, y);
     for (int i = 0; i < n; i++)
-        y[i] += (th->Cdt[i] + (i >= th->first_surface ? th->area[i - th->first_surface] * th->sref : 0.0)) * x[i];
+        y[i] +=
+            (th->Cdt[i] + (i >= th->first_surface ? th->area[i - th->first_surface] * th->sref : 0.0)) * x[i];
     precond(th, y, zz);
     for (int i = 0; i < n; i++)
         ex += (zz[i] - x[i]) * (zz[i] - x[i]), xx += x[i] * x[i];
@@ -531,7 +540,7 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
         double se = 0.0, ae = 0.0; /* sum and alternating sum of the folded evens */
         for (int k = 1; k <= H; k++) {
             double e = x[k] + x[N - k];
-            f[k - 1] = (v2d){e, x[k] - x[N - k]};
+            f[k - 1] = (v2d){ e, x[k] - x[N - k] };
             se += e;
             ae += (k % 2) ? -e : e;
         }
@@ -540,23 +549,23 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
         if (even) {
             for (int k = 0; k < K2; k++) { /* k+1 with M-(k+1) */
                 v2d a = f[k], b = f[M - 2 - k];
-                gp[k] = (v2d){a[0] + b[0], a[1] - b[1]};
-                gm[k] = (v2d){a[0] - b[0], a[1] + b[1]};
+                gp[k] = (v2d){ a[0] + b[0], a[1] - b[1] };
+                gm[k] = (v2d){ a[0] - b[0], a[1] + b[1] };
             }
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H, *g = (m % 2) ? gm : gp;
-                v2d acc = {s2N * (x0 + (m % 2 ? -xh : xh)), 0.0};
+                v2d acc = { s2N * (x0 + (m % 2 ? -xh : xh)), 0.0 };
                 for (int k = 0; k < K2; k++)
                     acc += g[k] * Wm[k];
                 if (mid >= 0)
                     acc += f[mid] * Wm[mid];
                 yr[m - 1] = acc;
             }
-            yr[B - 1] = (v2d){(x0 + (M % 2 ? -xh : xh) + ae) * rsN, 0.0};
+            yr[B - 1] = (v2d){ (x0 + (M % 2 ? -xh : xh) + ae) * rsN, 0.0 };
         } else {
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H;
-                v2d acc = {s2N * x0, 0.0};
+                v2d acc = { s2N * x0, 0.0 };
                 for (int k = 0; k < H; k++)
                     acc += f[k] * Wm[k];
                 yr[m - 1] = acc;
@@ -575,10 +584,10 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
         const double base = th->y0[th->pinv0[rho]] * rsN;
         const double nyq = even ? yr[B - 1][0] * rsN : 0.0;
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
-        if (even) { /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
-            v2d fm = {0.0, 0.0};
+        if (even) {                /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
+            v2d fm = { 0.0, 0.0 };
             for (int k = 0; k < K2; k++)
-                gp[k] = gm[k] = (v2d){0.0, 0.0};
+                gp[k] = gm[k] = (v2d){ 0.0, 0.0 };
             for (int m = 1; m <= H; m++) {
                 const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
                 v2d *g = (m % 2) ? gm : gp;
@@ -592,13 +601,13 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
             for (int k = 0; k < K2; k++) {
                 v2d s = gp[k] + gm[k], d = gp[k] - gm[k];
                 f[k] = s;
-                f[M - 2 - k] = (v2d){d[0], -d[1]};
+                f[M - 2 - k] = (v2d){ d[0], -d[1] };
             }
             if (mid >= 0)
                 f[mid] = fm;
         } else {
             for (int k = 0; k < H; k++)
-                f[k] = (v2d){0.0, 0.0};
+                f[k] = (v2d){ 0.0, 0.0 };
             for (int m = 1; m <= H; m++) {
                 const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
                 sa += ab[0];
@@ -713,13 +722,14 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
     memset(e, 0, sizeof *e);
     if (!h || !(q_in >= 0.0) || !isfinite(q_in) || !(eps >= 0.0) || !isfinite(eps) || !(Tinf > 0.0) ||
         !isfinite(Tinf))
-        return cpd_error(CPD_ERR_INPUT, "thermal step: bad surface condition (h %s, q_in %g, eps %g, T_inf %g)",
+        return cpd_error(CPD_ERR_INPUT,
+                         "thermal step: bad surface condition (h %s, q_in %g, eps %g, T_inf %g)",
                          h ? "set" : "NULL", q_in, eps, Tinf);
 
     for (int l = 0; l < ns; l++)
         if (!(h[l] >= 0.0) || !isfinite(h[l]))
-            return cpd_error(CPD_ERR_INPUT, "thermal step: h = %g W/(m^2 K) at surface node %d, need finite >= 0",
-                             h[l], l);
+            return cpd_error(CPD_ERR_INPUT,
+                             "thermal step: h = %g W/(m^2 K) at surface node %d, need finite >= 0", h[l], l);
 
     /* interior rows -K T_old, fixed over the Picard iterations; d = 0, r = rhs */
     conduct(th, T_old_K, th->rhs);
@@ -747,7 +757,8 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
             int i = fs + l;
             double A = th->area[l], Ts = th->Ts[l], Ts3 = Ts * Ts * Ts;
             double s = A * (h[l] + 4.0 * eps * sig * Ts3);
-            double b = A * (q_in + h[l] * Tinf + eps * sig * (3.0 * Ts3 * Ts + T4)) - s * T_old_K[i] - th->kTs[l];
+            double b =
+                A * (q_in + h[l] * Tinf + eps * sig * (3.0 * Ts3 * Ts + T4)) - s * T_old_K[i] - th->kTs[l];
             double dS = s - A * th->sref;
             if (m == 1)
                 th->r[i] = b;
@@ -760,9 +771,10 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
         int it = 0, rc = pcg(th, sqrt(bn2), &it);
         cg_total += it;
         if (rc != 0)
-            return cpd_error(CPD_ERR_RUNTIME,
-                             "thermal: CG did not reach relative residual %g in %d iterations (Picard iteration %d)",
-                             th->p.cg_rtol, th->p.cg_max_iter, m);
+            return cpd_error(
+                CPD_ERR_RUNTIME,
+                "thermal: CG did not reach relative residual %g in %d iterations (Picard iteration %d)",
+                th->p.cg_rtol, th->p.cg_max_iter, m);
         if (eps == 0.0 || m >= pmax)
             break;
         /* re-linearize unless the surface moved less than the tolerance */
@@ -818,4 +830,7 @@ double cpd_thermal_mean_K(const cpd_thermal *th, const double *T_K)
     return s / (th->p.rho_cp_J_m3K * th->volume_total);
 }
 
-double cpd_thermal_factor_nnz(const cpd_thermal *th) { return th->factor_nnz; }
+double cpd_thermal_factor_nnz(const cpd_thermal *th)
+{
+    return th->factor_nnz;
+}

@@ -42,7 +42,8 @@ static cholmod_triplet *assemble(const cpd_grid *g, const cpd_thermal_params *p,
     }
     for (int q = 0; q < g->nsurf; q++) {
         const double Ts = T_old[g->first_surface + q];
-        diag[g->first_surface + q] += g->area_m2[q] * (bc->h_W_m2K[q] + 4.0 * bc->emissivity * CPD_SIGMA_SB * Ts * Ts * Ts);
+        diag[g->first_surface + q] +=
+            g->area_m2[q] * (bc->h_W_m2K[q] + 4.0 * bc->emissivity * CPD_SIGMA_SB * Ts * Ts * Ts);
     }
     for (int i = 0; i < n; i++) {
         ti[k] = tj[k] = i;
@@ -83,7 +84,8 @@ cpd_status cpd_thermal_direct_step(const cpd_grid *g, const cpd_thermal_params *
     L = cholmod_analyze(A, &cc);
     const double t1 = now_s();
     if (!L || !cholmod_factorize(A, L, &cc) || cc.status != CHOLMOD_OK) {
-        st = cpd_error(CPD_ERR_RUNTIME, "thermal_direct: CHOLMOD factorization failed (status %d)", cc.status);
+        st =
+            cpd_error(CPD_ERR_RUNTIME, "thermal_direct: CHOLMOD factorization failed (status %d)", cc.status);
         goto done;
     }
     const double t2 = now_s();

@@ -50,7 +50,8 @@ static void range_of(const struct cpd_workers *w, int part, int *lo, int *hi)
 {
     /* equal parts rounded to blocks of 4 nodes */
     const int blocks = (w->n + 3) / 4;
-    const int b0 = (int)((long)blocks * part / w->nthreads), b1 = (int)((long)blocks * (part + 1) / w->nthreads);
+    const int b0 = (int)((long)blocks * part / w->nthreads),
+              b1 = (int)((long)blocks * (part + 1) / w->nthreads);
     *lo = 4 * b0 < w->n ? 4 * b0 : w->n;
     *hi = 4 * b1 < w->n ? 4 * b1 : w->n;
 }
@@ -101,7 +102,8 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out)
 {
     *out = NULL;
     if (nthreads < 2 || nthreads > MAX_THREADS)
-        return cpd_error(CPD_ERR_INPUT, "solver.threads = %d: need 2 .. %d for workers", nthreads, MAX_THREADS);
+        return cpd_error(CPD_ERR_INPUT, "solver.threads = %d: need 2 .. %d for workers", nthreads,
+                         MAX_THREADS);
     struct cpd_workers *w = calloc(1, sizeof *w);
     if (!w)
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for worker threads");

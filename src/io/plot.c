@@ -21,13 +21,14 @@ typedef struct rgb8 {
 
 /* Okabe & Ito (2008), "Color Universal Design": distinct for the common colour-vision
  * deficiencies; yellow last because it is faint on white */
-static const rgb8 palette[8] = {{0x00, 0x72, 0xB2}, {0xD5, 0x5E, 0x00}, {0x00, 0x9E, 0x73}, {0xCC, 0x79, 0xA7},
-                                {0xE6, 0x9F, 0x00}, {0x56, 0xB4, 0xE9}, {0x00, 0x00, 0x00}, {0xF0, 0xE4, 0x42}};
-static const rgb8 col_text = {0x22, 0x22, 0x22};
-static const rgb8 col_frame = {0x44, 0x44, 0x44};
-static const rgb8 col_grid = {0xE4, 0xE4, 0xE4};
-static const rgb8 col_ref = {0x66, 0x66, 0x66};
-static const rgb8 col_legend_border = {0xBB, 0xBB, 0xBB};
+static const rgb8 palette[8] = { { 0x00, 0x72, 0xB2 }, { 0xD5, 0x5E, 0x00 }, { 0x00, 0x9E, 0x73 },
+                                 { 0xCC, 0x79, 0xA7 }, { 0xE6, 0x9F, 0x00 }, { 0x56, 0xB4, 0xE9 },
+                                 { 0x00, 0x00, 0x00 }, { 0xF0, 0xE4, 0x42 } };
+static const rgb8 col_text = { 0x22, 0x22, 0x22 };
+static const rgb8 col_frame = { 0x44, 0x44, 0x44 };
+static const rgb8 col_grid = { 0xE4, 0xE4, 0xE4 };
+static const rgb8 col_ref = { 0x66, 0x66, 0x66 };
+static const rgb8 col_legend_border = { 0xBB, 0xBB, 0xBB };
 
 void cpdio_plot_color(int i, uint8_t rgb[3])
 {
@@ -128,7 +129,10 @@ typedef struct textbm {
     int w, h, baseline;
 } textbm;
 
-static int sub_px(int size_px) { return (int)lround(0.72 * size_px); }
+static int sub_px(int size_px)
+{
+    return (int)lround(0.72 * size_px);
+}
 
 /* one pass over the string: measures (bm->a == NULL) or draws; "_{...}" is a subscript */
 static int text_pass(textctx *t, const char *s, int size_px, textbm *bm)
@@ -223,7 +227,7 @@ static cpd_status draw_text(const canvas *c, textctx *t, const char *s, int size
     const int stride = bm.w + 4;
     const int digit_h = (int)lround(0.73 * size_px);
     const int along = halign == AL_START ? 0 : halign == AL_CENTER ? bm.w / 2 : bm.w;
-    const int across = valign == AL_START ? bm.baseline - digit_h
+    const int across = valign == AL_START    ? bm.baseline - digit_h
                        : valign == AL_CENTER ? bm.baseline - digit_h / 2
                                              : bm.baseline;
     for (int r = 0; r < bm.h; r++)
@@ -247,7 +251,7 @@ static double nice_step(double span, int target)
 {
     const double want = (double)(target > 0 ? target : 1);
     const double p = pow(10.0, floor(log10(span / want)));
-    static const double mult[5] = {1.0, 2.0, 5.0, 10.0, 20.0};
+    static const double mult[5] = { 1.0, 2.0, 5.0, 10.0, 20.0 };
     double best = p, best_err = INFINITY;
     for (int k = 0; k < 5; k++) {
         const double err = fabs(span / (mult[k] * p) - want);
@@ -282,7 +286,8 @@ static void format_tick(double v, double step, char *buf, size_t cap)
         snprintf(tmp, sizeof tmp, "%.3g", v);
     } else {
         int dec = 0;
-        while (dec < 8 && fabs(step * pow(10.0, dec) - nearbyint(step * pow(10.0, dec))) > 1e-6 * step * pow(10.0, dec))
+        while (dec < 8 &&
+               fabs(step * pow(10.0, dec) - nearbyint(step * pow(10.0, dec))) > 1e-6 * step * pow(10.0, dec))
             dec++;
         snprintf(tmp, sizeof tmp, "%.*f", dec, v);
     }
@@ -314,10 +319,14 @@ static void cov_segment(covbuf *cb, double ax, double ay, double bx, double by, 
     const double m = hw + 1.0;
     int i0 = (int)floor(fmin(ax, bx) - m), i1 = (int)ceil(fmax(ax, bx) + m);
     int j0 = (int)floor(fmin(ay, by) - m), j1 = (int)ceil(fmax(ay, by) + m);
-    if (i0 < cb->x0) i0 = cb->x0;
-    if (j0 < cb->y0) j0 = cb->y0;
-    if (i1 > cb->x0 + cb->w) i1 = cb->x0 + cb->w;
-    if (j1 > cb->y0 + cb->h) j1 = cb->y0 + cb->h;
+    if (i0 < cb->x0)
+        i0 = cb->x0;
+    if (j0 < cb->y0)
+        j0 = cb->y0;
+    if (i1 > cb->x0 + cb->w)
+        i1 = cb->x0 + cb->w;
+    if (j1 > cb->y0 + cb->h)
+        j1 = cb->y0 + cb->h;
     const double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
     for (int j = j0; j < j1; j++)
         for (int i = i0; i < i1; i++) {
@@ -348,7 +357,8 @@ static void cov_composite(covbuf *cb, const canvas *c, rgb8 col)
 }
 
 /* a dashed straight line (reference lines) */
-static void cov_dashed(covbuf *cb, double ax, double ay, double bx, double by, double hw, double dash, double gap)
+static void cov_dashed(covbuf *cb, double ax, double ay, double bx, double by, double hw, double dash,
+                       double gap)
 {
     const double len = hypot(bx - ax, by - ay);
     if (len <= 0.0)
@@ -367,36 +377,41 @@ static cpd_status check_figure(const cpdio_plot_figure *f)
     if (!f)
         return cpd_error(CPD_ERR_INPUT, "plot: no figure");
     if (f->width_px < 200 || f->width_px > 8000 || f->height_px < 200 || f->height_px > 8000)
-        return cpd_error(CPD_ERR_INPUT, "plot: size %dx%d px (allowed 200..8000 each)", f->width_px, f->height_px);
+        return cpd_error(CPD_ERR_INPUT, "plot: size %dx%d px (allowed 200..8000 each)", f->width_px,
+                         f->height_px);
     if (f->npanels < 1 || f->npanels > CPDIO_PLOT_MAX_PANELS || !f->panels)
         return cpd_error(CPD_ERR_INPUT, "plot: %d panels (allowed 1..%d)", f->npanels, CPDIO_PLOT_MAX_PANELS);
     if (f->x_fixed && !(isfinite(f->x_min) && isfinite(f->x_max) && f->x_max > f->x_min))
-        return cpd_error(CPD_ERR_INPUT, "plot: x range %g..%g: need finite x_min < x_max", f->x_min, f->x_max);
+        return cpd_error(CPD_ERR_INPUT, "plot: x range %g..%g: need finite x_min < x_max", f->x_min,
+                         f->x_max);
     for (int p = 0; p < f->npanels; p++) {
         const cpdio_plot_panel *pn = &f->panels[p];
         if (pn->color_offset < 0)
             return cpd_error(CPD_ERR_INPUT, "plot: panel %d: colour offset %d < 0", p + 1, pn->color_offset);
         if (pn->nseries < 1 || pn->nseries > CPDIO_PLOT_MAX_SERIES || !pn->series)
-            return cpd_error(CPD_ERR_INPUT, "plot: panel %d has %d series (allowed 1..%d)", p + 1, pn->nseries,
-                             CPDIO_PLOT_MAX_SERIES);
+            return cpd_error(CPD_ERR_INPUT, "plot: panel %d has %d series (allowed 1..%d)", p + 1,
+                             pn->nseries, CPDIO_PLOT_MAX_SERIES);
         if (pn->nrefs < 0 || pn->nrefs > CPDIO_PLOT_MAX_REFS || (pn->nrefs && !pn->refs))
-            return cpd_error(CPD_ERR_INPUT, "plot: panel %d has %d reference lines (allowed 0..%d)", p + 1, pn->nrefs,
-                             CPDIO_PLOT_MAX_REFS);
+            return cpd_error(CPD_ERR_INPUT, "plot: panel %d has %d reference lines (allowed 0..%d)", p + 1,
+                             pn->nrefs, CPDIO_PLOT_MAX_REFS);
         if (pn->y_fixed && !(isfinite(pn->y_min) && isfinite(pn->y_max) && pn->y_max > pn->y_min))
-            return cpd_error(CPD_ERR_INPUT, "plot: panel %d: y range %g..%g: need finite y_min < y_max", p + 1,
-                             pn->y_min, pn->y_max);
+            return cpd_error(CPD_ERR_INPUT, "plot: panel %d: y range %g..%g: need finite y_min < y_max",
+                             p + 1, pn->y_min, pn->y_max);
         for (int r = 0; r < pn->nrefs; r++)
             if (!isfinite(pn->refs[r].value))
-                return cpd_error(CPD_ERR_INPUT, "plot: panel %d: reference line %d is not finite", p + 1, r + 1);
+                return cpd_error(CPD_ERR_INPUT, "plot: panel %d: reference line %d is not finite", p + 1,
+                                 r + 1);
         for (int s = 0; s < pn->nseries; s++) {
             const cpdio_plot_series *se = &pn->series[s];
             const char *name = se->label ? se->label : "(unlabelled)";
             if (se->n < 1 || !se->x || !se->y)
-                return cpd_error(CPD_ERR_INPUT, "plot: panel %d, series %d %s: no data points", p + 1, s + 1, name);
+                return cpd_error(CPD_ERR_INPUT, "plot: panel %d, series %d %s: no data points", p + 1, s + 1,
+                                 name);
             for (long i = 0; i < se->n; i++)
                 if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
-                    return cpd_error(CPD_ERR_INPUT, "plot: panel %d, series %d %s: point %ld is (%g, %g), not finite",
-                                     p + 1, s + 1, name, i + 1, se->x[i], se->y[i]);
+                    return cpd_error(CPD_ERR_INPUT,
+                                     "plot: panel %d, series %d %s: point %ld is (%g, %g), not finite", p + 1,
+                                     s + 1, name, i + 1, se->x[i], se->y[i]);
         }
     }
     return cpd_ok();
@@ -419,7 +434,8 @@ static cpd_status x_range(const cpdio_plot_figure *f, double *lo, double *hi)
                 *lo = fmin(*lo, pn->refs[r].value), *hi = fmax(*hi, pn->refs[r].value);
     }
     if (!(*hi > *lo))
-        return cpd_error(CPD_ERR_INPUT, "plot: every x value is %g: a zero x range (need two distinct x values)", *lo);
+        return cpd_error(CPD_ERR_INPUT,
+                         "plot: every x value is %g: a zero x range (need two distinct x values)", *lo);
     return cpd_ok();
 }
 
@@ -455,7 +471,7 @@ static void y_range(const cpdio_plot_panel *pn, double xlo, double xhi, double *
 typedef struct sizes {
     int title, label, tick, legend, ref; /* font sizes, px */
     int pad, tick_len, panel_gap;
-    double line_hw;                      /* half width of data lines, px */
+    double line_hw; /* half width of data lines, px */
 } sizes;
 
 static sizes figure_sizes(const cpdio_plot_figure *f)
@@ -553,16 +569,16 @@ static cpd_status draw_tick_labels(fig_ctx *g, int p)
     for (int k = 0; !st.code && k < g->ya[p].n; k++) {
         format_tick(g->ya[p].t[k], g->ya[p].step, buf, sizeof buf);
         const int j = pixel_of(map_y(A, g->ya[p].t[k]), A->y0, A->y1);
-        st = draw_text(&g->c, &g->t, buf, g->z.tick, A->x0 - 1 - g->z.tick_len - g->z.pad / 2, j, AL_END, AL_CENTER,
-                       0, col_text);
+        st = draw_text(&g->c, &g->t, buf, g->z.tick, A->x0 - 1 - g->z.tick_len - g->z.pad / 2, j, AL_END,
+                       AL_CENTER, 0, col_text);
     }
     if (p != g->f->npanels - 1)
         return st;
     for (int k = 0; !st.code && k < g->xa.n; k++) {
         format_tick(g->xa.t[k], g->xa.step, buf, sizeof buf);
         const int i = pixel_of(map_x(A, g->xa.t[k]), A->x0, A->x1);
-        st = draw_text(&g->c, &g->t, buf, g->z.tick, i, A->y1 + 1 + g->z.tick_len + g->z.pad / 2, AL_CENTER, AL_START,
-                       0, col_text);
+        st = draw_text(&g->c, &g->t, buf, g->z.tick, i, A->y1 + 1 + g->z.tick_len + g->z.pad / 2, AL_CENTER,
+                       AL_START, 0, col_text);
     }
     return st;
 }
@@ -599,8 +615,8 @@ static cpd_status draw_refs(fig_ctx *g, int p)
                            A->y0 + g->z.pad / 2, left ? AL_END : AL_START, AL_START, 0, col_ref);
         } else {
             const int y = (int)lround(map_y(A, rf->value));
-            st = draw_text(&g->c, &g->t, rf->label, g->z.ref, A->x1 - g->z.pad / 2, y - g->z.pad / 3, AL_END, AL_END, 0,
-                           col_ref);
+            st = draw_text(&g->c, &g->t, rf->label, g->z.ref, A->x1 - g->z.pad / 2, y - g->z.pad / 3, AL_END,
+                           AL_END, 0, col_ref);
         }
     }
     return st;
@@ -613,8 +629,8 @@ static void draw_series(fig_ctx *g, int p)
     for (int s = 0; s < pn->nseries; s++) {
         const cpdio_plot_series *se = &pn->series[s];
         if (se->n == 1)
-            cov_segment(&g->cb, map_x(A, se->x[0]), map_y(A, se->y[0]), map_x(A, se->x[0]), map_y(A, se->y[0]),
-                        2.0 * g->z.line_hw);
+            cov_segment(&g->cb, map_x(A, se->x[0]), map_y(A, se->y[0]), map_x(A, se->x[0]),
+                        map_y(A, se->y[0]), 2.0 * g->z.line_hw);
         for (long i = 1; i < se->n; i++)
             cov_segment(&g->cb, map_x(A, se->x[i - 1]), map_y(A, se->y[i - 1]), map_x(A, se->x[i]),
                         map_y(A, se->y[i]), g->z.line_hw);
@@ -673,8 +689,8 @@ static cpd_status draw_legend(fig_ctx *g, int p)
     const int sample = (int)lround(2.0 * z->legend), row = (int)lround(1.45 * z->legend);
     const int bw = z->pad + sample + z->pad / 2 + wmax + z->pad, bh = nl * row + z->pad;
     const int m = z->pad;
-    const int cx[4] = {A->x1 - m - bw, A->x0 + m, A->x1 - m - bw, A->x0 + m};
-    const int cy[4] = {A->y0 + m, A->y0 + m, A->y1 - m - bh, A->y1 - m - bh};
+    const int cx[4] = { A->x1 - m - bw, A->x0 + m, A->x1 - m - bw, A->x0 + m };
+    const int cy[4] = { A->y0 + m, A->y0 + m, A->y1 - m - bh, A->y1 - m - bh };
     int best = 0;
     long best_hits = -1;
     for (int k = 0; k < 4; k++) {
@@ -683,7 +699,7 @@ static cpd_status draw_legend(fig_ctx *g, int p)
             best = k, best_hits = h;
     }
     const int bx = cx[best], by = cy[best];
-    fill_rect(&g->c, bx, by, bx + bw, by + bh, (rgb8){255, 255, 255});
+    fill_rect(&g->c, bx, by, bx + bw, by + bh, (rgb8){ 255, 255, 255 });
     fill_rect(&g->c, bx, by, bx + bw, by + 1, col_legend_border);
     fill_rect(&g->c, bx, by + bh - 1, bx + bw, by + bh, col_legend_border);
     fill_rect(&g->c, bx, by, bx + 1, by + bh, col_legend_border);
@@ -695,8 +711,8 @@ static cpd_status draw_legend(fig_ctx *g, int p)
         const int yc = by + z->pad / 2 + k * row + row / 2;
         cov_segment(&g->cb, bx + z->pad, yc, bx + z->pad + sample, yc, z->line_hw * 1.25);
         cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
-        st = draw_text(&g->c, &g->t, pn->series[s].label, z->legend, bx + z->pad + sample + z->pad / 2, yc, AL_START,
-                       AL_CENTER, 0, col_text);
+        st = draw_text(&g->c, &g->t, pn->series[s].label, z->legend, bx + z->pad + sample + z->pad / 2, yc,
+                       AL_START, AL_CENTER, 0, col_text);
         k++;
     }
     return st;
@@ -738,8 +754,8 @@ static cpd_status layout(fig_ctx *g)
                        (f->x_label ? label_line : 0) + z->pad;
     const int ph = (f->height_px - top - bottom - (f->npanels - 1) * z->panel_gap) / f->npanels;
     if (ph < 40 || f->width_px - left - right < 60)
-        return cpd_error(CPD_ERR_INPUT, "plot: %dx%d px is too small for %d panels", f->width_px, f->height_px,
-                         f->npanels);
+        return cpd_error(CPD_ERR_INPUT, "plot: %dx%d px is too small for %d panels", f->width_px,
+                         f->height_px, f->npanels);
     g->L.npanels = f->npanels;
     for (int p = 0; p < f->npanels; p++) {
         cpdio_plot_area *A = &g->L.panel[p];
@@ -757,16 +773,17 @@ static cpd_status draw_labels(fig_ctx *g)
     cpd_status st = cpd_ok();
     const cpdio_plot_area *first = &g->L.panel[0], *last = &g->L.panel[f->npanels - 1];
     if (f->title)
-        st = draw_text(&g->c, &g->t, f->title, z->title, (first->x0 + first->x1) / 2, z->pad + (int)lround(0.95 * z->title),
-                       AL_CENTER, AL_END, 0, col_text);
+        st = draw_text(&g->c, &g->t, f->title, z->title, (first->x0 + first->x1) / 2,
+                       z->pad + (int)lround(0.95 * z->title), AL_CENTER, AL_END, 0, col_text);
     if (!st.code && f->x_label)
-        st = draw_text(&g->c, &g->t, f->x_label, z->label, (last->x0 + last->x1) / 2, f->height_px - z->pad - z->label / 4,
-                       AL_CENTER, AL_END, 0, col_text);
+        st = draw_text(&g->c, &g->t, f->x_label, z->label, (last->x0 + last->x1) / 2,
+                       f->height_px - z->pad - z->label / 4, AL_CENTER, AL_END, 0, col_text);
     for (int p = 0; !st.code && p < f->npanels; p++) {
         const cpdio_plot_area *A = &g->L.panel[p];
         if (f->panels[p].y_label)
-            st = draw_text(&g->c, &g->t, f->panels[p].y_label, z->label, z->pad + (int)lround(0.95 * z->label),
-                           (A->y0 + A->y1) / 2, AL_CENTER, AL_END, 1, col_text);
+            st =
+                draw_text(&g->c, &g->t, f->panels[p].y_label, z->label, z->pad + (int)lround(0.95 * z->label),
+                          (A->y0 + A->y1) / 2, AL_CENTER, AL_END, 1, col_text);
     }
     return st;
 }
@@ -780,7 +797,7 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
     if (!g)
         return cpd_error(CPD_ERR_RUNTIME, "plot: out of memory");
     g->f = fig;
-    g->c = (canvas){rgba, fig->width_px, fig->height_px};
+    g->c = (canvas){ rgba, fig->width_px, fig->height_px };
     g->z = figure_sizes(fig);
     memset(rgba, 255, (size_t)fig->width_px * (size_t)fig->height_px * 4);
     st = text_open(&g->t, fig->font_path ? fig->font_path : CPDIO_PLOT_FONT_DEFAULT);
@@ -788,8 +805,8 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
         st = layout(g);
     if (!st.code) {
         /* one coverage buffer sized to the figure: legends and labels use it too */
-        g->cb = (covbuf){calloc((size_t)fig->width_px * (size_t)fig->height_px, sizeof(float)), 0, 0, fig->width_px,
-                         fig->height_px};
+        g->cb = (covbuf){ calloc((size_t)fig->width_px * (size_t)fig->height_px, sizeof(float)), 0, 0,
+                          fig->width_px, fig->height_px };
         if (!g->cb.v)
             st = cpd_error(CPD_ERR_RUNTIME, "plot: out of memory (%dx%d)", fig->width_px, fig->height_px);
     }
@@ -797,7 +814,7 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
         const cpdio_plot_area *A = &g->L.panel[p];
         covbuf full = g->cb;
         /* data and reference lines are clipped to the plot area */
-        g->cb = (covbuf){full.v, A->x0, A->y0, A->x1 - A->x0, A->y1 - A->y0};
+        g->cb = (covbuf){ full.v, A->x0, A->y0, A->x1 - A->x0, A->y1 - A->y0 };
         draw_grid_and_frame(g, p);
         st = draw_refs(g, p);
         if (!st.code)
@@ -830,7 +847,7 @@ cpd_status cpdio_plot_write_png(const char *path, const cpdio_plot_figure *fig)
         return cpd_error(CPD_ERR_RUNTIME, "plot: out of memory (%dx%d)", fig->width_px, fig->height_px);
     st = cpdio_plot_draw(fig, rgba, NULL);
     /* line art compresses well with every filter and the best zlib level */
-    const cpdio_png_opts o = {9, 2};
+    const cpdio_png_opts o = { 9, 2 };
     if (!st.code)
         st = cpdio_png_write(path, rgba, fig->width_px, fig->height_px, &o);
     free(rgba);

@@ -19,37 +19,37 @@
 #define CPDIO_PLOT_FONT_DEFAULT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
 
 typedef struct cpdio_plot_series {
-    const double *x, *y;   /* n points each, all finite */
+    const double *x, *y; /* n points each, all finite */
     long n;
-    const char *label;     /* legend text; NULL = not in the legend */
+    const char *label; /* legend text; NULL = not in the legend */
 } cpdio_plot_series;
 
 typedef struct cpdio_plot_ref {
-    int vertical;          /* 1: x = value (e.g. T = Tc); 0: y = value (e.g. tau = 0) */
+    int vertical; /* 1: x = value (e.g. T = Tc); 0: y = value (e.g. tau = 0) */
     double value;
-    const char *label;     /* drawn beside the line; NULL = none */
+    const char *label; /* drawn beside the line; NULL = none */
 } cpdio_plot_ref;
 
 typedef struct cpdio_plot_panel {
-    const char *y_label;                /* with units: "|F| (N)" */
-    const cpdio_plot_series *series;    /* 1..CPDIO_PLOT_MAX_SERIES */
+    const char *y_label;             /* with units: "|F| (N)" */
+    const cpdio_plot_series *series; /* 1..CPDIO_PLOT_MAX_SERIES */
     int nseries;
-    const cpdio_plot_ref *refs;         /* 0..CPDIO_PLOT_MAX_REFS */
+    const cpdio_plot_ref *refs; /* 0..CPDIO_PLOT_MAX_REFS */
     int nrefs;
-    int y_fixed;                        /* 1: use y_min..y_max; 0: data range + 5 % */
+    int y_fixed; /* 1: use y_min..y_max; 0: data range + 5 % */
     double y_min, y_max;
-    int color_offset;                   /* palette index of the first series (stacked panels differ) */
+    int color_offset; /* palette index of the first series (stacked panels differ) */
 } cpdio_plot_panel;
 
 typedef struct cpdio_plot_figure {
-    int width_px, height_px;            /* 200..8000 each */
-    const char *title;                  /* NULL = none */
-    const char *x_label;                /* below the bottom panel */
-    const cpdio_plot_panel *panels;     /* stacked top to bottom, 1..CPDIO_PLOT_MAX_PANELS */
+    int width_px, height_px;        /* 200..8000 each */
+    const char *title;              /* NULL = none */
+    const char *x_label;            /* below the bottom panel */
+    const cpdio_plot_panel *panels; /* stacked top to bottom, 1..CPDIO_PLOT_MAX_PANELS */
     int npanels;
-    int x_fixed;                        /* 1: use x_min..x_max; 0: data range */
+    int x_fixed; /* 1: use x_min..x_max; 0: data range */
     double x_min, x_max;
-    const char *font_path;              /* NULL = CPDIO_PLOT_FONT_DEFAULT */
+    const char *font_path; /* NULL = CPDIO_PLOT_FONT_DEFAULT */
 } cpdio_plot_figure;
 
 /* Where each panel's plot area landed: pixel edges (x0,y0 inclusive top-left, x1,y1

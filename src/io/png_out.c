@@ -66,9 +66,9 @@ static size_t rgba_bytes(int w, int h)
 /* libpng callback state for one encode or decode */
 typedef struct png_ctx {
     FILE *fp;
-    int io_errno;   /* errno of a failed fwrite/fread, 0 otherwise */
-    int io_eof;     /* fread hit the end of the file */
-    char msg[256];  /* libpng's error message */
+    int io_errno;  /* errno of a failed fwrite/fread, 0 otherwise */
+    int io_eof;    /* fread hit the end of the file */
+    char msg[256]; /* libpng's error message */
 } png_ctx;
 
 static void on_png_error(png_structp png, png_const_charp msg)
@@ -122,7 +122,7 @@ static int encode_png(png_ctx *c, const uint8_t *rgba, int w, int h, int level, 
         png_destroy_write_struct(&png, &info);
         return -1;
     }
-    static const int filters[3] = {PNG_FILTER_NONE, PNG_FILTER_UP, PNG_ALL_FILTERS};
+    static const int filters[3] = { PNG_FILTER_NONE, PNG_FILTER_UP, PNG_ALL_FILTERS };
     png_set_write_fn(png, c, write_cb, flush_cb);
     png_set_compression_level(png, level);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, filters[filter]);
@@ -132,7 +132,7 @@ static int encode_png(png_ctx *c, const uint8_t *rgba, int w, int h, int level, 
                  PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
     /* fixed text and no tIME chunk: the same pixels give the same bytes */
     char key[] = "Software", val[] = "curiepend";
-    png_text text = {.compression = PNG_TEXT_COMPRESSION_NONE, .key = key, .text = val};
+    png_text text = { .compression = PNG_TEXT_COMPRESSION_NONE, .key = key, .text = val };
     png_set_text(png, info, &text, 1);
     png_write_info(png, info);
     for (int y = 0; y < h; y++)
@@ -158,7 +158,7 @@ static cpd_status write_temp(FILE *fp, const char *path, const uint8_t *rgba, in
                              int filter)
 {
     char et[128];
-    png_ctx c = {.fp = fp};
+    png_ctx c = { .fp = fp };
     if (encode_png(&c, rgba, w, h, level, filter) != 0) {
         fclose(fp);
         if (c.io_errno) {
@@ -328,8 +328,8 @@ cpd_status cpdio_png_read(const char *path, uint8_t **rgba, int *w, int *h)
             return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': read error", path);
         return cpd_error(CPD_ERR_INPUT, "reading PNG '%s': not a PNG file (bad signature)", path);
     }
-    png_ctx c = {.fp = fp};
-    png_image_out out = {0};
+    png_ctx c = { .fp = fp };
+    png_image_out out = { 0 };
     int rc = decode_png(&c, &out);
     fclose(fp);
     free(out.rows);
@@ -437,7 +437,7 @@ cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts 
     q->w = w;
     q->h = h;
     q->depth = depth;
-    q->opts = (cpdio_png_opts){.level = level, .filter = filter};
+    q->opts = (cpdio_png_opts){ .level = level, .filter = filter };
     q->first_err = cpd_ok();
     q->slots = calloc((size_t)depth, sizeof *q->slots);
     if (!q->slots) {
@@ -586,26 +586,25 @@ cpd_status cpdio_diff(const uint8_t *a, const uint8_t *b, int w, int h, const cp
 
 static void diff_usage(FILE *f)
 {
-    fprintf(f,
-            "usage: curiepend diff A.png B.png [options]\n"
-            "Compare the decoded pixels (RGBA8) of two PNG files, not their bytes.\n"
-            "A pixel differs when any channel differs by more than the tolerance.\n"
-            "Prints: differing_pixels=N (P%%) max_channel_diff=D psnr_db=X (\"inf\" when identical;\n"
-            "PSNR over the R, G, B, A channels with MAX=255).\n"
-            "\n"
-            "options:\n"
-            "  --out DIFF.png      write a diff image: matching pixels as dimmed gray of A,\n"
-            "                      differing pixels bright red, brighter for larger differences\n"
-            "  --tolerance N       channel tolerance 0..255 (default 0: exact)\n"
-            "  --max-fraction F    pass when at most this fraction 0..1 of pixels differ (default 0)\n"
-            "  --tolerant          same as --tolerance 2 --max-fraction 0.0001: fail only when more\n"
-            "                      than 0.01%% of pixels differ by more than 2/255. Use it to compare\n"
-            "                      frames rendered by another Mesa version or driver, whose\n"
-            "                      rasterization and rounding may differ slightly\n"
-            "  --help              this text\n"
-            "\n"
-            "exit status: 0 match, 1 differ, 2 error (unreadable file, not a PNG, sizes differ,\n"
-            "bad option)\n");
+    fprintf(f, "usage: curiepend diff A.png B.png [options]\n"
+               "Compare the decoded pixels (RGBA8) of two PNG files, not their bytes.\n"
+               "A pixel differs when any channel differs by more than the tolerance.\n"
+               "Prints: differing_pixels=N (P%%) max_channel_diff=D psnr_db=X (\"inf\" when identical;\n"
+               "PSNR over the R, G, B, A channels with MAX=255).\n"
+               "\n"
+               "options:\n"
+               "  --out DIFF.png      write a diff image: matching pixels as dimmed gray of A,\n"
+               "                      differing pixels bright red, brighter for larger differences\n"
+               "  --tolerance N       channel tolerance 0..255 (default 0: exact)\n"
+               "  --max-fraction F    pass when at most this fraction 0..1 of pixels differ (default 0)\n"
+               "  --tolerant          same as --tolerance 2 --max-fraction 0.0001: fail only when more\n"
+               "                      than 0.01%% of pixels differ by more than 2/255. Use it to compare\n"
+               "                      frames rendered by another Mesa version or driver, whose\n"
+               "                      rasterization and rounding may differ slightly\n"
+               "  --help              this text\n"
+               "\n"
+               "exit status: 0 match, 1 differ, 2 error (unreadable file, not a PNG, sizes differ,\n"
+               "bad option)\n");
 }
 
 /* the value of `--name V` or `--name=V`; advances *i past a separate value */
@@ -707,13 +706,14 @@ static int diff_images(const diff_args *da, const uint8_t *a, const uint8_t *b, 
     else
         snprintf(psnr, sizeof psnr, "%.2f", r.psnr_db);
     printf("differing_pixels=%ld (%.4f%%) max_channel_diff=%d psnr_db=%s result=%s\n", r.differing,
-           100.0 * (double)r.differing / (double)r.total, r.max_channel_diff, psnr, r.match ? "match" : "differ");
+           100.0 * (double)r.differing / (double)r.total, r.max_channel_diff, psnr,
+           r.match ? "match" : "differ");
     return r.match ? 0 : 1;
 }
 
 int cpdio_diff_main(int argc, char **argv)
 {
-    diff_args da = {0};
+    diff_args da = { 0 };
     int rc = parse_diff_args(argc, argv, &da);
     if (rc)
         return rc == 1 ? 0 : 2;
@@ -727,8 +727,8 @@ int cpdio_diff_main(int argc, char **argv)
         fprintf(stderr, "curiepend diff: %s\n", st.msg);
         rc = 2;
     } else if (wa != wb || ha != hb) {
-        fprintf(stderr, "curiepend diff: sizes differ: '%s' is %dx%d, '%s' is %dx%d\n", da.a, wa, ha, da.b, wb,
-                hb);
+        fprintf(stderr, "curiepend diff: sizes differ: '%s' is %dx%d, '%s' is %dx%d\n", da.a, wa, ha, da.b,
+                wb, hb);
         rc = 2;
     } else {
         rc = diff_images(&da, a, b, wa, ha);

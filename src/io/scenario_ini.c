@@ -14,20 +14,19 @@
 #define MAX_FILE_BYTES (1L << 20) /* a scenario is a few kB; refuse anything larger */
 
 typedef struct load_ctx {
-    cpd_scenario sc;        /* working copy, committed on success */
+    cpd_scenario sc; /* working copy, committed on success */
     const char *path;
-    const char *buf;        /* whole file */
+    const char *buf; /* whole file */
     size_t len, pos;
-    int line;               /* lines handed to inih = the line being parsed */
-    int err_line;           /* first error seen by the reader or handler, 0 = none */
+    int line;     /* lines handed to inih = the line being parsed */
+    int err_line; /* first error seen by the reader or handler, 0 = none */
     char err[sizeof(((cpd_status *)0)->msg)];
-    int *set_line;          /* line each key was set on, 0 = not in this file (nkeys) */
+    int *set_line;           /* line each key was set on, 0 = not in this file (nkeys) */
     int mesh_key, mesh_line; /* last mesh key set, for the combination message */
 } load_ctx;
 
 /* Record the first error: "FILE:LINE: section.key = value: why". */
-static void load_fail(load_ctx *c, const char *section, const char *key, const char *value,
-                      const char *why)
+static void load_fail(load_ctx *c, const char *section, const char *key, const char *value, const char *why)
 {
     if (c->err_line)
         return;
@@ -54,14 +53,13 @@ static char *reader(char *str, int num, void *stream)
         start++, linelen--;
     if (memchr(start, '\0', linelen) && !c->err_line) {
         c->err_line = c->line;
-        snprintf(c->err, sizeof c->err, "%s:%d: malformed line (contains a NUL byte)", c->path,
-                 c->line);
+        snprintf(c->err, sizeof c->err, "%s:%d: malformed line (contains a NUL byte)", c->path, c->line);
         linelen = 0;
     } else if (num < 3 || linelen > (size_t)num - 3) {
         if (!c->err_line) {
             c->err_line = c->line;
-            snprintf(c->err, sizeof c->err, "%s:%d: line too long (more than %d characters)",
-                     c->path, c->line, num - 3);
+            snprintf(c->err, sizeof c->err, "%s:%d: line too long (more than %d characters)", c->path,
+                     c->line, num - 3);
         }
         linelen = 0;
     }
@@ -147,8 +145,7 @@ static cpd_status read_file(const char *path, char **out, size_t *outlen)
     }
     if (len > (size_t)MAX_FILE_BYTES) {
         free(buf);
-        return cpd_error(CPD_ERR_INPUT, "%s: not a scenario (larger than %ld bytes)", path,
-                         MAX_FILE_BYTES);
+        return cpd_error(CPD_ERR_INPUT, "%s: not a scenario (larger than %ld bytes)", path, MAX_FILE_BYTES);
     }
     *out = buf;
     *outlen = len;
@@ -183,8 +180,8 @@ cpd_status cpdio_scenario_load(cpd_scenario *sc, const char *path)
         char text[96];
         quote_line(text, sizeof text, buf, c->len, rc);
         st = cpd_error(CPD_ERR_INPUT,
-                       "%s:%d: malformed line \"%s\": expected [section], key = value or a ; comment",
-                       path, rc, text);
+                       "%s:%d: malformed line \"%s\": expected [section], key = value or a ; comment", path,
+                       rc, text);
     } else if (c->err_line) {
         st = cpd_error(CPD_ERR_INPUT, "%s", c->err);
     } else if (rc < 0) {

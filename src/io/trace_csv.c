@@ -28,17 +28,17 @@ cpd_status cpdio_trace_row(cpdio_trace *t, const cpd_model *m, const cpd_state *
     const cpd_diag *d = &s->diag;
     (void)m;
     /* %.10g: ten significant digits, deterministic for a given build */
-    const int n = fprintf(t->file.f,
-                          "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,"
-                          "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6e\n",
-                          s->t_s, s->theta_rad * 180.0 / M_PI, s->omega_rad_s, d->tau_mag_Nm, d->tau_gravity_Nm,
-                          d->F_mag_N[0], d->F_mag_N[1], d->F_mag_N[2], d->T_min_K - KELVIN, d->T_mean_K - KELVIN,
-                          d->T_max_K - KELVIN, d->T_center_K - KELVIN, d->M_mean_A_m, d->heater_on,
-                          d->h_mean_W_m2K, d->Re_max, d->Q_in_J, d->Q_conv_J, d->Q_rad_J, d->E_stored_J,
-                          d->energy_residual_J);
+    const int n =
+        fprintf(t->file.f,
+                "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,"
+                "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6e\n",
+                s->t_s, s->theta_rad * 180.0 / M_PI, s->omega_rad_s, d->tau_mag_Nm, d->tau_gravity_Nm,
+                d->F_mag_N[0], d->F_mag_N[1], d->F_mag_N[2], d->T_min_K - KELVIN, d->T_mean_K - KELVIN,
+                d->T_max_K - KELVIN, d->T_center_K - KELVIN, d->M_mean_A_m, d->heater_on, d->h_mean_W_m2K,
+                d->Re_max, d->Q_in_J, d->Q_conv_J, d->Q_rad_J, d->E_stored_J, d->energy_residual_J);
     if (n < 0)
-        return cpd_error(CPD_ERR_RUNTIME, "%s: write failed: %s (the previous file, if any, is kept)", t->file.path,
-                         strerror(errno));
+        return cpd_error(CPD_ERR_RUNTIME, "%s: write failed: %s (the previous file, if any, is kept)",
+                         t->file.path, strerror(errno));
     t->rows++;
     return cpd_ok();
 }

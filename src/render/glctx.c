@@ -11,7 +11,8 @@ struct cpd_glctx {
 const cpd_glctx_backend *cpd_glctx_backend_get(cpd_glctx_kind kind)
 {
     switch (kind) {
-    case CPD_GLCTX_OSMESA: return &cpd_glctx_osmesa_backend;
+    case CPD_GLCTX_OSMESA:
+        return &cpd_glctx_osmesa_backend;
     case CPD_GLCTX_EGL:
 #ifdef CPD_HAVE_EGL
         return &cpd_glctx_egl_backend;
@@ -30,7 +31,8 @@ cpd_status cpd_glctx_create(cpd_glctx_kind kind, int width_px, int height_px, cp
         return cpd_error(CPD_ERR_RUNTIME, "GL backend %s is not available in this build",
                          kind == CPD_GLCTX_EGL ? "egl (libegl-dev was missing at build time)" : "?");
     cpd_glctx *c = calloc(1, sizeof *c);
-    if (!c) return cpd_error(CPD_ERR_RUNTIME, "out of memory (GL context)");
+    if (!c)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory (GL context)");
     c->be = be;
     cpd_status st = be->create(width_px, height_px, &c->impl);
     if (st.code) {
@@ -58,7 +60,8 @@ const char *cpd_glctx_name(const cpd_glctx *c)
 
 void cpd_glctx_destroy(cpd_glctx *c)
 {
-    if (!c) return;
+    if (!c)
+        return;
     c->be->destroy(c->impl);
     free(c);
 }

@@ -14,7 +14,7 @@ typedef void (*cpd_glproc)(void);
 
 /* One backend: a const table of functions (STYLE.md habit 7). `impl` is the backend's own state. */
 typedef struct cpd_glctx_backend {
-    const char *name;                                      /* "osmesa", "egl" */
+    const char *name; /* "osmesa", "egl" */
     cpd_status (*create)(int width_px, int height_px, void **impl);
     cpd_status (*make_current)(void *impl);
     cpd_glproc (*get_proc_address)(const char *name);

@@ -26,13 +26,24 @@ static cpd_status osmesa_create(int width_px, int height_px, void **impl)
     (void)height_px;
     *impl = NULL;
     osmesa_ctx *o = calloc(1, sizeof *o);
-    if (!o) return cpd_error(CPD_ERR_RUNTIME, "out of memory (OSMesa context)");
+    if (!o)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory (OSMesa context)");
     /* core profile 3.3: the renderer uses only core GL 3.3 */
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,     OSMESA_DEPTH_BITS, 0,
-                           OSMESA_STENCIL_BITS, 0,         OSMESA_ACCUM_BITS, 0,
-                           OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3,
-                           0};
+    const int attribs[] = { OSMESA_FORMAT,
+                            OSMESA_RGBA,
+                            OSMESA_DEPTH_BITS,
+                            0,
+                            OSMESA_STENCIL_BITS,
+                            0,
+                            OSMESA_ACCUM_BITS,
+                            0,
+                            OSMESA_PROFILE,
+                            OSMESA_CORE_PROFILE,
+                            OSMESA_CONTEXT_MAJOR_VERSION,
+                            3,
+                            OSMESA_CONTEXT_MINOR_VERSION,
+                            3,
+                            0 };
     o->ctx = OSMesaCreateContextAttribs(attribs, NULL);
     if (!o->ctx) {
         free(o);
@@ -58,7 +69,8 @@ static cpd_glproc osmesa_get_proc(const char *name)
 static void osmesa_destroy(void *impl)
 {
     osmesa_ctx *o = impl;
-    if (!o) return;
+    if (!o)
+        return;
     OSMesaDestroyContext(o->ctx);
     free(o);
 }

@@ -38,65 +38,65 @@
 #define U_PRIME "\xE2\x80\xB2"
 
 /* ---- GL function table (GL 3.3 core entry points this file uses) ---- */
-#define CPDR_GL_FUNCS(X)                                                                 \
-    X(PFNGLGETSTRINGPROC, GetString)                                                     \
-    X(PFNGLGETERRORPROC, GetError)                                                       \
-    X(PFNGLGETINTEGERVPROC, GetIntegerv)                                                 \
-    X(PFNGLVIEWPORTPROC, Viewport)                                                       \
-    X(PFNGLCLEARCOLORPROC, ClearColor)                                                   \
-    X(PFNGLCLEARPROC, Clear)                                                             \
-    X(PFNGLENABLEPROC, Enable)                                                           \
-    X(PFNGLDISABLEPROC, Disable)                                                         \
-    X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)                                     \
-    X(PFNGLPIXELSTOREIPROC, PixelStorei)                                                 \
-    X(PFNGLREADPIXELSPROC, ReadPixels)                                                   \
-    X(PFNGLREADBUFFERPROC, ReadBuffer)                                                   \
-    X(PFNGLFINISHPROC, Finish)                                                           \
-    X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                                         \
-    X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                                   \
-    X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                                         \
-    X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                         \
-    X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                           \
-    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                         \
-    X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                                       \
-    X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                                 \
-    X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                       \
-    X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                                 \
-    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)           \
-    X(PFNGLGENTEXTURESPROC, GenTextures)                                                 \
-    X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                           \
-    X(PFNGLBINDTEXTUREPROC, BindTexture)                                                 \
-    X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                             \
-    X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                                   \
-    X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                             \
-    X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                             \
-    X(PFNGLCREATESHADERPROC, CreateShader)                                               \
-    X(PFNGLSHADERSOURCEPROC, ShaderSource)                                               \
-    X(PFNGLCOMPILESHADERPROC, CompileShader)                                             \
-    X(PFNGLGETSHADERIVPROC, GetShaderiv)                                                 \
-    X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)                                       \
-    X(PFNGLDELETESHADERPROC, DeleteShader)                                               \
-    X(PFNGLCREATEPROGRAMPROC, CreateProgram)                                             \
-    X(PFNGLATTACHSHADERPROC, AttachShader)                                               \
-    X(PFNGLLINKPROGRAMPROC, LinkProgram)                                                 \
-    X(PFNGLGETPROGRAMIVPROC, GetProgramiv)                                               \
-    X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)                                     \
-    X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                                             \
-    X(PFNGLUSEPROGRAMPROC, UseProgram)                                                   \
-    X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                                   \
-    X(PFNGLUNIFORM1IPROC, Uniform1i)                                                     \
-    X(PFNGLUNIFORM1FPROC, Uniform1f)                                                     \
-    X(PFNGLUNIFORM2FPROC, Uniform2f)                                                     \
-    X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                         \
-    X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                                   \
-    X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                         \
-    X(PFNGLGENBUFFERSPROC, GenBuffers)                                                   \
-    X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                             \
-    X(PFNGLBINDBUFFERPROC, BindBuffer)                                                   \
-    X(PFNGLBUFFERDATAPROC, BufferData)                                                   \
-    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                             \
-    X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                                 \
-    X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)                         \
+#define CPDR_GL_FUNCS(X)                                                       \
+    X(PFNGLGETSTRINGPROC, GetString)                                           \
+    X(PFNGLGETERRORPROC, GetError)                                             \
+    X(PFNGLGETINTEGERVPROC, GetIntegerv)                                       \
+    X(PFNGLVIEWPORTPROC, Viewport)                                             \
+    X(PFNGLCLEARCOLORPROC, ClearColor)                                         \
+    X(PFNGLCLEARPROC, Clear)                                                   \
+    X(PFNGLENABLEPROC, Enable)                                                 \
+    X(PFNGLDISABLEPROC, Disable)                                               \
+    X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)                           \
+    X(PFNGLPIXELSTOREIPROC, PixelStorei)                                       \
+    X(PFNGLREADPIXELSPROC, ReadPixels)                                         \
+    X(PFNGLREADBUFFERPROC, ReadBuffer)                                         \
+    X(PFNGLFINISHPROC, Finish)                                                 \
+    X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                               \
+    X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                         \
+    X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                               \
+    X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)               \
+    X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                 \
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                               \
+    X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                             \
+    X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                       \
+    X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                             \
+    X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                       \
+    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample) \
+    X(PFNGLGENTEXTURESPROC, GenTextures)                                       \
+    X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                 \
+    X(PFNGLBINDTEXTUREPROC, BindTexture)                                       \
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                   \
+    X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                         \
+    X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                   \
+    X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                   \
+    X(PFNGLCREATESHADERPROC, CreateShader)                                     \
+    X(PFNGLSHADERSOURCEPROC, ShaderSource)                                     \
+    X(PFNGLCOMPILESHADERPROC, CompileShader)                                   \
+    X(PFNGLGETSHADERIVPROC, GetShaderiv)                                       \
+    X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)                             \
+    X(PFNGLDELETESHADERPROC, DeleteShader)                                     \
+    X(PFNGLCREATEPROGRAMPROC, CreateProgram)                                   \
+    X(PFNGLATTACHSHADERPROC, AttachShader)                                     \
+    X(PFNGLLINKPROGRAMPROC, LinkProgram)                                       \
+    X(PFNGLGETPROGRAMIVPROC, GetProgramiv)                                     \
+    X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)                           \
+    X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                                   \
+    X(PFNGLUSEPROGRAMPROC, UseProgram)                                         \
+    X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                         \
+    X(PFNGLUNIFORM1IPROC, Uniform1i)                                           \
+    X(PFNGLUNIFORM1FPROC, Uniform1f)                                           \
+    X(PFNGLUNIFORM2FPROC, Uniform2f)                                           \
+    X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                               \
+    X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                         \
+    X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                               \
+    X(PFNGLGENBUFFERSPROC, GenBuffers)                                         \
+    X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                   \
+    X(PFNGLBINDBUFFERPROC, BindBuffer)                                         \
+    X(PFNGLBUFFERDATAPROC, BufferData)                                         \
+    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                   \
+    X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                       \
+    X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)               \
     X(PFNGLDRAWARRAYSPROC, DrawArrays)
 
 typedef struct gl_fns {
@@ -115,7 +115,7 @@ extern const int cpd_shader_count;
 
 /* ---- vertex formats ---- */
 typedef struct flat_vtx {
-    float x, y;          /* px, y down */
+    float x, y; /* px, y down */
     uint8_t rgba[4];
 } flat_vtx;
 
@@ -125,8 +125,8 @@ typedef struct text_vtx {
 } text_vtx;
 
 typedef struct bob_vtx {
-    float x, y;          /* px */
-    float lx, ly;        /* (world - centre) / R, y up */
+    float x, y;   /* px */
+    float lx, ly; /* (world - centre) / R, y up */
 } bob_vtx;
 
 typedef struct rgba8 {
@@ -142,7 +142,8 @@ typedef struct prog_bob_loc {
 } prog_bob_loc;
 
 typedef struct layout_key {
-    double L_m, bob_radius_m, magnet_center_m[3], magnet_half_m[3], magnet_tilt_rad, heater_min_rad, heater_max_rad;
+    double L_m, bob_radius_m, magnet_center_m[3], magnet_half_m[3], magnet_tilt_rad, heater_min_rad,
+        heater_max_rad;
     double heater_present;
 } layout_key;
 
@@ -174,7 +175,7 @@ struct cpdr_renderer {
     layout_key lay_key;
     cpdr_frame_layout lay;
     int lay_valid;
-    int overflow; /* a batch ran out of room (a bug: the capacities are worst cases) */
+    int overflow;  /* a batch ran out of room (a bug: the capacities are worst cases) */
     int gl_loaded; /* every entry point of gl_fns is set */
 };
 
@@ -192,7 +193,7 @@ static int clampi(int v, int lo, int hi)
 
 static rgba8 col8(int r, int g, int b, int a)
 {
-    rgba8 c = {{(uint8_t)r, (uint8_t)g, (uint8_t)b, (uint8_t)a}};
+    rgba8 c = { { (uint8_t)r, (uint8_t)g, (uint8_t)b, (uint8_t)a } };
     return c;
 }
 
@@ -228,16 +229,19 @@ static void push_quad(cpdr_renderer *r, const double p[4][2], rgba8 col)
 
 static void push_rect(cpdr_renderer *r, double x0, double y0, double x1, double y1, rgba8 col)
 {
-    const double p[4][2] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    const double p[4][2] = { { x0, y0 }, { x1, y0 }, { x1, y1 }, { x0, y1 } };
     push_quad(r, p, col);
 }
 
 static void push_line(cpdr_renderer *r, const double a[2], const double b[2], double width_px, rgba8 col)
 {
     const double dx = b[0] - a[0], dy = b[1] - a[1], len = hypot(dx, dy);
-    if (len <= 0.0) return;
+    if (len <= 0.0)
+        return;
     const double nx = -dy / len * 0.5 * width_px, ny = dx / len * 0.5 * width_px;
-    const double p[4][2] = {{a[0] + nx, a[1] + ny}, {b[0] + nx, b[1] + ny}, {b[0] - nx, b[1] - ny}, {a[0] - nx, a[1] - ny}};
+    const double p[4][2] = {
+        { a[0] + nx, a[1] + ny }, { b[0] + nx, b[1] + ny }, { b[0] - nx, b[1] - ny }, { a[0] - nx, a[1] - ny }
+    };
     push_quad(r, p, col);
 }
 
@@ -246,8 +250,8 @@ static void push_disc(cpdr_renderer *r, const double c[2], double radius_px, rgb
     const int nseg = clampi((int)(radius_px * 2.0) + 12, 12, 64);
     for (int i = 0; i < nseg; i++) {
         const double a0 = 2.0 * PI_D * i / nseg, a1 = 2.0 * PI_D * (i + 1) / nseg;
-        const double p0[2] = {c[0] + radius_px * cos(a0), c[1] + radius_px * sin(a0)};
-        const double p1[2] = {c[0] + radius_px * cos(a1), c[1] + radius_px * sin(a1)};
+        const double p0[2] = { c[0] + radius_px * cos(a0), c[1] + radius_px * sin(a0) };
+        const double p1[2] = { c[0] + radius_px * cos(a1), c[1] + radius_px * sin(a1) };
         push_tri(r, c, p0, p1, col);
     }
 }
@@ -257,14 +261,15 @@ static void push_ring(cpdr_renderer *r, const double c[2], double radius_px, dou
     const int nseg = clampi((int)(radius_px * 2.0) + 12, 12, 64);
     for (int i = 0; i < nseg; i++) {
         const double a0 = 2.0 * PI_D * i / nseg, a1 = 2.0 * PI_D * (i + 1) / nseg;
-        const double p0[2] = {c[0] + radius_px * cos(a0), c[1] + radius_px * sin(a0)};
-        const double p1[2] = {c[0] + radius_px * cos(a1), c[1] + radius_px * sin(a1)};
+        const double p0[2] = { c[0] + radius_px * cos(a0), c[1] + radius_px * sin(a0) };
+        const double p1[2] = { c[0] + radius_px * cos(a1), c[1] + radius_px * sin(a1) };
         push_line(r, p0, p1, width_px, col);
     }
 }
 
 /* text: align 0 left, 1 centred, 2 right of x; baseline at y */
-static void push_text(cpdr_renderer *r, int font, const char *s, double x, double baseline, int align, rgba8 col)
+static void push_text(cpdr_renderer *r, int font, const char *s, double x, double baseline, int align,
+                      rgba8 col)
 {
     int x0 = (int)lround(x);
     if (align) {
@@ -272,12 +277,15 @@ static void push_text(cpdr_renderer *r, int font, const char *s, double x, doubl
         x0 -= align == 1 ? w / 2 : w;
     }
     const int room = (r->text_cap - r->text_n) / 6;
-    const int n = cpdr_text_layout(r->font, font, s, x0, (int)lround(baseline), r->quads, room < TEXT_GLYPH_CAP ? room : TEXT_GLYPH_CAP);
+    const int n = cpdr_text_layout(r->font, font, s, x0, (int)lround(baseline), r->quads,
+                                   room < TEXT_GLYPH_CAP ? room : TEXT_GLYPH_CAP);
     for (int i = 0; i < n; i++) {
         const cpdr_glyph_quad *q = &r->quads[i];
-        const float v[4][4] = {{q->x0, q->y0, q->u0, q->v0}, {q->x1, q->y0, q->u1, q->v0},
-                               {q->x1, q->y1, q->u1, q->v1}, {q->x0, q->y1, q->u0, q->v1}};
-        static const int order[6] = {0, 1, 2, 0, 2, 3};
+        const float v[4][4] = { { q->x0, q->y0, q->u0, q->v0 },
+                                { q->x1, q->y0, q->u1, q->v0 },
+                                { q->x1, q->y1, q->u1, q->v1 },
+                                { q->x0, q->y1, q->u0, q->v1 } };
+        static const int order[6] = { 0, 1, 2, 0, 2, 3 };
         for (int k = 0; k < 6; k++) {
             text_vtx *t = &r->text[r->text_n++];
             t->x = v[order[k]][0];
@@ -302,9 +310,12 @@ static void fmt_num(char *out, size_t n, double v, int decimals)
     snprintf(tmp, sizeof tmp, "%.*f", decimals, v);
     int nonzero = 0;
     for (const char *p = tmp; *p; p++)
-        if (*p >= '1' && *p <= '9') nonzero = 1;
-    if (tmp[0] == '-' && nonzero) snprintf(out, n, U_MINUS "%s", tmp + 1);
-    else snprintf(out, n, "%s", tmp[0] == '-' ? tmp + 1 : tmp);
+        if (*p >= '1' && *p <= '9')
+            nonzero = 1;
+    if (tmp[0] == '-' && nonzero)
+        snprintf(out, n, U_MINUS "%s", tmp + 1);
+    else
+        snprintf(out, n, "%s", tmp[0] == '-' ? tmp + 1 : tmp);
 }
 
 static double nice_step(double span, int target)
@@ -319,14 +330,15 @@ static int step_decimals(double step)
     return d > 0 ? d : 0;
 }
 
-static const int RGB_TEXT[3] = {228, 230, 235};
-static const int RGB_DIM[3] = {150, 154, 164};
+static const int RGB_TEXT[3] = { 228, 230, 235 };
+static const int RGB_DIM[3] = { 150, 154, 164 };
 
 /* ---- scene elements (under the bob) ---- */
 
 static void draw_heater(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s)
 {
-    if (!s->heater_present) return;
+    if (!s->heater_present)
+        return;
     /* brighter while the heater is on */
     const rgba8 c = col8(245, 140, 40, s->heater_on ? 100 : 40);
     const double rw = cpdr_heater_radius_m(s);
@@ -350,7 +362,8 @@ static void draw_swing_arc(cpdr_renderer *r, const cpdr_view *v, const cpd_scene
     const double w = fmax(1.0, 0.0025 * r->h);
     for (int i = 0; i < nseg; i++) {
         const double a0 = (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * i / nseg) * DEG;
-        const double a1 = (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * (i + 1) / nseg) * DEG;
+        const double a1 =
+            (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * (i + 1) / nseg) * DEG;
         double p0[2], p1[2];
         cpdr_world_to_px(v, s->L_m * sin(a0), -s->L_m * cos(a0), p0);
         cpdr_world_to_px(v, s->L_m * sin(a1), -s->L_m * cos(a1), p1);
@@ -373,7 +386,8 @@ static void draw_rod_and_pivot(cpdr_renderer *r, const cpdr_view *v, const cpd_s
 }
 
 /* clip the convex polygon p[0..n-1] to {q : (q - c) . nrm >= 0}; returns the new count */
-static int clip_halfplane(const double in[][2], int n, const double c[2], const double nrm[2], double out[][2])
+static int clip_halfplane(const double in[][2], int n, const double c[2], const double nrm[2],
+                          double out[][2])
 {
     int m = 0;
     for (int i = 0; i < n; i++) {
@@ -397,14 +411,16 @@ static int clip_halfplane(const double in[][2], int n, const double c[2], const 
 
 static void push_fan(cpdr_renderer *r, const double p[][2], int n, rgba8 c)
 {
-    for (int i = 1; i + 1 < n; i++) push_tri(r, p[0], p[i], p[i + 1], c);
+    for (int i = 1; i + 1 < n; i++)
+        push_tri(r, p[0], p[i], p[i + 1], c);
 }
 
 /* magnet frame (mx, my) [m] -> pixels */
 static void magnet_px(const cpdr_view *v, const cpd_scene *s, double mx, double my, double out[2])
 {
     const double ct = cos(s->magnet_tilt_rad), st = sin(s->magnet_tilt_rad);
-    cpdr_world_to_px(v, s->magnet_center_m[0] + ct * mx - st * my, s->magnet_center_m[1] + st * mx + ct * my, out);
+    cpdr_world_to_px(v, s->magnet_center_m[0] + ct * mx - st * my, s->magnet_center_m[1] + st * mx + ct * my,
+                     out);
 }
 
 /* The magnet seen from +z: its front face, painted like a bar magnet, the half on the
@@ -413,7 +429,8 @@ static void magnet_px(const cpdr_view *v, const cpd_scene *s, double mx, double 
  * with a dot (toward the viewer) or cross (away) symbol. */
 static void draw_magnet(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s)
 {
-    static const int rgb_n[3] = {CPDR_RGB_NORTH}, rgb_s[3] = {CPDR_RGB_SOUTH}, rgb_off[3] = {CPDR_RGB_MAGNET_OFF};
+    static const int rgb_n[3] = { CPDR_RGB_NORTH }, rgb_s[3] = { CPDR_RGB_SOUTH },
+                     rgb_off[3] = { CPDR_RGB_MAGNET_OFF };
     double face[4][2], border[4][2];
     const double pad_m = 1.5 / v->scale_px_m;
     for (int k = 0; k < 4; k++) {
@@ -439,20 +456,21 @@ static void draw_magnet(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s
         push_quad(r, face, col_rgb(d[2] > 0 ? rgb_n : rgb_s, 255));
         const double rad = 0.35 * fmin(hx, hy) * v->scale_px_m, lw = fmax(1.5, 0.08 * rad);
         push_ring(r, c, rad, lw, mark);
-        if (d[2] > 0) push_disc(r, c, 0.25 * rad, mark);
+        if (d[2] > 0)
+            push_disc(r, c, 0.25 * rad, mark);
         else {
             const double k = 0.62 * rad;
-            const double a0[2] = {c[0] - k, c[1] - k}, a1[2] = {c[0] + k, c[1] + k};
-            const double b0[2] = {c[0] - k, c[1] + k}, b1[2] = {c[0] + k, c[1] - k};
+            const double a0[2] = { c[0] - k, c[1] - k }, a1[2] = { c[0] + k, c[1] + k };
+            const double b0[2] = { c[0] - k, c[1] + k }, b1[2] = { c[0] + k, c[1] - k };
             push_line(r, a0, a1, lw, mark);
             push_line(r, b0, b1, lw, mark);
         }
-        push_text(r, FONT_LABEL, d[2] > 0 ? "N" : "S", c[0], face[3][1] + 1.2 * cpdr_font_size_px(r->font, FONT_LABEL), 1,
-                  col_rgb(RGB_TEXT, 255));
+        push_text(r, FONT_LABEL, d[2] > 0 ? "N" : "S", c[0],
+                  face[3][1] + 1.2 * cpdr_font_size_px(r->font, FONT_LABEL), 1, col_rgb(RGB_TEXT, 255));
         return;
     }
     /* split the face at the neutral plane (through the centre, normal = in-plane direction) */
-    const double a[2] = {d[0] / inplane, d[1] / inplane}, e[2] = {-a[1], a[0]};
+    const double a[2] = { d[0] / inplane, d[1] / inplane }, e[2] = { -a[1], a[0] };
     double nrm_px[2], p0[2], p1[2];
     magnet_px(v, s, a[0], a[1], p1);
     nrm_px[0] = p1[0] - c[0];
@@ -460,7 +478,7 @@ static void draw_magnet(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s
     double half_poly[8][2];
     int n = clip_halfplane((const double(*)[2])face, 4, c, nrm_px, half_poly);
     push_fan(r, (const double(*)[2])half_poly, n, col_rgb(rgb_n, 255));
-    const double nrm_s[2] = {-nrm_px[0], -nrm_px[1]};
+    const double nrm_s[2] = { -nrm_px[0], -nrm_px[1] };
     n = clip_halfplane((const double(*)[2])face, 4, c, nrm_s, half_poly);
     push_fan(r, (const double(*)[2])half_poly, n, col_rgb(rgb_s, 255));
 
@@ -473,13 +491,17 @@ static void draw_magnet(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s
     push_line(r, p0, p1, shaft_w, mark);
     double tip[2], hl[2], hr[2];
     magnet_px(v, s, off * e[0] + L1 * a[0], off * e[1] + L1 * a[1], tip);
-    magnet_px(v, s, (off + head_w) * e[0] + (L1 - head) * a[0], (off + head_w) * e[1] + (L1 - head) * a[1], hl);
-    magnet_px(v, s, (off - head_w) * e[0] + (L1 - head) * a[0], (off - head_w) * e[1] + (L1 - head) * a[1], hr);
+    magnet_px(v, s, (off + head_w) * e[0] + (L1 - head) * a[0], (off + head_w) * e[1] + (L1 - head) * a[1],
+              hl);
+    magnet_px(v, s, (off - head_w) * e[0] + (L1 - head) * a[0], (off - head_w) * e[1] + (L1 - head) * a[1],
+              hr);
     push_tri(r, tip, hl, hr, mark);
     /* letters on the other side of the centre line */
     double ln[2], ls[2];
-    magnet_px(v, s, -0.55 * ext_e * e[0] + 0.55 * ext_a * a[0], -0.55 * ext_e * e[1] + 0.55 * ext_a * a[1], ln);
-    magnet_px(v, s, -0.55 * ext_e * e[0] - 0.55 * ext_a * a[0], -0.55 * ext_e * e[1] - 0.55 * ext_a * a[1], ls);
+    magnet_px(v, s, -0.55 * ext_e * e[0] + 0.55 * ext_a * a[0], -0.55 * ext_e * e[1] + 0.55 * ext_a * a[1],
+              ln);
+    magnet_px(v, s, -0.55 * ext_e * e[0] - 0.55 * ext_a * a[0], -0.55 * ext_e * e[1] - 0.55 * ext_a * a[1],
+              ls);
     push_text(r, FONT_LABEL, "N", ln[0], centred_baseline(r, FONT_LABEL, ln[1]), 1, mark);
     push_text(r, FONT_LABEL, "S", ls[0], centred_baseline(r, FONT_LABEL, ls[1]), 1, mark);
 }
@@ -503,8 +525,8 @@ static void draw_inset_frame(cpdr_renderer *r, const cpdr_view *v)
     snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
     /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
     snprintf(buf, sizeof buf, "%s, x%s", r->cutaway ? "slice" : "bob", mag);
-    push_text(r, FONT_LABEL, buf, v->inset_label_px[0], centred_baseline(r, FONT_LABEL, v->inset_label_px[1]), 1,
-              col_rgb(RGB_TEXT, 255));
+    push_text(r, FONT_LABEL, buf, v->inset_label_px[0], centred_baseline(r, FONT_LABEL, v->inset_label_px[1]),
+              1, col_rgb(RGB_TEXT, 255));
 }
 
 static void draw_colorbar(cpdr_renderer *r, const cpdr_view *v, const cpd_scene *s)
@@ -518,7 +540,8 @@ static void draw_colorbar(cpdr_renderer *r, const cpdr_view *v, const cpd_scene 
     for (int j = 0; j < bh; j++) {
         const float u = ((float)j + 0.5f) / (float)bh;
         uint8_t rgb[3];
-        cpd_colormap_rgb8(map, cpd_colormap_index(range[0] + u * (range[1] - range[0]), range[0], range[1]), rgb);
+        cpd_colormap_rgb8(map, cpd_colormap_index(range[0] + u * (range[1] - range[0]), range[0], range[1]),
+                          rgb);
         push_rect(r, x0, y0 + bh - j - 1, x0 + bw, y0 + bh - j, col8(rgb[0], rgb[1], rgb[2], 255));
     }
     /* ticks in display units: deg C, or kA/m for |M| */
@@ -531,14 +554,16 @@ static void draw_colorbar(cpdr_renderer *r, const cpdr_view *v, const cpd_scene 
         const int dec = step_decimals(step);
         for (double t = ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step) {
             const double y = y0 + bh - (t - lo) / (hi - lo) * bh;
-            push_rect(r, x0 + bw, y - 0.5 * fmax(1.0, r->h / 480.0), x0 + bw + tick, y + 0.5 * fmax(1.0, r->h / 480.0), tc);
+            push_rect(r, x0 + bw, y - 0.5 * fmax(1.0, r->h / 480.0), x0 + bw + tick,
+                      y + 0.5 * fmax(1.0, r->h / 480.0), tc);
             char buf[64];
             fmt_num(buf, sizeof buf, t, dec);
             push_text(r, FONT_LABEL, buf, x0 + bw + tick + 2, centred_baseline(r, FONT_LABEL, y), 0, tc);
         }
     }
     const char *title = v->field == CPDR_FIELD_MAGNETIZATION ? "|M| (kA/m)" : "T (" U_DEG "C)";
-    push_text(r, FONT_LABEL, title, v->x + v->w - r->h * 0.012, y0 - 0.45 * cpdr_font_size_px(r->font, FONT_LABEL), 2, tc);
+    push_text(r, FONT_LABEL, title, v->x + v->w - r->h * 0.012,
+              y0 - 0.45 * cpdr_font_size_px(r->font, FONT_LABEL), 2, tc);
 }
 
 static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd_scene *s)
@@ -555,10 +580,12 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
     const int lab = lay->font_label_px;
     for (double th = lo; th <= hi + 1e-9; th += 30.0) {
         const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
-        push_rect(r, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw, th == 0.0 ? col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 140) : grid);
+        push_rect(r, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw,
+                  th == 0.0 ? col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 140) : grid);
     }
     double label_step = 30.0;
-    while (label_step < 90.0 && ch * label_step / (hi - lo) < 1.2 * lab) label_step += 30.0;
+    while (label_step < 90.0 && ch * label_step / (hi - lo) < 1.2 * lab)
+        label_step += 30.0;
     for (double th = ceil(lo / label_step) * label_step; th <= hi + 1e-9; th += label_step) {
         const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
         char buf[64];
@@ -574,13 +601,15 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
         push_rect(r, x - 0.5 * lw, y0 + ch, x + 0.5 * lw, y0 + ch + 0.3 * lab, tc);
         char buf[64];
         fmt_num(buf, sizeof buf, t, tdec);
-        push_text(r, FONT_LABEL, buf, x, y0 + ch + 0.3 * lab + cpdr_font_ascent_px(r->font, FONT_LABEL), 1, tc);
+        push_text(r, FONT_LABEL, buf, x, y0 + ch + 0.3 * lab + cpdr_font_ascent_px(r->font, FONT_LABEL), 1,
+                  tc);
         label_end = x + 0.5 * cpdr_text_width_px(r->font, FONT_LABEL, buf);
     }
     push_text(r, FONT_LABEL, "t (s)", fmax(label_end, x0 + cw) + 0.5 * lab,
               y0 + ch + 0.3 * lab + cpdr_font_ascent_px(r->font, FONT_LABEL), 0, tc);
     /* axis title in the right-hand column, clear of the curve and the tick labels */
-    push_text(r, FONT_LABEL, U_THETA " (" U_DEG ")", x0 + cw + 0.5 * lab, centred_baseline(r, FONT_LABEL, y0 + 0.5 * lab), 0, tc);
+    push_text(r, FONT_LABEL, U_THETA " (" U_DEG ")", x0 + cw + 0.5 * lab,
+              centred_baseline(r, FONT_LABEL, y0 + 0.5 * lab), 0, tc);
 
     /* current time */
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
@@ -589,7 +618,8 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
     /* the curve: dense samples (several per pixel column) become one quad per column
      * spanning its values, so the cost is bounded by the chart width, not by nhist;
      * sparse samples (one per frame) are joined by straight segments */
-    if (!s->hist_t_s || !s->hist_theta_deg || s->nhist < 1) return;
+    if (!s->hist_t_s || !s->hist_theta_deg || s->nhist < 1)
+        return;
     const rgba8 cc = col8(110, 205, 240, 255);
     const double thick = fmax(1.5, r->h / 360.0);
     const int ncol = (int)cw;
@@ -606,19 +636,22 @@ static void draw_chart(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd
         }
         if (col != cur) {
             if (cur >= 0)
-                push_rect(r, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick, x0 + cur + 1 + 0.5 * (thick - 1.0),
-                          ymax + 0.5 * thick, cc);
-            if (i == s->nhist) break;
+                push_rect(r, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick,
+                          x0 + cur + 1 + 0.5 * (thick - 1.0), ymax + 0.5 * thick, cc);
+            if (i == s->nhist)
+                break;
             if (cur >= 0 && col > cur + 1) {
-                const double a[2] = {xprev, yprev}, b[2] = {x, y};
+                const double a[2] = { xprev, yprev }, b[2] = { x, y };
                 push_line(r, a, b, thick, cc);
                 ymin = ymax = y;
             } else
                 ymin = ymax = cur >= 0 ? yprev : y;
             cur = col;
         }
-        if (y < ymin) ymin = y;
-        if (y > ymax) ymax = y;
+        if (y < ymin)
+            ymin = y;
+        if (y > ymax)
+            ymax = y;
         xprev = x;
         yprev = y;
     }
@@ -634,14 +667,16 @@ static void draw_hud(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd_s
     const char *heater = !s->heater_present ? "no heater" : s->heater_on ? "heater ON" : "heater OFF";
     const char *magnet = s->magnet_on ? "" : "   magnet off";
     snprintf(buf, sizeof buf,
-             "t = %.3f s    " U_THETA " = %s" U_DEG "    " U_THETA U_PRIME " = %s rad/s    T min/max = %s / %s " U_DEG "C    %s%s",
+             "t = %.3f s    " U_THETA " = %s" U_DEG "    " U_THETA U_PRIME
+             " = %s rad/s    T min/max = %s / %s " U_DEG "C    %s%s",
              s->t_s, th, om, tmin, tmax, heater, magnet);
     const int avail = lay->width_px - 2 * lay->margin_px;
     if (cpdr_text_width_px(r->font, FONT_HUD, buf) > avail)
-        snprintf(buf, sizeof buf, "t=%.3f s  " U_THETA "=%s" U_DEG "  " U_THETA U_PRIME "=%s rad/s  T %s/%s " U_DEG "C  %s%s",
+        snprintf(buf, sizeof buf,
+                 "t=%.3f s  " U_THETA "=%s" U_DEG "  " U_THETA U_PRIME "=%s rad/s  T %s/%s " U_DEG "C  %s%s",
                  s->t_s, th, om, tmin, tmax, heater, s->magnet_on ? "" : "  magnet off");
-    push_text(r, FONT_HUD, buf, lay->margin_px, 0.5 * lay->margin_px + cpdr_font_ascent_px(r->font, FONT_HUD), 0,
-              col_rgb(RGB_TEXT, 255));
+    push_text(r, FONT_HUD, buf, lay->margin_px, 0.5 * lay->margin_px + cpdr_font_ascent_px(r->font, FONT_HUD),
+              0, col_rgb(RGB_TEXT, 255));
 }
 
 /* ================================ GL side ================================ */
@@ -649,16 +684,17 @@ static void draw_hud(cpdr_renderer *r, const cpdr_frame_layout *lay, const cpd_s
 static cpd_status gl_check(cpdr_renderer *r, const char *where)
 {
     const GLenum e = r->gl.GetError();
-    if (e != GL_NO_ERROR) return cpd_error(CPD_ERR_RUNTIME, "OpenGL error 0x%x %s", (unsigned)e, where);
+    if (e != GL_NO_ERROR)
+        return cpd_error(CPD_ERR_RUNTIME, "OpenGL error 0x%x %s", (unsigned)e, where);
     return cpd_ok();
 }
 
 static cpd_status load_gl(cpdr_renderer *r)
 {
-#define CPDR_GL_LOAD(type, name)                                                                   \
-    r->gl.name = (type)cpd_glctx_get_proc(r->ctx, "gl" #name);                                     \
-    if (!r->gl.name)                                                                               \
-        return cpd_error(CPD_ERR_RUNTIME, "OpenGL function gl%s not found (%s backend)", #name,    \
+#define CPDR_GL_LOAD(type, name)                                                                \
+    r->gl.name = (type)cpd_glctx_get_proc(r->ctx, "gl" #name);                                  \
+    if (!r->gl.name)                                                                            \
+        return cpd_error(CPD_ERR_RUNTIME, "OpenGL function gl%s not found (%s backend)", #name, \
                          cpd_glctx_name(r->ctx));
     CPDR_GL_FUNCS(CPDR_GL_LOAD)
 #undef CPDR_GL_LOAD
@@ -668,7 +704,8 @@ static cpd_status load_gl(cpdr_renderer *r)
 static const char *shader_source(const char *name)
 {
     for (int i = 0; i < cpd_shader_count; i++)
-        if (strcmp(cpd_shader_table[i].name, name) == 0) return cpd_shader_table[i].src;
+        if (strcmp(cpd_shader_table[i].name, name) == 0)
+            return cpd_shader_table[i].src;
     return NULL;
 }
 
@@ -678,7 +715,8 @@ static cpd_status read_shader_file(const char *dir, const char *name, char *path
 {
     snprintf(path, npath, "%s/%s", dir, name);
     FILE *f = fopen(path, "rb");
-    if (!f) return cpd_error(CPD_ERR_RUNTIME, "shader %s cannot be opened (CURIEPEND_SHADER_DIR=%s)", path, dir);
+    if (!f)
+        return cpd_error(CPD_ERR_RUNTIME, "shader %s cannot be opened (CURIEPEND_SHADER_DIR=%s)", path, dir);
     char *buf = NULL;
     size_t n = 0, cap = 0;
     for (;;) {
@@ -693,7 +731,8 @@ static cpd_status read_shader_file(const char *dir, const char *name, char *path
         }
         const size_t got = fread(buf + n, 1, 4096, f);
         n += got;
-        if (got < 4096) break;
+        if (got < 4096)
+            break;
     }
     const int err = ferror(f);
     fclose(f);
@@ -714,12 +753,14 @@ static cpd_status compile_shader(cpdr_renderer *r, GLenum type, const char *name
     const char *src;
     if (dir && *dir) {
         cpd_status st = read_shader_file(dir, name, path, sizeof path, &owned);
-        if (st.code) return st;
+        if (st.code)
+            return st;
         src = owned;
     } else {
         snprintf(path, sizeof path, "shaders/%s", name);
         src = shader_source(name);
-        if (!src) return cpd_error(CPD_ERR_RUNTIME, "shader %s is not embedded in this build", path);
+        if (!src)
+            return cpd_error(CPD_ERR_RUNTIME, "shader %s is not embedded in this build", path);
     }
     const GLuint sh = r->gl.CreateShader(type);
     r->gl.ShaderSource(sh, 1, &src, NULL);
@@ -741,7 +782,8 @@ static cpd_status build_program(cpdr_renderer *r, const char *vs_name, const cha
 {
     GLuint vs = 0, fs = 0;
     cpd_status st = compile_shader(r, GL_VERTEX_SHADER, vs_name, &vs);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     st = compile_shader(r, GL_FRAGMENT_SHADER, fs_name, &fs);
     if (st.code) {
         r->gl.DeleteShader(vs);
@@ -759,7 +801,8 @@ static cpd_status build_program(cpdr_renderer *r, const char *vs_name, const cha
         char log[400] = "";
         r->gl.GetProgramInfoLog(p, sizeof log, NULL, log);
         r->gl.DeleteProgram(p);
-        return cpd_error(CPD_ERR_RUNTIME, "shaders shaders/%s + shaders/%s failed to link: %s", vs_name, fs_name, log);
+        return cpd_error(CPD_ERR_RUNTIME, "shaders shaders/%s + shaders/%s failed to link: %s", vs_name,
+                         fs_name, log);
     }
     *out = p;
     return cpd_ok();
@@ -770,8 +813,10 @@ static cpd_status create_targets(cpdr_renderer *r)
     gl_fns *gl = &r->gl;
     GLint max_samples = 0;
     gl->GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-    if (r->samples > max_samples) r->samples = max_samples;
-    if (r->samples <= 1) r->samples = 0;
+    if (r->samples > max_samples)
+        r->samples = max_samples;
+    if (r->samples <= 1)
+        r->samples = 0;
 
     gl->GenFramebuffers(1, &r->fbo_rs);
     gl->GenRenderbuffers(1, &r->rb_color_rs);
@@ -784,7 +829,8 @@ static cpd_status create_targets(cpdr_renderer *r)
     gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->rb_color_rs);
     gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth_rs);
     if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-        return cpd_error(CPD_ERR_RUNTIME, "render: %dx%d RGBA8/depth24 framebuffer is incomplete", r->w, r->h);
+        return cpd_error(CPD_ERR_RUNTIME, "render: %dx%d RGBA8/depth24 framebuffer is incomplete", r->w,
+                         r->h);
     if (r->samples) {
         gl->GenFramebuffers(1, &r->fbo_ms);
         gl->GenRenderbuffers(1, &r->rb_color_ms);
@@ -797,12 +843,14 @@ static cpd_status create_targets(cpdr_renderer *r)
         gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->rb_color_ms);
         gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth_ms);
         if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            return cpd_error(CPD_ERR_RUNTIME, "render: %dx%d %dx MSAA framebuffer is incomplete", r->w, r->h, r->samples);
+            return cpd_error(CPD_ERR_RUNTIME, "render: %dx%d %dx MSAA framebuffer is incomplete", r->w, r->h,
+                             r->samples);
     }
     return gl_check(r, "creating the framebuffers");
 }
 
-static void attrib(gl_fns *gl, GLuint index, GLint size, GLenum type, GLboolean norm, GLsizei stride, size_t offset)
+static void attrib(gl_fns *gl, GLuint index, GLint size, GLenum type, GLboolean norm, GLsizei stride,
+                   size_t offset)
 {
     gl->VertexAttribPointer(index, size, type, norm, stride, (const void *)offset);
     gl->EnableVertexAttribArray(index);
@@ -888,15 +936,22 @@ static void upload_field(cpdr_renderer *r, int slot, const float *data, int cols
 
 static cpd_status choose_backend(const cpdr_options *opt, cpd_glctx_kind *kind)
 {
-    if (opt->backend == CPDR_BACKEND_OSMESA) *kind = CPD_GLCTX_OSMESA;
-    else if (opt->backend == CPDR_BACKEND_EGL) *kind = CPD_GLCTX_EGL;
+    if (opt->backend == CPDR_BACKEND_OSMESA)
+        *kind = CPD_GLCTX_OSMESA;
+    else if (opt->backend == CPDR_BACKEND_EGL)
+        *kind = CPD_GLCTX_EGL;
     else if (opt->backend == CPDR_BACKEND_AUTO) {
         const char *env = getenv("CURIEPEND_GL_BACKEND");
-        if (!env || !*env || strcmp(env, "osmesa") == 0) *kind = CPD_GLCTX_OSMESA;
-        else if (strcmp(env, "egl") == 0) *kind = CPD_GLCTX_EGL;
-        else return cpd_error(CPD_ERR_INPUT, "CURIEPEND_GL_BACKEND=%s: allowed values are osmesa and egl", env);
+        if (!env || !*env || strcmp(env, "osmesa") == 0)
+            *kind = CPD_GLCTX_OSMESA;
+        else if (strcmp(env, "egl") == 0)
+            *kind = CPD_GLCTX_EGL;
+        else
+            return cpd_error(CPD_ERR_INPUT, "CURIEPEND_GL_BACKEND=%s: allowed values are osmesa and egl",
+                             env);
     } else
-        return cpd_error(CPD_ERR_INPUT, "render: backend %d unknown (0 auto, 1 osmesa, 2 egl)", (int)opt->backend);
+        return cpd_error(CPD_ERR_INPUT, "render: backend %d unknown (0 auto, 1 osmesa, 2 egl)",
+                         (int)opt->backend);
     return cpd_ok();
 }
 
@@ -904,13 +959,15 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt)
 {
     cpd_glctx_kind kind = CPD_GLCTX_OSMESA;
     cpd_status st = choose_backend(opt, &kind);
-    if (st.code) return st;
+    if (st.code)
+        return st;
 
     int hud_px, label_px;
     cpdr_font_sizes(r->w, r->h, &hud_px, &label_px);
-    const int sizes[2] = {hud_px, label_px};
+    const int sizes[2] = { hud_px, label_px };
     st = cpdr_font_create(opt->font_path ? opt->font_path : CPD_FONT_DEFAULT, sizes, 2, &r->font);
-    if (st.code) return st;
+    if (st.code)
+        return st;
 
     /* worst cases: chart columns, two colour bars (a strip per row), fixed scene parts */
     r->flat_cap = 6 * (r->w + 2 * r->h) + 6 * 4096;
@@ -918,27 +975,33 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt)
     r->flat = malloc((size_t)r->flat_cap * sizeof *r->flat);
     r->text = malloc((size_t)r->text_cap * sizeof *r->text);
     r->quads = malloc(TEXT_GLYPH_CAP * sizeof *r->quads);
-    if (!r->flat || !r->text || !r->quads) return cpd_error(CPD_ERR_RUNTIME, "out of memory (render batches)");
+    if (!r->flat || !r->text || !r->quads)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory (render batches)");
 
     st = cpd_glctx_create(kind, r->w, r->h, &r->ctx);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     st = load_gl(r);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     r->gl_loaded = 1;
     GLint major = 0, minor = 0;
     r->gl.GetIntegerv(GL_MAJOR_VERSION, &major);
     r->gl.GetIntegerv(GL_MINOR_VERSION, &minor);
     if (major * 10 + minor < 33)
-        return cpd_error(CPD_ERR_RUNTIME, "render: OpenGL %d.%d from %s, need 3.3 core", (int)major, (int)minor,
-                         cpd_glctx_name(r->ctx));
+        return cpd_error(CPD_ERR_RUNTIME, "render: OpenGL %d.%d from %s, need 3.3 core", (int)major,
+                         (int)minor, cpd_glctx_name(r->ctx));
     const char *renderer = (const char *)r->gl.GetString(GL_RENDERER);
     const char *version = (const char *)r->gl.GetString(GL_VERSION);
     snprintf(r->info, sizeof r->info, "%s | %s | %s", renderer ? renderer : "?", version ? version : "?",
              cpd_glctx_name(r->ctx));
 
-    if ((st = build_program(r, "flat.vert", "flat.frag", &r->prog_flat)).code) return st;
-    if ((st = build_program(r, "text.vert", "text.frag", &r->prog_text)).code) return st;
-    if ((st = build_program(r, "bob.vert", "bob.frag", &r->prog_bob)).code) return st;
+    if ((st = build_program(r, "flat.vert", "flat.frag", &r->prog_flat)).code)
+        return st;
+    if ((st = build_program(r, "text.vert", "text.frag", &r->prog_text)).code)
+        return st;
+    if ((st = build_program(r, "bob.vert", "bob.frag", &r->prog_bob)).code)
+        return st;
     gl_fns *gl = &r->gl;
     r->flat_viewport = gl->GetUniformLocation(r->prog_flat, "u_viewport_px");
     r->text_viewport = gl->GetUniformLocation(r->prog_text, "u_viewport_px");
@@ -963,26 +1026,32 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt)
     gl->Uniform1i(b->field, 0);
     gl->Uniform1i(b->cmap, 1);
     gl->UseProgram(0);
-    if ((st = gl_check(r, "setting up the shaders")).code) return st;
+    if ((st = gl_check(r, "setting up the shaders")).code)
+        return st;
 
-    if ((st = create_targets(r)).code) return st;
-    if ((st = create_buffers(r)).code) return st;
+    if ((st = create_targets(r)).code)
+        return st;
+    if ((st = create_buffers(r)).code)
+        return st;
     return create_textures(r);
 }
 
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out)
 {
     *out = NULL;
-    if (!opt) return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
+    if (!opt)
+        return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
     const int w = opt->width_px > 0 ? opt->width_px : 1280, h = opt->height_px > 0 ? opt->height_px : 720;
     if (w < 64 || h < 36 || w > 8192 || h > 8192)
         return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (64x36 .. 8192x8192)", w, h);
     if (opt->layout < 0 || opt->layout > 2)
-        return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)", opt->layout);
+        return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
+                         opt->layout);
     if (opt->msaa_samples > 16)
         return cpd_error(CPD_ERR_INPUT, "render: msaa_samples %d out of range (0..16)", opt->msaa_samples);
     cpdr_renderer *r = calloc(1, sizeof *r);
-    if (!r) return cpd_error(CPD_ERR_RUNTIME, "out of memory (renderer)");
+    if (!r)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory (renderer)");
     r->w = w;
     r->h = h;
     r->samples = opt->msaa_samples < 0 ? 4 : opt->msaa_samples;
@@ -1004,15 +1073,18 @@ const char *cpdr_info(const cpdr_renderer *r)
 
 static cpd_status check_scene(const cpdr_renderer *r, const cpd_scene *s)
 {
-    if (!s) return cpd_error(CPD_ERR_INPUT, "render: scene is NULL");
+    if (!s)
+        return cpd_error(CPD_ERR_INPUT, "render: scene is NULL");
     if (s->nphi < 1 || s->ngamma < 2 || (r->cutaway && s->nr < 2))
-        return cpd_error(CPD_ERR_INPUT, "render: scene grid ngamma=%d nphi=%d nr=%d too small", s->ngamma, s->nphi, s->nr);
+        return cpd_error(CPD_ERR_INPUT, "render: scene grid ngamma=%d nphi=%d nr=%d too small", s->ngamma,
+                         s->nphi, s->nr);
     const int need_T = r->layout != 2, need_M = r->layout != 1;
     if ((need_T && !s->surface_T_C) || (need_M && !s->surface_M_A_m))
         return cpd_error(CPD_ERR_INPUT, "render: scene has no surface field to draw");
     if (r->cutaway && ((need_T && !s->slice_T_C) || (need_M && !s->slice_M_A_m)))
         return cpd_error(CPD_ERR_INPUT, "render: scene has no slice field for the cutaway view");
-    if ((need_T && !(s->T_range_C[1] > s->T_range_C[0])) || (need_M && !(s->M_range_A_m[1] > s->M_range_A_m[0])))
+    if ((need_T && !(s->T_range_C[1] > s->T_range_C[0])) ||
+        (need_M && !(s->M_range_A_m[1] > s->M_range_A_m[0])))
         return cpd_error(CPD_ERR_INPUT, "render: colour range T [%g, %g] C / |M| [%g, %g] A/m is empty",
                          s->T_range_C[0], s->T_range_C[1], s->M_range_A_m[0], s->M_range_A_m[1]);
     return cpd_ok();
@@ -1022,8 +1094,10 @@ static cpd_status check_scene(const cpdr_renderer *r, const cpd_scene *s)
 static void build_bob_quad(cpdr_renderer *r, int q, const double c[2], double rad_px)
 {
     const double R = rad_px, e = R + 1.5;
-    const double px[4][2] = {{c[0] - e, c[1] - e}, {c[0] + e, c[1] - e}, {c[0] + e, c[1] + e}, {c[0] - e, c[1] + e}};
-    static const int order[6] = {0, 1, 2, 0, 2, 3};
+    const double px[4][2] = {
+        { c[0] - e, c[1] - e }, { c[0] + e, c[1] - e }, { c[0] + e, c[1] + e }, { c[0] - e, c[1] + e }
+    };
+    static const int order[6] = { 0, 1, 2, 0, 2, 3 };
     for (int k = 0; k < 6; k++) {
         bob_vtx *b = &r->bob[6 * q + k];
         b->x = (float)px[order[k]][0];
@@ -1043,7 +1117,8 @@ static void build_bob_quads(cpdr_renderer *r, int i, const cpdr_view *v, const c
 }
 
 /* quad q with the field of view v: the surface (slice = 0) or the slice (slice = 1) */
-static void draw_bob(cpdr_renderer *r, int q, const cpdr_view *v, const cpd_scene *s, int slice, double rad_px)
+static void draw_bob(cpdr_renderer *r, int q, const cpdr_view *v, const cpd_scene *s, int slice,
+                     double rad_px)
 {
     gl_fns *gl = &r->gl;
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
@@ -1082,10 +1157,12 @@ static layout_key key_of(const cpd_scene *s)
 static cpd_status frame_layout(cpdr_renderer *r, const cpd_scene *s)
 {
     const layout_key k = key_of(s);
-    if (r->lay_valid && memcmp(&k, &r->lay_key, sizeof k) == 0) return cpd_ok();
+    if (r->lay_valid && memcmp(&k, &r->lay_key, sizeof k) == 0)
+        return cpd_ok();
     r->lay_valid = 0;
     cpd_status st = cpdr_layout_compute(r->w, r->h, r->layout, s, &r->lay);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     r->lay_key = k;
     r->lay_valid = 1;
     return cpd_ok();
@@ -1093,12 +1170,16 @@ static cpd_status frame_layout(cpdr_renderer *r, const cpd_scene *s)
 
 cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
 {
-    if (!r || !rgba) return cpd_error(CPD_ERR_INPUT, "render: renderer or pixel buffer is NULL");
+    if (!r || !rgba)
+        return cpd_error(CPD_ERR_INPUT, "render: renderer or pixel buffer is NULL");
     cpd_status st = check_scene(r, scene);
-    if (st.code) return st;
-    if ((st = frame_layout(r, scene)).code) return st;
+    if (st.code)
+        return st;
+    if ((st = frame_layout(r, scene)).code)
+        return st;
     const cpdr_frame_layout lay = r->lay;
-    if ((st = cpd_glctx_make_current(r->ctx)).code) return st;
+    if ((st = cpd_glctx_make_current(r->ctx)).code)
+        return st;
     gl_fns *gl = &r->gl;
 
     /* CPU batches: under the bob, then over it, then text */
@@ -1115,20 +1196,26 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
     for (int i = 0; i < lay.nviews; i++) {
         draw_inset_frame(r, &lay.view[i]);
         draw_colorbar(r, &lay.view[i], scene);
-        if (i > 0) push_rect(r, lay.view[i].x - 0.5, lay.view[i].y, lay.view[i].x + 0.5, lay.view[i].y + lay.view[i].h,
-                             col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 80));
+        if (i > 0)
+            push_rect(r, lay.view[i].x - 0.5, lay.view[i].y, lay.view[i].x + 0.5,
+                      lay.view[i].y + lay.view[i].h, col8(RGB_DIM[0], RGB_DIM[1], RGB_DIM[2], 80));
     }
     draw_chart(r, &lay, scene);
     draw_hud(r, &lay, scene);
-    if (r->overflow || r->text_n >= r->text_cap) return cpd_error(CPD_ERR_RUNTIME, "render: vertex batch overflow (a bug)");
+    if (r->overflow || r->text_n >= r->text_cap)
+        return cpd_error(CPD_ERR_RUNTIME, "render: vertex batch overflow (a bug)");
 
     /* field textures: only the ones this layout shows */
     const int need_T = r->layout != 2, need_M = r->layout != 1;
-    if (need_T) upload_field(r, FIELD_SURF_T, scene->surface_T_C, scene->nphi, scene->ngamma);
-    if (need_M) upload_field(r, FIELD_SURF_M, scene->surface_M_A_m, scene->nphi, scene->ngamma);
+    if (need_T)
+        upload_field(r, FIELD_SURF_T, scene->surface_T_C, scene->nphi, scene->ngamma);
+    if (need_M)
+        upload_field(r, FIELD_SURF_M, scene->surface_M_A_m, scene->nphi, scene->ngamma);
     if (r->cutaway) {
-        if (need_T) upload_field(r, FIELD_SLICE_T, scene->slice_T_C, scene->nphi, scene->nr);
-        if (need_M) upload_field(r, FIELD_SLICE_M, scene->slice_M_A_m, scene->nphi, scene->nr);
+        if (need_T)
+            upload_field(r, FIELD_SLICE_T, scene->slice_T_C, scene->nphi, scene->nr);
+        if (need_M)
+            upload_field(r, FIELD_SLICE_M, scene->slice_M_A_m, scene->nphi, scene->nr);
     }
 
     gl->BindFramebuffer(GL_FRAMEBUFFER, r->samples ? r->fbo_ms : r->fbo_rs);
@@ -1190,7 +1277,8 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
 
 void cpdr_destroy(cpdr_renderer *r)
 {
-    if (!r) return;
+    if (!r)
+        return;
     if (r->ctx && r->gl_loaded && cpd_glctx_make_current(r->ctx).code == CPD_OK) {
         /* names never generated are 0, which GL ignores */
         gl_fns *gl = &r->gl;
@@ -1202,8 +1290,8 @@ void cpdr_destroy(cpdr_renderer *r)
         gl->DeleteTextures(2, r->tex_cmap);
         gl->DeleteTextures(1, &r->tex_atlas);
         gl->DeleteTextures(N_FIELD_TEX, r->tex_field);
-        const GLuint fb[2] = {r->fbo_ms, r->fbo_rs};
-        const GLuint rb[4] = {r->rb_color_ms, r->rb_depth_ms, r->rb_color_rs, r->rb_depth_rs};
+        const GLuint fb[2] = { r->fbo_ms, r->fbo_rs };
+        const GLuint rb[4] = { r->rb_color_ms, r->rb_depth_ms, r->rb_color_rs, r->rb_depth_rs };
         gl->DeleteFramebuffers(2, fb);
         gl->DeleteRenderbuffers(4, rb);
     }

@@ -18,25 +18,31 @@ void cpdr_font_sizes(int width_px, int height_px, int *hud_px, int *label_px)
     /* legible from the back of a room at 720p (24 px), readable at 180p (9 px);
      * never so large that the HUD line overflows a narrow frame */
     double hud = 0.034 * height_px;
-    if (width_px / 34.0 < hud) hud = width_px / 34.0;
+    if (width_px / 34.0 < hud)
+        hud = width_px / 34.0;
     int hp = clampi((int)lround(hud), 9, 72);
     int lp = clampi((int)lround(0.026 * height_px), 8, 56);
-    if (lp > hp) lp = hp;
+    if (lp > hp)
+        lp = hp;
     *hud_px = hp;
     *label_px = lp;
 }
 
 static void bbox_add(double bb[4], double x, double y)
 {
-    if (x < bb[0]) bb[0] = x;
-    if (x > bb[1]) bb[1] = x;
-    if (y < bb[2]) bb[2] = y;
-    if (y > bb[3]) bb[3] = y;
+    if (x < bb[0])
+        bb[0] = x;
+    if (x > bb[1])
+        bb[1] = x;
+    if (y < bb[2])
+        bb[2] = y;
+    if (y > bb[3])
+        bb[3] = y;
 }
 
 void cpdr_magnet_corner(const cpd_scene *s, int k, double pad_m, double out[2])
 {
-    static const double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
+    static const double sx[4] = { -1, 1, 1, -1 }, sy[4] = { -1, -1, 1, 1 };
     const double ct = cos(s->magnet_tilt_rad), st = sin(s->magnet_tilt_rad);
     const double lx = sx[k] * (s->magnet_half_m[0] + pad_m), ly = sy[k] * (s->magnet_half_m[1] + pad_m);
     out[0] = s->magnet_center_m[0] + ct * lx - st * ly;
@@ -96,7 +102,8 @@ static int point_in_poly(const double q[2], const poly2 *g)
     int in = 0;
     for (int i = 0, j = g->n - 1; i < g->n; j = i++) {
         const double *a = g->p[i], *b = g->p[j];
-        if ((a[1] > q[1]) != (b[1] > q[1]) && q[0] < a[0] + (q[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0])) in = !in;
+        if ((a[1] > q[1]) != (b[1] > q[1]) && q[0] < a[0] + (q[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]))
+            in = !in;
     }
     return in;
 }
@@ -104,9 +111,11 @@ static int point_in_poly(const double q[2], const poly2 *g)
 /* distance from q to the polygon's region (0 inside) */
 static double point_poly_dist(const double q[2], const poly2 *g)
 {
-    if (point_in_poly(q, g)) return 0.0;
+    if (point_in_poly(q, g))
+        return 0.0;
     double d = INFINITY;
-    for (int i = 0, j = g->n - 1; i < g->n; j = i++) d = fmin(d, point_seg_dist(q, g->p[j], g->p[i]));
+    for (int i = 0, j = g->n - 1; i < g->n; j = i++)
+        d = fmin(d, point_seg_dist(q, g->p[j], g->p[i]));
     return d;
 }
 
@@ -118,23 +127,27 @@ static double orient(const double a[2], const double b[2], const double c[2])
 static double seg_seg_dist(const double a[2], const double b[2], const double c[2], const double d[2])
 {
     const double o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-    if (((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0))) return 0.0;
-    return fmin(fmin(point_seg_dist(a, c, d), point_seg_dist(b, c, d)), fmin(point_seg_dist(c, a, b), point_seg_dist(d, a, b)));
+    if (((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)))
+        return 0.0;
+    return fmin(fmin(point_seg_dist(a, c, d), point_seg_dist(b, c, d)),
+                fmin(point_seg_dist(c, a, b), point_seg_dist(d, a, b)));
 }
 
 /* distance between two polygons' regions (0 when they overlap) */
 static double poly_poly_dist(const poly2 *g, const poly2 *h)
 {
-    if (point_in_poly(g->p[0], h) || point_in_poly(h->p[0], g)) return 0.0;
+    if (point_in_poly(g->p[0], h) || point_in_poly(h->p[0], g))
+        return 0.0;
     double d = INFINITY;
     for (int i = 0, j = g->n - 1; i < g->n; j = i++)
-        for (int k = 0, l = h->n - 1; k < h->n; l = k++) d = fmin(d, seg_seg_dist(g->p[j], g->p[i], h->p[l], h->p[k]));
+        for (int k = 0, l = h->n - 1; k < h->n; l = k++)
+            d = fmin(d, seg_seg_dist(g->p[j], g->p[i], h->p[l], h->p[k]));
     return d;
 }
 
 static void rect_poly(double x0, double y0, double x1, double y1, poly2 *g)
 {
-    const double c[4][2] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    const double c[4][2] = { { x0, y0 }, { x1, y0 }, { x1, y1 }, { x0, y1 } };
     g->n = 4;
     memcpy(g->p, c, sizeof c);
 }
@@ -157,8 +170,8 @@ static void sector_world(double rad, double a0, double a1, poly2 *g)
 
 /* what the inset must keep clear of, in world [m] (mapped to pixels per candidate) */
 typedef struct inset_obstacles {
-    poly2 swing;    /* every pivot-rod-bob position over the swing range */
-    poly2 heater;   /* heater window (n = 0 without a heater) */
+    poly2 swing;  /* every pivot-rod-bob position over the swing range */
+    poly2 heater; /* heater window (n = 0 without a heater) */
     poly2 magnet;
 } inset_obstacles;
 
@@ -168,33 +181,41 @@ static void obstacles_world(const cpd_scene *s, inset_obstacles *o)
     const double ext = R < L ? asin(R / L) : 0.5 * PI_D; /* the bob reaches past its centre's angle */
     sector_world(L + R, CPDR_SWING_MIN_DEG * DEG - ext, CPDR_SWING_MAX_DEG * DEG + ext, &o->swing);
     o->heater.n = 0;
-    if (s->heater_present) sector_world(cpdr_heater_radius_m(s), s->heater_min_rad, s->heater_max_rad, &o->heater);
+    if (s->heater_present)
+        sector_world(cpdr_heater_radius_m(s), s->heater_min_rad, s->heater_max_rad, &o->heater);
     o->magnet.n = 4;
-    for (int k = 0; k < 4; k++) cpdr_magnet_corner(s, k, 0.0, o->magnet.p[k]);
+    for (int k = 0; k < 4; k++)
+        cpdr_magnet_corner(s, k, 0.0, o->magnet.p[k]);
 }
 
 static void poly_to_px(const cpdr_view *v, const poly2 *w, poly2 *px)
 {
     px->n = w->n;
-    for (int i = 0; i < w->n; i++) cpdr_world_to_px(v, w->p[i][0], w->p[i][1], px->p[i]);
+    for (int i = 0; i < w->n; i++)
+        cpdr_world_to_px(v, w->p[i][0], w->p[i][1], px->p[i]);
 }
 
 /* the inset disc (centre c, radius rad incl. outline) and its label box are at least
  * gap px from every obstacle of view v (camera already set) */
-static int inset_clear(const cpdr_view *v, const inset_obstacles *ow, const double title[4], const double c[2],
-                       double rad, const double label[4], double gap)
+static int inset_clear(const cpdr_view *v, const inset_obstacles *ow, const double title[4],
+                       const double c[2], double rad, const double label[4], double gap)
 {
     poly2 g, lab, t;
     rect_poly(label[0], label[1], label[2], label[3], &lab);
     rect_poly(title[0], title[1], title[2], title[3], &t);
-    if (poly_poly_dist(&lab, &t) < gap) return 0;
-    if (point_poly_dist(c, &t) < rad + gap) return 0;
-    const poly2 *list[3] = {&ow->swing, &ow->heater, &ow->magnet};
+    if (poly_poly_dist(&lab, &t) < gap)
+        return 0;
+    if (point_poly_dist(c, &t) < rad + gap)
+        return 0;
+    const poly2 *list[3] = { &ow->swing, &ow->heater, &ow->magnet };
     for (int i = 0; i < 3; i++) {
-        if (list[i]->n == 0) continue;
+        if (list[i]->n == 0)
+            continue;
         poly_to_px(v, list[i], &g);
-        if (point_poly_dist(c, &g) < rad + gap) return 0;
-        if (poly_poly_dist(&lab, &g) < gap) return 0;
+        if (point_poly_dist(c, &g) < rad + gap)
+            return 0;
+        if (poly_poly_dist(&lab, &g) < gap)
+            return 0;
     }
     return 1;
 }
@@ -222,10 +243,11 @@ typedef struct fit_ctx {
 } fit_ctx;
 
 /* the inset of magnification mag fits at scale sc, placement pl, corner k */
-static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double sc, int pl, int k, double mag,
-                view_fit *out)
+static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double sc, int pl, int k,
+                double mag, view_fit *out)
 {
-    static const double place[9][2] = {{0.5, 0.5}, {0, 0.5}, {1, 0.5}, {0.5, 0}, {0.5, 1}, {0, 0}, {1, 0}, {0, 1}, {1, 1}};
+    static const double place[9][2] = { { 0.5, 0.5 }, { 0, 0.5 }, { 1, 0.5 }, { 0.5, 0 }, { 0.5, 1 },
+                                        { 0, 0 },     { 1, 0 },   { 0, 1 },   { 1, 1 } };
     cpdr_view t = *v;
     t.scale_px_m = sc;
     t.origin_px[0] = x->ax + place[pl][0] * (x->aw - sc * (x->bb[1] - x->bb[0])) - sc * x->bb[0];
@@ -233,8 +255,9 @@ static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double
     const double rad = mag * s->bob_radius_m * sc;
     double c[2], label[4];
     inset_at_corner(k, x->ax, x->ay, x->aw, x->ah, rad + x->outline, x->label_w, x->label_h, c, label);
-    if (!inset_clear(&t, &x->ow, x->title, c, rad + x->outline, label, x->gap)) return 0;
-    *out = (view_fit){sc, {t.origin_px[0], t.origin_px[1]}, {c[0], c[1]}, rad, mag};
+    if (!inset_clear(&t, &x->ow, x->title, c, rad + x->outline, label, x->gap))
+        return 0;
+    *out = (view_fit){ sc, { t.origin_px[0], t.origin_px[1] }, { c[0], c[1] }, rad, mag };
     return 1;
 }
 
@@ -243,8 +266,8 @@ static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double
  * an inset of radius >= CPDR_INSET_FRAC_MIN of the view height fits; at that scale
  * the largest inset up to CPDR_INSET_FRAC_MAX; ties keep the earlier (more centred)
  * placement. The magnification is a multiple of 0.5 so its label is exact. */
-static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], double ax, double ay, double aw, double ah,
-                     int margin, int label_px)
+static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], double ax, double ay, double aw,
+                     double ah, int margin, int label_px)
 {
     fit_ctx x;
     obstacles_world(s, &x.ow);
@@ -257,7 +280,7 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     x.gap = fmax(3.0, margin);
     x.label_h = 1.35 * label_px;
     x.label_w = 5.5 * label_px;
-    const double title[4] = {v->x + v->w - 6.0 * label_px, v->y, v->x + v->w, v->cbar_y - 0.25 * margin};
+    const double title[4] = { v->x + v->w - 6.0 * label_px, v->y, v->x + v->w, v->cbar_y - 0.25 * margin };
     memcpy(x.title, title, sizeof title);
     const double s_full = fmin(aw / (bb[1] - bb[0]), ah / (bb[3] - bb[2]));
     view_fit best;
@@ -299,11 +322,13 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     v->inset_label_px[1] = best.c[1] + best.r_px + x.outline + 0.5 * x.label_h;
 }
 
-cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s, cpdr_frame_layout *out)
+cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s,
+                               cpdr_frame_layout *out)
 {
     memset(out, 0, sizeof *out);
     if (!(s->L_m > 0.0) || !(s->bob_radius_m > 0.0))
-        return cpd_error(CPD_ERR_INPUT, "render: scene has L_m = %g, bob_radius_m = %g (need > 0)", s->L_m, s->bob_radius_m);
+        return cpd_error(CPD_ERR_INPUT, "render: scene has L_m = %g, bob_radius_m = %g (need > 0)", s->L_m,
+                         s->bob_radius_m);
     const int W = width_px, H = height_px;
     out->width_px = W;
     out->height_px = H;
@@ -320,7 +345,8 @@ cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cp
     out->chart_y = panel_y0 + m + lab / 2;
     out->chart_w = W - out->chart_x - m - (int)lround(3.8 * lab);
     out->chart_h = H - m / 2 - (int)lround(1.35 * lab) - out->chart_y;
-    if (out->chart_h < 4) out->chart_h = 4;
+    if (out->chart_h < 4)
+        out->chart_h = 4;
 
     /* views between the HUD band and the chart */
     out->nviews = layout == 0 ? 2 : 1;
@@ -345,7 +371,8 @@ cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cp
         v->cbar_x = v->x + v->w - m - labels_w - m / 2 - v->cbar_w;
         v->cbar_y = v->y + (int)lround(1.5 * lab) + m / 2;
         v->cbar_h = v->y + v->h - m - v->cbar_y;
-        if (v->cbar_h < 8) v->cbar_h = 8;
+        if (v->cbar_h < 8)
+            v->cbar_h = 8;
         /* fit the world box into the rest, centred, aspect preserved */
         const double ax = v->x + m, aw = (v->cbar_x - m) - ax;
         const double ay = v->y + m * 0.5, ah = v->h - 1.5 * m;

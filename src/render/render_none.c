@@ -4,7 +4,8 @@
 
 #include <stddef.h>
 
-#define CPDR_NONE_MSG "frames need OSMesa: this curiepend was built without it (install libosmesa6-dev and rebuild)"
+#define CPDR_NONE_MSG \
+    "frames need OSMesa: this curiepend was built without it (install libosmesa6-dev and rebuild)"
 
 int cpdr_available(void)
 {
@@ -14,7 +15,8 @@ int cpdr_available(void)
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out)
 {
     (void)opt;
-    if (out) *out = NULL;
+    if (out)
+        *out = NULL;
     return cpd_error(CPD_ERR_RUNTIME, CPDR_NONE_MSG);
 }
 

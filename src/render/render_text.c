@@ -10,16 +10,16 @@
 #include <string.h>
 
 /* printable ASCII plus the few symbols the overlays use: ° θ − ′ · – µ */
-static const uint32_t extra_codepoints[] = {0x00B0, 0x03B8, 0x2212, 0x2032, 0x00B7, 0x2013, 0x00B5};
+static const uint32_t extra_codepoints[] = { 0x00B0, 0x03B8, 0x2212, 0x2032, 0x00B7, 0x2013, 0x00B5 };
 #define N_ASCII (127 - 32)
 #define N_EXTRA ((int)(sizeof extra_codepoints / sizeof extra_codepoints[0]))
 #define N_GLYPHS (N_ASCII + N_EXTRA)
 #define ATLAS_W 1024
 
 typedef struct glyph {
-    int x, y, w, h;   /* atlas rectangle */
-    int left, top;    /* bitmap offset from the pen: right, up */
-    int advance;      /* whole pixels */
+    int x, y, w, h; /* atlas rectangle */
+    int left, top;  /* bitmap offset from the pen: right, up */
+    int advance;    /* whole pixels */
 } glyph;
 
 struct cpdr_font {
@@ -39,9 +39,11 @@ static uint32_t glyph_codepoint(int i)
 
 static int glyph_index(uint32_t cp)
 {
-    if (cp >= 32 && cp < 127) return (int)cp - 32;
+    if (cp >= 32 && cp < 127)
+        return (int)cp - 32;
     for (int i = 0; i < N_EXTRA; i++)
-        if (extra_codepoints[i] == cp) return N_ASCII + i;
+        if (extra_codepoints[i] == cp)
+            return N_ASCII + i;
     return '?' - 32;
 }
 
@@ -51,12 +53,19 @@ static uint32_t utf8_next(const char **sp)
     const unsigned char *s = (const unsigned char *)*sp;
     uint32_t cp;
     int n;
-    if (s[0] < 0x80) { cp = s[0]; n = 1; }
-    else if ((s[0] & 0xE0) == 0xC0 && (s[1] & 0xC0) == 0x80) { cp = ((uint32_t)(s[0] & 0x1F) << 6) | (s[1] & 0x3F); n = 2; }
-    else if ((s[0] & 0xF0) == 0xE0 && (s[1] & 0xC0) == 0x80 && (s[2] & 0xC0) == 0x80) {
+    if (s[0] < 0x80) {
+        cp = s[0];
+        n = 1;
+    } else if ((s[0] & 0xE0) == 0xC0 && (s[1] & 0xC0) == 0x80) {
+        cp = ((uint32_t)(s[0] & 0x1F) << 6) | (s[1] & 0x3F);
+        n = 2;
+    } else if ((s[0] & 0xF0) == 0xE0 && (s[1] & 0xC0) == 0x80 && (s[2] & 0xC0) == 0x80) {
         cp = ((uint32_t)(s[0] & 0x0F) << 12) | ((uint32_t)(s[1] & 0x3F) << 6) | (s[2] & 0x3F);
         n = 3;
-    } else { cp = '?'; n = 1; }
+    } else {
+        cp = '?';
+        n = 1;
+    }
     *sp += n;
     return cp;
 }
@@ -72,7 +81,8 @@ static cpd_status rasterize(FT_Face face, cpdr_font *f, uint8_t *atlas, int *hei
         f->line_px[s] = (int)((face->size->metrics.height + 63) >> 6);
         for (int i = 0; i < N_GLYPHS; i++) {
             if (FT_Load_Char(face, glyph_codepoint(i), FT_LOAD_RENDER))
-                return cpd_error(CPD_ERR_RUNTIME, "FreeType: cannot render U+%04X", (unsigned)glyph_codepoint(i));
+                return cpd_error(CPD_ERR_RUNTIME, "FreeType: cannot render U+%04X",
+                                 (unsigned)glyph_codepoint(i));
             const FT_GlyphSlot gs = face->glyph;
             const int w = (int)gs->bitmap.width, h = (int)gs->bitmap.rows;
             if (pen_x + w + 1 > ATLAS_W) {
@@ -93,7 +103,8 @@ static cpd_status rasterize(FT_Face face, cpdr_font *f, uint8_t *atlas, int *hei
                     memcpy(atlas + (size_t)(pen_y + row) * ATLAS_W + pen_x,
                            gs->bitmap.buffer + (ptrdiff_t)row * gs->bitmap.pitch, (size_t)w);
             pen_x += w + 1;
-            if (h > shelf_h) shelf_h = h;
+            if (h > shelf_h)
+                shelf_h = h;
         }
     }
     *height_out = pen_y + shelf_h + 1;
@@ -107,32 +118,39 @@ cpd_status cpdr_font_create(const char *path, const int *sizes_px, int nsizes, c
         return cpd_error(CPD_ERR_INPUT, "font: %d sizes (allowed 1..%d)", nsizes, CPDR_FONT_MAX_SIZES);
     FILE *probe = fopen(path, "rb");
     if (!probe)
-        return cpd_error(CPD_ERR_RUNTIME, "font %s not found (install fonts-dejavu-core or pass a font path)", path);
+        return cpd_error(CPD_ERR_RUNTIME, "font %s not found (install fonts-dejavu-core or pass a font path)",
+                         path);
     fclose(probe);
 
     FT_Library lib;
-    if (FT_Init_FreeType(&lib)) return cpd_error(CPD_ERR_RUNTIME, "FreeType initialisation failed");
+    if (FT_Init_FreeType(&lib))
+        return cpd_error(CPD_ERR_RUNTIME, "FreeType initialisation failed");
     FT_Face face;
     if (FT_New_Face(lib, path, 0, &face)) {
         FT_Done_FreeType(lib);
-        return cpd_error(CPD_ERR_RUNTIME, "font %s: FreeType cannot read it (not a TrueType/OpenType font?)", path);
+        return cpd_error(CPD_ERR_RUNTIME, "font %s: FreeType cannot read it (not a TrueType/OpenType font?)",
+                         path);
     }
     cpd_status st = cpd_ok();
     cpdr_font *f = calloc(1, sizeof *f);
-    if (!f) st = cpd_error(CPD_ERR_RUNTIME, "out of memory (font)");
+    if (!f)
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory (font)");
     int h = 0;
     if (!st.code) {
         f->nsizes = nsizes;
-        for (int s = 0; s < nsizes; s++) f->size_px[s] = sizes_px[s] < 4 ? 4 : sizes_px[s];
+        for (int s = 0; s < nsizes; s++)
+            f->size_px[s] = sizes_px[s] < 4 ? 4 : sizes_px[s];
         st = rasterize(face, f, NULL, &h);
     }
     if (!st.code) {
         f->atlas_w = ATLAS_W;
         f->atlas_h = h;
         f->atlas = calloc((size_t)ATLAS_W * (size_t)h, 1);
-        if (!f->atlas) st = cpd_error(CPD_ERR_RUNTIME, "out of memory (glyph atlas)");
+        if (!f->atlas)
+            st = cpd_error(CPD_ERR_RUNTIME, "out of memory (glyph atlas)");
     }
-    if (!st.code) st = rasterize(face, f, f->atlas, &h);
+    if (!st.code)
+        st = rasterize(face, f, f->atlas, &h);
     FT_Done_Face(face);
     FT_Done_FreeType(lib);
     if (st.code) {
@@ -145,7 +163,8 @@ cpd_status cpdr_font_create(const char *path, const int *sizes_px, int nsizes, c
 
 void cpdr_font_destroy(cpdr_font *f)
 {
-    if (!f) return;
+    if (!f)
+        return;
     free(f->atlas);
     free(f);
 }
@@ -181,7 +200,8 @@ int cpdr_text_width_px(const cpdr_font *f, int size_idx, const char *utf8)
 {
     const int s = clamp_size(f, size_idx);
     int w = 0;
-    while (*utf8) w += f->g[s][glyph_index(utf8_next(&utf8))].advance;
+    while (*utf8)
+        w += f->g[s][glyph_index(utf8_next(&utf8))].advance;
     return w;
 }
 

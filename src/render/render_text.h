@@ -27,8 +27,8 @@ void cpdr_font_destroy(cpdr_font *f);
 const uint8_t *cpdr_font_atlas(const cpdr_font *f, int *w, int *h);
 
 int cpdr_font_size_px(const cpdr_font *f, int size_idx);
-int cpdr_font_ascent_px(const cpdr_font *f, int size_idx);  /* baseline below the line top */
-int cpdr_font_line_px(const cpdr_font *f, int size_idx);    /* line height */
+int cpdr_font_ascent_px(const cpdr_font *f, int size_idx); /* baseline below the line top */
+int cpdr_font_line_px(const cpdr_font *f, int size_idx);   /* line height */
 
 /* Advance width of a UTF-8 string in pixels. */
 int cpdr_text_width_px(const cpdr_font *f, int size_idx, const char *utf8);

@@ -11,20 +11,20 @@
 typedef enum { CPDR_FIELD_TEMPERATURE = 0, CPDR_FIELD_MAGNETIZATION = 1 } cpdr_field;
 
 typedef struct cpdr_view {
-    int x, y, w, h;            /* view rectangle [px], top-left origin */
-    cpdr_field field;          /* what the bob shows */
-    double scale_px_m;         /* world metres -> pixels */
-    double origin_px[2];       /* pixel position of the pivot (world origin), y down */
+    int x, y, w, h;                     /* view rectangle [px], top-left origin */
+    cpdr_field field;                   /* what the bob shows */
+    double scale_px_m;                  /* world metres -> pixels */
+    double origin_px[2];                /* pixel position of the pivot (world origin), y down */
     int cbar_x, cbar_y, cbar_w, cbar_h; /* colour bar rectangle [px] */
     /* magnified close-up of the bob (the inset): a disc in a free corner of the view,
      * clear of the swing sector, heater window, magnet and colour-bar title; the bob
      * drawn there has radius inset_r_px = inset_mag * (bob radius in px), inset_mag a
      * multiple of 0.5 so the "x N" label is exact */
-    double inset_c_px[2];      /* centre (continuous pixel coordinates, y down) */
-    double inset_r_px;         /* radius of the magnified bob [px] */
-    double inset_mag;          /* magnification */
-    double inset_outline_px;   /* outline ring width, drawn just outside inset_r_px */
-    double inset_label_px[2];  /* centre of the label line under the disc */
+    double inset_c_px[2];     /* centre (continuous pixel coordinates, y down) */
+    double inset_r_px;        /* radius of the magnified bob [px] */
+    double inset_mag;         /* magnification */
+    double inset_outline_px;  /* outline ring width, drawn just outside inset_r_px */
+    double inset_label_px[2]; /* centre of the label line under the disc */
 } cpdr_view;
 
 typedef struct cpdr_frame_layout {
@@ -32,16 +32,16 @@ typedef struct cpdr_frame_layout {
     int nviews;
     cpdr_view view[2];
     int margin_px;
-    int hud_h_px;                              /* heads-up band at the top */
-    int chart_x, chart_y, chart_w, chart_h;    /* theta(t) plot area [px] */
-    int font_hud_px, font_label_px;            /* text sizes, from the frame size only */
+    int hud_h_px;                           /* heads-up band at the top */
+    int chart_x, chart_y, chart_w, chart_h; /* theta(t) plot area [px] */
+    int font_hud_px, font_label_px;         /* text sizes, from the frame size only */
 } cpdr_frame_layout;
 
 /* Fixed colours (8-bit RGB) the exact-pixel tests rely on. */
-#define CPDR_RGB_BACKGROUND 32, 34, 40     /* #202228, dark neutral for talks */
-#define CPDR_RGB_NORTH 214, 56, 56         /* magnet half on the +magnetization side */
-#define CPDR_RGB_SOUTH 56, 107, 219        /* the other half */
-#define CPDR_RGB_MAGNET_OFF 102, 105, 115  /* magnet with zero remanence */
+#define CPDR_RGB_BACKGROUND 32, 34, 40    /* #202228, dark neutral for talks */
+#define CPDR_RGB_NORTH 214, 56, 56        /* magnet half on the +magnetization side */
+#define CPDR_RGB_SOUTH 56, 107, 219       /* the other half */
+#define CPDR_RGB_MAGNET_OFF 102, 105, 115 /* magnet with zero remanence */
 
 /* Swing range the views are framed for (deg): the whole range stays in view. */
 #define CPDR_SWING_MIN_DEG (-60.0)
@@ -58,7 +58,8 @@ void cpdr_font_sizes(int width_px, int height_px, int *hud_px, int *label_px);
 /* The layout of a frame for `layout` (cpd_layout). The camera depends only on the
  * scene's fixed geometry (L, R, magnet), never on theta, so it is the same for every
  * frame of a run. */
-cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s, cpdr_frame_layout *out);
+cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s,
+                               cpdr_frame_layout *out);
 
 /* Magnet corner k (0..3, counter-clockwise from (-x, -y) in the magnet frame), world
  * coordinates [m], with the half sizes grown by pad_m. */

@@ -54,7 +54,8 @@ static void test_energy_balance(void)
         heater_steps += s.diag.heater_on;
     }
     CHECK(st.code == 0, "steps: %s", st.msg);
-    printf("energy balance over 1500 steps (%d with the heater on): worst |residual| / |fluxes| = %.3e per step, "
+    printf("energy balance over 1500 steps (%d with the heater on): worst |residual| / |fluxes| = %.3e per "
+           "step, "
            "cumulative residual %.3e J of Q_in %.4f J\n",
            heater_steps, worst, s.diag.energy_residual_J, s.diag.Q_in_J);
     CHECK(worst < 1e-9, "per-step residual is round-off: %g", worst);
@@ -94,8 +95,8 @@ static void test_free_swing(void)
         const double period = (cross[nc - 1] - cross[0]) / (nc - 1);
         const double want = 2.0 * M_PI / cpd_pendulum_damped_omega(&m.pend);
         const double rate = log(peaks[0] / peaks[np - 1]) / (peak_t[np - 1] - peak_t[0]);
-        printf("free swing via cpd_step: period %.7f s (analytic %.7f), decay %.6f 1/s (analytic %.6f)\n", period,
-               want, rate, cpd_pendulum_decay_rate(&m.pend));
+        printf("free swing via cpd_step: period %.7f s (analytic %.7f), decay %.6f 1/s (analytic %.6f)\n",
+               period, want, rate, cpd_pendulum_decay_rate(&m.pend));
         CHECK_NEAR(period / want, 1.0, 1e-5, "period");
         CHECK_NEAR(rate / cpd_pendulum_decay_rate(&m.pend), 1.0, 2e-3, "decay rate");
     }
@@ -133,16 +134,17 @@ static void test_coupled_order(void)
     const cpd_scheme P = CPD_SCHEME_PAPER, H = CPD_SCHEME_HEUN;
     const double a = theta_after(dt, T, P), b = theta_after(dt / 2, T, P), c = theta_after(dt / 4, T, P);
     const double p = log(fabs(a - b) / fabs(b - c)) / log(2.0);
-    printf("coupled scheme, magnet on: theta(0.2 s) = %.9f, %.9f, %.9f deg; observed order %.3f\n", a / DEG, b / DEG,
-           c / DEG, p);
+    printf("coupled scheme, magnet on: theta(0.2 s) = %.9f, %.9f, %.9f deg; observed order %.3f\n", a / DEG,
+           b / DEG, c / DEG, p);
     CHECK(p > 0.8 && p < 1.3, "first-order splitting: %g", p);
     /* the stricter option: second order, and the same limit */
     const double ha = theta_after(0.004, T, H), hb = theta_after(0.002, T, H), hc = theta_after(0.001, T, H);
     const double ph = log(fabs(ha - hb) / fabs(hb - hc)) / log(2.0);
     const double lim_p = c + (c - b) / (pow(2.0, p) - 1.0), lim_h = hc + (hc - hb) / (pow(2.0, ph) - 1.0);
-    printf("heun scheme: theta(0.2 s) = %.9f, %.9f, %.9f deg (dt 4, 2, 1 ms); order %.3f; extrapolated limits "
-           "%.6f (paper) vs %.6f (heun) deg; paper scheme error at dt = 1 ms: %.4f deg\n",
-           ha / DEG, hb / DEG, hc / DEG, ph, lim_p / DEG, lim_h / DEG, (theta_after(0.001, T, P) - lim_h) / DEG);
+    printf(
+        "heun scheme: theta(0.2 s) = %.9f, %.9f, %.9f deg (dt 4, 2, 1 ms); order %.3f; extrapolated limits "
+        "%.6f (paper) vs %.6f (heun) deg; paper scheme error at dt = 1 ms: %.4f deg\n",
+        ha / DEG, hb / DEG, hc / DEG, ph, lim_p / DEG, lim_h / DEG, (theta_after(0.001, T, P) - lim_h) / DEG);
     CHECK(ph > 1.8 && ph < 2.2, "heun is second order: %g", ph);
     /* the paper scheme's errors against heun's limit halve with dt: same limit, first order */
     const double pe = log(fabs(b - lim_h) / fabs(c - lim_h)) / log(2.0);
@@ -187,7 +189,8 @@ static void test_locked(void)
     while (s.step < m.nsteps)
         cpd_step(&m, &s);
     CHECK(s.theta_rad == m.theta0_rad && s.omega_rad_s == 0.0, "locked pendulum stays");
-    CHECK_NEAR(s.diag.h_mean_W_m2K, 2.0 * sc.air_conductivity_W_mK / (2.0 * sc.radius_m), 1e-12, "at rest Nu = 2");
+    CHECK_NEAR(s.diag.h_mean_W_m2K, 2.0 * sc.air_conductivity_W_mK / (2.0 * sc.radius_m), 1e-12,
+               "at rest Nu = 2");
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
 }

@@ -40,14 +40,14 @@ static void uniform_M(mesh me, double *ferr, double *terr)
     if (!setup(me, &m, &s))
         return;
     const double th = 30.0 * DEG;
-    const double M0[3] = {0.6e5, 0.75e5, 0.2e5};
+    const double M0[3] = { 0.6e5, 0.75e5, 0.2e5 };
     cpd_node_positions(&m, th, s.pos_m);
     cpd_magnet_field_grad_n(&m.magnet, m.grid.n, s.pos_m, s.B_T, s.G_T_m);
     for (int i = 0; i < m.grid.n; i++)
         memcpy(s.M_A_m + 3 * i, M0, sizeof M0);
     double F[3], tau;
     cpd_force_torque(&m, &s, F, &tau);
-    const double c[3] = {m.L_m * sin(th), -m.L_m * cos(th), 0.0};
+    const double c[3] = { m.L_m * sin(th), -m.L_m * cos(th), 0.0 };
     double B[3], G[9];
     cpd_magnet_field_grad(&m.magnet, c, B, G);
     double Fe[3], e2 = 0.0, n2 = 0.0;
@@ -68,7 +68,7 @@ static void uniform_M(mesh me, double *ferr, double *terr)
 
 static void test_uniform_M(void)
 {
-    const mesh ms[3] = {{5, 7, 12}, {9, 13, 24}, {17, 25, 48}};
+    const mesh ms[3] = { { 5, 7, 12 }, { 9, 13, 24 }, { 17, 25, 48 } };
     double fe[3], te[3];
     for (int i = 0; i < 3; i++)
         uniform_M(ms[i], &fe[i], &te[i]);
@@ -100,7 +100,7 @@ static void paper_force(mesh me, double F[3], double *tau)
 
 static void test_convergence_study(void)
 {
-    const mesh ms[4] = {{5, 7, 12}, {9, 13, 24}, {17, 25, 48}, {33, 49, 96}};
+    const mesh ms[4] = { { 5, 7, 12 }, { 9, 13, 24 }, { 17, 25, 48 }, { 33, 49, 96 } };
     double F[4][3], tau[4], Fa[4];
     for (int i = 0; i < 4; i++) {
         paper_force(ms[i], F[i], &tau[i]);
@@ -114,13 +114,14 @@ static void test_convergence_study(void)
            "17x25x48 error %.3e\n",
            p, rich, Fa[1] / rich - 1.0, Fa[2] / rich - 1.0);
     CHECK(p > 1.5 && p < 2.8, "second-order convergence of |F|: %g", p);
-    CHECK(fabs(Fa[1] / rich - 1.0) < 0.02, "default mesh within 2%% of the extrapolation: %g", Fa[1] / rich - 1.0);
+    CHECK(fabs(Fa[1] / rich - 1.0) < 0.02, "default mesh within 2%% of the extrapolation: %g",
+          Fa[1] / rich - 1.0);
     /* attraction toward the magnet: F points from the bob toward the magnet centre */
     cpd_model m;
     cpd_state s;
     if (setup(ms[1], &m, &s)) {
-        const double c[3] = {m.L_m * sin(30 * DEG), -m.L_m * cos(30 * DEG), 0.0};
-        const double d[3] = {m.magnet.center_m[0] - c[0], m.magnet.center_m[1] - c[1], 0.0};
+        const double c[3] = { m.L_m * sin(30 * DEG), -m.L_m * cos(30 * DEG), 0.0 };
+        const double d[3] = { m.magnet.center_m[0] - c[0], m.magnet.center_m[1] - c[1], 0.0 };
         CHECK(F[1][0] * d[0] + F[1][1] * d[1] > 0.0, "the soft-magnetic bob is attracted to the magnet");
         CHECK(fabs(F[1][2]) < 1e-9 * Fa[1], "no force out of the plane of motion (symmetry): %g", F[1][2]);
         cpd_state_destroy(&s);
@@ -131,7 +132,7 @@ static void test_convergence_study(void)
 static void test_curie(void)
 {
     /* at and above Tc the force vanishes exactly; just below it does not */
-    const mesh me = {5, 7, 12};
+    const mesh me = { 5, 7, 12 };
     cpd_model m;
     cpd_state s;
     if (!setup(me, &m, &s))

@@ -16,7 +16,10 @@ static int cmp_pair(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static double norm3(const double *p) { return sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); }
+static double norm3(const double *p)
+{
+    return sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+}
 
 static void check_mesh(int nr, int ngamma, int nphi, double R)
 {
@@ -64,7 +67,8 @@ static void check_mesh(int nr, int ngamma, int nphi, double R)
             for (int k = 0; k < nphi; k++) {
                 int id = cpd_grid_ring(&g, i, j, k);
                 const double *p = g.pos0_m + 3 * id;
-                double want[3] = {r * sin(j * dg) * cos(k * dphi), r * sin(j * dg) * sin(k * dphi), r * cos(j * dg)};
+                double want[3] = { r * sin(j * dg) * cos(k * dphi), r * sin(j * dg) * sin(k * dphi),
+                                   r * cos(j * dg) };
                 double err = sqrt((p[0] - want[0]) * (p[0] - want[0]) + (p[1] - want[1]) * (p[1] - want[1]) +
                                   (p[2] - want[2]) * (p[2] - want[2]));
                 CHECK(err <= 1e-14 * R, "%s: ring node (%d,%d,%d) = %d off by %g", what, i, j, k, id, err);
@@ -72,8 +76,8 @@ static void check_mesh(int nr, int ngamma, int nphi, double R)
             }
         for (int l = 0; l < g.nshell; l++) { /* every node of shell i at radius r_i */
             int id = 1 + (i - 1) * g.nshell + l;
-            CHECK(fabs(norm3(g.pos0_m + 3 * id) - r) <= 1e-14 * R, "%s: node %d at |p| %.17g, want %.17g", what,
-                  id, norm3(g.pos0_m + 3 * id), r);
+            CHECK(fabs(norm3(g.pos0_m + 3 * id) - r) <= 1e-14 * R, "%s: node %d at |p| %.17g, want %.17g",
+                  what, id, norm3(g.pos0_m + 3 * id), r);
         }
     }
     CHECK(seen == g.n, "%s: helpers cover %d of %d nodes", what, seen, g.n);
@@ -157,11 +161,12 @@ static void check_mesh(int nr, int ngamma, int nphi, double R)
                 lin_worst = fabs(flux[i]) / mag[i];
         free(mag);
     }
-    CHECK(lin_worst <= 0.1 * dg * dg, "%s: Laplacian(x, y, z) in an interior CV is %g of the flows, > 0.1 dg^2",
-          what, lin_worst);
-    printf("%-16s n=%6d edges=%6d  sumV-1=%9.2e sumA-1=%9.2e  lap(r^2) %8.1e  lap(x,y,z)/flows %8.1e = %.3f dg^2\n", what,
-           g.n, g.nedge, V / (4.0 / 3.0 * M_PI * R * R * R) - 1.0, A / (4.0 * M_PI * R * R) - 1.0, worst, lin_worst,
-           lin_worst / (dg * dg));
+    CHECK(lin_worst <= 0.1 * dg * dg,
+          "%s: Laplacian(x, y, z) in an interior CV is %g of the flows, > 0.1 dg^2", what, lin_worst);
+    printf("%-16s n=%6d edges=%6d  sumV-1=%9.2e sumA-1=%9.2e  lap(r^2) %8.1e  lap(x,y,z)/flows %8.1e = %.3f "
+           "dg^2\n",
+           what, g.n, g.nedge, V / (4.0 / 3.0 * M_PI * R * R * R) - 1.0, A / (4.0 * M_PI * R * R) - 1.0,
+           worst, lin_worst, lin_worst / (dg * dg));
 
     free(flux);
     free(pairs);
@@ -177,12 +182,12 @@ static void check_bad(int nr, int ngamma, int nphi, double R, const char *key)
     cpd_status st = cpd_grid_create(&g, nr, ngamma, nphi, R);
     CHECK(st.code == CPD_ERR_INPUT, "(%d,%d,%d,R=%g) gave code %d", nr, ngamma, nphi, R, st.code);
     CHECK(strstr(st.msg, key) != NULL, "(%d,%d,%d): message names no %s: %s", nr, ngamma, nphi, key, st.msg);
-    CHECK(g.n == 0 && g.pos0_m == NULL && g.edge_a == NULL, "(%d,%d,%d): grid not zeroed on failure", nr, ngamma,
-          nphi);
+    CHECK(g.n == 0 && g.pos0_m == NULL && g.edge_a == NULL, "(%d,%d,%d): grid not zeroed on failure", nr,
+          ngamma, nphi);
     cpd_grid_destroy(&g); /* safe on the zeroed grid */
     if (R > 0.0)
-        CHECK(cpd_grid_node_count(nr, ngamma, nphi) == -1, "(%d,%d,%d): node_count %ld, want -1", nr, ngamma, nphi,
-              cpd_grid_node_count(nr, ngamma, nphi));
+        CHECK(cpd_grid_node_count(nr, ngamma, nphi) == -1, "(%d,%d,%d): node_count %ld, want -1", nr, ngamma,
+              nphi, cpd_grid_node_count(nr, ngamma, nphi));
 }
 
 int main(void)
@@ -198,12 +203,13 @@ int main(void)
     check_bad(10, 2, 24, 0.015, "mesh.ngamma");
     check_bad(10, 13, 2, 0.015, "mesh.nphi");
     check_bad(10, 13, -5, 0.015, "mesh.nphi");
-    check_bad(2000, 2000, 2000, 0.015, "2000000");        /* too many nodes */
+    check_bad(2000, 2000, 2000, 0.015, "2000000");                 /* too many nodes */
     check_bad(2147483647, 2147483647, 2147483647, 0.015, "nodes"); /* no overflow */
     check_bad(3, 3, 2147483647, 0.015, "nodes");
     check_bad(10, 13, 24, 0.0, "bob.radius_m");
     check_bad(10, 13, 24, NAN, "bob.radius_m");
-    CHECK(cpd_grid_node_count(10, 13, 24) == 2395, "default mesh: %ld nodes", cpd_grid_node_count(10, 13, 24));
+    CHECK(cpd_grid_node_count(10, 13, 24) == 2395, "default mesh: %ld nodes",
+          cpd_grid_node_count(10, 13, 24));
     CHECK(cpd_grid_node_count(2, 3, 3) == 6, "smallest mesh: %ld nodes", cpd_grid_node_count(2, 3, 3));
     return check_exit("test_grid");
 }

@@ -17,11 +17,14 @@
 
 /* ---------- small helpers ---------- */
 
-static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+static double norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 static double diff3(const double a[3], const double b[3])
 {
-    const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    const double d[3] = { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
     return norm3(d);
 }
 
@@ -41,7 +44,10 @@ static double diff9(const double a[9], const double b[9])
     return sqrt(s);
 }
 
-static int finite3(const double v[3]) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
+static int finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
 
 static int finite9(const double g[9])
 {
@@ -71,8 +77,8 @@ static double box_distance(const double h[3], const double p[3])
 }
 
 /* a random point with box distance in [dmin, dmax], inside the cube of side 2 rmax */
-static void random_outside(unsigned long long *s, const double h[3], double dmin, double dmax,
-                           double rmax, double p[3])
+static void random_outside(unsigned long long *s, const double h[3], double dmin, double dmax, double rmax,
+                           double p[3])
 {
     for (;;) {
         for (int i = 0; i < 3; i++)
@@ -107,7 +113,7 @@ static long double ld_atan_term(long double u, long double v)
 
 static void field_naive_ld(const double h[3], const double J[3], const double p[3], double B[3])
 {
-    long double acc[3] = {0, 0, 0};
+    long double acc[3] = { 0, 0, 0 };
     const long double x = p[0], y = p[1], z = p[2];
     for (int s1 = 1; s1 >= -1; s1 -= 2)
         for (int s2 = 1; s2 >= -1; s2 -= 2)
@@ -147,11 +153,11 @@ static void global_field(const void *ctx, const double p[3], double B[3])
 
 static void grad_cd6(field_fn f, const void *ctx, const double p[3], double step, double G[9])
 {
-    static const double w[3] = {45.0 / 60.0, -9.0 / 60.0, 1.0 / 60.0};
+    static const double w[3] = { 45.0 / 60.0, -9.0 / 60.0, 1.0 / 60.0 };
     for (int j = 0; j < 3; j++) {
-        double d[3] = {0, 0, 0};
+        double d[3] = { 0, 0, 0 };
         for (int k = 1; k <= 3; k++) {
-            double pp[3] = {p[0], p[1], p[2]}, pm[3] = {p[0], p[1], p[2]}, bp[3], bm[3];
+            double pp[3] = { p[0], p[1], p[2] }, pm[3] = { p[0], p[1], p[2] }, bp[3], bm[3];
             pp[j] += k * step;
             pm[j] -= k * step;
             f(ctx, pp, bp);
@@ -181,9 +187,8 @@ static void test_reference(void)
     while (fgets(line, sizeof line, f)) {
         char name[64];
         double v[15];
-        const int got = sscanf(line, "%63[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", name,
-                               &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9],
-                               &v[10], &v[11]);
+        const int got = sscanf(line, "%63[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", name, &v[0],
+                               &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11]);
         CHECK(got == 13, "bad reference line: %s", line);
         if (got != 13)
             continue;
@@ -192,7 +197,7 @@ static void test_reference(void)
         cpd_field_local(h, J, p, B);
         cpd_field_grad_local(h, J, p, Bg, G);
         cpd_magnet mag;
-        const double zero[3] = {0, 0, 0};
+        const double zero[3] = { 0, 0, 0 };
         cpd_magnet_init(&mag, zero, 0.0, h, J);
         cpd_magnet_field(&mag, p, Bm);
         field_naive_ld(h, J, p, Bld);
@@ -217,9 +222,9 @@ static void test_reference(void)
     }
     fclose(f);
     CHECK(rows == 174, "expected 174 reference rows, read %d", rows);
-    printf("reference: %d rows, worst |dB|/|B| = %.3g, worst |dB|/tol = %.3g\n", rows, worst_rel,
-           worst_tol);
-    printf("reference points vs long-double term-by-term sum: worst relative %.3g, worst / (32 eps (1 + r^3/V)) %.3g\n",
+    printf("reference: %d rows, worst |dB|/|B| = %.3g, worst |dB|/tol = %.3g\n", rows, worst_rel, worst_tol);
+    printf("reference points vs long-double term-by-term sum: worst relative %.3g, worst / (32 eps (1 + "
+           "r^3/V)) %.3g\n",
            worst_rel_ld, worst_ld_tol);
     CHECK(worst_ld_tol <= 1.0, "long-double cross-check: %.3g of the rounding bound", worst_ld_tol);
 }
@@ -228,8 +233,8 @@ static void test_reference(void)
 
 static void test_naive_random(void)
 {
-    const double h[3] = {0.02, 0.01, 0.005};
-    const double J[3] = {0.3, -1.1, 0.45};
+    const double h[3] = { 0.02, 0.01, 0.005 };
+    const double J[3] = { 0.3, -1.1, 0.45 };
     unsigned long long s = 12345;
     double worst = 0.0, worst_far = 0.0, worst_tol = 0.0;
     int nfar = 0;
@@ -248,9 +253,10 @@ static void test_naive_random(void)
             worst = fmax(worst, e);
         worst_tol = fmax(worst_tol, e / closed_form_tol(h, p));
     }
-    printf("3000 random points (0.1 mm .. 0.5 m) vs long-double sum: closed form worst %.3g, far zone (%d pts) "
-           "worst %.3g; worst / rounding bound %.3g\n",
-           worst, nfar, worst_far, worst_tol);
+    printf(
+        "3000 random points (0.1 mm .. 0.5 m) vs long-double sum: closed form worst %.3g, far zone (%d pts) "
+        "worst %.3g; worst / rounding bound %.3g\n",
+        worst, nfar, worst_far, worst_tol);
     CHECK(worst_tol <= 1.0, "random points vs long double: %.3g of the rounding bound", worst_tol);
     CHECK(worst_far <= 1e-13, "far zone vs long double: %.3g", worst_far);
     CHECK(nfar > 100, "too few far points (%d)", nfar);
@@ -339,33 +345,33 @@ static void gradient_case(const char *what, field_fn f, const void *ctx, const c
     CHECK(worst <= 1e-9, "%s: analytic vs central differences %.3g", what, worst);
     CHECK(worst_asym_an <= 1e-13 && worst_tr_an <= 1e-13, "%s: analytic G not symmetric/traceless", what);
     /* the field itself (through differences) is curl- and divergence-free */
-    CHECK(worst_asym_cd <= 1e-9 && worst_tr_cd <= 1e-9, "%s: curl/div of B %.3g %.3g", what,
-          worst_asym_cd, worst_tr_cd);
+    CHECK(worst_asym_cd <= 1e-9 && worst_tr_cd <= 1e-9, "%s: curl/div of B %.3g %.3g", what, worst_asym_cd,
+          worst_tr_cd);
 }
 
 static void test_gradient(void)
 {
-    const double zero[3] = {0, 0, 0};
+    const double zero[3] = { 0, 0, 0 };
     {
-        const double h[3] = {0.025, 0.025, 0.025}, J[3] = {0, 1.2, 0};
+        const double h[3] = { 0.025, 0.025, 0.025 }, J[3] = { 0, 1.2, 0 };
         cpd_magnet mag;
         cpd_magnet_init(&mag, zero, 0.0, h, J);
-        local_ctx ctx = {h, J};
+        local_ctx ctx = { h, J };
         gradient_case("cube +y, magnet frame", local_field, &ctx, &mag, h, 1, 300, 0.003, 0.08, 0.12);
         gradient_case("cube +y, 0.1-1 mm", local_field, &ctx, &mag, h, 11, 100, 1e-4, 1e-3, 0.03);
         gradient_case("cube +y, far zone", local_field, &ctx, &mag, h, 12, 100, 0.4, 3.0, 2.0);
     }
     {
-        const double h[3] = {0.02, 0.01, 0.005}, J[3] = {0.3, -1.1, 0.45};
+        const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
         cpd_magnet mag;
         cpd_magnet_init(&mag, zero, 0.0, h, J);
-        local_ctx ctx = {h, J};
+        local_ctx ctx = { h, J };
         gradient_case("box, general J, magnet frame", local_field, &ctx, &mag, h, 2, 300, 0.003, 0.08, 0.12);
         gradient_case("box, general J, far zone", local_field, &ctx, &mag, h, 21, 100, 0.2, 3.0, 2.0);
     }
     {
-        const double h[3] = {0.02, 0.01, 0.005}, J[3] = {-0.7, 0.5, 0.9};
-        const double c[3] = {0.08, -0.03, 0.01};
+        const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { -0.7, 0.5, 0.9 };
+        const double c[3] = { 0.08, -0.03, 0.01 };
         cpd_magnet mag;
         cpd_magnet_init(&mag, c, 0.61, h, J);
         gradient_case("box, tilted 0.61 rad, global", global_field, &mag, &mag, h, 3, 300, 0.003, 0.08, 0.12);
@@ -377,7 +383,7 @@ static void test_gradient(void)
 static double dipole_rel_error(const double h[3], const double J[3], const double dir[3], double r)
 {
     const double V = 8.0 * h[0] * h[1] * h[2];
-    const double p[3] = {r * dir[0], r * dir[1], r * dir[2]};
+    const double p[3] = { r * dir[0], r * dir[1], r * dir[2] };
     const double jr = J[0] * dir[0] + J[1] * dir[1] + J[2] * dir[2];
     /* B_dip = mu0/(4 pi r^3) (3 (m.n) n - m), m = J V / mu0 */
     double Bd[3], B[3];
@@ -389,7 +395,7 @@ static double dipole_rel_error(const double h[3], const double J[3], const doubl
 
 static void far_case(const char *what, const double h[3], const double J[3], double want_order)
 {
-    double dir[3] = {0.45, 0.8, -0.39};
+    double dir[3] = { 0.45, 0.8, -0.39 };
     const double dn = norm3(dir);
     for (int i = 0; i < 3; i++)
         dir[i] /= dn;
@@ -416,10 +422,10 @@ static void far_case(const char *what, const double h[3], const double J[3], dou
 static void test_dipole(void)
 {
     /* a general box: the quadrupole of its shape makes the error fall like (size/r)^2 */
-    const double hb[3] = {0.02, 0.01, 0.005}, Jb[3] = {0.3, -1.1, 0.45};
+    const double hb[3] = { 0.02, 0.01, 0.005 }, Jb[3] = { 0.3, -1.1, 0.45 };
     far_case("box, general J", hb, Jb, 2.0);
     /* a cube has no quadrupole: the first correction is (size/r)^4 */
-    const double hc[3] = {0.025, 0.025, 0.025}, Jc[3] = {0, 1.2, 0};
+    const double hc[3] = { 0.025, 0.025, 0.025 }, Jc[3] = { 0, 1.2, 0 };
     far_case("cube +y", hc, Jc, 4.0);
 }
 
@@ -427,8 +433,8 @@ static void test_dipole(void)
 
 static void test_global_frame(void)
 {
-    const double h[3] = {0.02, 0.01, 0.005}, J[3] = {0.3, -1.1, 0.45};
-    const double c[3] = {0.1, -0.05, 0.02};
+    const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
+    const double c[3] = { 0.1, -0.05, 0.02 };
     const double psi = 0.37;
     cpd_magnet mag;
     cpd_magnet_init(&mag, c, psi, h, J);
@@ -440,12 +446,12 @@ static void test_global_frame(void)
         double q[3];
         random_outside(&s, h, 0.002, 0.1, 0.15, q);
         const double cs = cos(psi), sn = sin(psi);
-        const double p[3] = {c[0] + cs * q[0] - sn * q[1], c[1] + sn * q[0] + cs * q[1], c[2] + q[2]};
+        const double p[3] = { c[0] + cs * q[0] - sn * q[1], c[1] + sn * q[0] + cs * q[1], c[2] + q[2] };
         double Bl[3], Gl[9], B[3], G[9], Bexp[3], Gexp[9];
         cpd_field_grad_local(h, J, q, Bl, Gl);
         cpd_magnet_field_grad(&mag, p, B, G);
         /* rotated field of the untilted magnet: B = R B_l, G = R G_l R^T */
-        const double R[9] = {cs, -sn, 0, sn, cs, 0, 0, 0, 1};
+        const double R[9] = { cs, -sn, 0, sn, cs, 0, 0, 0, 1 };
         for (int i = 0; i < 3; i++) {
             Bexp[i] = 0.0;
             for (int k = 0; k < 3; k++)
@@ -467,9 +473,9 @@ static void test_global_frame(void)
         worst_B = fmax(worst_B, diff3(B, Bexp) / norm3(Bexp) / bound);
         worst_G = fmax(worst_G, diff9(G, Gexp) / norm9(Gexp) / bound);
         /* shifting the centre by d shifts the field by d */
-        const double d[3] = {-0.031, 0.0173, 0.0041};
-        const double c2[3] = {c[0] + d[0], c[1] + d[1], c[2] + d[2]};
-        const double p2[3] = {p[0] + d[0], p[1] + d[1], p[2] + d[2]};
+        const double d[3] = { -0.031, 0.0173, 0.0041 };
+        const double c2[3] = { c[0] + d[0], c[1] + d[1], c[2] + d[2] };
+        const double p2[3] = { p[0] + d[0], p[1] + d[1], p[2] + d[2] };
         cpd_magnet mag2;
         cpd_magnet_init(&mag2, c2, psi, h, J);
         double B2[3];
@@ -485,9 +491,9 @@ static void test_global_frame(void)
     /* a quarter turn is an independent check of the rotation direction: a +y magnet tilted
      * by +90 deg about z is a -x magnet with its x and y sizes swapped */
     {
-        const double hq[3] = {0.02, 0.01, 0.005}, Jy[3] = {0, 1.2, 0};
-        const double hsw[3] = {0.01, 0.02, 0.005}, Jmx[3] = {-1.2, 0, 0};
-        const double cq[3] = {0.05, 0.07, -0.01};
+        const double hq[3] = { 0.02, 0.01, 0.005 }, Jy[3] = { 0, 1.2, 0 };
+        const double hsw[3] = { 0.01, 0.02, 0.005 }, Jmx[3] = { -1.2, 0, 0 };
+        const double cq[3] = { 0.05, 0.07, -0.01 };
         cpd_magnet mq, msw;
         cpd_magnet_init(&mq, cq, M_PI / 2, hq, Jy);
         cpd_magnet_init(&msw, cq, 0.0, hsw, Jmx);
@@ -495,7 +501,7 @@ static void test_global_frame(void)
         for (int n = 0; n < 50; n++) {
             double q[3];
             random_outside(&s, hsw, 0.002, 0.1, 0.15, q);
-            const double p[3] = {cq[0] + q[0], cq[1] + q[1], cq[2] + q[2]};
+            const double p[3] = { cq[0] + q[0], cq[1] + q[1], cq[2] + q[2] };
             double B1[3], B2[3], G1[9], G2[9];
             cpd_magnet_field_grad(&mq, p, B1, G1);
             cpd_magnet_field_grad(&msw, p, B2, G2);
@@ -510,14 +516,14 @@ static void test_global_frame(void)
 
 static void test_symmetry(void)
 {
-    const double h[3] = {0.025, 0.025, 0.025}, J[3] = {0, 1.2, 0};
+    const double h[3] = { 0.025, 0.025, 0.025 }, J[3] = { 0, 1.2, 0 };
     unsigned long long s = 7;
     double worst = 0.0;
     for (int n = 0; n < 300; n++) {
         double p[3], B[3], Bx[3], Bz[3], By[3];
         random_outside(&s, h, 1e-4, 0.1, 0.12, p);
-        const double px[3] = {-p[0], p[1], p[2]}, pz[3] = {p[0], p[1], -p[2]};
-        const double py[3] = {p[0], -p[1], p[2]};
+        const double px[3] = { -p[0], p[1], p[2] }, pz[3] = { p[0], p[1], -p[2] };
+        const double py[3] = { p[0], -p[1], p[2] };
         cpd_field_local(h, J, p, B);
         cpd_field_local(h, J, px, Bx);
         cpd_field_local(h, J, pz, Bz);
@@ -556,15 +562,27 @@ static void test_symmetry(void)
 
 static void test_singular_lines(void)
 {
-    const double h[3] = {0.02, 0.01, 0.005}, J[3] = {0.3, -1.1, 0.45};
+    const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
     const double a = h[0], b = h[1], c = h[2];
     /* points in face planes (one coordinate = +-half size) and on edge-extension lines
      * (two coordinates), outside the box */
     const double pts[][3] = {
-        {a, 0.0, c + 0.002},   {a, b + 0.003, 0.0},    {-a, -b - 0.01, 0.001}, {0.003, b, c + 0.004},
-        {a + 0.01, b, 0.002},  {0.0, -b, -c - 0.001},  {a, b, c + 0.001},      {a, b, -c - 0.02},
-        {-a, b, 0.3},          {a, -b - 0.002, c},     {a + 0.005, b, c},      {-a, b + 0.001, -c},
-        {a, b + 1e-6, c + 1e-6}, {a + 1e-4, b, c},     {a, b, c + 0.5},        {1.0, b, c},
+        { a, 0.0, c + 0.002 },
+        { a, b + 0.003, 0.0 },
+        { -a, -b - 0.01, 0.001 },
+        { 0.003, b, c + 0.004 },
+        { a + 0.01, b, 0.002 },
+        { 0.0, -b, -c - 0.001 },
+        { a, b, c + 0.001 },
+        { a, b, -c - 0.02 },
+        { -a, b, 0.3 },
+        { a, -b - 0.002, c },
+        { a + 0.005, b, c },
+        { -a, b + 0.001, -c },
+        { a, b + 1e-6, c + 1e-6 },
+        { a + 1e-4, b, c },
+        { a, b, c + 0.5 },
+        { 1.0, b, c },
     };
     const int npts = (int)(sizeof pts / sizeof pts[0]);
     const double delta = 1e-9;
@@ -584,7 +602,7 @@ static void test_singular_lines(void)
         const double tol = 64.0 * eps * (nb + ng * delta) + 2.0 * delta * delta * ng / dist;
         for (int j = 0; j < 3; j++)
             for (int sgn = -1; sgn <= 1; sgn += 2) {
-                double q[3] = {p[0], p[1], p[2]}, Bq[3], lin[3];
+                double q[3] = { p[0], p[1], p[2] }, Bq[3], lin[3];
                 q[j] += sgn * delta;
                 cpd_field_local(h, J, q, Bq);
                 for (int i = 0; i < 3; i++)
@@ -593,7 +611,7 @@ static void test_singular_lines(void)
             }
         /* a nearby generic point against the term-by-term long-double sum (that sum is
          * NaN on the lines themselves) */
-        const double q[3] = {p[0] + 3.1e-7, p[1] - 2.3e-7, p[2] + 1.7e-7};
+        const double q[3] = { p[0] + 3.1e-7, p[1] - 2.3e-7, p[2] + 1.7e-7 };
         double Bq[3];
         cpd_field_local(h, J, q, Bq);
         field_naive_ld(h, J, q, Bld);
@@ -607,13 +625,13 @@ static void test_singular_lines(void)
 
     /* limits onto an edge-extension line: the value at distance d -> the value on the line */
     {
-        const double p[3] = {a, b, c + 0.003};
+        const double p[3] = { a, b, c + 0.003 };
         double B0[3], G0[9], Bd[3];
         cpd_field_grad_local(h, J, p, B0, G0);
         double worst = 0.0;
         for (int k = 3; k <= 15; k += 2) {
             const double d = pow(10.0, -k);
-            const double q[3] = {a + 0.6 * d, b - 0.8 * d, c + 0.003};
+            const double q[3] = { a + 0.6 * d, b - 0.8 * d, c + 0.003 };
             cpd_field_local(h, J, q, Bd);
             /* |B(q) - B(p)| <= |G| d (plus rounding): the limit is the value on the line */
             worst = fmax(worst, diff3(Bd, B0) / (norm9(G0) * d + 64.0 * 2.220446049250313e-16 * norm3(B0)));
@@ -649,14 +667,14 @@ static void gauss_legendre(int n, double *x, double *w)
 
 static void test_mean_value(void)
 {
-    const double h[3] = {0.025, 0.025, 0.025}, J[3] = {0.2, 1.2, -0.3};
-    const double c0[3] = {0.03, -0.02, 0.01};
+    const double h[3] = { 0.025, 0.025, 0.025 }, J[3] = { 0.2, 1.2, -0.3 };
+    const double c0[3] = { 0.03, -0.02, 0.01 };
     const double psi = 0.2;
     cpd_magnet mag;
     cpd_magnet_init(&mag, c0, psi, h, J);
     /* a ball of radius R whose surface is 1 cm from the magnet (the paper's gap) */
     const double R = 0.015;
-    double dir[3] = {0.6, 0.7, 0.2};
+    double dir[3] = { 0.6, 0.7, 0.2 };
     const double dn = norm3(dir);
     for (int i = 0; i < 3; i++)
         dir[i] /= dn;
@@ -671,7 +689,7 @@ static void test_mean_value(void)
         else
             lo = t;
     }
-    const double M[3] = {1e5, -2e5, 3e4}; /* a fixed uniform M [A/m] */
+    const double M[3] = { 1e5, -2e5, 3e4 }; /* a fixed uniform M [A/m] */
     const double V = 4.0 / 3.0 * M_PI * R * R * R;
     double Bc[3], Gc[9], Fc[3];
     cpd_magnet_field_grad(&mag, ctr, Bc, Gc);
@@ -679,22 +697,22 @@ static void test_mean_value(void)
         Fc[i] = V * (M[0] * Gc[3 * i] + M[1] * Gc[3 * i + 1] + M[2] * Gc[3 * i + 2]);
     /* Gauss-Legendre in r and cos(gamma), trapezoid in phi, at two resolutions: the
      * quadrature error must fall (spectral convergence) to a small final value */
-    static const int res[2][3] = {{8, 12, 24}, {16, 24, 48}};
+    static const int res[2][3] = { { 8, 12, 24 }, { 16, 24, 48 } };
     double eF[2], eT[2];
     for (int lev = 0; lev < 2; lev++) {
         const int nr = res[lev][0], nc = res[lev][1], nphi = res[lev][2];
         double xr[32], wr[32], xc[32], wc[32];
         gauss_legendre(nr, xr, wr);
         gauss_legendre(nc, xc, wc);
-        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, wsum = 0.0;
+        double F[3] = { 0, 0, 0 }, T[3] = { 0, 0, 0 }, wsum = 0.0;
         for (int ir = 0; ir < nr; ir++) {
             const double r = 0.5 * R * (xr[ir] + 1.0), wrr = 0.5 * R * wr[ir] * r * r;
             for (int ic = 0; ic < nc; ic++) {
                 const double ct = xc[ic], st = sqrt(1.0 - ct * ct);
                 for (int ip = 0; ip < nphi; ip++) {
                     const double ph = 2.0 * M_PI * ip / nphi, wgt = wrr * wc[ic] * (2.0 * M_PI / nphi);
-                    const double off[3] = {r * st * cos(ph), r * st * sin(ph), r * ct};
-                    const double p[3] = {ctr[0] + off[0], ctr[1] + off[1], ctr[2] + off[2]};
+                    const double off[3] = { r * st * cos(ph), r * st * sin(ph), r * ct };
+                    const double p[3] = { ctr[0] + off[0], ctr[1] + off[1], ctr[2] + off[2] };
                     double B[3], G[9], f[3];
                     cpd_magnet_field_grad(&mag, p, B, G);
                     for (int i = 0; i < 3; i++)
@@ -724,8 +742,8 @@ static void test_mean_value(void)
 
 static void test_batched(void)
 {
-    const double h[3] = {0.02, 0.01, 0.005}, J[3] = {0.3, -1.1, 0.45};
-    const double c[3] = {0.01, 0.02, -0.005};
+    const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
+    const double c[3] = { 0.01, 0.02, -0.005 };
     cpd_magnet mag;
     cpd_magnet_init(&mag, c, -0.4, h, J);
     enum { N = 23 };
@@ -762,16 +780,16 @@ static void test_batched(void)
 static void test_contains_distance(void)
 {
     /* dyadic sizes and centre: the surface point is exactly representable */
-    const double h[3] = {0.03125, 0.015625, 0.0078125}, J[3] = {0, 1.2, 0};
-    const double c[3] = {0.25, 0.5, 0.0};
+    const double h[3] = { 0.03125, 0.015625, 0.0078125 }, J[3] = { 0, 1.2, 0 };
+    const double c[3] = { 0.25, 0.5, 0.0 };
     cpd_magnet m0, mt;
     cpd_magnet_init(&m0, c, 0.0, h, J);
     cpd_magnet_init(&mt, c, M_PI / 2, h, J);
-    const double in[3] = {0.25 + 0.03, 0.5 - 0.015, 0.007};
-    const double face[3] = {0.25 + 0.03125, 0.5, 0.0078125};
-    const double out1[3] = {0.25 + 0.04125, 0.5, 0.0};
-    const double outc[3] = {0.25 + 0.03125 + 0.003, 0.5 + 0.015625 + 0.004, 0.0};
-    const double outk[3] = {0.25 - 0.03125 - 0.001, 0.5 - 0.015625 - 0.002, -0.0078125 - 0.002};
+    const double in[3] = { 0.25 + 0.03, 0.5 - 0.015, 0.007 };
+    const double face[3] = { 0.25 + 0.03125, 0.5, 0.0078125 };
+    const double out1[3] = { 0.25 + 0.04125, 0.5, 0.0 };
+    const double outc[3] = { 0.25 + 0.03125 + 0.003, 0.5 + 0.015625 + 0.004, 0.0 };
+    const double outk[3] = { 0.25 - 0.03125 - 0.001, 0.5 - 0.015625 - 0.002, -0.0078125 - 0.002 };
     CHECK(cpd_magnet_contains(&m0, in) == 1, "inside point");
     CHECK(cpd_magnet_contains(&m0, face) == 1, "surface point counts as contained");
     CHECK(cpd_magnet_contains(&m0, out1) == 0, "outside point");
@@ -781,8 +799,8 @@ static void test_contains_distance(void)
     CHECK_NEAR(cpd_magnet_distance(&m0, outc), 0.005, 1e-15, "distance to an edge (3-4-5)");
     CHECK_NEAR(cpd_magnet_distance(&m0, outk), sqrt(1e-6 + 4e-6 + 4e-6), 1e-15, "distance to a corner");
     /* tilted by 90 deg: the body's long side now lies along global y */
-    const double ty_in[3] = {0.25 + 0.015, 0.5 + 0.03, 0.0};
-    const double ty_out[3] = {0.25 + 0.025, 0.5 + 0.01, 0.0};
+    const double ty_in[3] = { 0.25 + 0.015, 0.5 + 0.03, 0.0 };
+    const double ty_out[3] = { 0.25 + 0.025, 0.5 + 0.01, 0.0 };
     CHECK(cpd_magnet_contains(&mt, ty_in) == 1, "tilted: inside");
     CHECK(cpd_magnet_contains(&mt, ty_out) == 0, "tilted: outside");
     CHECK_NEAR(cpd_magnet_distance(&mt, ty_out), 0.025 - 0.015625, 1e-14, "tilted: distance");

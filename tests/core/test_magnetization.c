@@ -4,7 +4,9 @@
 #include "check.h"
 #include "curiepend/magnetization.h"
 
-static const cpd_mag_law law = {.Ms0_A_m = 5.1e5, .Tc_K = 631.15, .beta = 0.36, .N_demag = 1.0 / 3.0, .rtol = 1e-12};
+static const cpd_mag_law law = {
+    .Ms0_A_m = 5.1e5, .Tc_K = 631.15, .beta = 0.36, .N_demag = 1.0 / 3.0, .rtol = 1e-12
+};
 
 static void test_Ms(void)
 {
@@ -34,7 +36,8 @@ static void test_solve(void)
                 CHECK(m == 0.0, "M = 0 above Tc (T %g)", T);
                 continue;
             }
-            CHECK(m >= 0.0 && m <= Ms && law.N_demag * m <= H * (1 + 1e-12), "bracket T %g H %g m %g", T, H, m);
+            CHECK(m >= 0.0 && m <= Ms && law.N_demag * m <= H * (1 + 1e-12), "bracket T %g H %g m %g", T, H,
+                  m);
             const double r = fabs(cpd_mag_residual(&law, Ms, H, m)) / Ms;
             if (r > worst)
                 worst = r;
@@ -74,7 +77,7 @@ static void test_batched(void)
     enum { NB = 1000 };
     double T[NB], H[NB], m[NB], w[NB];
     for (int i = 0; i < NB; i++) {
-        T[i] = 300.0 + 0.35 * i;          /* crosses Tc = 631.15 K */
+        T[i] = 300.0 + 0.35 * i; /* crosses Tc = 631.15 K */
         H[i] = i % 7 == 0 ? 0.0 : 10.0 * pow(1.013, i);
         m[i] = -1.0;
         w[i] = (i % 3 == 0) ? -1.0 : 0.7 * cpd_mag_Ms(&law, T[i]);

@@ -13,19 +13,19 @@
 static double brute_gap(const cpd_model *m)
 {
     const double th = m->sc.angle_deg * DEG;
-    const double c[3] = {m->L_m * sin(th), -m->L_m * cos(th), 0.0};
+    const double c[3] = { m->L_m * sin(th), -m->L_m * cos(th), 0.0 };
     double best = INFINITY;
     const int n = 400;
     for (int i = 0; i <= n; i++) {
         const double g = M_PI * i / n;
         for (int k = 0; k < 2 * n; k++) {
             const double ph = M_PI * k / n;
-            const double p[3] = {c[0] + m->R_m * sin(g) * cos(ph), c[1] + m->R_m * sin(g) * sin(ph),
-                                 c[2] + m->R_m * cos(g)};
+            const double p[3] = { c[0] + m->R_m * sin(g) * cos(ph), c[1] + m->R_m * sin(g) * sin(ph),
+                                  c[2] + m->R_m * cos(g) };
             /* distance from p to the box, computed in the magnet frame by clamping */
             const double dx = p[0] - m->magnet.center_m[0], dy = p[1] - m->magnet.center_m[1], dz = p[2];
             const double ct = cos(m->sc.tilt_deg * DEG), st = sin(m->sc.tilt_deg * DEG);
-            const double q[3] = {ct * dx + st * dy, -st * dx + ct * dy, dz};
+            const double q[3] = { ct * dx + st * dy, -st * dx + ct * dy, dz };
             double d2 = 0.0;
             for (int a = 0; a < 3; a++) {
                 const double e = fabs(q[a]) - m->magnet.half_m[a];
@@ -51,14 +51,16 @@ static void check_pose(double angle_deg, double tilt_deg, double gap_m, double s
     CHECK(st.code == 0, "pose %g/%g/%g: %s", angle_deg, tilt_deg, gap_m, st.msg);
     if (st.code == 0) {
         const double b = brute_gap(&m);
-        printf("angle %5.1f tilt %5.1f gap %.4f: centre (%.6f, %.6f) brute-force gap %.6f\n", angle_deg, tilt_deg,
-               gap_m, m.magnet.center_m[0], m.magnet.center_m[1], b);
+        printf("angle %5.1f tilt %5.1f gap %.4f: centre (%.6f, %.6f) brute-force gap %.6f\n", angle_deg,
+               tilt_deg, gap_m, m.magnet.center_m[0], m.magnet.center_m[1], b);
         /* the sampled sphere over-estimates the distance by at most R (1 - cos(pi/n)) ~ 5e-7 m */
         CHECK(b >= gap_m - 1e-9 && b <= gap_m + 1e-6, "gap %g: brute force %g", gap_m, b);
         /* the centre lies on the theta_m ray */
-        const double cross = m.magnet.center_m[0] * cos(angle_deg * DEG) + m.magnet.center_m[1] * sin(angle_deg * DEG);
+        const double cross =
+            m.magnet.center_m[0] * cos(angle_deg * DEG) + m.magnet.center_m[1] * sin(angle_deg * DEG);
         CHECK_NEAR(cross, 0.0, 1e-14, "centre on the ray");
-        CHECK(m.min_clearance_m <= gap_m + 1e-12 && m.min_clearance_m > 0.0, "clearance %g", m.min_clearance_m);
+        CHECK(m.min_clearance_m <= gap_m + 1e-12 && m.min_clearance_m > 0.0, "clearance %g",
+              m.min_clearance_m);
     }
     cpd_model_destroy(&m);
 }
@@ -93,7 +95,8 @@ static void test_refused(void)
     cpd_model m;
     cpd_status st = cpd_model_create(&sc, &m);
     printf("refused: %s\n", st.msg);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "intersects"), "intersecting magnet refused: %s", st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "intersects"), "intersecting magnet refused: %s",
+          st.msg);
     cpd_model_destroy(&m);
 }
 

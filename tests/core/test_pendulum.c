@@ -8,7 +8,7 @@
 static cpd_pendulum paper(void)
 {
     const double m = 0.124, L = 0.115, R = 0.015;
-    cpd_pendulum p = {.I_kg_m2 = m * L * L + 0.4 * m * R * R, .c_kg_m2_s = 0.005, .mgL_Nm = m * 9.81 * L};
+    cpd_pendulum p = { .I_kg_m2 = m * L * L + 0.4 * m * R * R, .c_kg_m2_s = 0.005, .mgL_Nm = m * 9.81 * L };
     return p;
 }
 
@@ -62,7 +62,8 @@ static void test_order(void)
     const double T = 2.0, dt = 0.0025; /* asymptotic range: 4.7, 4.4, 4.2, 4.1 from dt = 0.04 down */
     const double a = run(dt, T, 1e-3), b = run(dt / 2, T, 1e-3), c = run(dt / 4, T, 1e-3);
     const double order = log(fabs(a - b) / fabs(b - c)) / log(2.0);
-    printf("observed order of the mechanical integrator: %.3f (dt %.3g, %.3g, %.3g)\n", order, dt, dt / 2, dt / 4);
+    printf("observed order of the mechanical integrator: %.3f (dt %.3g, %.3g, %.3g)\n", order, dt, dt / 2,
+           dt / 4);
     CHECK(order > 3.7 && order < 4.3, "RK4 order 4: got %g", order);
     /* at the run's dt the error is far below anything the trace shows */
     const double ref = run(1e-4, T, 1e-3), at1ms = run(1e-3, T, 1e-3);

@@ -65,12 +65,19 @@ static double balance_scale(const cpd_thermal_energy *e)
     return fabs(e->Q_in_J) + fabs(e->Q_conv_J) + fabs(e->Q_rad_J) + fabs(e->dE_J);
 }
 
-static const double *xyz(const sim *s, int i) { return s->g.pos0_m + 3 * i; }
+static const double *xyz(const sim *s, int i)
+{
+    return s->g.pos0_m + 3 * i;
+}
 
 static cpd_thermal_params bob_params(double dt, double h_ref, double T_ref, double eps)
 {
-    cpd_thermal_params p = {.rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = dt, .h_ref_W_m2K = h_ref,
-                            .T_ref_K = T_ref, .emissivity = eps};
+    cpd_thermal_params p = { .rho_cp_J_m3K = RHO_CP,
+                             .k_W_mK = K_BOB,
+                             .dt_s = dt,
+                             .h_ref_W_m2K = h_ref,
+                             .T_ref_K = T_ref,
+                             .emissivity = eps };
     return p;
 }
 
@@ -84,16 +91,17 @@ static void test_inputs(void)
         cpd_thermal_params p;
         const char *key;
     } bad[] = {
-        {{.rho_cp_J_m3K = RHO_CP, .k_W_mK = 0.0, .dt_s = 1e-3}, "bob.conductivity_W_mK"},
-        {{.rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = -1e-3}, "time.dt_s"},
-        {{.rho_cp_J_m3K = NAN, .k_W_mK = K_BOB, .dt_s = 1e-3}, "rho*cp"},
-        {{.rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .emissivity = -0.1}, "bob.emissivity"},
-        {{.rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .cg_max_iter = -2}, "cg_max_iter"},
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = 0.0, .dt_s = 1e-3 }, "bob.conductivity_W_mK" },
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = -1e-3 }, "time.dt_s" },
+        { { .rho_cp_J_m3K = NAN, .k_W_mK = K_BOB, .dt_s = 1e-3 }, "rho*cp" },
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .emissivity = -0.1 }, "bob.emissivity" },
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .cg_max_iter = -2 }, "cg_max_iter" },
     };
     for (size_t c = 0; c < sizeof bad / sizeof bad[0]; c++) {
         cpd_status st = cpd_thermal_create(&g, &bad[c].p, &th);
         CHECK(st.code == CPD_ERR_INPUT && th == NULL, "bad params %zu: code %d", c, st.code);
-        CHECK(strstr(st.msg, bad[c].key) != NULL, "bad params %zu: message names no %s: %s", c, bad[c].key, st.msg);
+        CHECK(strstr(st.msg, bad[c].key) != NULL, "bad params %zu: message names no %s: %s", c, bad[c].key,
+              st.msg);
     }
     cpd_thermal_params p = bob_params(1e-3, 10.0, 600.0, 0.8);
     cpd_status st = cpd_thermal_create(&g, &p, &th);
@@ -103,15 +111,13 @@ static void test_inputs(void)
     hbad[3] = -1.0;
     cpd_thermal_energy e;
     cpd_thermal_bc bcs[] = {
-        {.h_W_m2K = NULL, .T_inf_K = 300.0},
-        {.h_W_m2K = h, .q_in_W_m2 = -1.0, .T_inf_K = 300.0},
-        {.h_W_m2K = h, .T_inf_K = 0.0},
-        {.h_W_m2K = h, .T_inf_K = 300.0, .emissivity = NAN},
-        {.h_W_m2K = hbad, .T_inf_K = 300.0},
+        { .h_W_m2K = NULL, .T_inf_K = 300.0 }, { .h_W_m2K = h, .q_in_W_m2 = -1.0, .T_inf_K = 300.0 },
+        { .h_W_m2K = h, .T_inf_K = 0.0 },      { .h_W_m2K = h, .T_inf_K = 300.0, .emissivity = NAN },
+        { .h_W_m2K = hbad, .T_inf_K = 300.0 },
     };
     for (size_t c = 0; c < sizeof bcs / sizeof bcs[0]; c++)
-        CHECK(cpd_thermal_step(th, &bcs[c], T, T2, &e).code == CPD_ERR_INPUT, "bad surface condition %zu accepted",
-              c);
+        CHECK(cpd_thermal_step(th, &bcs[c], T, T2, &e).code == CPD_ERR_INPUT,
+              "bad surface condition %zu accepted", c);
     free(T), free(T2), free(h), free(hbad);
     cpd_thermal_destroy(th);
     cpd_grid_destroy(&g);
@@ -131,7 +137,7 @@ static void test_conservation(void)
         Tmin = fmin(Tmin, s.T[i]), Tmax = fmax(Tmax, s.T[i]);
     }
     const double E0 = cpd_thermal_stored_J(s.th, s.T, 0.0);
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .T_inf_K = 300.0, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .T_inf_K = 300.0, .picard_max = 1 };
     cpd_thermal_energy e;
     double worst_step = 0.0, below = 0.0, above = 0.0;
     for (int n = 0; n < 400; n++) { /* 20 s, about one conduction time R^2 / alpha */
@@ -142,8 +148,9 @@ static void test_conservation(void)
             below = fmax(below, Tmin - s.T[i]), above = fmax(above, s.T[i] - Tmax);
     }
     double E1 = cpd_thermal_stored_J(s.th, s.T, 0.0);
-    printf("conservation: stored heat drift %.2e of %.4g J over 400 steps, worst |dE|+|res| in a step %.2e J\n",
-           (E1 - E0) / E0, E0, worst_step);
+    printf(
+        "conservation: stored heat drift %.2e of %.4g J over 400 steps, worst |dE|+|res| in a step %.2e J\n",
+        (E1 - E0) / E0, E0, worst_step);
     CHECK(fabs(E1 - E0) <= 1e-13 * E0, "stored heat drifted by %g J of %g J", E1 - E0, E0);
     CHECK(worst_step <= 1e-13 * E0, "a step changed the stored heat by %g J", worst_step);
     CHECK(below <= 1e-9 && above <= 1e-9, "maximum principle: %g K below the initial min, %g K above the max",
@@ -152,7 +159,8 @@ static void test_conservation(void)
     double lo = 1e300, hi = -1e300;
     for (int i = 0; i < s.g.n; i++)
         lo = fmin(lo, s.T[i]), hi = fmax(hi, s.T[i]);
-    CHECK(hi - lo < 0.02 * (Tmax - Tmin), "no diffusion: spread %g K of %g K after 20 s", hi - lo, Tmax - Tmin);
+    CHECK(hi - lo < 0.02 * (Tmax - Tmin), "no diffusion: spread %g K of %g K after 20 s", hi - lo,
+          Tmax - Tmin);
     CHECK_NEAR(cpd_thermal_mean_K(s.th, s.T), E0 / (RHO_CP * 4.0 / 3.0 * M_PI * pow(R_BOB, 3)), 1e-10,
                "mean temperature = stored heat / (rho cp V)");
 
@@ -177,7 +185,7 @@ static void test_symmetry(void)
     const int n = s.g.n;
     for (int l = 0; l < s.g.nsurf; l++) /* a strongly non-uniform h */
         s.h[l] = 500.0 + 400.0 * xyz(&s, s.g.first_surface + l)[0] / R_BOB;
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .T_inf_K = 1e-6, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .T_inf_K = 1e-6, .picard_max = 1 };
     cpd_thermal_energy e;
     double *base = calloc((size_t)n, sizeof(double)), *M = calloc((size_t)n * n, sizeof(double));
     double *C = calloc((size_t)n, sizeof(double));
@@ -201,7 +209,8 @@ static void test_symmetry(void)
             asym = fmax(asym, fabs(M[(size_t)i * n + j] - M[(size_t)j * n + i]));
             neg = fmin(neg, M[(size_t)i * n + j]);
         }
-    printf("symmetry: max |M - M'| / max |M| = %.2e over %d nodes (CG up to %d iterations)\n", asym / big, n, maxcg);
+    printf("symmetry: max |M - M'| / max |M| = %.2e over %d nodes (CG up to %d iterations)\n", asym / big, n,
+           maxcg);
     CHECK(asym <= 1e-11 * big, "step map not symmetric: %g of %g", asym, big);
     CHECK(neg >= -1e-12 * big, "step map has a negative entry %g (not an M-matrix inverse)", neg);
     CHECK(maxcg >= 3, "CG converged in %d iterations: the test does not exercise it", maxcg);
@@ -219,7 +228,7 @@ static void test_heater(void)
         return;
     for (int i = 0; i < s.g.n; i++)
         s.T[i] = 300.0;
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .q_in_W_m2 = q, .T_inf_K = 300.0, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .q_in_W_m2 = q, .T_inf_K = 300.0, .picard_max = 1 };
     cpd_thermal_energy e;
     double worst = 0.0, worst_e = 0.0;
     for (int n = 0; n < 50; n++) {
@@ -229,16 +238,19 @@ static void test_heater(void)
         double dE = cpd_thermal_stored_J(s.th, s.T, 300.0) - E0;
         worst = fmax(worst, fabs(dE - dt * P) / (dt * P));
         worst_e = fmax(worst_e, fabs(e.Q_in_J - dt * P) / (dt * P) + fabs(e.dE_J - dt * P) / (dt * P));
-        CHECK(e.Q_conv_J == 0.0 && e.Q_rad_J == 0.0, "losses without h or emissivity: %g %g", e.Q_conv_J, e.Q_rad_J);
+        CHECK(e.Q_conv_J == 0.0 && e.Q_rad_J == 0.0, "losses without h or emissivity: %g %g", e.Q_conv_J,
+              e.Q_rad_J);
     }
-    printf("heater: stored heat per step vs dt P: worst relative %.2e (reported terms %.2e)\n", worst, worst_e);
+    printf("heater: stored heat per step vs dt P: worst relative %.2e (reported terms %.2e)\n", worst,
+           worst_e);
     CHECK(worst <= 1e-9, "stored heat rose by other than dt P: relative %g", worst);
     CHECK(worst_e <= 1e-9, "Q_in or dE differ from dt P: relative %g", worst_e);
     /* 50 steps: the mean rose by 50 dt P / (rho cp V) */
-    CHECK_NEAR(cpd_thermal_mean_K(s.th, s.T) - 300.0, 50 * dt * P / (RHO_CP * 4.0 / 3.0 * M_PI * pow(R_BOB, 3)),
-               1e-9, "mean temperature rise");
+    CHECK_NEAR(cpd_thermal_mean_K(s.th, s.T) - 300.0,
+               50 * dt * P / (RHO_CP * 4.0 / 3.0 * M_PI * pow(R_BOB, 3)), 1e-9, "mean temperature rise");
     /* the surface is warmer than the centre (heat flows in) */
-    CHECK(s.T[s.g.first_surface] > s.T[0] + 1e-3, "surface %g K, centre %g K", s.T[s.g.first_surface], s.T[0]);
+    CHECK(s.T[s.g.first_surface] > s.T[0] + 1e-3, "surface %g K, centre %g K", s.T[s.g.first_surface],
+          s.T[0]);
     sim_close(&s);
 }
 
@@ -283,7 +295,7 @@ static errs3 series_run(int nr, double Bi, double Fo, int nstep)
 {
     const double h = Bi * K_BOB / R_BOB, alpha = K_BOB / RHO_CP, dFo = Fo / nstep;
     const double Ti = 400.0, Tinf = 300.0;
-    errs3 err = {NAN, NAN, NAN, NAN};
+    errs3 err = { NAN, NAN, NAN, NAN };
     sim s;
     cpd_thermal_params p = bob_params(dFo * R_BOB * R_BOB / alpha, h, 300.0, 0.0);
     if (!sim_open(&s, nr, 3, 3, R_BOB, &p)) /* radial problem: the angles are exact */
@@ -292,7 +304,7 @@ static errs3 series_run(int nr, double Bi, double Fo, int nstep)
         s.T[i] = Ti;
     for (int l = 0; l < s.g.nsurf; l++)
         s.h[l] = h;
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .T_inf_K = Tinf, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .T_inf_K = Tinf, .picard_max = 1 };
     cpd_thermal_energy e;
     err.res = 0.0;
     for (int n = 0; n < nstep; n++) {
@@ -315,23 +327,25 @@ static void test_series(void)
     const int nstep = 300;
     double c, sf, m;
     series(Bi, Fo / nstep, nstep, &c, &sf, &m);
-    printf("series (Bi = %g, Fo = %g, %d steps): theta* centre %.6f surface %.6f mean %.6f\n", Bi, Fo, nstep, c, sf, m);
+    printf("series (Bi = %g, Fo = %g, %d steps): theta* centre %.6f surface %.6f mean %.6f\n", Bi, Fo, nstep,
+           c, sf, m);
     CHECK(c > sf + 0.1 && c < 0.8, "the profile is not far from uniform: centre %g surface %g", c, sf);
 
     /* observed order from nr - 1 = 8, 16, 32 */
     errs3 e[3];
-    const int nrs[3] = {9, 17, 33};
+    const int nrs[3] = { 9, 17, 33 };
     for (int q = 0; q < 3; q++)
         e[q] = series_run(nrs[q], Bi, Fo, nstep);
-    const char *names[3] = {"centre", "surface", "mean"};
+    const char *names[3] = { "centre", "surface", "mean" };
     for (int w = 0; w < 3; w++) {
         double a = w == 0 ? e[0].c : w == 1 ? e[0].s : e[0].m;
         double b = w == 0 ? e[1].c : w == 1 ? e[1].s : e[1].m;
         double d = w == 0 ? e[2].c : w == 1 ? e[2].s : e[2].m;
         double p1 = log2(fabs(a / b)), p2 = log2(fabs(b / d));
-        printf("series %-7s error nr=9 %+.3e, 17 %+.3e, 33 %+.3e; observed order %.3f, %.3f\n", names[w], a, b, d, p1,
-               p2);
-        CHECK(p1 >= 1.7 && p1 <= 2.3 && p2 >= 1.7 && p2 <= 2.3, "%s: observed order %g, %g", names[w], p1, p2);
+        printf("series %-7s error nr=9 %+.3e, 17 %+.3e, 33 %+.3e; observed order %.3f, %.3f\n", names[w], a,
+               b, d, p1, p2);
+        CHECK(p1 >= 1.7 && p1 <= 2.3 && p2 >= 1.7 && p2 <= 2.3, "%s: observed order %g, %g", names[w], p1,
+              p2);
         CHECK(fabs(d) < 1e-4, "%s: error %g at nr = 33", names[w], d);
     }
     for (int q = 0; q < 3; q++) /* large h, one linearization: Q_conv at T' is what is applied */
@@ -340,8 +354,8 @@ static void test_series(void)
     /* the table for choosing the mesh, and Richardson's estimate for the default
      * nr = 9 from nr = 17 (dr halves) */
     printf("series error (theta*, Bi = 1, Fo = 0.3) by mesh.nr:\n");
-    const int tab[] = {6, 8, 9, 10, 12, 14, 17, 28, 37};
-    errs3 e9 = {0, 0, 0, 0}, e17 = {0, 0, 0, 0};
+    const int tab[] = { 6, 8, 9, 10, 12, 14, 17, 28, 37 };
+    errs3 e9 = { 0, 0, 0, 0 }, e17 = { 0, 0, 0, 0 };
     for (size_t q = 0; q < sizeof tab / sizeof tab[0]; q++) {
         errs3 t = series_run(tab[q], Bi, Fo, nstep);
         printf("  nr=%2d  centre %+.3e  surface %+.3e  mean %+.3e\n", tab[q], t.c, t.s, t.m);
@@ -351,18 +365,31 @@ static void test_series(void)
             e17 = t;
     }
     /* second order: error(9) ~ (T9 - T17) * 4/3 = (e9 - e17) * 4/3 */
-    errs3 rich = {(e9.c - e17.c) * 4.0 / 3.0, (e9.s - e17.s) * 4.0 / 3.0, (e9.m - e17.m) * 4.0 / 3.0, 0.0};
-    printf("  nr=9 (default) Richardson estimate (from nr=17): centre %+.3e  surface %+.3e  mean %+.3e (true above)\n",
+    errs3 rich = { (e9.c - e17.c) * 4.0 / 3.0, (e9.s - e17.s) * 4.0 / 3.0, (e9.m - e17.m) * 4.0 / 3.0, 0.0 };
+    printf("  nr=9 (default) Richardson estimate (from nr=17): centre %+.3e  surface %+.3e  mean %+.3e (true "
+           "above)\n",
            rich.c, rich.s, rich.m);
     CHECK(fabs(rich.c - e9.c) < 0.05 * fabs(e9.c) && fabs(rich.m - e9.m) < 0.05 * fabs(e9.m),
           "Richardson misses the nr = 9 error: %g vs %g", rich.c, e9.c);
 }
 
 /* ---- decaying eigenmodes of the insulated sphere: the angular terms ---- */
-static double sj1(double x) { return sin(x) / (x * x) - cos(x) / x; }
-static double sj2(double x) { return (3.0 / (x * x) - 1.0) * sin(x) / x - 3.0 * cos(x) / (x * x); }
-static double sj1p(double x) { return sin(x) / x - 2.0 * sj1(x) / x; }
-static double sj2p(double x) { return sj1(x) - 3.0 * sj2(x) / x; }
+static double sj1(double x)
+{
+    return sin(x) / (x * x) - cos(x) / x;
+}
+static double sj2(double x)
+{
+    return (3.0 / (x * x) - 1.0) * sin(x) / x - 3.0 * cos(x) / (x * x);
+}
+static double sj1p(double x)
+{
+    return sin(x) / x - 2.0 * sj1(x) / x;
+}
+static double sj2p(double x)
+{
+    return sj1(x) - 3.0 * sj2(x) / x;
+}
 
 static double bisect(double (*f)(double), double a, double b)
 {
@@ -394,14 +421,14 @@ static double eigen_run(int mode, int nr, int ngamma, int nphi)
         const double *x = xyz(&s, i);
         double r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), f = 0.0;
         if (r > 0.0)
-            f = mode == 0 ? sj1(lam * r / R_BOB) * x[2] / r
+            f = mode == 0   ? sj1(lam * r / R_BOB) * x[2] / r
                 : mode == 1 ? sj1(lam * r / R_BOB) * x[0] / r
                             : sj2(lam * r / R_BOB) * (x[0] * x[0] - x[1] * x[1]) / (r * r);
         phi[i] = f;
         s.T[i] = 300.0 + 10.0 * f;
         c0 += s.g.volume_m3[i] * (s.T[i] - 300.0) * f;
     }
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .T_inf_K = 300.0, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .T_inf_K = 300.0, .picard_max = 1 };
     cpd_thermal_energy e;
     for (int n = 0; n < nstep; n++)
         if (sim_step(&s, &bc, &e))
@@ -416,13 +443,16 @@ static double eigen_run(int mode, int nr, int ngamma, int nphi)
 
 static void test_eigenmodes(void)
 {
-    const char *names[3] = {"j1 z", "j1 x", "j2 (x^2-y^2)"};
+    const char *names[3] = { "j1 z", "j1 x", "j2 (x^2-y^2)" };
     for (int mode = 0; mode < 3; mode++) {
-        double e1 = eigen_run(mode, 5, 7, 12), e2 = eigen_run(mode, 9, 13, 24), e3 = eigen_run(mode, 17, 25, 48);
+        double e1 = eigen_run(mode, 5, 7, 12), e2 = eigen_run(mode, 9, 13, 24),
+               e3 = eigen_run(mode, 17, 25, 48);
         double p1 = log2(fabs(e1 / e2)), p2 = log2(fabs(e2 / e3));
-        printf("eigenmode %-13s amplitude error (5,7,12) %+.3e, (9,13,24) %+.3e, (17,25,48) %+.3e; order %.3f, %.3f\n",
+        printf("eigenmode %-13s amplitude error (5,7,12) %+.3e, (9,13,24) %+.3e, (17,25,48) %+.3e; order "
+               "%.3f, %.3f\n",
                names[mode], e1, e2, e3, p1, p2);
-        CHECK(p1 >= 1.7 && p1 <= 2.3 && p2 >= 1.7 && p2 <= 2.3, "%s: observed order %g, %g", names[mode], p1, p2);
+        CHECK(p1 >= 1.7 && p1 <= 2.3 && p2 >= 1.7 && p2 <= 2.3, "%s: observed order %g, %g", names[mode], p1,
+              p2);
         CHECK(fabs(e2) < 0.03, "%s: amplitude error %g on (9,13,24)", names[mode], e2);
     }
 }
@@ -441,8 +471,8 @@ static void test_balance(void)
      * is the rounding of T' (ulp(630 K) ~ 1e-13 K against step changes ~1e-3 K): ~1e-12
      * of the terms; any inconsistency between the solved system and the bookkeeping is
      * of the order of the term it concerns, so 1e-9 separates the two by 1e3 each way. */
-    const double dts[2] = {1e-3, 0.5};
-    const int nsteps[2] = {200, 40};
+    const double dts[2] = { 1e-3, 0.5 };
+    const int nsteps[2] = { 200, 40 };
     for (int c = 0; c < 2; c++) {
         sim s;
         cpd_thermal_params p = bob_params(dts[c], 10.0, 631.0, 0.8);
@@ -451,8 +481,12 @@ static void test_balance(void)
         for (int i = 0; i < s.g.n; i++)
             s.T[i] = 631.0;
         set_h_absx(&s, 5.0, 40.0);
-        cpd_thermal_bc bc = {.h_W_m2K = s.h, .q_in_W_m2 = 50.0 / (4.0 * M_PI * R_BOB * R_BOB), .T_inf_K = 298.15,
-                             .emissivity = 0.8, .picard_max = 4, .picard_tol_K = 1e-9};
+        cpd_thermal_bc bc = { .h_W_m2K = s.h,
+                              .q_in_W_m2 = 50.0 / (4.0 * M_PI * R_BOB * R_BOB),
+                              .T_inf_K = 298.15,
+                              .emissivity = 0.8,
+                              .picard_max = 4,
+                              .picard_tol_K = 1e-9 };
         cpd_thermal_energy e;
         double worst = 0.0, sumQ = 0.0;
         int maxpic = 0, maxcg = 0;
@@ -463,10 +497,11 @@ static void test_balance(void)
             maxpic = e.picard_iterations > maxpic ? e.picard_iterations : maxpic;
             maxcg = e.cg_iterations > maxcg ? e.cg_iterations : maxcg;
             sumQ += e.Q_in_J - e.Q_conv_J - e.Q_rad_J;
-            CHECK(e.Q_in_J > 0.0 && e.Q_conv_J > 0.0 && e.Q_rad_J > 0.0, "step %d: signs of Q_in %g Q_conv %g Q_rad %g",
-                  n, e.Q_in_J, e.Q_conv_J, e.Q_rad_J);
+            CHECK(e.Q_in_J > 0.0 && e.Q_conv_J > 0.0 && e.Q_rad_J > 0.0,
+                  "step %d: signs of Q_in %g Q_conv %g Q_rad %g", n, e.Q_in_J, e.Q_conv_J, e.Q_rad_J);
         }
-        printf("balance dt=%g: worst |residual|/terms %.2e over %d steps, Picard up to %d, CG up to %d per step\n",
+        printf("balance dt=%g: worst |residual|/terms %.2e over %d steps, Picard up to %d, CG up to %d per "
+               "step\n",
                dts[c], worst, nsteps[c], maxpic, maxcg);
         CHECK(worst <= 1e-9, "dt %g: energy residual %g of the terms", dts[c], worst);
         if (c == 1)
@@ -494,8 +529,12 @@ static void test_symmetries(void)
     sim a, b;
     if (!sim_open(&a, nr, ng, nphi, R_BOB, &p) || !sim_open(&b, nr, ng, nphi, R_BOB, &p))
         return;
-    cpd_thermal_bc bca = {.h_W_m2K = a.h, .q_in_W_m2 = 2e4, .T_inf_K = 298.15, .emissivity = 0.8, .picard_max = 3,
-                          .picard_tol_K = 1e-12};
+    cpd_thermal_bc bca = { .h_W_m2K = a.h,
+                           .q_in_W_m2 = 2e4,
+                           .T_inf_K = 298.15,
+                           .emissivity = 0.8,
+                           .picard_max = 3,
+                           .picard_tol_K = 1e-12 };
     cpd_thermal_bc bcb = bca;
     bcb.h_W_m2K = b.h;
     const int ns = a.g.nsurf, i_s = nr - 1;
@@ -562,15 +601,18 @@ static void test_symmetries(void)
         for (int l = 0; l < a.g.nshell; l++)
             ang = fmax(ang, fabs(a.T[1 + (i - 1) * a.g.nshell + l] - ref));
     }
-    printf("symmetries: uniform h: largest angular variation in a shell %.1e K (surface-centre %.3e K)\n", ang,
-           a.T[a.g.first_surface] - a.T[0]);
+    printf("symmetries: uniform h: largest angular variation in a shell %.1e K (surface-centre %.3e K)\n",
+           ang, a.T[a.g.first_surface] - a.T[0]);
     CHECK(ang <= 1e-10, "uniform h: angular variation %g K", ang);
     sim_close(&a);
     sim_close(&b);
 }
 
 /* ---- radiation only against the lumped ODE; converged Picard applies T^4 ---- */
-static double lumped_rhs(double T, double a, double Tinf) { return -a * (T * T * T * T - pow(Tinf, 4)); }
+static double lumped_rhs(double T, double a, double Tinf)
+{
+    return -a * (T * T * T * T - pow(Tinf, 4));
+}
 
 static void test_radiation(void)
 {
@@ -581,13 +623,14 @@ static void test_radiation(void)
     const double dt = 0.05, tend = 200.0;
     const int nstep = (int)(tend / dt + 0.5);
     sim s;
-    cpd_thermal_params p = {.rho_cp_J_m3K = rc, .k_W_mK = k, .dt_s = dt, .h_ref_W_m2K = 0.0, .T_ref_K = 700.0,
-                            .emissivity = eps};
+    cpd_thermal_params p = {
+        .rho_cp_J_m3K = rc, .k_W_mK = k, .dt_s = dt, .h_ref_W_m2K = 0.0, .T_ref_K = 700.0, .emissivity = eps
+    };
     if (!sim_open(&s, 5, 7, 8, R, &p))
         return;
     for (int i = 0; i < s.g.n; i++)
         s.T[i] = T0;
-    cpd_thermal_bc bc = {.h_W_m2K = s.h, .T_inf_K = Tinf, .emissivity = eps, .picard_max = 1};
+    cpd_thermal_bc bc = { .h_W_m2K = s.h, .T_inf_K = Tinf, .emissivity = eps, .picard_max = 1 };
     cpd_thermal_energy e;
     double worst = 0.0;
     for (int n = 0; n < nstep; n++) {
@@ -632,15 +675,18 @@ static void test_radiation(void)
         double q4 = 0.0;
         for (int l = 0; l < s.g.nsurf; l++)
             q4 += s.g.area_m2[l] * eps * CPD_SIGMA_SB * (pow(s.T[s.g.first_surface + l], 4) - pow(Tinf, 4));
-        printf("radiation: dt = 20 s converged in %d Picard iterations; Q_rad %.10g J vs quartic at T' %.10g J\n",
+        printf("radiation: dt = 20 s converged in %d Picard iterations; Q_rad %.10g J vs quartic at T' %.10g "
+               "J\n",
                e.picard_iterations, e.Q_rad_J, p.dt_s * q4);
-        CHECK(e.picard_iterations >= 3 && e.picard_iterations < 30, "Picard iterations %d", e.picard_iterations);
-        CHECK(fabs(e.Q_rad_J - p.dt_s * q4) <= 1e-9 * e.Q_rad_J, "converged Q_rad %g vs quartic %g", e.Q_rad_J,
-              p.dt_s * q4);
+        CHECK(e.picard_iterations >= 3 && e.picard_iterations < 30, "Picard iterations %d",
+              e.picard_iterations);
+        CHECK(fabs(e.Q_rad_J - p.dt_s * q4) <= 1e-9 * e.Q_rad_J, "converged Q_rad %g vs quartic %g",
+              e.Q_rad_J, p.dt_s * q4);
         /* lumped backward Euler: T1 = T0 - dt a (T1^4 - Tinf^4), by Newton */
         double T1 = T0;
         for (int it = 0; it < 50; it++)
-            T1 -= (T1 - T0 + p.dt_s * a * (pow(T1, 4) - pow(Tinf, 4))) / (1.0 + 4.0 * p.dt_s * a * pow(T1, 3));
+            T1 -=
+                (T1 - T0 + p.dt_s * a * (pow(T1, 4) - pow(Tinf, 4))) / (1.0 + 4.0 * p.dt_s * a * pow(T1, 3));
         CHECK_NEAR(cpd_thermal_mean_K(s.th, s.T), T1, 0.02, "one converged step vs lumped backward Euler");
     }
     sim_close(&s);

@@ -17,8 +17,13 @@ static void compare(int nr, int ng, int nphi, double dt)
     CHECK(st.code == 0, "grid: %s", st.msg);
     if (st.code)
         return;
-    const cpd_thermal_params p = {.rho_cp_J_m3K = 8765.0 * 555.0, .k_W_mK = 65.0, .dt_s = dt,
-                                  .h_ref_W_m2K = 10.0, .T_ref_K = 631.0, .emissivity = 0.8, .cg_rtol = 1e-13};
+    const cpd_thermal_params p = { .rho_cp_J_m3K = 8765.0 * 555.0,
+                                   .k_W_mK = 65.0,
+                                   .dt_s = dt,
+                                   .h_ref_W_m2K = 10.0,
+                                   .T_ref_K = 631.0,
+                                   .emissivity = 0.8,
+                                   .cg_rtol = 1e-13 };
     double *h = malloc(sizeof(double) * g.nsurf), *T0 = malloc(sizeof(double) * g.n);
     double *T1 = malloc(sizeof(double) * g.n), *T2 = malloc(sizeof(double) * g.n);
     for (int q = 0; q < g.nsurf; q++) {
@@ -29,8 +34,12 @@ static void compare(int nr, int ng, int nphi, double dt)
         const double *x = g.pos0_m + 3 * i;
         T0[i] = 600.0 + 2000.0 * x[0] * x[1] + 300.0 * x[2]; /* non-uniform start */
     }
-    const cpd_thermal_bc bc = {.h_W_m2K = h, .q_in_W_m2 = 17683.9, .T_inf_K = 298.15, .emissivity = 0.8,
-                               .picard_max = 1, .picard_tol_K = 1e-6};
+    const cpd_thermal_bc bc = { .h_W_m2K = h,
+                                .q_in_W_m2 = 17683.9,
+                                .T_inf_K = 298.15,
+                                .emissivity = 0.8,
+                                .picard_max = 1,
+                                .picard_tol_K = 1e-6 };
     cpd_thermal *th = NULL;
     st = cpd_thermal_create(&g, &p, &th);
     CHECK(st.code == 0, "create: %s", st.msg);

@@ -16,11 +16,20 @@
 #define W 1200
 #define H 800
 
-static const uint8_t *px(const uint8_t *img, int x, int y) { return img + ((size_t)y * W + (size_t)x) * 4; }
+static const uint8_t *px(const uint8_t *img, int x, int y)
+{
+    return img + ((size_t)y * W + (size_t)x) * 4;
+}
 
-static int is_rgb(const uint8_t *p, const uint8_t c[3]) { return p[0] == c[0] && p[1] == c[1] && p[2] == c[2]; }
+static int is_rgb(const uint8_t *p, const uint8_t c[3])
+{
+    return p[0] == c[0] && p[1] == c[1] && p[2] == c[2];
+}
 
-static int is_white(const uint8_t *p) { return p[0] == 255 && p[1] == 255 && p[2] == 255 && p[3] == 255; }
+static int is_white(const uint8_t *p)
+{
+    return p[0] == 255 && p[1] == 255 && p[2] == 255 && p[3] == 255;
+}
 
 static double map_x(const cpdio_plot_area *A, double x)
 {
@@ -36,12 +45,13 @@ static void test_ticks(void)
 {
     double t[64], step;
     int n = cpdio_plot_ticks(25.0, 365.0, 8, t, 64, &step);
-    CHECK(step == 50.0 && n == 7 && t[0] == 50.0 && t[6] == 350.0, "25..365: step %g, %d ticks %g..%g", step, n, t[0],
-          t[n - 1]);
+    CHECK(step == 50.0 && n == 7 && t[0] == 50.0 && t[6] == 350.0, "25..365: step %g, %d ticks %g..%g", step,
+          n, t[0], t[n - 1]);
     n = cpdio_plot_ticks(-10.0, 70.0, 8, t, 64, &step);
     CHECK(step == 10.0 && n == 9 && t[0] == -10.0 && t[8] == 70.0, "-10..70: step %g, %d ticks", step, n);
     n = cpdio_plot_ticks(-0.2, 0.26, 7, t, 64, &step);
-    CHECK(fabs(step - 0.05) < 1e-15 && n == 10 && t[4] == 0.0, "-0.2..0.26: step %g, %d ticks, t[4] %g", step, n, t[4]);
+    CHECK(fabs(step - 0.05) < 1e-15 && n == 10 && t[4] == 0.0, "-0.2..0.26: step %g, %d ticks, t[4] %g", step,
+          n, t[4]);
     n = cpdio_plot_ticks(0.0, 7.3, 7, t, 64, &step);
     CHECK(step == 1.0 && n == 8 && t[7] == 7.0, "0..7.3: step %g, %d ticks", step, n);
     n = cpdio_plot_ticks(0.0, 10.0, 4, t, 64, &step);
@@ -60,10 +70,10 @@ int main(void)
     double x[11], y1[11], y2[11];
     for (int i = 0; i <= 10; i++)
         x[i] = i, y1[i] = 2.5, y2[i] = 7.5;
-    cpdio_plot_series se[2] = {{x, y1, 11, NULL}, {x, y2, 11, NULL}};
-    cpdio_plot_ref ref = {1, 5.0, NULL};
-    cpdio_plot_panel pn = {"y (m)", se, 2, &ref, 1, 1, 0.0, 10.0, 0};
-    cpdio_plot_figure fig = {W, H, "title", "x (s)", &pn, 1, 0, 0.0, 0.0, NULL};
+    cpdio_plot_series se[2] = { { x, y1, 11, NULL }, { x, y2, 11, NULL } };
+    cpdio_plot_ref ref = { 1, 5.0, NULL };
+    cpdio_plot_panel pn = { "y (m)", se, 2, &ref, 1, 1, 0.0, 10.0, 0 };
+    cpdio_plot_figure fig = { W, H, "title", "x (s)", &pn, 1, 0, 0.0, 0.0, NULL };
 
     uint8_t *a = malloc((size_t)W * H * 4), *b = malloc((size_t)W * H * 4);
     cpdio_plot_layout L;
@@ -76,8 +86,8 @@ int main(void)
     const cpdio_plot_area *A = &L.panel[0];
     CHECK(L.npanels == 1 && A->x0 > 50 && A->x1 < W - 10 && A->y0 > 20 && A->y1 < H - 50 && A->y_min == 0.0 &&
               A->y_max == 10.0 && A->x_min == 0.0 && A->x_max == 10.0,
-          "layout %d..%d x %d..%d, x %g..%g, y %g..%g", A->x0, A->x1, A->y0, A->y1, A->x_min, A->x_max, A->y_min,
-          A->y_max);
+          "layout %d..%d x %d..%d, x %g..%g, y %g..%g", A->x0, A->x1, A->y0, A->y1, A->x_min, A->x_max,
+          A->y_min, A->y_max);
 
     /* each series' predicted row is exactly its colour (2 px line: the row holding the
      * mapped y is fully covered); 3 rows away is white; column at x = 3.5 (no grid line) */
@@ -87,10 +97,10 @@ int main(void)
         cpdio_plot_color(s, c);
         const double yv = s ? 7.5 : 2.5;
         const int row = (int)floor(map_y(A, yv));
-        CHECK(is_rgb(px(a, col, row), c), "series %d at y %g: row %d col %d is %d,%d,%d, want %d,%d,%d", s, yv, row,
-              col, px(a, col, row)[0], px(a, col, row)[1], px(a, col, row)[2], c[0], c[1], c[2]);
-        CHECK(is_white(px(a, col, row - 3)) && is_white(px(a, col, row + 3)), "series %d: rows %d and %d not white", s,
-              row - 3, row + 3);
+        CHECK(is_rgb(px(a, col, row), c), "series %d at y %g: row %d col %d is %d,%d,%d, want %d,%d,%d", s,
+              yv, row, col, px(a, col, row)[0], px(a, col, row)[1], px(a, col, row)[2], c[0], c[1], c[2]);
+        CHECK(is_white(px(a, col, row - 3)) && is_white(px(a, col, row + 3)),
+              "series %d: rows %d and %d not white", s, row - 3, row + 3);
         /* and nowhere else in that column is this colour exactly */
         int other = 0;
         for (int j = A->y0; j < A->y1; j++)
@@ -130,8 +140,8 @@ int main(void)
     uint8_t *rd = NULL;
     int rw = 0, rh = 0;
     st = cpdio_png_read(path, &rd, &rw, &rh);
-    CHECK(st.code == 0 && rw == W && rh == H && memcmp(rd, a, (size_t)W * H * 4) == 0, "PNG read back: %s %dx%d",
-          st.msg, rw, rh);
+    CHECK(st.code == 0 && rw == W && rh == H && memcmp(rd, a, (size_t)W * H * 4) == 0,
+          "PNG read back: %s %dx%d", st.msg, rw, rh);
     free(rd);
 
     /* auto range: data 0..10 plus 5 % */
@@ -141,7 +151,7 @@ int main(void)
     double yr[11];
     for (int i = 0; i <= 10; i++)
         yr[i] = i;
-    cpdio_plot_series ramp = {x, yr, 11, "ramp"};
+    cpdio_plot_series ramp = { x, yr, 11, "ramp" };
     auto_pn.series = &ramp, auto_pn.nseries = 1;
     fig.panels = &auto_pn;
     st = cpdio_plot_draw(&fig, b, &L);
@@ -149,28 +159,29 @@ int main(void)
           "auto y range %g..%g (%s)", L.panel[0].y_min, L.panel[0].y_max, st.msg);
 
     /* errors */
-    cpdio_plot_series bad = {x, y1, 0, "empty"};
+    cpdio_plot_series bad = { x, y1, 0, "empty" };
     auto_pn.series = &bad;
     st = cpdio_plot_draw(&fig, b, NULL);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "no data"), "empty series: %d %s", st.code, st.msg);
     double ynan[11];
     memcpy(ynan, y1, sizeof ynan);
     ynan[4] = NAN;
-    bad = (cpdio_plot_series){x, ynan, 11, "nan"};
+    bad = (cpdio_plot_series){ x, ynan, 11, "nan" };
     st = cpdio_plot_draw(&fig, b, NULL);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "point 5") && strstr(st.msg, "not finite"), "NaN: %d %s", st.code,
-          st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "point 5") && strstr(st.msg, "not finite"), "NaN: %d %s",
+          st.code, st.msg);
     ynan[4] = INFINITY;
     st = cpdio_plot_draw(&fig, b, NULL);
     CHECK(st.code == CPD_ERR_INPUT, "inf: %d %s", st.code, st.msg);
-    double xs[3] = {2.0, 2.0, 2.0};
-    bad = (cpdio_plot_series){xs, y1, 3, "one x"};
+    double xs[3] = { 2.0, 2.0, 2.0 };
+    bad = (cpdio_plot_series){ xs, y1, 3, "one x" };
     st = cpdio_plot_draw(&fig, b, NULL);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "zero x range"), "single x: %d %s", st.code, st.msg);
     auto_pn.series = &ramp;
     auto_pn.y_fixed = 1, auto_pn.y_min = 3.0, auto_pn.y_max = 3.0;
     st = cpdio_plot_draw(&fig, b, NULL);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "y range"), "zero fixed y range: %d %s", st.code, st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "y range"), "zero fixed y range: %d %s", st.code,
+          st.msg);
     auto_pn.y_fixed = 0;
     auto_pn.nseries = 0;
     st = cpdio_plot_draw(&fig, b, NULL);
@@ -184,8 +195,8 @@ int main(void)
     fig.width_px = W;
     fig.font_path = "/nonexistent/font.ttf";
     st = cpdio_plot_draw(&fig, b, NULL);
-    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: %d %s", st.code,
-          st.msg);
+    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: %d %s",
+          st.code, st.msg);
     snprintf(path, sizeof path, "%s/never.png", CPD_TEST_TMP);
     remove(path);
     fig.font_path = NULL;

@@ -149,8 +149,8 @@ static int contains(const uint8_t *b, size_t n, const char *s)
 
 static void test_roundtrip(void)
 {
-    const int sizes[][2] = {{1, 1}, {17, 5}, {64, 48}, {3, 200}};
-    const int levels[] = {0, 1, 6, 9, -1};
+    const int sizes[][2] = { { 1, 1 }, { 17, 5 }, { 64, 48 }, { 3, 200 } };
+    const int levels[] = { 0, 1, 6, 9, -1 };
     long mismatched = 0, files = 0;
     for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++)
         for (size_t li = 0; li < sizeof levels / sizeof levels[0]; li++)
@@ -158,7 +158,7 @@ static void test_roundtrip(void)
                 for (int kind = 0; kind < 2; kind++) {
                     int w = sizes[si][0], h = sizes[si][1];
                     uint8_t *img = kind ? smooth_rgba(w, h) : random_rgba(w, h, si * 100 + li * 10 + f);
-                    cpdio_png_opts o = {.level = levels[li], .filter = f};
+                    cpdio_png_opts o = { .level = levels[li], .filter = f };
                     const char *p = tpath("rt.png");
                     cpd_status st = cpdio_png_write(p, img, w, h, &o);
                     CHECK(st.code == CPD_OK, "write %dx%d level %d filter %d: %s", w, h, o.level, f, st.msg);
@@ -179,13 +179,13 @@ static void test_roundtrip(void)
 
     /* NULL options = level 1, UP: same bytes as spelled out */
     uint8_t *img = smooth_rgba(50, 40);
-    cpdio_png_opts def = {.level = 1, .filter = 1};
+    cpdio_png_opts def = { .level = 1, .filter = 1 };
     CHECK(cpdio_png_write(tpath("def_null.png"), img, 50, 40, NULL).code == CPD_OK, "write NULL opts");
     CHECK(cpdio_png_write(tpath("def_expl.png"), img, 50, 40, &def).code == CPD_OK, "write explicit opts");
     size_t na, nb;
     uint8_t *a = slurp(tpath("def_null.png"), &na), *b = slurp(tpath("def_expl.png"), &nb);
-    CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "NULL opts differ from level 1 / UP (%zu vs %zu bytes)", na,
-          nb);
+    CHECK(a && b && na == nb && memcmp(a, b, na) == 0,
+          "NULL opts differ from level 1 / UP (%zu vs %zu bytes)", na, nb);
     free(a);
     free(b);
     free(img);
@@ -197,12 +197,13 @@ static void test_bytes(void)
 {
     const int w = 160, h = 90;
     uint8_t *img = smooth_rgba(w, h);
-    cpdio_png_opts o = {.level = 6, .filter = 2};
+    cpdio_png_opts o = { .level = 6, .filter = 2 };
     CHECK(cpdio_png_write(tpath("d1.png"), img, w, h, &o).code == CPD_OK, "write d1");
     CHECK(cpdio_png_write(tpath("d2.png"), img, w, h, &o).code == CPD_OK, "write d2");
     size_t n1, n2;
     uint8_t *b1 = slurp(tpath("d1.png"), &n1), *b2 = slurp(tpath("d2.png"), &n2);
-    CHECK(b1 && b2 && n1 == n2 && memcmp(b1, b2, n1) == 0, "same input gave different bytes (%zu, %zu)", n1, n2);
+    CHECK(b1 && b2 && n1 == n2 && memcmp(b1, b2, n1) == 0, "same input gave different bytes (%zu, %zu)", n1,
+          n2);
     if (b1 && n1 > 33) {
         /* IHDR right after the signature: bit depth 8, colour type 6 (RGBA) */
         CHECK(memcmp(b1 + 12, "IHDR", 4) == 0, "IHDR not first");
@@ -215,10 +216,10 @@ static void test_bytes(void)
 
     /* the level and the filter reach zlib/libpng: sizes must differ accordingly */
     size_t sz[4];
-    const cpdio_png_opts cases[4] = {{.level = 0, .filter = 0},
-                                     {.level = 1, .filter = 0},
-                                     {.level = 1, .filter = 1},
-                                     {.level = 9, .filter = 0}};
+    const cpdio_png_opts cases[4] = { { .level = 0, .filter = 0 },
+                                      { .level = 1, .filter = 0 },
+                                      { .level = 1, .filter = 1 },
+                                      { .level = 9, .filter = 0 } };
     for (int i = 0; i < 4; i++) {
         CHECK(cpdio_png_write(tpath("lv.png"), img, w, h, &cases[i]).code == CPD_OK, "write case %d", i);
         free(slurp(tpath("lv.png"), &sz[i]));
@@ -233,9 +234,11 @@ static void test_bytes(void)
     CHECK(sz[2] != sz[1], "filter UP gave the same size as NONE (%zu)", sz[2]);
 
     /* bad arguments */
-    cpdio_png_opts bad_level = {.level = 10, .filter = 1}, bad_filter = {.level = 1, .filter = 3};
-    CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_level).code == CPD_ERR_INPUT, "level 10 accepted");
-    CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_filter).code == CPD_ERR_INPUT, "filter 3 accepted");
+    cpdio_png_opts bad_level = { .level = 10, .filter = 1 }, bad_filter = { .level = 1, .filter = 3 };
+    CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_level).code == CPD_ERR_INPUT,
+          "level 10 accepted");
+    CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_filter).code == CPD_ERR_INPUT,
+          "filter 3 accepted");
     CHECK(cpdio_png_write(tpath("bad.png"), img, 0, h, NULL).code == CPD_ERR_INPUT, "width 0 accepted");
     CHECK(cpdio_png_write(tpath("bad.png"), img, w, -1, NULL).code == CPD_ERR_INPUT, "height -1 accepted");
     CHECK(cpdio_png_write(NULL, img, w, h, NULL).code == CPD_ERR_INPUT, "NULL path accepted");
@@ -306,14 +309,16 @@ static void test_read_formats(void)
         memset(want + 4 * i, raw[i], 3);
         want[4 * i + 3] = 255;
     }
-    raw_png(tpath("g8.png"), W, H, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, W, NULL, 0, NULL, 0, NULL);
+    raw_png(tpath("g8.png"), W, H, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, W, NULL, 0, NULL, 0,
+            NULL);
     read_and_compare("gray8", tpath("g8.png"), W, H, want);
 
     /* gray 8 with a tRNS key: that gray level becomes transparent */
-    png_color_16 key = {.gray = 14};
+    png_color_16 key = { .gray = 14 };
     for (int i = 0; i < W * H; i++)
         want[4 * i + 3] = raw[i] == 14 ? 0 : 255;
-    raw_png(tpath("g8t.png"), W, H, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, W, NULL, 0, NULL, 0, &key);
+    raw_png(tpath("g8t.png"), W, H, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, W, NULL, 0, NULL, 0,
+            &key);
     read_and_compare("gray8+tRNS", tpath("g8t.png"), W, H, want);
 
     /* gray 1 bit, packed MSB first: 1 -> 255 */
@@ -327,7 +332,8 @@ static void test_read_formats(void)
             q[0] = q[1] = q[2] = bit ? 255 : 0;
             q[3] = 255;
         }
-    raw_png(tpath("g1.png"), W, H, 1, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, 1, NULL, 0, NULL, 0, NULL);
+    raw_png(tpath("g1.png"), W, H, 1, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, raw, 1, NULL, 0, NULL, 0,
+            NULL);
     read_and_compare("gray1", tpath("g1.png"), W, H, want);
 
     /* gray + alpha 8 */
@@ -337,13 +343,13 @@ static void test_read_formats(void)
         memset(want + 4 * i, raw[2 * i], 3);
         want[4 * i + 3] = raw[2 * i + 1];
     }
-    raw_png(tpath("ga8.png"), W, H, 8, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_INTERLACE_NONE, raw, 2 * W, NULL, 0, NULL, 0,
-            NULL);
+    raw_png(tpath("ga8.png"), W, H, 8, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_INTERLACE_NONE, raw, 2 * W, NULL, 0,
+            NULL, 0, NULL);
     read_and_compare("gray+alpha8", tpath("ga8.png"), W, H, want);
 
     /* palette 8 bit with tRNS for the first two entries */
-    const png_color pal[3] = {{10, 20, 30}, {200, 100, 50}, {1, 254, 127}};
-    const uint8_t trns[2] = {0, 128};
+    const png_color pal[3] = { { 10, 20, 30 }, { 200, 100, 50 }, { 1, 254, 127 } };
+    const uint8_t trns[2] = { 0, 128 };
     for (int i = 0; i < W * H; i++) {
         int k = (i * 5) % 3;
         raw[i] = (uint8_t)k;
@@ -353,7 +359,8 @@ static void test_read_formats(void)
         q[2] = pal[k].blue;
         q[3] = k < 2 ? trns[k] : 255;
     }
-    raw_png(tpath("pal.png"), W, H, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, raw, W, pal, 3, trns, 2, NULL);
+    raw_png(tpath("pal.png"), W, H, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, raw, W, pal, 3, trns, 2,
+            NULL);
     read_and_compare("palette+tRNS", tpath("pal.png"), W, H, want);
 
     /* RGB 8, Adam7 interlaced (7x5: every pass partly empty) */
@@ -362,12 +369,14 @@ static void test_read_formats(void)
             raw[3 * i + c] = want[4 * i + c] = (uint8_t)(i * 11 + c * 70);
         want[4 * i + 3] = 255;
     }
-    raw_png(tpath("rgb_il.png"), W, H, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_ADAM7, raw, 3 * W, NULL, 0, NULL, 0,
-            NULL);
+    raw_png(tpath("rgb_il.png"), W, H, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_ADAM7, raw, 3 * W, NULL, 0, NULL,
+            0, NULL);
     read_and_compare("rgb8 interlaced", tpath("rgb_il.png"), W, H, want);
 
     /* RGBA 16: scaled to 8 bits with rounding, |error| <= 0.5 of an 8-bit step */
-    const uint16_t vals[] = {0, 0x00FF, 0x0080, 0x7F80, 0x8080, 0xFFFF, 0x1234, 0xABCD, 0x0101 * 77, 0x807F};
+    const uint16_t vals[] = {
+        0, 0x00FF, 0x0080, 0x7F80, 0x8080, 0xFFFF, 0x1234, 0xABCD, 0x0101 * 77, 0x807F
+    };
     const int nv = sizeof vals / sizeof vals[0];
     for (int i = 0; i < W * H; i++)
         for (int c = 0; c < 4; c++) {
@@ -375,8 +384,8 @@ static void test_read_formats(void)
             raw[8 * i + 2 * c] = (uint8_t)(v >> 8);
             raw[8 * i + 2 * c + 1] = (uint8_t)(v & 0xff);
         }
-    raw_png(tpath("rgba16.png"), W, H, 16, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, raw, 8 * W, NULL, 0, NULL,
-            0, NULL);
+    raw_png(tpath("rgba16.png"), W, H, 16, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, raw, 8 * W, NULL, 0,
+            NULL, 0, NULL);
     uint8_t *got = NULL;
     int gw = 0, gh = 0;
     cpd_status st = cpdio_png_read(tpath("rgba16.png"), &got, &gw, &gh);
@@ -401,7 +410,8 @@ static void test_read_errors(void)
     int w = -1, h = -1;
     cpd_status st = cpdio_png_read(tpath("missing.png"), &px, &w, &h);
     CHECK(st.code == CPD_ERR_RUNTIME, "missing file: code %d", st.code);
-    CHECK(strstr(st.msg, "missing.png") && strstr(st.msg, "No such file"), "missing file message: %s", st.msg);
+    CHECK(strstr(st.msg, "missing.png") && strstr(st.msg, "No such file"), "missing file message: %s",
+          st.msg);
     CHECK(px == NULL && w == 0 && h == 0, "outputs not cleared on failure");
 
     const char text[] = "this is not a PNG file, just text\n";
@@ -417,7 +427,7 @@ static void test_read_errors(void)
     cpdio_png_write(tpath("good.png"), img, 40, 30, NULL);
     size_t n;
     uint8_t *bytes = slurp(tpath("good.png"), &n);
-    const size_t cuts[] = {8, 20, 40, n / 2, n - 12, n - 1};
+    const size_t cuts[] = { 8, 20, 40, n / 2, n - 12, n - 1 };
     for (size_t i = 0; bytes && i < sizeof cuts / sizeof cuts[0]; i++) {
         spit(tpath("cut.png"), bytes, cuts[i]);
         px = NULL;
@@ -483,17 +493,18 @@ static void test_file_size_limit(void)
         const uint8_t *px;
         int w;
         rlim_t limit;
-    } cases[2] = {{"full disk (in encoder)", noise, 128, 4096}, {"full disk (at fflush)", small, 8, nsmall - 1}};
+    } cases[2] = { { "full disk (in encoder)", noise, 128, 4096 },
+                   { "full disk (at fflush)", small, 8, nsmall - 1 } };
     for (int i = 0; i < 2; i++) {
-        struct rlimit lim = {.rlim_cur = cases[i].limit, .rlim_max = old.rlim_max};
+        struct rlimit lim = { .rlim_cur = cases[i].limit, .rlim_max = old.rlim_max };
         if (setrlimit(RLIMIT_FSIZE, &lim) != 0) {
             printf("file size limit: setrlimit failed, part skipped\n");
             break;
         }
         cpd_status st = cpdio_png_write(dst, cases[i].px, cases[i].w, cases[i].w, NULL);
         setrlimit(RLIMIT_FSIZE, &old);
-        CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "File too large"), "%s: %d %s", cases[i].what, st.code,
-              st.msg);
+        CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "File too large"), "%s: %d %s", cases[i].what,
+              st.code, st.msg);
         printf("%s: %s\n", cases[i].what, st.msg);
         size_t nafter;
         uint8_t *after = slurp(dst, &nafter);
@@ -554,7 +565,7 @@ static uint8_t *frame_pixels(int w, int h, int k)
 static void test_queue(void)
 {
     const int w = 40, h = 30, nframes = 9;
-    const int depths[] = {1, 2, 0};
+    const int depths[] = { 1, 2, 0 };
     for (int di = 0; di < 3; di++) {
         cpdio_png_queue *q = NULL;
         cpd_status st = cpdio_png_queue_create(w, h, depths[di], NULL, &q);
@@ -596,13 +607,14 @@ static void test_queue(void)
         free(b);
         free(last);
         CHECK(count_temporaries(tmpdir) == 0, "temporaries left by the queue");
-        printf("queue depth %d: %d frames + %d same-path frames, %ld wrong\n", depths[di], nframes, nframes, bad);
+        printf("queue depth %d: %d frames + %d same-path frames, %ld wrong\n", depths[di], nframes, nframes,
+               bad);
     }
 
     /* a bad path in the middle: finish reports it, frames before it are written,
      * frames after it are not */
     cpdio_png_queue *q = NULL;
-    cpdio_png_opts o = {.level = 3, .filter = 2};
+    cpdio_png_opts o = { .level = 3, .filter = 2 };
     CHECK(cpdio_png_queue_create(w, h, 2, &o, &q).code == CPD_OK, "create");
     char bad_path[1100];
     snprintf(bad_path, sizeof bad_path, "%s/no_such_dir/f2.png", tmpdir);
@@ -616,7 +628,8 @@ static void test_queue(void)
         free(px);
     }
     cpd_status st = q ? cpdio_png_queue_finish(q) : cpd_error(CPD_ERR_RUNTIME, "no queue");
-    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "no_such_dir/f2.png"), "finish: %d %s", st.code, st.msg);
+    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "no_such_dir/f2.png"), "finish: %d %s", st.code,
+          st.msg);
     printf("queue with a bad path: %s\n", st.msg);
     CHECK(exists(tpath("e_0.png")) && exists(tpath("e_1.png")), "frames before the failure missing");
     CHECK(!exists(tpath("e_3.png")) && !exists(tpath("e_4.png")) && !exists(tpath("e_5.png")),
@@ -625,7 +638,7 @@ static void test_queue(void)
 
     CHECK(cpdio_png_queue_finish(NULL).code != CPD_OK, "finish(NULL) ok");
     CHECK(cpdio_png_queue_create(0, 5, 2, NULL, &q).code == CPD_ERR_INPUT && q == NULL, "width 0 accepted");
-    cpdio_png_opts bad = {.level = 12, .filter = 1};
+    cpdio_png_opts bad = { .level = 12, .filter = 1 };
     CHECK(cpdio_png_queue_create(4, 5, 2, &bad, &q).code == CPD_ERR_INPUT && q == NULL, "level 12 accepted");
 }
 
@@ -641,13 +654,14 @@ static void test_diff_api(void)
     cpd_status st = cpdio_diff(a, b, w, h, NULL, &r, img);
     CHECK(st.code == CPD_OK && r.match == 1 && r.differing == 0 && r.total == n && r.max_channel_diff == 0 &&
               isinf(r.psnr_db) && r.psnr_db > 0,
-          "identical: match %d differing %ld max %d psnr %g", r.match, r.differing, r.max_channel_diff, r.psnr_db);
+          "identical: match %d differing %ld max %d psnr %g", r.match, r.differing, r.max_channel_diff,
+          r.psnr_db);
     /* identical pixels: dimmed gray of A */
     int gray_ok = 1;
     for (long i = 0; i < n; i++) {
         int luma = (77 * a[4 * i] + 150 * a[4 * i + 1] + 29 * a[4 * i + 2]) >> 8;
-        gray_ok &= img[4 * i] == luma * 2 / 5 && img[4 * i + 1] == img[4 * i] && img[4 * i + 2] == img[4 * i] &&
-                   img[4 * i + 3] == 255 && img[4 * i] <= 102;
+        gray_ok &= img[4 * i] == luma * 2 / 5 && img[4 * i + 1] == img[4 * i] &&
+                   img[4 * i + 2] == img[4 * i] && img[4 * i + 3] == 255 && img[4 * i] <= 102;
     }
     CHECK(gray_ok, "diff image of identical images is not dimmed gray of A");
 
@@ -670,10 +684,11 @@ static void test_diff_api(void)
             int d = tol + extra;
             memcpy(b, a, (size_t)n * 4);
             b[4 * at + 2] = (uint8_t)(a[4 * at + 2] >= 128 ? a[4 * at + 2] - d : a[4 * at + 2] + d);
-            cpdio_diff_opts o = {.channel_tol = tol, .max_frac = 0};
+            cpdio_diff_opts o = { .channel_tol = tol, .max_frac = 0 };
             st = cpdio_diff(a, b, w, h, &o, &r, NULL);
             CHECK(st.code == CPD_OK && r.differing == extra && r.match == !extra && r.max_channel_diff == d,
-                  "tol %d diff %d: differing %ld match %d max %d", tol, d, r.differing, r.match, r.max_channel_diff);
+                  "tol %d diff %d: differing %ld match %d max %d", tol, d, r.differing, r.match,
+                  r.max_channel_diff);
         }
     }
     /* a bigger difference is brighter red */
@@ -681,7 +696,8 @@ static void test_diff_api(void)
     b[0] = (uint8_t)(a[0] ^ 0xff);
     b[4] = (uint8_t)(a[4] >= 128 ? a[4] - 10 : a[4] + 10);
     cpdio_diff(a, b, w, h, NULL, &r, img);
-    CHECK(img[0] > img[4] && img[4] >= 128, "red does not scale with the difference: %d vs %d", img[0], img[4]);
+    CHECK(img[0] > img[4] && img[4] >= 128, "red does not scale with the difference: %d vs %d", img[0],
+          img[4]);
 
     /* fraction boundary on 10x10 = 100 pixels: 29 of 100 pass 0.29, 30 do not
      * (0.29 * 100 is 28.999999999999996 in binary) */
@@ -692,7 +708,7 @@ static void test_diff_api(void)
         memcpy(sb, sa, sizeof sb);
         for (int i = 0; i < k; i++)
             sb[4 * i] = 110;
-        cpdio_diff_opts o = {.channel_tol = 0, .max_frac = 0.29};
+        cpdio_diff_opts o = { .channel_tol = 0, .max_frac = 0.29 };
         st = cpdio_diff(sa, sb, sw, sh, &o, &r, NULL);
         CHECK(st.code == CPD_OK && r.differing == k && r.match == (k == 29), "%d of 100 at 0.29: match %d", k,
               r.match);
@@ -700,7 +716,7 @@ static void test_diff_api(void)
     }
 
     /* bad options */
-    cpdio_diff_opts bad1 = {.channel_tol = -1}, bad2 = {.max_frac = 1.5}, bad3 = {.max_frac = NAN};
+    cpdio_diff_opts bad1 = { .channel_tol = -1 }, bad2 = { .max_frac = 1.5 }, bad3 = { .max_frac = NAN };
     CHECK(cpdio_diff(a, b, w, h, &bad1, &r, NULL).code == CPD_ERR_INPUT, "tolerance -1 accepted");
     CHECK(cpdio_diff(a, b, w, h, &bad2, &r, NULL).code == CPD_ERR_INPUT, "fraction 1.5 accepted");
     CHECK(cpdio_diff(a, b, w, h, &bad3, &r, NULL).code == CPD_ERR_INPUT, "fraction NaN accepted");
@@ -737,9 +753,9 @@ static int run_diff(char *out, size_t outn, int argc, const char **argv)
     return rc;
 }
 
-#define RUN_DIFF(out, ...)                                                                   \
-    run_diff(out, sizeof out, (int)(sizeof((const char *[]){__VA_ARGS__}) / sizeof(char *)), \
-             (const char *[]){__VA_ARGS__})
+#define RUN_DIFF(out, ...)                                                                     \
+    run_diff(out, sizeof out, (int)(sizeof((const char *[]){ __VA_ARGS__ }) / sizeof(char *)), \
+             (const char *[]){ __VA_ARGS__ })
 
 static void test_diff_main(void)
 {
@@ -753,7 +769,7 @@ static void test_diff_main(void)
     snprintf(pe, sizeof pe, "%s", tpath("E_small.png"));
     cpdio_png_write(pa, a, w, h, NULL);
     /* same pixels, other bytes: level 9 / all filters */
-    cpdio_png_opts o9 = {.level = 9, .filter = 2};
+    cpdio_png_opts o9 = { .level = 9, .filter = 2 };
     cpdio_png_write(pb, a, w, h, &o9);
 
     int rc = RUN_DIFF(out, "diff", pa, pb);
@@ -766,8 +782,8 @@ static void test_diff_main(void)
     b[4 * 5050] = (uint8_t)(a[4 * 5050] >= 128 ? a[4 * 5050] - 3 : a[4 * 5050] + 3);
     cpdio_png_write(pc, b, w, h, NULL);
     rc = RUN_DIFF(out, "diff", pa, pc);
-    CHECK(rc == 1 && strstr(out, "differing_pixels=1 (0.0100%) max_channel_diff=3 psnr_db="), "one off: rc %d '%s'",
-          rc, out);
+    CHECK(rc == 1 && strstr(out, "differing_pixels=1 (0.0100%) max_channel_diff=3 psnr_db="),
+          "one off: rc %d '%s'", rc, out);
     printf("diff one pixel: %s", out);
     rc = RUN_DIFF(out, "diff", pa, pc, "--tolerance", "3");
     CHECK(rc == 0, "--tolerance 3: rc %d '%s'", rc, out);
@@ -782,7 +798,8 @@ static void test_diff_main(void)
     b[4 * 7000 + 2] = (uint8_t)(a[4 * 7000 + 2] >= 128 ? a[4 * 7000 + 2] - 3 : a[4 * 7000 + 2] + 3);
     cpdio_png_write(pd, b, w, h, NULL);
     rc = RUN_DIFF(out, "diff", pa, pd, "--tolerant");
-    CHECK(rc == 1 && strstr(out, "differing_pixels=2 "), "--tolerant, 2 pixels off by 3: rc %d '%s'", rc, out);
+    CHECK(rc == 1 && strstr(out, "differing_pixels=2 "), "--tolerant, 2 pixels off by 3: rc %d '%s'", rc,
+          out);
     memcpy(b, a, (size_t)w * h * 4);
     for (int i = 0; i < w * h; i += 3)
         b[4 * i + 1] = (uint8_t)(a[4 * i + 1] >= 128 ? a[4 * i + 1] - 2 : a[4 * i + 1] + 2);
@@ -800,7 +817,8 @@ static void test_diff_main(void)
     CHECK(rc == 1 && cpdio_png_read(dimg, &dp, &dw, &dh).code == CPD_OK && dw == w && dh == h, "--out: rc %d",
           rc);
     if (dp && dw == w && dh == h) {
-        CHECK(dp[4 * 5050] >= 128 && dp[4 * 5050 + 1] == 0 && dp[4 * 5050 + 2] == 0, "differing pixel not red");
+        CHECK(dp[4 * 5050] >= 128 && dp[4 * 5050 + 1] == 0 && dp[4 * 5050 + 2] == 0,
+              "differing pixel not red");
         CHECK(dp[0] == dp[1] && dp[1] == dp[2] && dp[0] <= 102, "matching pixel not dim gray");
     }
     free(dp);
@@ -835,7 +853,8 @@ static void test_diff_main(void)
     rc = RUN_DIFF(out, "diff", pa, pc, "--out", nodir_out);
     CHECK(rc == 2, "--out into a missing directory: rc %d '%s'", rc, out);
     rc = RUN_DIFF(out, "diff", "--help");
-    CHECK(rc == 0 && strstr(out, "usage") && strstr(out, "Mesa") && strstr(out, "--tolerant"), "--help: rc %d", rc);
+    CHECK(rc == 0 && strstr(out, "usage") && strstr(out, "Mesa") && strstr(out, "--tolerant"),
+          "--help: rc %d", rc);
     free(a);
     free(b);
 }

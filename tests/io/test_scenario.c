@@ -74,8 +74,8 @@ static void test_defaults(void)
     CHECK(s.dt_s == 0.001 && s.t_end_s == 20, "time");
     CHECK(s.nr == 9 && s.ngamma == 13 && s.nphi == 24, "mesh %d %d %d", s.nr, s.ngamma, s.nphi);
     CHECK(s.picard_max == 1 && s.picard_tol_K == 1e-6 && s.cg_rtol == 1e-11, "solver");
-    CHECK(s.trace_every == 1 && s.fps == 30 && s.width_px == 1280 && s.height_px == 720 &&
-              s.png_level == 1 && s.layout == CPD_LAYOUT_SPLIT && s.cutaway == 0,
+    CHECK(s.trace_every == 1 && s.fps == 30 && s.width_px == 1280 && s.height_px == 720 && s.png_level == 1 &&
+              s.layout == CPD_LAYOUT_SPLIT && s.cutaway == 0,
           "output");
     CHECK(isnan(s.T_min_C) && isnan(s.T_max_C) && isnan(s.M_max_A_m), "colour ranges auto");
     cpd_status st = cpd_scenario_validate(&s);
@@ -99,8 +99,14 @@ typedef struct {
     double want;
 } key_case;
 
-#define KD(a, f, w) {a, offsetof(cpd_scenario, f), 'd', w}
-#define KI(a, f, w) {a, offsetof(cpd_scenario, f), 'i', w}
+#define KD(a, f, w)                          \
+    {                                        \
+        a, offsetof(cpd_scenario, f), 'd', w \
+    }
+#define KI(a, f, w)                          \
+    {                                        \
+        a, offsetof(cpd_scenario, f), 'i', w \
+    }
 static const key_case every_key[] = {
     KD("pendulum.rod_length_m=0.2", rod_length_m, 0.2),
     KD("pendulum.mass_kg=0.5", mass_kg, 0.5),
@@ -168,8 +174,8 @@ static void set_every_key(cpd_scenario *s)
         cpd_status st = cpd_scenario_set(s, kc->assign, "--set");
         CHECK(st.code == CPD_OK, "%s: %s", kc->assign, st.msg);
         const char *p = (const char *)s + kc->off;
-        double got = kc->type == 'd' ? *(const double *)(const void *)p
-                                     : (double)*(const int *)(const void *)p;
+        double got =
+            kc->type == 'd' ? *(const double *)(const void *)p : (double)*(const int *)(const void *)p;
         CHECK(got == kc->want, "%s: field got %.17g want %.17g", kc->assign, got, kc->want);
         /* exactly one field changed: compare everything else with `before` */
         size_t sz = kc->type == 'd' ? sizeof(double) : sizeof(int);
@@ -246,7 +252,8 @@ static void test_round_trip(void)
         if (fc) {
             cpd_scenario_write(&s, fc);
             fputs("\n[derived]\nL_m = 0.115\ninertia_kg_m2 = 0.00165\nmagnet_center_x_m = 0.07\n"
-                  "magnet_center_y_m = -0.12\nbob_volume_m3 = 1.4e-05\nnodes = 2905\n", fc);
+                  "magnet_center_y_m = -0.12\nbob_volume_m3 = 1.4e-05\nnodes = 2905\n",
+                  fc);
             fclose(fc);
         }
         got = d;
@@ -274,8 +281,8 @@ static void test_round_trip(void)
     int bad = 0;
     for (int rep = 0; rep < 200; rep++) {
         s = d;
-        double *f[] = {&s.rod_length_m, &s.mass_kg, &s.radius_m, &s.density_kg_m3,
-                       &s.gap_m, &s.air_viscosity_Pa_s, &s.Ms0_A_m, &s.T0_C};
+        double *f[] = { &s.rod_length_m,       &s.mass_kg, &s.radius_m, &s.density_kg_m3, &s.gap_m,
+                        &s.air_viscosity_Pa_s, &s.Ms0_A_m, &s.T0_C };
         for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
             *f[i] = ldexp(0.5 + lcg_unit(), (int)(lcg_unit() * 200.0) - 100);
         s.emissivity = lcg_unit();
@@ -301,8 +308,7 @@ static void test_round_trip(void)
     CHECK(contains(text, "\n; h_W_m2K = (unset)\n"), "unset h written as a comment");
     CHECK(!contains(text, "\nh_W_m2K"), "unset h not written as a key");
     CHECK(contains(text, "\ndemag_factor = 0.3333333333333333\n"), "1/3 shortest form");
-    CHECK(contains(text, "\ndt_s = 0.001\n") && contains(text, "\nMs0_A_m = 510000\n"),
-          "short forms");
+    CHECK(contains(text, "\ndt_s = 0.001\n") && contains(text, "\nMs0_A_m = 510000\n"), "short forms");
     CHECK(contains(text, "\n[magnet]\n") && contains(text, "\ndirection = +y\n"), "magnet section");
     int lines = 0, longest = 0, len = 0;
     for (const char *p = text; *p; p++) {
@@ -338,8 +344,7 @@ static void expect_file_error(const char *name, const char *text, int line, cons
     snprintf(where, sizeof where, "%s:%d: ", path, line);
     cpd_status st = cpdio_scenario_load(&s, path);
     CHECK(st.code == CPD_ERR_INPUT, "%s: code %d (%s)", name, st.code, st.msg);
-    CHECK(strncmp(st.msg, where, strlen(where)) == 0, "%s: want prefix '%s', got '%s'", name, where,
-          st.msg);
+    CHECK(strncmp(st.msg, where, strlen(where)) == 0, "%s: want prefix '%s', got '%s'", name, where, st.msg);
     CHECK(!key || contains(st.msg, key), "%s: key %s missing in '%s'", name, key, st.msg);
     CHECK(!value || contains(st.msg, value), "%s: value %s missing in '%s'", name, value, st.msg);
     CHECK(!also || contains(st.msg, also), "%s: '%s' missing in '%s'", name, also, st.msg);
@@ -350,15 +355,13 @@ static void test_file_errors(void)
 {
     expect_file_error("range.ini", "[magnet]\nangle_deg = 20\n\n; a comment\ngap_m = -0.01\n", 5,
                       "magnet.gap_m = -0.01", "-0.01", "must be > 0 (m)");
-    expect_file_error("section.ini", "[pendulum]\nmass_kg = 0.1\n[magnit]\ngap_m = 0.02\n", 4,
-                      "magnit.gap_m", "0.02", "did you mean [magnet]?");
+    expect_file_error("section.ini", "[pendulum]\nmass_kg = 0.1\n[magnit]\ngap_m = 0.02\n", 4, "magnit.gap_m",
+                      "0.02", "did you mean [magnet]?");
     expect_file_error("key.ini", "[magnet]\ngapm = 0.02\n", 2, "magnet.gapm", "0.02",
                       "did you mean magnet.gap_m?");
     expect_file_error("key2.ini", "[bob]\nT_C = 30\n", 2, "bob.T_C", "30", "ambient.T_C");
-    expect_file_error("key3.ini", "[magnet]\nsize_m = 0.02\n", 2, "magnet.size_m", "0.02",
-                      "unknown key");
-    expect_file_error("key4.ini", "[magnet]\ncolour = red\n", 2, "magnet.colour", "red",
-                      "unknown key");
+    expect_file_error("key3.ini", "[magnet]\nsize_m = 0.02\n", 2, "magnet.size_m", "0.02", "unknown key");
+    expect_file_error("key4.ini", "[magnet]\ncolour = red\n", 2, "magnet.colour", "red", "unknown key");
     {
         cpd_scenario s0;
         cpd_scenario_defaults(&s0);
@@ -380,10 +383,10 @@ static void test_file_errors(void)
     expect_file_error("hex.ini", "[magnet]\ngap_m = 0x1p-6\n", 2, "magnet.gap_m", "0x1p-6", NULL);
     expect_file_error("huge.ini", "[bob]\nradius_m = 1e999\n", 2, "bob.radius_m", "1e999", "range");
     expect_file_error("tiny.ini", "[bob]\nradius_m = 1e-400\n", 2, "bob.radius_m", "1e-400", "range");
-    expect_file_error("div0.ini", "[magnetization]\ndemag_factor = 1/0\n", 2,
-                      "magnetization.demag_factor", "1/0", "fraction");
-    expect_file_error("frac3.ini", "[magnetization]\ndemag_factor = 1/3/4\n", 2,
-                      "magnetization.demag_factor", "1/3/4", NULL);
+    expect_file_error("div0.ini", "[magnetization]\ndemag_factor = 1/0\n", 2, "magnetization.demag_factor",
+                      "1/0", "fraction");
+    expect_file_error("frac3.ini", "[magnetization]\ndemag_factor = 1/3/4\n", 2, "magnetization.demag_factor",
+                      "1/3/4", NULL);
     expect_file_error("frac_range.ini", "[magnetization]\ndemag_factor = 4/3\n", 2,
                       "magnetization.demag_factor", "4/3", "[0, 1]");
     expect_file_error("int.ini", "[mesh]\nnr = 2.5\n", 2, "mesh.nr", "2.5", "integer");
@@ -430,8 +433,7 @@ static void test_file_errors(void)
               contains(st.msg, strerror(ENOENT)),
           "missing file: %s", st.msg);
     st = cpdio_scenario_load(&s, CPD_TEST_TMP);
-    CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, CPD_TEST_TMP) &&
-              contains(st.msg, strerror(EISDIR)),
+    CHECK(st.code == CPD_ERR_INPUT && contains(st.msg, CPD_TEST_TMP) && contains(st.msg, strerror(EISDIR)),
           "directory: %s", st.msg);
     st = cpdio_scenario_load(&s, "");
     CHECK(st.code == CPD_ERR_INPUT, "empty path: %s", st.msg);
@@ -452,10 +454,10 @@ static void test_file_ok(void)
 
     /* [derived] is skipped entirely: unknown keys, garbage, duplicates */
     s = d;
-    cpd_status st = cpdio_scenario_load(
-        &s, write_file("derived.ini", "[magnet]\ngap_m = 0.02\n[derived]\nL_m = 0.115\n"
-                                      "nodes = 2905\nnodes = 3\nwhatever = not a number\n"
-                                      "gap_m =\n[time]\nt_end_s = 5\n"));
+    cpd_status st =
+        cpdio_scenario_load(&s, write_file("derived.ini", "[magnet]\ngap_m = 0.02\n[derived]\nL_m = 0.115\n"
+                                                          "nodes = 2905\nnodes = 3\nwhatever = not a number\n"
+                                                          "gap_m =\n[time]\nt_end_s = 5\n"));
     CHECK(st.code == CPD_OK, "derived: %s", st.msg);
     CHECK(s.gap_m == 0.02 && s.t_end_s == 5, "keys around [derived] applied");
     s.gap_m = d.gap_m;
@@ -464,14 +466,13 @@ static void test_file_ok(void)
 
     /* comments, inline comments, blank lines, indentation, CRLF, spacing, case */
     s = d;
-    st = cpdio_scenario_load(
-        &s, write_file("layout.ini", "\xef\xbb\xbf; leading BOM and comment\r\n# hash comment\r\n"
-                                     "[magnet]\r\n  gap_m=0.015 ; inline\r\n\tdirection = X\r\n"
-                                     "\r\n[pendulum]\r\n    locked = ON\r\n  mass_kg   :  0.2\r\n"
-                                     "[magnetization]\ndemag_factor = 1 / 4\n"));
+    st = cpdio_scenario_load(&s, write_file("layout.ini",
+                                            "\xef\xbb\xbf; leading BOM and comment\r\n# hash comment\r\n"
+                                            "[magnet]\r\n  gap_m=0.015 ; inline\r\n\tdirection = X\r\n"
+                                            "\r\n[pendulum]\r\n    locked = ON\r\n  mass_kg   :  0.2\r\n"
+                                            "[magnetization]\ndemag_factor = 1 / 4\n"));
     CHECK(st.code == CPD_OK, "layout: %s", st.msg);
-    CHECK(s.gap_m == 0.015 && s.direction == 0 && s.locked == 1 && s.mass_kg == 0.2 &&
-              s.demag_factor == 0.25,
+    CHECK(s.gap_m == 0.015 && s.direction == 0 && s.locked == 1 && s.mass_kg == 0.2 && s.demag_factor == 0.25,
           "layout values %g %d %d %g %g", s.gap_m, s.direction, s.locked, s.mass_kg, s.demag_factor);
 
     /* an empty file and a comment-only file change nothing */
@@ -503,32 +504,33 @@ static void test_numbers(void)
         const char *a;
         double want;
     } ok[] = {
-        {"magnetization.demag_factor=1/3", 1.0 / 3.0},
-        {"magnetization.demag_factor=2/3", 2.0 / 3.0},
-        {"magnetization.demag_factor=0.5/2", 0.25},
-        {"magnetization.demag_factor=1e-1/4e-1", 0.25},
-        {"magnetization.demag_factor=+1/+7", 1.0 / 7.0},
-        {"pendulum.omega0_rad_s=-1/3", -1.0 / 3.0},
-        {"pendulum.omega0_rad_s=1/-3", -1.0 / 3.0},
-        {"pendulum.omega0_rad_s=.5", 0.5},
-        {"pendulum.omega0_rad_s=5.", 5.0},
-        {"pendulum.omega0_rad_s=-2E+2", -200.0},
-        {"pendulum.omega0_rad_s=  7  ", 7.0},
-        {"pendulum.inertia_kg_m2=AUTO", NAN},
-        {"output.M_max_A_m=auto", NAN},
+        { "magnetization.demag_factor=1/3", 1.0 / 3.0 },
+        { "magnetization.demag_factor=2/3", 2.0 / 3.0 },
+        { "magnetization.demag_factor=0.5/2", 0.25 },
+        { "magnetization.demag_factor=1e-1/4e-1", 0.25 },
+        { "magnetization.demag_factor=+1/+7", 1.0 / 7.0 },
+        { "pendulum.omega0_rad_s=-1/3", -1.0 / 3.0 },
+        { "pendulum.omega0_rad_s=1/-3", -1.0 / 3.0 },
+        { "pendulum.omega0_rad_s=.5", 0.5 },
+        { "pendulum.omega0_rad_s=5.", 5.0 },
+        { "pendulum.omega0_rad_s=-2E+2", -200.0 },
+        { "pendulum.omega0_rad_s=  7  ", 7.0 },
+        { "pendulum.inertia_kg_m2=AUTO", NAN },
+        { "output.M_max_A_m=auto", NAN },
     };
     for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++) {
         cpd_status st = cpd_scenario_set(&s, ok[i].a, "--set");
-        double got = strstr(ok[i].a, "demag") ? s.demag_factor
-                   : strstr(ok[i].a, "omega0") ? s.omega0_rad_s
-                   : strstr(ok[i].a, "inertia") ? s.inertia_kg_m2 : s.M_max_A_m;
+        double got = strstr(ok[i].a, "demag")     ? s.demag_factor
+                     : strstr(ok[i].a, "omega0")  ? s.omega0_rad_s
+                     : strstr(ok[i].a, "inertia") ? s.inertia_kg_m2
+                                                  : s.M_max_A_m;
         CHECK(st.code == CPD_OK, "%s: %s", ok[i].a, st.msg);
         CHECK(isnan(ok[i].want) ? isnan(got) : got == ok[i].want, "%s: got %.17g", ok[i].a, got);
     }
-    const char *bad[] = {"nan", "NaN", "-nan", "inf", "+inf", "INF", "infinity", "0x10", "0x1p3",
-                         "1e", "e5", ".", "-", "+", "1..2", "1.2.3", "1e5.5", "1/", "/2", "1//2",
-                         "1/0", "0/0", "1/nan", "1,5", "1 2", "1e400", "1e-310/1e300", "5%",
-                         "--1", "auto"};
+    const char *bad[] = { "nan",   "NaN",   "-nan",         "inf",  "+inf", "INF", "infinity", "0x10",
+                          "0x1p3", "1e",    "e5",           ".",    "-",    "+",   "1..2",     "1.2.3",
+                          "1e5.5", "1/",    "/2",           "1//2", "1/0",  "0/0", "1/nan",    "1,5",
+                          "1 2",   "1e400", "1e-310/1e300", "5%",   "--1",  "auto" };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char a[64];
         snprintf(a, sizeof a, "pendulum.omega0_rad_s=%s", bad[i]);
@@ -543,7 +545,7 @@ static void test_numbers(void)
     /* integers: signs ok, anything else not */
     cpd_status st = cpd_scenario_set(&s, "output.trace_every=+3", "--set");
     CHECK(st.code == CPD_OK && s.trace_every == 3, "+3: %s", st.msg);
-    const char *badint[] = {"3.0", "1e2", "0x10", " ", "3 4", "-", "2147483648", "0"};
+    const char *badint[] = { "3.0", "1e2", "0x10", " ", "3 4", "-", "2147483648", "0" };
     for (size_t i = 0; i < sizeof badint / sizeof badint[0]; i++) {
         char a[64];
         snprintf(a, sizeof a, "output.trace_every=%s", badint[i]);
@@ -551,8 +553,8 @@ static void test_numbers(void)
         CHECK(st.code == CPD_ERR_INPUT && s.trace_every == 3, "%s accepted", a);
     }
     /* bools and enums */
-    const char *yes[] = {"true", "yes", "on", "1", "TRUE", "Yes"};
-    const char *no[] = {"false", "no", "off", "0", "False", "OFF"};
+    const char *yes[] = { "true", "yes", "on", "1", "TRUE", "Yes" };
+    const char *no[] = { "false", "no", "off", "0", "False", "OFF" };
     for (int i = 0; i < 6; i++) {
         char a[64];
         snprintf(a, sizeof a, "output.cutaway=%s", yes[i]);
@@ -564,7 +566,7 @@ static void test_numbers(void)
     }
     st = cpd_scenario_set(&s, "output.cutaway=2", "--set");
     CHECK(st.code == CPD_ERR_INPUT, "cutaway=2 accepted");
-    const char *dirs[] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+    const char *dirs[] = { "+x", "-x", "+y", "-y", "+z", "-z" };
     for (int i = 0; i < 6; i++) {
         char a[64];
         snprintf(a, sizeof a, "magnet.direction=%s", dirs[i]);
@@ -585,8 +587,8 @@ static void expect_set_error(const char *assign, const char *prefix, const char 
     before = s;
     cpd_status st = cpd_scenario_set(&s, assign, "--set");
     CHECK(st.code == CPD_ERR_INPUT, "'%s' accepted", assign);
-    CHECK(strncmp(st.msg, prefix, strlen(prefix)) == 0, "'%s': want prefix '%s', got '%s'", assign,
-          prefix, st.msg);
+    CHECK(strncmp(st.msg, prefix, strlen(prefix)) == 0, "'%s': want prefix '%s', got '%s'", assign, prefix,
+          st.msg);
     CHECK(!also || contains(st.msg, also), "'%s': '%s' missing in '%s'", assign, also, st.msg);
     CHECK(same(&s, &before), "'%s' changed the scenario", assign);
 }
@@ -689,18 +691,18 @@ static void test_validate(void)
     s = d, s.png_level = -1;
     expect_invalid(&s, "png level", "output.png_level");
     /* zeros that turn a part off are allowed */
-    s = d, s.remanence_T = 0, s.power_W = 0, s.emissivity = 0, s.damping_kg_m2_s = 0,
-    s.gravity_m_s2 = 0, s.rod_length_m = 0, s.Ms0_A_m = 0;
+    s = d, s.remanence_T = 0, s.power_W = 0, s.emissivity = 0, s.damping_kg_m2_s = 0, s.gravity_m_s2 = 0,
+    s.rod_length_m = 0, s.Ms0_A_m = 0;
     cpd_status st = cpd_scenario_validate(&s);
     CHECK(st.code == CPD_OK, "zeros that switch parts off: %s", st.msg);
-    printf("  validate: %s\n", cpd_scenario_validate(&(cpd_scenario){0}).msg);
+    printf("  validate: %s\n", cpd_scenario_validate(&(cpd_scenario){ 0 }).msg);
 }
 
 /* ---- example scenarios ---- */
 static void test_examples(void)
 {
-    const char *names[] = {"paper.ini", "wide_gap.ini", "mid_gap.ini", "locked_conduction.ini",
-                           "fixed_h.ini", "free_pendulum.ini"};
+    const char *names[] = { "paper.ini",   "wide_gap.ini",     "mid_gap.ini", "locked_conduction.ini",
+                            "fixed_h.ini", "free_pendulum.ini" };
     cpd_scenario d;
     cpd_scenario_defaults(&d);
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {

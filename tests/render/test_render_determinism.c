@@ -30,7 +30,8 @@
 static cpd_status demo_scene(cpd_scene *s)
 {
     cpd_status st = cpd_scene_make_uniform(s, 8, 17, 32, 27.0 * PI_D / 180.0, 0.0f, 0.0f);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     for (int j = 0; j < s->ngamma; j++)
         for (int k = 0; k < s->nphi; k++) {
             const double gamma = PI_D * j / (s->ngamma - 1), phi = 2.0 * PI_D * k / s->nphi;
@@ -45,7 +46,8 @@ static cpd_status demo_scene(cpd_scene *s)
     s->nhist = s->hist_cap = 3000;
     s->hist_t_s = malloc(3000 * sizeof(float));
     s->hist_theta_deg = malloc(3000 * sizeof(float));
-    if (!s->hist_t_s || !s->hist_theta_deg) return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    if (!s->hist_t_s || !s->hist_theta_deg)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
     for (int i = 0; i < 3000; i++) {
         const double t = 4.25 * i / 2999.0;
         s->hist_t_s[i] = (float)t;
@@ -56,14 +58,17 @@ static cpd_status demo_scene(cpd_scene *s)
 
 static cpd_status render_demo(cpdr_backend backend, uint8_t *rgba, char *info, size_t ninfo)
 {
-    const cpdr_options o = {W, H, 4, 0, 0, backend, NULL};
+    const cpdr_options o = { W, H, 4, 0, 0, backend, NULL };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, &r);
-    if (st.code) return st;
-    if (info) snprintf(info, ninfo, "%s", cpdr_info(r));
+    if (st.code)
+        return st;
+    if (info)
+        snprintf(info, ninfo, "%s", cpdr_info(r));
     cpd_scene s;
     st = demo_scene(&s);
-    if (!st.code) st = cpdr_draw(r, &s, rgba);
+    if (!st.code)
+        st = cpdr_draw(r, &s, rgba);
     cpd_scene_destroy(&s);
     cpdr_destroy(r);
     return st;
@@ -73,12 +78,14 @@ static int child_main(const char *backend, const char *out)
 {
     static uint8_t rgba[NPIX];
     char info[400] = "";
-    cpd_status st = render_demo(strcmp(backend, "egl") == 0 ? CPDR_BACKEND_EGL : CPDR_BACKEND_OSMESA, rgba, info, sizeof info);
+    cpd_status st = render_demo(strcmp(backend, "egl") == 0 ? CPDR_BACKEND_EGL : CPDR_BACKEND_OSMESA, rgba,
+                                info, sizeof info);
     if (st.code) {
         fprintf(stderr, "child (%s): %s\n", backend, st.msg);
         return EXIT_NO_CONTEXT;
     }
-    printf("child: %s, LP_NUM_THREADS=%s\n", info, getenv("LP_NUM_THREADS") ? getenv("LP_NUM_THREADS") : "(unset)");
+    printf("child: %s, LP_NUM_THREADS=%s\n", info,
+           getenv("LP_NUM_THREADS") ? getenv("LP_NUM_THREADS") : "(unset)");
     FILE *f = fopen(out, "wb");
     if (!f || fwrite(rgba, 1, NPIX, f) != NPIX || fclose(f) != 0) {
         fprintf(stderr, "child: cannot write %s\n", out);
@@ -92,24 +99,29 @@ static int run_child(const char *self, const char *backend, const char *threads,
 {
     fflush(stdout);
     const pid_t pid = fork();
-    if (pid < 0) return -1;
+    if (pid < 0)
+        return -1;
     if (pid == 0) {
-        if (threads) setenv("LP_NUM_THREADS", threads, 1);
-        else unsetenv("LP_NUM_THREADS");
-        char *const argv[] = {(char *)self, "--child", (char *)backend, (char *)out, NULL};
+        if (threads)
+            setenv("LP_NUM_THREADS", threads, 1);
+        else
+            unsetenv("LP_NUM_THREADS");
+        char *const argv[] = { (char *)self, "--child", (char *)backend, (char *)out, NULL };
         execv(self, argv);
         _exit(127);
     }
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) return -1;
+        if (errno != EINTR)
+            return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 static int read_frame(const char *path, uint8_t *rgba)
 {
     FILE *f = fopen(path, "rb");
-    if (!f) return 0;
+    if (!f)
+        return 0;
     const size_t n = fread(rgba, 1, NPIX, f);
     fclose(f);
     return n == NPIX;
@@ -118,13 +130,15 @@ static int read_frame(const char *path, uint8_t *rgba)
 static long count_diff(const uint8_t *a, const uint8_t *b)
 {
     long n = 0;
-    for (size_t i = 0; i < NPIX; i += 4) n += memcmp(a + i, b + i, 4) != 0;
+    for (size_t i = 0; i < NPIX; i += 4)
+        n += memcmp(a + i, b + i, 4) != 0;
     return n;
 }
 
 int main(int argc, char **argv)
 {
-    if (argc == 4 && strcmp(argv[1], "--child") == 0) return child_main(argv[2], argv[3]);
+    if (argc == 4 && strcmp(argv[1], "--child") == 0)
+        return child_main(argv[2], argv[3]);
     if (!cpdr_available()) {
         printf("skip: this curiepend was built without OSMesa\n");
         return 77;
@@ -140,14 +154,15 @@ int main(int argc, char **argv)
 
     /* same process: a second renderer, and the same renderer twice */
     st = render_demo(CPDR_BACKEND_OSMESA, b, NULL, 0);
-    CHECK(st.code == CPD_OK && count_diff(a, b) == 0, "second renderer in one process: %ld pixels differ (%s)",
-          count_diff(a, b), st.msg);
+    CHECK(st.code == CPD_OK && count_diff(a, b) == 0,
+          "second renderer in one process: %ld pixels differ (%s)", count_diff(a, b), st.msg);
     {
-        const cpdr_options o = {W, H, 4, 0, 0, CPDR_BACKEND_OSMESA, NULL};
+        const cpdr_options o = { W, H, 4, 0, 0, CPDR_BACKEND_OSMESA, NULL };
         cpdr_renderer *r = NULL;
         cpd_scene s;
         st = cpdr_create(&o, &r);
-        if (!st.code) st = demo_scene(&s);
+        if (!st.code)
+            st = demo_scene(&s);
         if (!st.code) {
             cpd_status s1 = cpdr_draw(r, &s, b), s2 = cpdr_draw(r, &s, c);
             CHECK(s1.code == CPD_OK && s2.code == CPD_OK && count_diff(b, c) == 0 && count_diff(a, c) == 0,
@@ -177,7 +192,8 @@ int main(int argc, char **argv)
     /* EGL surfaceless must give the same pixels as OSMesa */
     const int ee = run_child(self, "egl", "2", pe);
     if (ee == EXIT_NO_CONTEXT) {
-        printf("note: EGL check skipped: EGL surfaceless gave no context on this machine (see the child's message)\n");
+        printf("note: EGL check skipped: EGL surfaceless gave no context on this machine (see the child's "
+               "message)\n");
     } else {
         CHECK(ee == 0, "EGL child exited with %d", ee);
         if (ee == 0) {

@@ -27,7 +27,8 @@
 static cpd_status demo_scene(cpd_scene *s)
 {
     cpd_status st = cpd_scene_make_uniform(s, 8, 17, 32, 12.0 * PI_D / 180.0, 0.0f, 0.0f);
-    if (st.code) return st;
+    if (st.code)
+        return st;
     for (int j = 0; j < s->ngamma; j++)
         for (int k = 0; k < s->nphi; k++) {
             const double gamma = PI_D * j / (s->ngamma - 1), phi = 2.0 * PI_D * k / s->nphi;
@@ -50,7 +51,8 @@ static cpd_status demo_scene(cpd_scene *s)
     s->nhist = s->hist_cap = 400;
     s->hist_t_s = malloc(400 * sizeof(float));
     s->hist_theta_deg = malloc(400 * sizeof(float));
-    if (!s->hist_t_s || !s->hist_theta_deg) return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    if (!s->hist_t_s || !s->hist_theta_deg)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
     for (int i = 0; i < 400; i++) {
         const double t = 8.5 * i / 399.0;
         s->hist_t_s[i] = (float)t;
@@ -74,7 +76,8 @@ static cpd_status build_case(int which, cpd_scene *s)
         s->nhist = s->hist_cap = 11;
         s->hist_t_s = malloc(11 * sizeof(float));
         s->hist_theta_deg = malloc(11 * sizeof(float));
-        if (!s->hist_t_s || !s->hist_theta_deg) return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+        if (!s->hist_t_s || !s->hist_theta_deg)
+            return cpd_error(CPD_ERR_RUNTIME, "out of memory");
         for (int i = 0; i <= 10; i++) {
             s->hist_t_s[i] = 0.1f * (float)i;
             s->hist_theta_deg[i] = (float)(30.0 + 30.0 * cos(0.3 * i));
@@ -87,7 +90,8 @@ static cpd_status build_case(int which, cpd_scene *s)
         s->omega_rad_s = 0.8;
         return st;
     }
-    default: return demo_scene(s);
+    default:
+        return demo_scene(s);
     }
 }
 
@@ -111,23 +115,24 @@ int main(void)
         return 77;
     }
     const golden_case cases[] = {
-        {"cold_at_magnet", 1, 0},
-        {"hot_at_bottom", 1, 0},
-        {"split", 0, 0},
-        {"split_cutaway", 0, 1},
+        { "cold_at_magnet", 1, 0 },
+        { "hot_at_bottom", 1, 0 },
+        { "split", 0, 0 },
+        { "split_cutaway", 0, 1 },
     };
     const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = {W, H, 4, cases[c].layout, cases[c].cutaway, CPDR_BACKEND_OSMESA, NULL};
+        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDR_BACKEND_OSMESA, NULL };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, &r);
         if (st.code) {
             printf("skip: cannot create the renderer: %s\n", st.msg);
             return 77;
         }
-        if (c == 0) printf("renderer: %s\n", cpdr_info(r));
+        if (c == 0)
+            printf("renderer: %s\n", cpdr_info(r));
         cpd_scene s;
         st = build_case(c < 2 ? (int)c : 2, &s);
         CHECK(st.code == CPD_OK, "%s: scene: %s", cases[c].name, st.msg);
@@ -135,7 +140,8 @@ int main(void)
         CHECK(st.code == CPD_OK, "%s: draw: %s", cases[c].name, st.msg);
         cpd_scene_destroy(&s);
         cpdr_destroy(r);
-        if (st.code) continue;
+        if (st.code)
+            continue;
 
         char golden[512], actual[512], diffp[512];
         snprintf(golden, sizeof golden, "%s/golden/%s.png", CPD_TEST_DATA, cases[c].name);
@@ -145,7 +151,7 @@ int main(void)
             char dir[512];
             snprintf(dir, sizeof dir, "%s/golden", CPD_TEST_DATA);
             mkdir_p(dir);
-            const cpdio_png_opts po = {9, 2};
+            const cpdio_png_opts po = { 9, 2 };
             st = cpdio_png_write(golden, frame, W, H, &po);
             CHECK(st.code == CPD_OK, "%s: writing the golden: %s", cases[c].name, st.msg);
             printf("%s: regenerated %s\n", cases[c].name, golden);
@@ -155,16 +161,18 @@ int main(void)
         int rw = 0, rh = 0;
         st = cpdio_png_read(golden, &ref, &rw, &rh);
         CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1)", cases[c].name, st.msg);
-        if (st.code) continue;
+        if (st.code)
+            continue;
         CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
         if (rw == W && rh == H) {
-            const cpdio_diff_opts dopt = {0, 0.0}; /* exact */
+            const cpdio_diff_opts dopt = { 0, 0.0 }; /* exact */
             cpdio_diff_result res;
             st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
             CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
-            printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name, res.differing,
-                   res.total, res.max_channel_diff, res.psnr_db);
-            CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual, diffp);
+            printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
+                   res.differing, res.total, res.max_channel_diff, res.psnr_db);
+            CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual,
+                  diffp);
             if (!res.match) {
                 cpdio_png_write(actual, frame, W, H, NULL);
                 cpdio_png_write(diffp, diff, W, H, NULL);

@@ -25,20 +25,25 @@ static void test_tables(void)
     const float(*vir)[3] = cpd_colormap_table(CPD_CMAP_VIRIDIS);
     CHECK(inf && vir && inf != vir, "tables exist");
     /* matplotlib's published end points and viridis(0.5) = #21918c */
-    const float want[5][3] = {{0.001462f, 0.000466f, 0.013866f}, {0.988362f, 0.998364f, 0.644924f},
-                              {0.267004f, 0.004874f, 0.329415f}, {0.993248f, 0.906157f, 0.143936f},
-                              {0.127568f, 0.566949f, 0.550556f}};
-    const float *got[5] = {inf[0], inf[255], vir[0], vir[255], vir[128]};
+    const float want[5][3] = { { 0.001462f, 0.000466f, 0.013866f },
+                               { 0.988362f, 0.998364f, 0.644924f },
+                               { 0.267004f, 0.004874f, 0.329415f },
+                               { 0.993248f, 0.906157f, 0.143936f },
+                               { 0.127568f, 0.566949f, 0.550556f } };
+    const float *got[5] = { inf[0], inf[255], vir[0], vir[255], vir[128] };
     for (int i = 0; i < 5; i++)
-        for (int c = 0; c < 3; c++) CHECK_NEAR(got[i][c], want[i][c], 0.0, "published entry");
+        for (int c = 0; c < 3; c++)
+            CHECK_NEAR(got[i][c], want[i][c], 0.0, "published entry");
     uint8_t rgb[3];
     cpd_colormap_rgb8(CPD_CMAP_VIRIDIS, 128, rgb);
-    CHECK(rgb[0] == 0x21 && rgb[1] == 0x91 && rgb[2] == 0x8c, "viridis 128 = #%02x%02x%02x, want #21918c", rgb[0], rgb[1],
-          rgb[2]);
+    CHECK(rgb[0] == 0x21 && rgb[1] == 0x91 && rgb[2] == 0x8c, "viridis 128 = #%02x%02x%02x, want #21918c",
+          rgb[0], rgb[1], rgb[2]);
     cpd_colormap_rgb8(CPD_CMAP_INFERNO, 999, rgb);
-    CHECK(rgb[0] == 252 && rgb[1] == 255 && rgb[2] == 164, "index clamped to 255: (%d,%d,%d)", rgb[0], rgb[1], rgb[2]);
+    CHECK(rgb[0] == 252 && rgb[1] == 255 && rgb[2] == 164, "index clamped to 255: (%d,%d,%d)", rgb[0], rgb[1],
+          rgb[2]);
     cpd_colormap_rgb8(CPD_CMAP_INFERNO, -5, rgb);
-    CHECK(rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 4, "index clamped to 0: (%d,%d,%d)", rgb[0], rgb[1], rgb[2]);
+    CHECK(rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 4, "index clamped to 0: (%d,%d,%d)", rgb[0], rgb[1],
+          rgb[2]);
 
     /* a copying slip shows as a kink: second differences of a smooth map stay small,
      * and both maps rise monotonically in luminance (their design property) */
@@ -49,13 +54,16 @@ static void test_tables(void)
         double prev_lum = -1.0;
         for (int i = 0; i < 256; i++) {
             if (i > 0 && i < 255)
-                for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(t[i + 1][c] - 2.0 * t[i][c] + t[i - 1][c]));
+                for (int c = 0; c < 3; c++)
+                    worst = fmax(worst, fabs(t[i + 1][c] - 2.0 * t[i][c] + t[i - 1][c]));
             const double lum = 0.2126 * srgb_to_linear(t[i][0]) + 0.7152 * srgb_to_linear(t[i][1]) +
                                0.0722 * srgb_to_linear(t[i][2]);
-            if (lum <= prev_lum) mono_bad++;
+            if (lum <= prev_lum)
+                mono_bad++;
             prev_lum = lum;
         }
-        printf("%s: max |second difference| %.2e, luminance decreases at %d entries\n", cpd_colormap_name(m), worst, mono_bad);
+        printf("%s: max |second difference| %.2e, luminance decreases at %d entries\n", cpd_colormap_name(m),
+               worst, mono_bad);
         CHECK(worst < 2e-3, "%s: a kink of %.3g in the table (copying error?)", cpd_colormap_name(m), worst);
         CHECK(mono_bad == 0, "%s: luminance not increasing at %d entries", cpd_colormap_name(m), mono_bad);
     }
@@ -79,7 +87,8 @@ static void test_index(void)
     int prev = 0, mono = 1;
     for (int i = 0; i <= 10000; i++) {
         const int k = cpd_colormap_index(20.0f + 360.0f * i / 10000.0f, 20.0f, 380.0f);
-        if (k < prev) mono = 0;
+        if (k < prev)
+            mono = 0;
         prev = k;
     }
     CHECK(mono && prev == 255, "index is monotone and reaches 255");
@@ -98,8 +107,10 @@ static double brute_box_distance(const double p[3], const double c[3], const dou
                 q[ax] = c[ax] + (face % 2 ? h[ax] : -h[ax]);
                 q[u] = c[u] - h[u] + 2.0 * h[u] * i / n;
                 q[v] = c[v] - h[v] + 2.0 * h[v] * j / n;
-                const double d = sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]));
-                if (d < best) best = d;
+                const double d = sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
+                                      (q[2] - p[2]) * (q[2] - p[2]));
+                if (d < best)
+                    best = d;
             }
     }
     return best;
@@ -114,7 +125,8 @@ static void test_scene(void)
     const double theta = 0.4;
     cpd_status st = cpd_scene_make_uniform(&s, 5, 9, 16, theta, 123.0f, 4.0e5f);
     CHECK(st.code == CPD_OK, "make_uniform: %s", st.msg);
-    if (st.code) return;
+    if (st.code)
+        return;
     CHECK_NEAR(s.L_m, 0.115, 1e-15, "L");
     CHECK_NEAR(s.bob_radius_m, 0.015, 1e-15, "R");
     CHECK_NEAR(s.bob_center_m[0], 0.115 * sin(theta), 1e-15, "bob x");
@@ -122,14 +134,16 @@ static void test_scene(void)
     /* magnet centre on the 30 deg ray, 1 cm from the bob surface at theta = 30 deg */
     const double am = 30.0 * PI_D / 180.0, d = hypot(s.magnet_center_m[0], s.magnet_center_m[1]);
     CHECK_NEAR(atan2(s.magnet_center_m[0], -s.magnet_center_m[1]), am, 1e-12, "magnet on the 30 deg ray");
-    const double bob30[3] = {0.115 * sin(am), -0.115 * cos(am), 0.0};
+    const double bob30[3] = { 0.115 * sin(am), -0.115 * cos(am), 0.0 };
     const double gap = brute_box_distance(bob30, s.magnet_center_m, s.magnet_half_m) - s.bob_radius_m;
-    printf("magnet centre at %.6f m along the ray, (%.6f, %.6f); brute-force gap %.6f m\n", d, s.magnet_center_m[0],
-           s.magnet_center_m[1], gap);
+    printf("magnet centre at %.6f m along the ray, (%.6f, %.6f); brute-force gap %.6f m\n", d,
+           s.magnet_center_m[0], s.magnet_center_m[1], gap);
     CHECK_NEAR(gap, 0.01, 2e-5, "gap at theta_m (brute force, 400x400 samples per face)");
     int all = 1;
-    for (int i = 0; i < s.ngamma * s.nphi; i++) all &= s.surface_T_C[i] == 123.0f && s.surface_M_A_m[i] == 4.0e5f;
-    for (int i = 0; i < s.nr * s.nphi; i++) all &= s.slice_T_C[i] == 123.0f && s.slice_M_A_m[i] == 4.0e5f;
+    for (int i = 0; i < s.ngamma * s.nphi; i++)
+        all &= s.surface_T_C[i] == 123.0f && s.surface_M_A_m[i] == 4.0e5f;
+    for (int i = 0; i < s.nr * s.nphi; i++)
+        all &= s.slice_T_C[i] == 123.0f && s.slice_M_A_m[i] == 4.0e5f;
     CHECK(all, "uniform fields");
     CHECK(s.T_range_C[1] > s.T_range_C[0] && s.M_range_A_m[1] > s.M_range_A_m[0], "ranges");
     CHECK(s.magnet_on && s.magnet_dir[1] == 1.0 && s.heater_present, "magnet +y, heater");
@@ -148,7 +162,7 @@ static void test_layout(void)
     printf("320x180 HUD %d px, labels %d px\n", hud, label);
     CHECK(hud >= 9 && label >= 8, "text at 180p: %d / %d px", hud, label);
 
-    const int sizes[3][2] = {{1280, 720}, {640, 360}, {320, 180}};
+    const int sizes[3][2] = { { 1280, 720 }, { 640, 360 }, { 320, 180 } };
     for (int z = 0; z < 3; z++)
         for (int layout = 0; layout <= 2; layout++) {
             const int Wd = sizes[z][0], Hd = sizes[z][1];
@@ -159,14 +173,17 @@ static void test_layout(void)
             cpd_status st = cpdr_layout_compute(Wd, Hd, layout, &s0, &a);
             CHECK(st.code == CPD_OK, "%dx%d layout %d: %s", Wd, Hd, layout, st.msg);
             cpdr_layout_compute(Wd, Hd, layout, &s1, &b);
-            CHECK(memcmp(&a, &b, sizeof a) == 0, "%dx%d layout %d: the camera moves with theta", Wd, Hd, layout);
+            CHECK(memcmp(&a, &b, sizeof a) == 0, "%dx%d layout %d: the camera moves with theta", Wd, Hd,
+                  layout);
             CHECK(a.nviews == (layout == 0 ? 2 : 1), "views");
             for (int i = 0; i < a.nviews; i++) {
                 const cpdr_view *v = &a.view[i];
                 const double x0 = v->x, x1 = v->cbar_x, y0 = v->y, y1 = v->y + v->h;
                 int bad = 0;
                 for (int k = 0; k <= 60; k++) {
-                    const double th = (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D / 180.0;
+                    const double th =
+                        (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D /
+                        180.0;
                     for (int q = 0; q < 4; q++) {
                         const double ang = q * PI_D / 2.0;
                         double p[2];
@@ -181,12 +198,16 @@ static void test_layout(void)
                     cpdr_world_to_px(v, c[0], c[1], p);
                     bad += p[0] < x0 || p[0] > x1 || p[1] < y0 || p[1] > y1;
                 }
-                CHECK(bad == 0, "%dx%d layout %d view %d: %d swing/magnet points outside the scene area", Wd, Hd, layout, i, bad);
+                CHECK(bad == 0, "%dx%d layout %d view %d: %d swing/magnet points outside the scene area", Wd,
+                      Hd, layout, i, bad);
                 CHECK(y1 <= a.chart_y && y0 >= a.hud_h_px, "view overlaps the HUD or the chart");
                 CHECK(v->cbar_x + v->cbar_w <= v->x + v->w && v->cbar_h > 0, "colour bar inside its view");
-                if (layout == 0) CHECK(v->field == (i == 0 ? CPDR_FIELD_TEMPERATURE : CPDR_FIELD_MAGNETIZATION), "split fields");
+                if (layout == 0)
+                    CHECK(v->field == (i == 0 ? CPDR_FIELD_TEMPERATURE : CPDR_FIELD_MAGNETIZATION),
+                          "split fields");
             }
-            CHECK(a.chart_x > 0 && a.chart_x + a.chart_w < Wd && a.chart_y + a.chart_h < Hd && a.chart_h >= 4, "chart inside");
+            CHECK(a.chart_x > 0 && a.chart_x + a.chart_w < Wd && a.chart_y + a.chart_h < Hd && a.chart_h >= 4,
+                  "chart inside");
             cpd_scene_destroy(&s0);
             cpd_scene_destroy(&s1);
         }

@@ -20,10 +20,10 @@
 #define H 360
 #define PI_D 3.14159265358979323846
 
-static const uint8_t BG[3] = {CPDR_RGB_BACKGROUND};
-static const uint8_t NORTH[3] = {CPDR_RGB_NORTH};
-static const uint8_t SOUTH[3] = {CPDR_RGB_SOUTH};
-static const uint8_t MAG_OFF[3] = {CPDR_RGB_MAGNET_OFF};
+static const uint8_t BG[3] = { CPDR_RGB_BACKGROUND };
+static const uint8_t NORTH[3] = { CPDR_RGB_NORTH };
+static const uint8_t SOUTH[3] = { CPDR_RGB_SOUTH };
+static const uint8_t MAG_OFF[3] = { CPDR_RGB_MAGNET_OFF };
 
 static uint8_t frame[W * H * 4];
 
@@ -40,14 +40,15 @@ static int same_rgb(const uint8_t *p, const uint8_t rgb[3])
 static int dist2(const uint8_t *p, const double rgb[3])
 {
     double d = 0;
-    for (int c = 0; c < 3; c++) d += (p[c] - rgb[c]) * (p[c] - rgb[c]);
+    for (int c = 0; c < 3; c++)
+        d += (p[c] - rgb[c]) * (p[c] - rgb[c]);
     return (int)d;
 }
 
 /* open a renderer or decide to skip; returns NULL on skip (message printed) */
 static cpdr_renderer *open_renderer(int layout, int msaa, int cutaway)
 {
-    cpdr_options o = {W, H, msaa, layout, cutaway, CPDR_BACKEND_OSMESA, NULL};
+    cpdr_options o = { W, H, msaa, layout, cutaway, CPDR_BACKEND_OSMESA, NULL };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, &r);
     if (st.code) {
@@ -96,8 +97,8 @@ static float value_at_index(int index, const float range[2])
  * colour for a uniform field: the pixel holding the centre and those of its 3x3
  * neighbours whose centres lie within 0.1 radius (there the shading factor
  * 0.75 + 0.25 n.z is above 0.9987, under half an 8-bit step; needs rad_px > 7.1). */
-static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map, float value, const float range[2],
-                              const char *what)
+static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map, float value,
+                              const float range[2], const char *what)
 {
     uint8_t want[3];
     cpd_colormap_rgb8(map, cpd_colormap_index(value, range[0], range[1]), want);
@@ -105,14 +106,17 @@ static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map,
     int bad = 0, n = 0;
     for (int dy = -1; dy <= 1; dy++)
         for (int dx = -1; dx <= 1; dx++) {
-            if (hypot(cx + dx + 0.5 - c_px[0], cy + dy + 0.5 - c_px[1]) > 0.1 * rad_px && (dx || dy)) continue;
+            if (hypot(cx + dx + 0.5 - c_px[0], cy + dy + 0.5 - c_px[1]) > 0.1 * rad_px && (dx || dy))
+                continue;
             n++;
-            if (!same_rgb(px(cx + dx, cy + dy), want)) bad++;
+            if (!same_rgb(px(cx + dx, cy + dy), want))
+                bad++;
         }
     const uint8_t *p = px(cx, cy);
-    CHECK(rad_px > 7.1 && bad == 0, "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of %d differ (radius %.1f px)",
-          what, cx, cy, p[0], p[1], p[2], cpd_colormap_name(map), cpd_colormap_index(value, range[0], range[1]), want[0],
-          want[1], want[2], bad, n, rad_px);
+    CHECK(rad_px > 7.1 && bad == 0,
+          "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of %d differ (radius %.1f px)",
+          what, cx, cy, p[0], p[1], p[2], cpd_colormap_name(map),
+          cpd_colormap_index(value, range[0], range[1]), want[0], want[1], want[2], bad, n, rad_px);
     CHECK(p[3] == 255, "%s: alpha %d", what, p[3]);
 }
 
@@ -126,7 +130,8 @@ static void check_centre_colour(const cpd_scene *s, const cpdr_view *v, cpd_cmap
 }
 
 /* the inset: where the layout puts it */
-static void check_inset_centre(const cpdr_view *v, cpd_cmap map, float value, const float range[2], const char *what)
+static void check_inset_centre(const cpdr_view *v, cpd_cmap map, float value, const float range[2],
+                               const char *what)
 {
     char w[160];
     snprintf(w, sizeof w, "%s, inset", what);
@@ -135,10 +140,11 @@ static void check_inset_centre(const cpdr_view *v, cpd_cmap map, float value, co
 
 static void test_uniform_bob(void)
 {
-    const double thetas_deg[3] = {0.0, 30.0, -45.0};
+    const double thetas_deg[3] = { 0.0, 30.0, -45.0 };
     for (int msaa = 0; msaa <= 4; msaa += 4) {
         cpdr_renderer *r = open_renderer(1, msaa, 0);
-        if (!r) return;
+        if (!r)
+            return;
         for (int t = 0; t < 3; t++) {
             cpd_scene s;
             const int index = 40 + 70 * t;
@@ -147,7 +153,8 @@ static void test_uniform_bob(void)
             const float frac = t == 1 ? 0.6f : 0.1f;
             const int want_index = index + (t == 1);
             const float T = value_near_index(index, frac, s.T_range_C);
-            for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = T;
+            for (int i = 0; i < s.ngamma * s.nphi; i++)
+                s.surface_T_C[i] = T;
             if (draw(r, &s)) {
                 cpdr_view v;
                 view_of(&s, 1, 0, &v);
@@ -166,38 +173,44 @@ static void test_uniform_bob(void)
                 if (t == 0) {
                     /* bounding-square corners are outside the disc: background, not bob */
                     const double R = s.bob_radius_m, d = 0.85 * R;
-                    const double off[4][2] = {{d, d}, {-d, d}, {d, -d}, {-d, -d}};
+                    const double off[4][2] = { { d, d }, { -d, d }, { d, -d }, { -d, -d } };
                     uint8_t bob_rgb[3];
                     cpd_colormap_rgb8(CPD_CMAP_INFERNO, index, bob_rgb);
                     for (int k = 0; k < 4; k++) {
                         int qx, qy;
-                        world_pixel(&v, s.bob_center_m[0] + off[k][0], s.bob_center_m[1] + off[k][1], &qx, &qy);
+                        world_pixel(&v, s.bob_center_m[0] + off[k][0], s.bob_center_m[1] + off[k][1], &qx,
+                                    &qy);
                         CHECK(!same_rgb(px(qx, qy), bob_rgb) && same_rgb(px(qx, qy), BG),
-                              "corner %d of the bob's square (%d,%d) = (%d,%d,%d): want background", k, qx, qy,
-                              px(qx, qy)[0], px(qx, qy)[1], px(qx, qy)[2]);
+                              "corner %d of the bob's square (%d,%d) = (%d,%d,%d): want background", k, qx,
+                              qy, px(qx, qy)[0], px(qx, qy)[1], px(qx, qy)[2]);
                     }
                     /* the projected disc has radius R * scale: inside at 0.9 R, outside at 1.1 R (+x) */
                     int ix, iy, ox, oy;
                     world_pixel(&v, s.bob_center_m[0] + 0.9 * R, s.bob_center_m[1], &ix, &iy);
                     world_pixel(&v, s.bob_center_m[0] + 1.1 * R, s.bob_center_m[1], &ox, &oy);
-                    CHECK(!same_rgb(px(ix, iy), BG), "0.9 R right of the centre is background: disc too small");
-                    CHECK(same_rgb(px(ox, oy), BG), "1.1 R right of the centre is (%d,%d,%d), not background: disc too big",
+                    CHECK(!same_rgb(px(ix, iy), BG),
+                          "0.9 R right of the centre is background: disc too small");
+                    CHECK(same_rgb(px(ox, oy), BG),
+                          "1.1 R right of the centre is (%d,%d,%d), not background: disc too big",
                           px(ox, oy)[0], px(ox, oy)[1], px(ox, oy)[2]);
                     /* the frame corners are background */
-                    const int corner[4][2] = {{0, 0}, {W - 1, 0}, {0, H - 1}, {W - 1, H - 1}};
+                    const int corner[4][2] = { { 0, 0 }, { W - 1, 0 }, { 0, H - 1 }, { W - 1, H - 1 } };
                     for (int k = 0; k < 4; k++) {
                         const uint8_t *p = px(corner[k][0], corner[k][1]);
-                        CHECK(same_rgb(p, BG) && p[3] == 255, "frame corner (%d,%d) = (%d,%d,%d,%d), want background",
-                              corner[k][0], corner[k][1], p[0], p[1], p[2], p[3]);
+                        CHECK(same_rgb(p, BG) && p[3] == 255,
+                              "frame corner (%d,%d) = (%d,%d,%d,%d), want background", corner[k][0],
+                              corner[k][1], p[0], p[1], p[2], p[3]);
                     }
                     /* the rod: straight up from the bob to the pivot at theta = 0 */
                     int rx, ry0, ry1;
                     world_pixel(&v, 0.0, -0.25 * s.L_m, &rx, &ry0);
                     world_pixel(&v, 0.0, -0.75 * s.L_m, &rx, &ry1);
-                    const uint8_t rod[3] = {184, 189, 199};
+                    const uint8_t rod[3] = { 184, 189, 199 };
                     int rod_bad = 0;
-                    for (int y = ry0; y <= ry1; y++) rod_bad += !same_rgb(px(rx, y), rod);
-                    CHECK(rod_bad == 0, "rod column x=%d rows %d..%d: %d pixels not rod-coloured", rx, ry0, ry1, rod_bad);
+                    for (int y = ry0; y <= ry1; y++)
+                        rod_bad += !same_rgb(px(rx, y), rod);
+                    CHECK(rod_bad == 0, "rod column x=%d rows %d..%d: %d pixels not rod-coloured", rx, ry0,
+                          ry1, rod_bad);
                 }
             }
             cpd_scene_destroy(&s);
@@ -211,7 +224,8 @@ static void test_layouts(void)
 {
     for (int layout = 0; layout <= 2; layout += 2) {
         cpdr_renderer *r = open_renderer(layout, 4, 0);
-        if (!r) return;
+        if (!r)
+            return;
         cpd_scene s;
         cpd_scene_make_uniform(&s, 6, 9, 16, 10.0 * PI_D / 180.0, 0.0f, 0.0f);
         const float T = value_at_index(200, s.T_range_C), M = value_at_index(77, s.M_range_A_m);
@@ -243,8 +257,9 @@ static void test_layouts(void)
                 uint8_t want[3];
                 cpd_colormap_rgb8(map, cpd_colormap_index(rg[0] + u * (rg[1] - rg[0]), rg[0], rg[1]), want);
                 const uint8_t *p = px(v.cbar_x + v.cbar_w / 2, v.cbar_y + v.cbar_h - 1 - j);
-                CHECK(same_rgb(p, want), "layout %d colour bar row %d from the bottom = (%d,%d,%d), want (%d,%d,%d)", layout,
-                      j, p[0], p[1], p[2], want[0], want[1], want[2]);
+                CHECK(same_rgb(p, want),
+                      "layout %d colour bar row %d from the bottom = (%d,%d,%d), want (%d,%d,%d)", layout, j,
+                      p[0], p[1], p[2], want[0], want[1], want[2]);
             }
         }
         cpd_scene_destroy(&s);
@@ -258,12 +273,14 @@ static void test_layouts(void)
 static void test_pole_row(void)
 {
     cpdr_renderer *r = open_renderer(1, 4, 0);
-    if (!r) return;
+    if (!r)
+        return;
     cpd_scene s;
     cpd_scene_make_uniform(&s, 6, 13, 24, 20.0 * PI_D / 180.0, 0.0f, 0.0f);
     const float Tpole = value_at_index(180, s.T_range_C), Trest = value_at_index(20, s.T_range_C);
     for (int j = 0; j < s.ngamma; j++)
-        for (int k = 0; k < s.nphi; k++) s.surface_T_C[j * s.nphi + k] = j <= 1 ? Tpole : Trest;
+        for (int k = 0; k < s.nphi; k++)
+            s.surface_T_C[j * s.nphi + k] = j <= 1 ? Tpole : Trest;
     if (draw(r, &s)) {
         cpdr_view v;
         view_of(&s, 1, 0, &v);
@@ -291,9 +308,10 @@ static void check_hot_side(const double c_px[2], double rad_px, double theta, in
     }
     const uint8_t *ph = px(hx, hy), *pc = px(cx, cy);
     CHECK(dist2(ph, hot_rgb) <= 12 && dist2(pc, cold_rgb) <= 12,
-          "%s theta=%g deg: material +x side (%d,%d)=(%d,%d,%d) should be hot (%.0f,%.0f,%.0f), -x side (%d,%d)=(%d,%d,%d) cold",
-          what, theta * 180 / PI_D, hx, hy, ph[0], ph[1], ph[2], hot_rgb[0], hot_rgb[1], hot_rgb[2], cx, cy, pc[0], pc[1],
-          pc[2]);
+          "%s theta=%g deg: material +x side (%d,%d)=(%d,%d,%d) should be hot (%.0f,%.0f,%.0f), -x side "
+          "(%d,%d)=(%d,%d,%d) cold",
+          what, theta * 180 / PI_D, hx, hy, ph[0], ph[1], ph[2], hot_rgb[0], hot_rgb[1], hot_rgb[2], cx, cy,
+          pc[0], pc[1], pc[2]);
 }
 
 /* The field is attached to the material (MODEL.md section 1): hot where the material
@@ -304,7 +322,8 @@ static void check_hot_side(const double c_px[2], double rad_px, double theta, in
 static void test_material_rotation(int cutaway)
 {
     cpdr_renderer *r = open_renderer(1, 4, cutaway);
-    if (!r) return;
+    if (!r)
+        return;
     for (int t = 0; t < 3; t++) {
         const double theta = (t == 0 ? 0.0 : t == 1 ? 90.0 : -50.0) * PI_D / 180.0;
         cpd_scene s;
@@ -314,15 +333,18 @@ static void test_material_rotation(int cutaway)
             const float v = cos(2.0 * PI_D * k / s.nphi) > 0.0 ? hot : cold;
             for (int j = 0; j < s.ngamma; j++)
                 s.surface_T_C[j * s.nphi + k] = (j == 0 || j == s.ngamma - 1) ? 0.5f * (hot + cold) : v;
-            for (int i = 0; i < s.nr; i++) s.slice_T_C[i * s.nphi + k] = i == 0 ? 0.5f * (hot + cold) : v;
+            for (int i = 0; i < s.nr; i++)
+                s.slice_T_C[i * s.nphi + k] = i == 0 ? 0.5f * (hot + cold) : v;
         }
         if (draw(r, &s)) {
             cpdr_view v;
             view_of(&s, 1, 0, &v);
             double c[2];
             cpdr_world_to_px(&v, s.bob_center_m[0], s.bob_center_m[1], c);
-            check_hot_side(c, s.bob_radius_m * v.scale_px_m, theta, 0, cutaway ? "cutaway, scene bob (surface)" : "surface");
-            check_hot_side(v.inset_c_px, v.inset_r_px, theta, cutaway, cutaway ? "cutaway, inset (slice)" : "surface, inset");
+            check_hot_side(c, s.bob_radius_m * v.scale_px_m, theta, 0,
+                           cutaway ? "cutaway, scene bob (surface)" : "surface");
+            check_hot_side(v.inset_c_px, v.inset_r_px, theta, cutaway,
+                           cutaway ? "cutaway, inset (slice)" : "surface, inset");
         }
         cpd_scene_destroy(&s);
     }
@@ -334,25 +356,30 @@ static void test_material_rotation(int cutaway)
 static void test_cutaway_centre(void)
 {
     cpdr_renderer *r = open_renderer(1, 4, 1);
-    if (!r) return;
+    if (!r)
+        return;
     cpd_scene s;
     cpd_scene_make_uniform(&s, 7, 9, 16, -15.0 * PI_D / 180.0, 0.0f, 0.0f);
     const float Tc = value_at_index(140, s.T_range_C), To = value_at_index(240, s.T_range_C);
     const float Ts = value_at_index(60, s.T_range_C);
     for (int i = 0; i < s.nr; i++)
-        for (int k = 0; k < s.nphi; k++) s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
-    for (int i = 0; i < s.ngamma * s.nphi; i++) s.surface_T_C[i] = Ts;
+        for (int k = 0; k < s.nphi; k++)
+            s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
+    for (int i = 0; i < s.ngamma * s.nphi; i++)
+        s.surface_T_C[i] = Ts;
     if (draw(r, &s)) {
         cpdr_view v;
         view_of(&s, 1, 0, &v);
         check_inset_centre(&v, CPD_CMAP_INFERNO, Tc, s.T_range_C, "cutaway centre");
-        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Ts, s.T_range_C, "cutaway: the scene's bob shows the surface");
+        check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Ts, s.T_range_C,
+                            "cutaway: the scene's bob shows the surface");
         const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
         const int ox = (int)floor(v.inset_c_px[0] + 0.85 * v.inset_r_px), oy = (int)floor(v.inset_c_px[1]);
         const uint8_t *p = px(ox, oy);
         const int idx = cpd_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
         int ok = 1;
-        for (int c = 0; c < 3; c++) ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
+        for (int c = 0; c < 3; c++)
+            ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
         CHECK(ok, "cutaway inset at 0.85 r = (%d,%d,%d), want the outer rows' colour", p[0], p[1], p[2]);
     }
     cpd_scene_destroy(&s);
@@ -367,7 +394,8 @@ static void test_inset_geometry(void)
 {
     for (int layout = 0; layout <= 1; layout++) {
         cpdr_renderer *r = open_renderer(layout, 4, 0);
-        if (!r) return;
+        if (!r)
+            return;
         cpd_scene s;
         cpd_scene_make_uniform(&s, 6, 9, 16, 25.0 * PI_D / 180.0, 0.0f, 0.0f);
         const float T = value_at_index(170, s.T_range_C), M = value_at_index(90, s.M_range_A_m);
@@ -380,28 +408,40 @@ static void test_inset_geometry(void)
                 cpdr_view v;
                 view_of(&s, layout, i, &v);
                 const double *c = v.inset_c_px, rad = v.inset_r_px;
-                printf("layout %d view %d: inset centre (%.1f, %.1f) radius %.1f px = %.3f of the view height, x%.1f; scene bob %.1f px\n",
+                printf("layout %d view %d: inset centre (%.1f, %.1f) radius %.1f px = %.3f of the view "
+                       "height, x%.1f; scene bob %.1f px\n",
                        layout, i, c[0], c[1], rad, rad / v.h, v.inset_mag, s.bob_radius_m * v.scale_px_m);
-                CHECK(fabs(rad - v.inset_mag * s.bob_radius_m * v.scale_px_m) < 1e-9 && v.inset_mag == floor(2 * v.inset_mag) / 2,
-                      "radius %.3f = x%.2f the scene bob's %.3f px", rad, v.inset_mag, s.bob_radius_m * v.scale_px_m);
-                CHECK(rad >= CPDR_INSET_FRAC_MIN * v.h && rad <= CPDR_INSET_FRAC_MAX * v.h, "inset radius %.1f of view height %d", rad, v.h);
-                const double dir[4][2] = {{1, 0}, {-1, 0}, {0, -1}, {0, 1}};
+                CHECK(fabs(rad - v.inset_mag * s.bob_radius_m * v.scale_px_m) < 1e-9 &&
+                          v.inset_mag == floor(2 * v.inset_mag) / 2,
+                      "radius %.3f = x%.2f the scene bob's %.3f px", rad, v.inset_mag,
+                      s.bob_radius_m * v.scale_px_m);
+                CHECK(rad >= CPDR_INSET_FRAC_MIN * v.h && rad <= CPDR_INSET_FRAC_MAX * v.h,
+                      "inset radius %.1f of view height %d", rad, v.h);
+                const double dir[4][2] = { { 1, 0 }, { -1, 0 }, { 0, -1 }, { 0, 1 } };
                 for (int d = 0; d < 4; d++) {
-                    const int ix = (int)floor(c[0] + 0.9 * rad * dir[d][0]), iy = (int)floor(c[1] + 0.9 * rad * dir[d][1]);
-                    CHECK(!same_rgb(px(ix, iy), BG), "view %d: inside the inset at 0.9 r (%d,%d) is background", i, ix, iy);
-                    if (d == 3) continue; /* the label is below */
+                    const int ix = (int)floor(c[0] + 0.9 * rad * dir[d][0]),
+                              iy = (int)floor(c[1] + 0.9 * rad * dir[d][1]);
+                    CHECK(!same_rgb(px(ix, iy), BG),
+                          "view %d: inside the inset at 0.9 r (%d,%d) is background", i, ix, iy);
+                    if (d == 3)
+                        continue; /* the label is below */
                     const double out = rad + v.inset_outline_px + 2.0;
-                    const int ox = (int)floor(c[0] + out * dir[d][0]), oy = (int)floor(c[1] + out * dir[d][1]);
-                    CHECK(same_rgb(px(ox, oy), BG), "view %d: just outside the inset (%d,%d) = (%d,%d,%d), want background", i,
-                          ox, oy, px(ox, oy)[0], px(ox, oy)[1], px(ox, oy)[2]);
+                    const int ox = (int)floor(c[0] + out * dir[d][0]),
+                              oy = (int)floor(c[1] + out * dir[d][1]);
+                    CHECK(same_rgb(px(ox, oy), BG),
+                          "view %d: just outside the inset (%d,%d) = (%d,%d,%d), want background", i, ox, oy,
+                          px(ox, oy)[0], px(ox, oy)[1], px(ox, oy)[2]);
                 }
                 /* the inset never covers the scene's bob anywhere on its swing */
                 double worst = INFINITY;
                 for (int k = 0; k <= 60; k++) {
-                    const double th = (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D / 180.0;
+                    const double th =
+                        (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D /
+                        180.0;
                     double b[2];
                     cpdr_world_to_px(&v, s.L_m * sin(th), -s.L_m * cos(th), b);
-                    worst = fmin(worst, hypot(b[0] - c[0], b[1] - c[1]) - rad - s.bob_radius_m * v.scale_px_m);
+                    worst =
+                        fmin(worst, hypot(b[0] - c[0], b[1] - c[1]) - rad - s.bob_radius_m * v.scale_px_m);
                 }
                 CHECK(worst > v.inset_outline_px, "view %d: inset and swinging bob %.1f px apart", i, worst);
             }
@@ -416,12 +456,15 @@ static void test_inset_geometry(void)
 static void test_magnet(void)
 {
     cpdr_renderer *r = open_renderer(1, 4, 0);
-    if (!r) return;
+    if (!r)
+        return;
     for (int variant = 0; variant < 3; variant++) {
         cpd_scene s;
         cpd_scene_make_uniform(&s, 6, 9, 16, -30.0 * PI_D / 180.0, 100.0f, 0.0f);
-        if (variant == 1) s.magnet_dir[1] = -1.0; /* -y: north at the bottom */
-        if (variant == 2) s.magnet_on = 0;
+        if (variant == 1)
+            s.magnet_dir[1] = -1.0; /* -y: north at the bottom */
+        if (variant == 2)
+            s.magnet_on = 0;
         if (!draw(r, &s)) {
             cpd_scene_destroy(&s);
             continue;
@@ -433,29 +476,33 @@ static void test_magnet(void)
         const int cx = (int)floor(c[0]), cy = (int)floor(c[1]);
         const uint8_t *up = variant == 1 ? SOUTH : NORTH, *down = variant == 1 ? NORTH : SOUTH;
         if (variant == 2) {
-            CHECK(same_rgb(px(cx, cy), MAG_OFF), "magnet off: centre (%d,%d) = (%d,%d,%d), want the off colour", cx, cy,
-                  px(cx, cy)[0], px(cx, cy)[1], px(cx, cy)[2]);
+            CHECK(same_rgb(px(cx, cy), MAG_OFF),
+                  "magnet off: centre (%d,%d) = (%d,%d,%d), want the off colour", cx, cy, px(cx, cy)[0],
+                  px(cx, cy)[1], px(cx, cy)[2]);
             cpd_scene_destroy(&s);
             continue;
         }
-        CHECK(same_rgb(px(cx, cy - 4), up), "variant %d: 4 px above the magnet centre (%d,%d) = (%d,%d,%d)", variant, cx,
-              cy - 4, px(cx, cy - 4)[0], px(cx, cy - 4)[1], px(cx, cy - 4)[2]);
-        CHECK(same_rgb(px(cx, cy + 4), down), "variant %d: 4 px below the magnet centre (%d,%d) = (%d,%d,%d)", variant, cx,
-              cy + 4, px(cx, cy + 4)[0], px(cx, cy + 4)[1], px(cx, cy + 4)[2]);
+        CHECK(same_rgb(px(cx, cy - 4), up), "variant %d: 4 px above the magnet centre (%d,%d) = (%d,%d,%d)",
+              variant, cx, cy - 4, px(cx, cy - 4)[0], px(cx, cy - 4)[1], px(cx, cy - 4)[2]);
+        CHECK(same_rgb(px(cx, cy + 4), down), "variant %d: 4 px below the magnet centre (%d,%d) = (%d,%d,%d)",
+              variant, cx, cy + 4, px(cx, cy + 4)[0], px(cx, cy + 4)[1], px(cx, cy + 4)[2]);
         /* the N/S boundary row: the first row (going down) that is not the upper colour */
         int yb = cy - 10;
-        while (yb < cy + 10 && same_rgb(px(cx, yb), up)) yb++;
-        CHECK(fabs((yb - 0.5) - c[1]) <= 1.0, "variant %d: N/S boundary at row %d, camera puts the centre at y = %.2f",
-              variant, yb, c[1]);
+        while (yb < cy + 10 && same_rgb(px(cx, yb), up))
+            yb++;
+        CHECK(fabs((yb - 0.5) - c[1]) <= 1.0,
+              "variant %d: N/S boundary at row %d, camera puts the centre at y = %.2f", variant, yb, c[1]);
         /* the face's extent along a row in the upper half clear of the arrow and letters */
         const int y = cy - (int)lround(0.8 * s.magnet_half_m[1] * v.scale_px_m);
         int xl = cx, xr = cx;
-        while (xl > 0 && same_rgb(px(xl - 1, y), up)) xl--;
-        while (xr < W - 1 && same_rgb(px(xr + 1, y), up)) xr++;
+        while (xl > 0 && same_rgb(px(xl - 1, y), up))
+            xl--;
+        while (xr < W - 1 && same_rgb(px(xr + 1, y), up))
+            xr++;
         const double want_w = 2.0 * s.magnet_half_m[0] * v.scale_px_m;
         CHECK(fabs(0.5 * (xl + xr + 1) - c[0]) <= 1.0 && fabs((xr - xl + 1) - want_w) <= 2.0,
-              "variant %d: face spans x %d..%d (centre %.1f, width %d), camera: centre %.2f, width %.2f", variant, xl, xr,
-              0.5 * (xl + xr + 1), xr - xl + 1, c[0], want_w);
+              "variant %d: face spans x %d..%d (centre %.1f, width %d), camera: centre %.2f, width %.2f",
+              variant, xl, xr, 0.5 * (xl + xr + 1), xr - xl + 1, c[0], want_w);
         cpd_scene_destroy(&s);
     }
     cpdr_destroy(r);
@@ -471,10 +518,14 @@ static int copy_shader(const char *dir, const char *name, const char *append)
     int ok = in && out;
     char buf[4096];
     size_t n;
-    while (ok && (n = fread(buf, 1, sizeof buf, in)) > 0) ok = fwrite(buf, 1, n, out) == n;
-    if (ok && append) ok = fputs(append, out) >= 0;
-    if (in) fclose(in);
-    if (out && fclose(out) != 0) ok = 0;
+    while (ok && (n = fread(buf, 1, sizeof buf, in)) > 0)
+        ok = fwrite(buf, 1, n, out) == n;
+    if (ok && append)
+        ok = fputs(append, out) >= 0;
+    if (in)
+        fclose(in);
+    if (out && fclose(out) != 0)
+        ok = 0;
     return ok;
 }
 
@@ -485,17 +536,20 @@ static void test_shader_error(void)
     snprintf(dir, sizeof dir, "%s/shaders", CPD_TEST_TMP);
     mkdir(CPD_TEST_TMP, 0755);
     mkdir(dir, 0755);
-    const char *names[6] = {"flat.vert", "flat.frag", "text.vert", "text.frag", "bob.vert", "bob.frag"};
+    const char *names[6] = { "flat.vert", "flat.frag", "text.vert", "text.frag", "bob.vert", "bob.frag" };
     int ok = 1;
-    for (int i = 0; i < 6; i++) ok &= copy_shader(dir, names[i], i == 5 ? "\nvoid broken() { undeclared_thing = 1; }\n" : NULL);
+    for (int i = 0; i < 6; i++)
+        ok &= copy_shader(dir, names[i], i == 5 ? "\nvoid broken() { undeclared_thing = 1; }\n" : NULL);
     CHECK(ok, "copying the shaders to %s", dir);
-    if (!ok) return;
+    if (!ok)
+        return;
     setenv("CURIEPEND_SHADER_DIR", dir, 1);
-    cpdr_options o = {W, H, 0, 1, 0, CPDR_BACKEND_OSMESA, NULL};
+    cpdr_options o = { W, H, 0, 1, 0, CPDR_BACKEND_OSMESA, NULL };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, &r);
     printf("broken shader: %s\n", st.msg);
-    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "bob.frag failed to compile") && strstr(st.msg, "undeclared_thing"),
+    CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "bob.frag failed to compile") &&
+              strstr(st.msg, "undeclared_thing"),
           "broken bob.frag: code %d msg '%s'", st.code, st.msg);
     cpdr_destroy(r);
     /* the same files unbroken render as the embedded ones do */
@@ -510,23 +564,27 @@ static void test_shader_error(void)
 static void test_errors(void)
 {
     cpdr_renderer *r = NULL;
-    cpdr_options o = {W, H, 4, 7, 0, CPDR_BACKEND_OSMESA, NULL};
+    cpdr_options o = { W, H, 4, 7, 0, CPDR_BACKEND_OSMESA, NULL };
     cpd_status st = cpdr_create(&o, &r);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code, st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code,
+          st.msg);
     o.layout = 0;
     o.font_path = "/nonexistent/font.ttf";
     st = cpdr_create(&o, &r);
-    CHECK(st.code != CPD_OK && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: code %d msg '%s'", st.code, st.msg);
+    CHECK(st.code != CPD_OK && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: code %d msg '%s'",
+          st.code, st.msg);
     o.font_path = NULL;
     o.backend = CPDR_BACKEND_AUTO;
     setenv("CURIEPEND_GL_BACKEND", "vulkan", 1);
     st = cpdr_create(&o, &r);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "vulkan"), "bad backend env: code %d msg '%s'", st.code, st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "vulkan"), "bad backend env: code %d msg '%s'", st.code,
+          st.msg);
     setenv("CURIEPEND_GL_BACKEND", "osmesa", 1);
     st = cpdr_create(&o, &r);
     CHECK(st.code == CPD_OK, "CURIEPEND_GL_BACKEND=osmesa: %s", st.msg);
     unsetenv("CURIEPEND_GL_BACKEND");
-    if (st.code) return;
+    if (st.code)
+        return;
     const char *info = cpdr_info(r);
     printf("cpdr_info: %s\n", info);
     CHECK(strstr(info, " | osmesa") != NULL && strchr(info, '|') != strrchr(info, '|'), "info '%s'", info);
@@ -539,7 +597,8 @@ static void test_errors(void)
     s.surface_M_A_m = keep;
     s.T_range_C[1] = s.T_range_C[0];
     st = cpdr_draw(r, &s, frame);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "range"), "empty T range: code %d msg '%s'", st.code, st.msg);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "range"), "empty T range: code %d msg '%s'", st.code,
+          st.msg);
     cpd_scene_destroy(&s);
     cpdr_destroy(r);
 }
@@ -551,7 +610,8 @@ int main(void)
         return 77;
     }
     cpdr_renderer *probe = open_renderer(1, 0, 0);
-    if (!probe) return 77;
+    if (!probe)
+        return 77;
     cpdr_destroy(probe);
 
     test_uniform_bob();

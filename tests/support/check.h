@@ -9,24 +9,23 @@
 static int check_failures = 0;
 static int check_count = 0;
 
-#define CHECK(cond, ...)                                                        \
-    do {                                                                        \
-        check_count++;                                                          \
-        if (!(cond)) {                                                          \
-            check_failures++;                                                   \
-            fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);     \
-            fprintf(stderr, __VA_ARGS__);                                       \
-            fputc('\n', stderr);                                                \
-        }                                                                       \
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        check_count++;                                                      \
+        if (!(cond)) {                                                      \
+            check_failures++;                                               \
+            fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fputc('\n', stderr);                                            \
+        }                                                                   \
     } while (0)
 
 /* |a - b| <= tol */
-#define CHECK_NEAR(a, b, tol, what)                                             \
-    do {                                                                        \
-        double ca_ = (a), cb_ = (b), ct_ = (tol);                               \
-        CHECK(fabs(ca_ - cb_) <= ct_ && !isnan(ca_) && !isnan(cb_),             \
-              "%s: got %.17g, want %.17g, |diff| %.3g > tol %.3g", what, ca_,   \
-              cb_, fabs(ca_ - cb_), ct_);                                       \
+#define CHECK_NEAR(a, b, tol, what)                                                                       \
+    do {                                                                                                  \
+        double ca_ = (a), cb_ = (b), ct_ = (tol);                                                         \
+        CHECK(fabs(ca_ - cb_) <= ct_ && !isnan(ca_) && !isnan(cb_),                                       \
+              "%s: got %.17g, want %.17g, |diff| %.3g > tol %.3g", what, ca_, cb_, fabs(ca_ - cb_), ct_); \
     } while (0)
 
 static int check_exit(const char *name)
