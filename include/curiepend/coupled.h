@@ -1,4 +1,4 @@
-/* One coupled step (MODEL.md §5): heater and h from (theta_n, omega_n) -> implicit
+/* One coupled step (docs/model.md §5): heater and h from (theta_n, omega_n) -> implicit
  * thermal solve -> T^{n+1} -> magnetization at theta_n with T^{n+1} -> F, tau_z ->
  * mechanical update -> (theta_{n+1}, omega_{n+1}). First order overall (the paper's
  * splitting). The building blocks are public so sweeps and tests can use them. */
@@ -19,7 +19,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s);
 void cpd_node_positions(const cpd_model *m, double theta_rad, double *pos_m);
 
 /* Convection coefficient per surface node for (theta, omega) (eq:conv_boundary,
- * eq:Nusselt, eq:Re_Pr; MODEL.md §3 for the local speed). Fails when Re >= 1e5. */
+ * eq:Nusselt, eq:Re_Pr; docs/model.md §3 for the local speed). Fails when Re >= 1e5. */
 cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad_s, double *h_W_m2K,
                           double *h_mean_W_m2K, double *Re_max);
 

@@ -1,4 +1,4 @@
-/* The bob's structured spherical grid (MODEL.md §3): node-centred control volumes
+/* The bob's structured spherical grid (docs/model.md §3): node-centred control volumes
  * in (r, gamma, phi) with faces midway between nodes, one centre volume and one
  * cap volume per pole per shell.
  *

@@ -1,5 +1,5 @@
 /* Field of a uniformly magnetized cuboid: the corrected, stable closed form of
- * MODEL.md §6 (eq:engel_field as corrected there) and its analytic gradient.
+ * docs/model.md §6 (eq:engel_field as corrected there) and its analytic gradient.
  *
  * Local (magnet) frame: centre at the origin, half-sizes a,b,c, polarization
  * J = mu0*M [T].  Global frame: the magnet body is rotated by tilt about +z and

@@ -1,4 +1,4 @@
-/* Temperature-dependent magnetization of the bob (MODEL.md §4):
+/* Temperature-dependent magnetization of the bob (docs/model.md §4):
  * Ms(T) = Ms0 (1 - T/Tc)^beta below Tc, 0 at and above (eq:sat_mag);
  * M = Ms tanh(|H_eff|/Ms) H_eff/|H_eff| with H_eff = H_ext - N M (eq:tanh_approx).
  * Because N is isotropic, M is parallel to H_ext and the self-consistency is the

@@ -18,19 +18,19 @@ extern "C" {
 
 typedef struct cpd_model {
     cpd_scenario sc; /* the effective scenario, as the user gave it */
-    /* mechanics (MODEL.md §2) */
+    /* mechanics (docs/model.md §2) */
     double L_m;        /* pivot to bob centre, l + R */
     double R_m;        /* bob radius */
     cpd_pendulum pend; /* I, c, m g L */
     double mass_kg;
     double theta0_rad, omega0_rad_s;
-    /* thermal (MODEL.md §3) */
+    /* thermal (docs/model.md §3) */
     double rho_cp_J_m3K, k_W_mK;
     double T0_K, T_inf_K, emissivity;
     double q_heater_W_m2; /* P / (4 pi R^2) */
     double heater_min_rad, heater_max_rad;
     double Pr; /* air Prandtl number */
-    /* magnetics (MODEL.md §4, §6) */
+    /* magnetics (docs/model.md §4, §6) */
     cpd_mag_law law;
     cpd_magnet magnet;        /* pose derived from the gap */
     int magnet_on;            /* remanence > 0 */
@@ -55,12 +55,12 @@ void cpd_model_destroy(cpd_model *m);
 cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
                                     cpd_magnet *mag, double *distance_m);
 
-/* Write the [derived] section (MODEL.md §8). */
+/* Write the [derived] section (docs/model.md §8). */
 void cpd_model_write_derived(const cpd_model *m, FILE *f);
 
 /* What the step observed (for the trace and the renderer). */
 typedef struct cpd_diag {
-    double tau_mag_Nm;     /* physical magnetic torque about +z (MODEL.md §2) */
+    double tau_mag_Nm;     /* physical magnetic torque about +z (docs/model.md §2) */
     double tau_gravity_Nm; /* -m g L sin(theta) at the current theta */
     double F_mag_N[3];     /* total magnetic force, global frame */
     int heater_on;

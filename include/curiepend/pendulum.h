@@ -1,7 +1,7 @@
-/* The pendulum's motion (MODEL.md §2, eq:pendulum_dynamics):
+/* The pendulum's motion (docs/model.md §2, eq:pendulum_dynamics):
  *   I theta'' + c theta' + m g L sin(theta) = tau_z
  * with tau_z the physical magnetic torque about +z, held constant over a step (the
- * coupled step of MODEL.md §5 computes it once per step). Integrated with the
+ * coupled step of docs/model.md §5 computes it once per step). Integrated with the
  * classical 4th-order Runge-Kutta method: order 4 for the mechanical part with the
  * torque held, so the coupled scheme's order is set by the splitting (first). */
 #ifndef CURIEPEND_PENDULUM_H

@@ -1,4 +1,4 @@
-/* Scenarios (MODEL.md §8): INI files, built-in defaults = the paper's case,
+/* Scenarios (docs/model.md §8): INI files, built-in defaults = the paper's case,
  * `--set section.key=value` overrides. Every value is checked; unknown sections and
  * keys, duplicate keys and malformed lines are errors that name the file and line
  * (or the --set), the key, the value and what is allowed.
@@ -68,7 +68,7 @@ typedef struct cpd_scenario {
     double dt_s;
     double t_end_s;
     cpd_scheme
-        scheme; /* paper: torque at theta_n held (MODEL.md §5); heun: trapezoid of theta_n and predicted theta_{n+1} */
+        scheme; /* paper: torque at theta_n held (docs/model.md §5); heun: trapezoid of theta_n and predicted theta_{n+1} */
     /* [mesh] */
     int nr, ngamma, nphi;
     /* [solver] */
@@ -87,7 +87,7 @@ typedef struct cpd_scenario {
     double M_max_A_m;        /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
 } cpd_scenario;
 
-/* The built-in defaults: the paper's case (Tables 1-2, MODEL.md §8). */
+/* The built-in defaults: the paper's case (Tables 1-2, docs/model.md §8). */
 void cpd_scenario_defaults(cpd_scenario *sc);
 
 /* Output-only section of a written scenario ([derived]); loaders skip it. */

@@ -2,7 +2,7 @@
  * fills it from (model, state); the renderer only reads it. Owns its arrays, so the
  * renderer never sees live simulation state.
  *
- * Frames: global frame of MODEL.md §1 (x right, y up, z toward the viewer, pivot at
+ * Frames: global frame of docs/model.md §1 (x right, y up, z toward the viewer, pivot at
  * the origin). Surface fields are given on the bob's material (gamma, phi) grid; the
  * renderer rotates them with the bob by theta about z.
  */

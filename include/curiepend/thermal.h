@@ -1,4 +1,4 @@
-/* Transient conduction in the bob (MODEL.md §3, eq:heat-equation, eq:D_terms):
+/* Transient conduction in the bob (docs/model.md §3, eq:heat-equation, eq:D_terms):
  * backward Euler on the node-centred finite-volume grid, surface condition
  * eq:boundary-conditions with q_ext > 0 heating the bob, radiation linearized about
  * the current iterate (optional Picard iterations).

@@ -1,4 +1,4 @@
-/* The coupled thermal-magnetic-mechanical step (MODEL.md §5) and its parts. */
+/* The coupled thermal-magnetic-mechanical step (docs/model.md §5) and its parts. */
 #include "curiepend/coupled.h"
 
 #include "workers.h"
@@ -13,7 +13,7 @@
 double cpd_nusselt(double Re, double Pr)
 {
     /* eq:Nusselt as the paper writes it: the two branches do not meet at Re = 200
-     * (Nu jumps from ~9.3 to ~8.7 with Pr = 0.71); kept as written, MODEL.md §3 */
+     * (Nu jumps from ~9.3 to ~8.7 with Pr = 0.71); kept as written, docs/model.md §3 */
     if (!(Re >= 0.0) || Re >= RE_MAX_CORRELATION)
         return NAN;
     const double pr3 = cbrt(Pr);
@@ -24,7 +24,7 @@ double cpd_nusselt(double Re, double Pr)
 
 void cpd_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
 {
-    /* MODEL.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
+    /* docs/model.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
     const double c = cos(theta_rad), s = sin(theta_rad);
     const double cx = m->L_m * s, cy = -m->L_m * c;
     const double *p0 = m->grid.pos0_m;
@@ -68,7 +68,7 @@ cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad
                 return cpd_error(
                     CPD_ERR_RUNTIME,
                     "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
-                    "(Re < 1e5, MODEL.md §3); not extrapolated",
+                    "(Re < 1e5, docs/model.md §3); not extrapolated",
                     Re, omega_rad_s);
             h = cpd_nusselt(Re, m->Pr) * kD;
         }
@@ -102,7 +102,7 @@ static void magnetize_range(void *ctx, int part, int lo, int hi)
         const double *B = s->B_T + 3 * i;
         H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
     }
-    /* eq:tanh_approx, self-consistent along H_ext (MODEL.md §4); the previous |M| is
+    /* eq:tanh_approx, self-consistent along H_ext (docs/model.md §4); the previous |M| is
      * the warm start */
     cpd_mag_solve_n(&m->law, n, j->T_K + lo, H + lo, s->Mabs_A_m + lo, &j->iters[part]);
     for (int i = lo; i < hi; i++) {
@@ -269,7 +269,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     if (!m->sc.locked) {
         cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
         if (m->sc.scheme == CPD_SCHEME_HEUN) {
-            /* stricter option (never the default, MODEL.md §5): the torque at the
+            /* stricter option (never the default, docs/model.md §5): the torque at the
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
             double F1[3], tau1;

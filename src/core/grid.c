@@ -1,4 +1,4 @@
-/* The bob's structured spherical grid (MODEL.md §3, paper §5.1): node-centred
+/* The bob's structured spherical grid (docs/model.md §3, paper §5.1): node-centred
  * control volumes (CVs) with faces midway between nodes.
  *
  * Radial:    r_i = i dr, dr = R/(nr-1); CV faces at r_i -+ dr/2; the centre CV is the

@@ -1,6 +1,6 @@
-/* Field of a uniformly magnetized cuboid and its analytic gradient (MODEL.md §4, §6).
+/* Field of a uniformly magnetized cuboid and its analytic gradient (docs/model.md §4, §6).
  *
- * The corrected closed form of MODEL.md §6 (eq:engel_field as corrected there), with
+ * The corrected closed form of docs/model.md §6 (eq:engel_field as corrected there), with
  * X = x - s1 a, Y = y - s2 b, Z = z - s3 c, G = |(X,Y,Z)|, S = s1 s2 s3:
  *
  *   B = 1/(4 pi) [ A_x  L_z  L_y ]
@@ -10,7 +10,7 @@
  * Evaluation (all of it exact rewrites of that sum, chosen for stability and speed):
  *
  * - logs: for a point with coordinate w >= 0 the term ln(G - W) is replaced by
- *   -ln(G + W) (MODEL.md §6: the difference ln(G^2 - W^2) does not depend on the sign
+ *   -ln(G + W) (docs/model.md §6: the difference ln(G^2 - W^2) does not depend on the sign
  *   of the corner, so it cancels in the signed sum), ln(G - W) is kept for w < 0.
  *   With sigma = sign(w) the term is -sigma ln(f), f = G + sigma W.  f can still be a
  *   difference G - |W| (only for the corner with s = sigma when |w| < half size); that
@@ -24,7 +24,7 @@
  *   S < 0).  Factors are paired along z first (a pair of right-half-plane numbers
  *   cannot wrap), then the four pairs are multiplied with a winding count, then one
  *   atan2 per component: 3 atan2 per point, not 24.  A zero denominator gives the
- *   factor (0, u) = +-pi/2; 0/0 gives the factor (1, 0) = 0, as MODEL.md §6 prescribes.
+ *   factor (0, u) = +-pi/2; 0/0 gives the factor (1, 0) = 0, as docs/model.md §6 prescribes.
  * - gradient: the tensor of derivatives of the matrix above is fully symmetric and
  *   traceless (B = -grad of a harmonic scalar potential, linear in J), so 7 sums fix
  *   all 18 derivatives:
@@ -98,7 +98,7 @@ typedef struct cplx {
 } cplx;
 
 /* one arctan factor atan(u / v) = arg(|v|, u sign v); the caller passes re = |v| and
- * im = u sign v.  0/0 -> (1, 0), i.e. 0 (MODEL.md §6); a zero re alone gives +-pi/2. */
+ * im = u sign v.  0/0 -> (1, 0), i.e. 0 (docs/model.md §6); a zero re alone gives +-pi/2. */
 static inline __attribute__((always_inline)) cplx arg_factor(double re, double im)
 {
     const cplx f = { (re + fabs(im) == 0.0) ? 1.0 : re, im };

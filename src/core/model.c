@@ -1,4 +1,4 @@
-/* Scenario -> constant model (MODEL.md §1-§4): SI units, kelvin, derived geometry. */
+/* Scenario -> constant model (docs/model.md §1-§4): SI units, kelvin, derived geometry. */
 #include "curiepend/model.h"
 
 #include <math.h>
@@ -8,7 +8,7 @@
 #define DEG (M_PI / 180.0)
 #define KELVIN 273.15
 
-/* unit vector of the magnetization axis in the magnet frame (MODEL.md §8 magnet.direction) */
+/* unit vector of the magnetization axis in the magnet frame (docs/model.md §8 magnet.direction) */
 static void direction_vector(int direction, double v[3])
 {
     v[0] = v[1] = v[2] = 0.0;
@@ -37,7 +37,7 @@ static void place_magnet(const cpd_scenario *sc, double distance_m, cpd_magnet *
 cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
                                     cpd_magnet *mag, double *distance_m)
 {
-    /* MODEL.md §1: the magnet centre lies on the theta_m ray; its distance d is chosen
+    /* docs/model.md §1: the magnet centre lies on the theta_m ray; its distance d is chosen
      * so that at theta = theta_m the bob surface is gap_m from the box. The distance
      * from the bob centre to the box grows monotonically with d once the bob centre is
      * outside the box, so bisection on d is exact to round-off. */
@@ -109,7 +109,7 @@ static void fill_mechanics(const cpd_scenario *sc, cpd_model *m)
     m->R_m = sc->radius_m;
     m->L_m = sc->rod_length_m + sc->radius_m;
     m->mass_kg = sc->mass_kg;
-    /* MODEL.md §2: solid sphere on a massless rod, parallel axis */
+    /* docs/model.md §2: solid sphere on a massless rod, parallel axis */
     const double I_auto = sc->mass_kg * m->L_m * m->L_m + 0.4 * sc->mass_kg * m->R_m * m->R_m;
     m->pend.I_kg_m2 = isnan(sc->inertia_kg_m2) ? I_auto : sc->inertia_kg_m2;
     m->pend.c_kg_m2_s = sc->damping_kg_m2_s;
@@ -125,7 +125,7 @@ static void fill_thermal(const cpd_scenario *sc, cpd_model *m)
     m->T0_K = sc->T0_C + KELVIN;
     m->T_inf_K = sc->ambient_T_C + KELVIN;
     m->emissivity = sc->emissivity;
-    /* MODEL.md §3: P spread uniformly over the whole surface */
+    /* docs/model.md §3: P spread uniformly over the whole surface */
     m->q_heater_W_m2 = sc->power_W / (4.0 * M_PI * m->R_m * m->R_m);
     m->heater_min_rad = sc->theta_min_deg * DEG;
     m->heater_max_rad = sc->theta_max_deg * DEG;

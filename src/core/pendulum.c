@@ -4,7 +4,7 @@
 
 double cpd_pendulum_accel(const cpd_pendulum *p, double theta_rad, double omega_rad_s, double tau_z_Nm)
 {
-    /* eq:pendulum_dynamics with the paper's tau_mag = -tau_z (MODEL.md §2) */
+    /* eq:pendulum_dynamics with the paper's tau_mag = -tau_z (docs/model.md §2) */
     return (tau_z_Nm - p->c_kg_m2_s * omega_rad_s - p->mgL_Nm * sin(theta_rad)) / p->I_kg_m2;
 }
 

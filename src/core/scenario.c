@@ -1,4 +1,4 @@
-/* Scenarios (MODEL.md §8): one const table of keys drives defaults, parsing
+/* Scenarios (docs/model.md §8): one const table of keys drives defaults, parsing
  * (--set here; INI files in src/io/scenario_ini.c), range checks, validation, writing and
  * the error messages, so that a key exists in exactly one place.
  *
@@ -34,7 +34,7 @@ typedef struct key_def {
     const char *key;
     key_type type;
     size_t offset;   /* offsetof(cpd_scenario, field) */
-    double def;      /* default (the paper's case, MODEL.md §8) */
+    double def;      /* default (the paper's case, docs/model.md §8) */
     double min, max; /* range, see KF_MIN_OPEN / KF_MAX_OPEN */
     unsigned flags;
     const char *const *names; /* KT_ENUM: value names, index = stored value */
@@ -73,7 +73,7 @@ static const char *const scheme_names[] = { "paper", "heun" };
     }
 
 static const key_def keys[] = {
-    /* [pendulum] (MODEL.md §2) */
+    /* [pendulum] (docs/model.md §2) */
     D("pendulum", "rod_length_m", rod_length_m, 0.1, 0, BIG, 0, "m",
       "rod length l, pivot to bob surface (L = l + R)"),
     D("pendulum", "mass_kg", mass_kg, 0.124, 0, BIG, KF_MIN_OPEN, "kg", "mass m of the bob (Table 2)"),
@@ -86,7 +86,7 @@ static const key_def keys[] = {
       "initial angle, counter-clockwise from the downward vertical"),
     D("pendulum", "omega0_rad_s", omega0_rad_s, 0, -BIG, BIG, 0, "rad/s", "initial angular velocity"),
     B("pendulum", "locked", locked, 0, "hold theta at theta0 (omega = 0): thermal and magnetic parts only"),
-    /* [bob] (MODEL.md §3) */
+    /* [bob] (docs/model.md §3) */
     D("bob", "radius_m", radius_m, 0.015, 0, BIG, KF_MIN_OPEN, "m", "bob radius R"),
     D("bob", "density_kg_m3", density_kg_m3, 8765, 0, BIG, KF_MIN_OPEN, "kg/m^3", "bob density rho"),
     D("bob", "heat_capacity_J_kgK", heat_capacity_J_kgK, 555, 0, BIG, KF_MIN_OPEN, "J/(kg K)",
@@ -95,7 +95,7 @@ static const key_def keys[] = {
       "bob conductivity k"),
     D("bob", "emissivity", emissivity, 0.8, 0, 1, 0, "", "emissivity epsilon (0 turns radiation off)"),
     D("bob", "T0_C", T0_C, 357.8, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "initial uniform temperature"),
-    /* [magnetization] (MODEL.md §4) */
+    /* [magnetization] (docs/model.md §4) */
     D("magnetization", "Tc_C", Tc_C, 358, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "Curie temperature Tc"),
     D("magnetization", "beta", beta, 0.36, 0, BIG, KF_MIN_OPEN, "",
       "critical exponent of Ms(T) = Ms0 (1 - T/Tc)^beta"),
@@ -104,7 +104,7 @@ static const key_def keys[] = {
       "N in H_eff = H_ext - N M (sphere: 1/3)"),
     D("magnetization", "tolerance", tolerance, 1e-12, 0, 1e-3, KF_MIN_OPEN, "",
       "relative tolerance of the self-consistent |M| solve"),
-    /* [magnet] (MODEL.md §1) */
+    /* [magnet] (docs/model.md §1) */
     D("magnet", "size_x_m", size_x_m, 0.05, 0, BIG, KF_MIN_OPEN, "m",
       "full side length along x, magnet frame"),
     D("magnet", "size_y_m", size_y_m, 0.05, 0, BIG, KF_MIN_OPEN, "m",
@@ -121,14 +121,14 @@ static const key_def keys[] = {
       "psi, rotation of the magnet body about z"),
     D("magnet", "gap_m", gap_m, 0.01, 0, BIG, KF_MIN_OPEN, "m",
       "L_gap, closest bob-magnet surface distance at theta = theta_m"),
-    /* [heater] (MODEL.md §3) */
+    /* [heater] (docs/model.md §3) */
     D("heater", "power_W", power_W, 50, 0, BIG, 0, "W",
       "heating power P, uniform over the bob surface (0 turns heating off)"),
     D("heater", "theta_min_deg", theta_min_deg, 20, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "heated window, lower end"),
     D("heater", "theta_max_deg", theta_max_deg, 40, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "heated window, upper end"),
-    /* [convection] (MODEL.md §3) */
+    /* [convection] (docs/model.md §3) */
     E("convection", "model", conv_model, CPD_CONV_LOCAL, conv_names,
       "local (surface-point speed), center (bob-centre speed), fixed (h below)"),
     D("convection", "h_W_m2K", h_W_m2K, NAN, 0, BIG, KF_UNSET, "W/(m^2 K)",
@@ -136,7 +136,7 @@ static const key_def keys[] = {
     /* [ambient] */
     D("ambient", "T_C", ambient_T_C, 25, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC",
       "T_inf of the air and the surroundings"),
-    /* [air] (dry air at 300 K, MODEL.md §3) */
+    /* [air] (dry air at 300 K, docs/model.md §3) */
     D("air", "density_kg_m3", air_density_kg_m3, 1.1614, 0, BIG, KF_MIN_OPEN, "kg/m^3", "air density rho_f"),
     D("air", "viscosity_Pa_s", air_viscosity_Pa_s, 1.846e-5, 0, BIG, KF_MIN_OPEN, "Pa s",
       "air dynamic viscosity mu_f"),
@@ -148,8 +148,8 @@ static const key_def keys[] = {
     D("time", "dt_s", dt_s, 0.001, 0, BIG, KF_MIN_OPEN, "s", "time step"),
     D("time", "t_end_s", t_end_s, 20, 0, BIG, KF_MIN_OPEN, "s", "duration"),
     E("time", "scheme", scheme, CPD_SCHEME_PAPER, scheme_names,
-      "paper (torque at theta_n held, MODEL.md §5) or heun (stricter, see README)"),
-    /* [mesh] (MODEL.md §3, grid.h); upper bounds come from the node count */
+      "paper (torque at theta_n held, docs/model.md §5) or heun (stricter, see README)"),
+    /* [mesh] (docs/model.md §3, grid.h); upper bounds come from the node count */
     I("mesh", "nr", nr, 9, 2, INT_MAX, KF_MESH, "", "radial nodes, centre and surface included"),
     I("mesh", "ngamma", ngamma, 13, 3, INT_MAX, KF_MESH, "", "polar nodes, both poles included"),
     I("mesh", "nphi", nphi, 24, 3, INT_MAX, KF_MESH, "", "azimuthal nodes"),
@@ -842,7 +842,7 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
 int cpd_scenario_write(const cpd_scenario *sc, FILE *f)
 {
     char value[64];
-    fprintf(f, "; curiepend scenario (MODEL.md section 8): every key, units in the names\n");
+    fprintf(f, "; curiepend scenario (docs/model.md section 8): every key, units in the names\n");
     for (int i = 0; i < NKEYS; i++) {
         const key_def *k = &keys[i];
         if (i == 0 || strcmp(k->section, keys[i - 1].section) != 0)

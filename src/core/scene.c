@@ -1,5 +1,5 @@
 /* Scene snapshots: freeing, and the synthetic uniform scene used by tests and golden
- * images (default paper geometry, MODEL.md §1). */
+ * images (default paper geometry, docs/model.md §1). */
 #include "curiepend/scene.h"
 
 #include "curiepend/model.h"
@@ -44,7 +44,7 @@ cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, do
                          nr, ngamma, nphi);
 
     /* default paper geometry (the built-in scenario: rod 0.1 m + R 0.015 m, 5 cm cube at
-     * 30 deg, gap 1 cm), the magnet placed by the model's own rule (MODEL.md §1) */
+     * 30 deg, gap 1 cm), the magnet placed by the model's own rule (docs/model.md §1) */
     cpd_scenario sc;
     cpd_scenario_defaults(&sc);
     const double R_m = sc.radius_m, L_m = sc.rod_length_m + R_m;
@@ -61,7 +61,7 @@ cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, do
     memcpy(s->magnet_half_m, mag.half_m, sizeof s->magnet_half_m);
     memcpy(s->magnet_center_m, mag.center_m, sizeof s->magnet_center_m);
     s->magnet_tilt_rad = mag.tilt_rad;
-    s->magnet_dir[1] = 1.0; /* +y, MODEL.md §1 */
+    s->magnet_dir[1] = 1.0; /* +y, docs/model.md §1 */
     s->magnet_on = 1;
     s->heater_min_rad = sc.theta_min_deg * PI_D / 180.0;
     s->heater_max_rad = sc.theta_max_deg * PI_D / 180.0;
@@ -80,7 +80,7 @@ cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, do
         return cpd_error(CPD_ERR_RUNTIME, "cpd_scene_make_uniform: out of memory");
     }
 
-    /* fixed colour ranges: ambient-ish to above the Curie point; 0 to Ms0 (MODEL.md §8) */
+    /* fixed colour ranges: ambient-ish to above the Curie point; 0 to Ms0 (docs/model.md §8) */
     s->T_range_C[0] = 20.0f;
     s->T_range_C[1] = 380.0f;
     s->M_range_A_m[0] = 0.0f;

@@ -1,4 +1,4 @@
-/* (model, state) -> cpd_scene: the GL-free snapshot the renderer draws (STYLE.md §3.2). */
+/* (model, state) -> cpd_scene: the GL-free snapshot the renderer draws (docs/style.md §3.2). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -115,7 +115,7 @@ static void fill_geometry(const cpd_model *m, const cpd_state *s, cpd_scene *scn
     scn->heater_present = sc->power_W > 0.0;
 }
 
-/* The colour ranges are fixed for the whole run. auto (MODEL.md leaves it open): the
+/* The colour ranges are fixed for the whole run. auto (docs/model.md leaves it open): the
  * span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K, so a run
  * that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C) shows
  * tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. */

@@ -1,4 +1,4 @@
-/* Implicit conduction in the bob (MODEL.md §3, eq:heat-equation, eq:boundary-conditions,
+/* Implicit conduction in the bob (docs/model.md §3, eq:heat-equation, eq:boundary-conditions,
  * eq:D_terms): backward Euler on the grid of grid.c.
  *
  * Per step, with T* the radiation linearization point on the surface,

@@ -74,7 +74,7 @@ static int handler(void *user, const char *section, const char *name, const char
     load_ctx *c = user;
     char why[400];
     if (c->err_line || strcmp(section, CPD_SCENARIO_DERIVED_SECTION) == 0)
-        return 1; /* first error wins; [derived] is output only (MODEL.md §8) */
+        return 1; /* first error wins; [derived] is output only (docs/model.md §8) */
     if (name[0] == '\0') {
         load_fail(c, "", "", value, "malformed line (no key before '=')");
         return 0;

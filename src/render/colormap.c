@@ -267,7 +267,7 @@ static const float viridis_data[CPD_CMAP_SIZE][3] = {
     { 0.983868f, 0.904867f, 0.136897f }, { 0.993248f, 0.906157f, 0.143936f },
 };
 
-const float (*cpd_colormap_table(cpd_cmap map))[3]
+const float (*cpdr_colormap_table(cpd_cmap map))[3]
 {
     switch (map) {
     case CPD_CMAP_INFERNO:
@@ -278,7 +278,7 @@ const float (*cpd_colormap_table(cpd_cmap map))[3]
     return NULL;
 }
 
-const char *cpd_colormap_name(cpd_cmap map)
+const char *cpdr_colormap_name(cpd_cmap map)
 {
     return map == CPD_CMAP_VIRIDIS ? "viridis" : "inferno";
 }
@@ -289,9 +289,9 @@ static uint8_t unit_to_byte(float c)
     return (uint8_t)floorf(c * 255.0f + 0.5f);
 }
 
-void cpd_colormap_rgb8(cpd_cmap map, int index, uint8_t rgb[3])
+void cpdr_colormap_rgb8(cpd_cmap map, int index, uint8_t rgb[3])
 {
-    const float(*t)[3] = cpd_colormap_table(map);
+    const float(*t)[3] = cpdr_colormap_table(map);
     if (!t)
         t = inferno_data;
     if (index < 0)
@@ -302,7 +302,7 @@ void cpd_colormap_rgb8(cpd_cmap map, int index, uint8_t rgb[3])
         rgb[c] = unit_to_byte(t[index][c]);
 }
 
-int cpd_colormap_index(float value, float lo, float hi)
+int cpdr_colormap_index(float value, float lo, float hi)
 {
     /* the same float expression as shaders/bob.frag: u = (v - lo) / (hi - lo), round(255 u) */
     float span = hi - lo;
@@ -315,10 +315,10 @@ int cpd_colormap_index(float value, float lo, float hi)
     return (int)x;
 }
 
-void cpd_colormap_rgba8_table(cpd_cmap map, uint8_t *rgba)
+void cpdr_colormap_rgba8_table(cpd_cmap map, uint8_t *rgba)
 {
     for (int i = 0; i < CPD_CMAP_SIZE; i++) {
-        cpd_colormap_rgb8(map, i, rgba + 4 * i);
+        cpdr_colormap_rgb8(map, i, rgba + 4 * i);
         rgba[4 * i + 3] = 255;
     }
 }

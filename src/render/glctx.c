@@ -3,19 +3,19 @@
 
 #include <stdlib.h>
 
-struct cpd_glctx {
-    const cpd_glctx_backend *be;
+struct cpdr_glctx {
+    const cpdr_glctx_backend *be;
     void *impl;
 };
 
-const cpd_glctx_backend *cpd_glctx_backend_get(cpd_glctx_kind kind)
+const cpdr_glctx_backend *cpdr_glctx_backend_get(cpdr_glctx_kind kind)
 {
     switch (kind) {
     case CPD_GLCTX_OSMESA:
-        return &cpd_glctx_osmesa_backend;
+        return &cpdr_glctx_osmesa_backend;
     case CPD_GLCTX_EGL:
 #ifdef CPD_HAVE_EGL
-        return &cpd_glctx_egl_backend;
+        return &cpdr_glctx_egl_backend;
 #else
         return NULL;
 #endif
@@ -23,14 +23,14 @@ const cpd_glctx_backend *cpd_glctx_backend_get(cpd_glctx_kind kind)
     return NULL;
 }
 
-cpd_status cpd_glctx_create(cpd_glctx_kind kind, int width_px, int height_px, cpd_glctx **out)
+cpd_status cpdr_glctx_create(cpdr_glctx_kind kind, int width_px, int height_px, cpdr_glctx **out)
 {
     *out = NULL;
-    const cpd_glctx_backend *be = cpd_glctx_backend_get(kind);
+    const cpdr_glctx_backend *be = cpdr_glctx_backend_get(kind);
     if (!be)
         return cpd_error(CPD_ERR_RUNTIME, "GL backend %s is not available in this build",
                          kind == CPD_GLCTX_EGL ? "egl (libegl-dev was missing at build time)" : "?");
-    cpd_glctx *c = calloc(1, sizeof *c);
+    cpdr_glctx *c = calloc(1, sizeof *c);
     if (!c)
         return cpd_error(CPD_ERR_RUNTIME, "out of memory (GL context)");
     c->be = be;
@@ -43,22 +43,22 @@ cpd_status cpd_glctx_create(cpd_glctx_kind kind, int width_px, int height_px, cp
     return cpd_ok();
 }
 
-cpd_status cpd_glctx_make_current(cpd_glctx *c)
+cpd_status cpdr_glctx_make_current(cpdr_glctx *c)
 {
     return c->be->make_current(c->impl);
 }
 
-cpd_glproc cpd_glctx_get_proc(const cpd_glctx *c, const char *name)
+cpd_glproc cpdr_glctx_get_proc(const cpdr_glctx *c, const char *name)
 {
     return c->be->get_proc_address(name);
 }
 
-const char *cpd_glctx_name(const cpd_glctx *c)
+const char *cpdr_glctx_name(const cpdr_glctx *c)
 {
     return c->be->name;
 }
 
-void cpd_glctx_destroy(cpd_glctx *c)
+void cpdr_glctx_destroy(cpdr_glctx *c)
 {
     if (!c)
         return;

@@ -129,7 +129,7 @@ static cpd_glproc egl_get_proc(const char *name)
     return (cpd_glproc)eglGetProcAddress(name);
 }
 
-const cpd_glctx_backend cpd_glctx_egl_backend = {
+const cpdr_glctx_backend cpdr_glctx_egl_backend = {
     .name = "egl",
     .create = egl_create,
     .make_current = egl_make_current,

@@ -75,7 +75,7 @@ static void osmesa_destroy(void *impl)
     free(o);
 }
 
-const cpd_glctx_backend cpd_glctx_osmesa_backend = {
+const cpdr_glctx_backend cpdr_glctx_osmesa_backend = {
     .name = "osmesa",
     .create = osmesa_create,
     .make_current = osmesa_make_current,

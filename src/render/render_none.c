@@ -1,5 +1,5 @@
 /* The renderer stub linked when OSMesa (or FreeType) was not found at build time
- * (STYLE.md habit 4): the simulator still builds and runs; frames fail fast. */
+ * (docs/style.md habit 4): the simulator still builds and runs; frames fail fast. */
 #include "curiepend/render.h"
 
 #include <stddef.h>

@@ -1,5 +1,5 @@
 #!/bin/bash
-# The seams of STYLE.md, checked: the simulation core includes no GL, EGL, OSMesa or
+# The seams of docs/style.md, checked: the simulation core includes no GL, EGL, OSMesa or
 # libpng header and links none of their symbols; only glctx_osmesa.c includes
 # <GL/osmesa.h>; every symbol the libraries export carries the project prefix.
 # usage: bash cli_layering.sh CURIEPEND_EXE TESTS_DIR TMP_DIR

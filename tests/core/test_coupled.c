@@ -1,4 +1,4 @@
-/* The coupled step (MODEL.md §5) end to end:
+/* The coupled step (docs/model.md §5) end to end:
  * - the heat balance closes every step to round-off in the paper's case (heater,
  *   local convection, radiation, motion);
  * - with the magnet and heater off a small swing has the analytic damped period and
@@ -127,7 +127,7 @@ static double theta_after(double dt, double t_end, cpd_scheme scheme)
 static void test_coupled_order(void)
 {
     /* magnet on, smooth (no heater switching): the torque held over a step makes the
-     * scheme first order (MODEL.md §5). The stiff magnetic spring keeps it in a
+     * scheme first order (docs/model.md §5). The stiff magnetic spring keeps it in a
      * pre-asymptotic range at larger steps (successive orders 2.09, 1.80, 1.54, 1.33,
      * 1.19 from dt = 4 ms down), so the study starts at 0.25 ms. */
     const double T = 0.2, dt = 0.00025;

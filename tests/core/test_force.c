@@ -1,4 +1,4 @@
-/* Force and torque on the bob (MODEL.md §4, §6, eq:torque).
+/* Force and torque on the bob (docs/model.md §4, §6, eq:torque).
  * 1. A fixed, uniform M in the ball: the integrated force equals V (M.grad)B at the
  *    centre (each component of B is harmonic inside the ball, so its mean equals the
  *    centre value) and the torque about the ball's centre vanishes; the quadrature on

@@ -1,4 +1,4 @@
-/* Tests of the cuboid field (MODEL.md §4, §6): the magpylib reference rows, an
+/* Tests of the cuboid field (docs/model.md §4, §6): the magpylib reference rows, an
  * independent long-double evaluation of the closed form, the analytic gradient
  * against central differences, div B = curl B = 0, the dipole limit and its order,
  * the global frame (tilt, shift), mirror symmetries, face planes and edge-extension
@@ -97,7 +97,7 @@ static double closed_form_tol(const double h[3], const double p[3])
     return 32.0 * 2.220446049250313e-16 * (1.0 + r * r * r / V);
 }
 
-/* ---------- an independent evaluation: the MODEL.md §6 sum term by term, long double ---------- */
+/* ---------- an independent evaluation: the docs/model.md §6 sum term by term, long double ---------- */
 
 static long double ld_log_term(long double G, long double W, long double w)
 {
@@ -640,7 +640,7 @@ static void test_singular_lines(void)
     }
 }
 
-/* ---------- 8. mean value property over a ball (MODEL.md §6) ---------- */
+/* ---------- 8. mean value property over a ball (docs/model.md §6) ---------- */
 
 /* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n) */
 static void gauss_legendre(int n, double *x, double *w)

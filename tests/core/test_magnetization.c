@@ -1,4 +1,4 @@
-/* The magnetization law (MODEL.md §4, eq:sat_mag, eq:tanh_approx): the scalar
+/* The magnetization law (docs/model.md §4, eq:sat_mag, eq:tanh_approx): the scalar
  * self-consistency is met to its tolerance, M = 0 at and above Tc, and the known
  * limits hold (linear response M = H/(1+N) for H << Ms, saturation for H >> Ms). */
 #include "check.h"

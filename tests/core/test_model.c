@@ -1,4 +1,4 @@
-/* The derived model (MODEL.md §1-§2): the magnet is placed so that the closest
+/* The derived model (docs/model.md §1-§2): the magnet is placed so that the closest
  * bob-surface to box-surface distance at theta = theta_m is exactly the gap, for
  * several poses; I and L follow the formulas; impossible geometry is refused. */
 #include <string.h>

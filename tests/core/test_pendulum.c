@@ -1,4 +1,4 @@
-/* The mechanical integrator (MODEL.md §2): with the magnet off a small swing has the
+/* The mechanical integrator (docs/model.md §2): with the magnet off a small swing has the
  * analytic damped period and decay rate; a time-step refinement shows RK4's fourth
  * order on the nonlinear pendulum. */
 #include "check.h"

@@ -13,7 +13,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-/* the bob's material (MODEL.md §3) unless a test says otherwise */
+/* the bob's material (docs/model.md §3) unless a test says otherwise */
 #define RHO_CP (8765.0 * 555.0)
 #define K_BOB 65.0
 #define R_BOB 0.015

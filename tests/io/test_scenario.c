@@ -1,4 +1,4 @@
-/* Scenarios (MODEL.md §8): defaults, every key name, write -> load round trip,
+/* Scenarios (docs/model.md §8): defaults, every key name, write -> load round trip,
  * every error class with file:line/key/value in the message, --set, [derived],
  * number syntax (fractions; nan/inf/hex rejected), validation, example files. */
 #include "curiepend/scenario_ini.h"
@@ -43,7 +43,7 @@ static int same(const cpd_scenario *a, const cpd_scenario *b)
     return memcmp(a, b, sizeof *a) == 0;
 }
 
-/* ---- defaults: the values of MODEL.md §8 and the task's project keys ---- */
+/* ---- defaults: the values of docs/model.md §8 and the task's project keys ---- */
 static void test_defaults(void)
 {
     cpd_scenario s;
@@ -91,7 +91,7 @@ static void test_defaults(void)
           "enum names");
 }
 
-/* ---- every key name of MODEL.md §8 maps to its field (via --set) ---- */
+/* ---- every key name of docs/model.md §8 maps to its field (via --set) ---- */
 typedef struct {
     const char *assign;
     size_t off;

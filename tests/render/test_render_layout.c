@@ -21,8 +21,8 @@ static double srgb_to_linear(double c)
 
 static void test_tables(void)
 {
-    const float(*inf)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
-    const float(*vir)[3] = cpd_colormap_table(CPD_CMAP_VIRIDIS);
+    const float(*inf)[3] = cpdr_colormap_table(CPD_CMAP_INFERNO);
+    const float(*vir)[3] = cpdr_colormap_table(CPD_CMAP_VIRIDIS);
     CHECK(inf && vir && inf != vir, "tables exist");
     /* matplotlib's published end points and viridis(0.5) = #21918c */
     const float want[5][3] = { { 0.001462f, 0.000466f, 0.013866f },
@@ -35,13 +35,13 @@ static void test_tables(void)
         for (int c = 0; c < 3; c++)
             CHECK_NEAR(got[i][c], want[i][c], 0.0, "published entry");
     uint8_t rgb[3];
-    cpd_colormap_rgb8(CPD_CMAP_VIRIDIS, 128, rgb);
+    cpdr_colormap_rgb8(CPD_CMAP_VIRIDIS, 128, rgb);
     CHECK(rgb[0] == 0x21 && rgb[1] == 0x91 && rgb[2] == 0x8c, "viridis 128 = #%02x%02x%02x, want #21918c",
           rgb[0], rgb[1], rgb[2]);
-    cpd_colormap_rgb8(CPD_CMAP_INFERNO, 999, rgb);
+    cpdr_colormap_rgb8(CPD_CMAP_INFERNO, 999, rgb);
     CHECK(rgb[0] == 252 && rgb[1] == 255 && rgb[2] == 164, "index clamped to 255: (%d,%d,%d)", rgb[0], rgb[1],
           rgb[2]);
-    cpd_colormap_rgb8(CPD_CMAP_INFERNO, -5, rgb);
+    cpdr_colormap_rgb8(CPD_CMAP_INFERNO, -5, rgb);
     CHECK(rgb[0] == 0 && rgb[1] == 0 && rgb[2] == 4, "index clamped to 0: (%d,%d,%d)", rgb[0], rgb[1],
           rgb[2]);
 
@@ -62,31 +62,31 @@ static void test_tables(void)
                 mono_bad++;
             prev_lum = lum;
         }
-        printf("%s: max |second difference| %.2e, luminance decreases at %d entries\n", cpd_colormap_name(m),
+        printf("%s: max |second difference| %.2e, luminance decreases at %d entries\n", cpdr_colormap_name(m),
                worst, mono_bad);
-        CHECK(worst < 2e-3, "%s: a kink of %.3g in the table (copying error?)", cpd_colormap_name(m), worst);
-        CHECK(mono_bad == 0, "%s: luminance not increasing at %d entries", cpd_colormap_name(m), mono_bad);
+        CHECK(worst < 2e-3, "%s: a kink of %.3g in the table (copying error?)", cpdr_colormap_name(m), worst);
+        CHECK(mono_bad == 0, "%s: luminance not increasing at %d entries", cpdr_colormap_name(m), mono_bad);
     }
 
     uint8_t tex[256 * 4];
-    cpd_colormap_rgba8_table(CPD_CMAP_VIRIDIS, tex);
+    cpdr_colormap_rgba8_table(CPD_CMAP_VIRIDIS, tex);
     CHECK(tex[4 * 128] == 0x21 && tex[4 * 128 + 3] == 255 && tex[4 * 255 + 3] == 255, "rgba texture table");
 }
 
 static void test_index(void)
 {
-    CHECK(cpd_colormap_index(20.0f, 20.0f, 380.0f) == 0, "lo -> 0");
-    CHECK(cpd_colormap_index(380.0f, 20.0f, 380.0f) == 255, "hi -> 255");
-    CHECK(cpd_colormap_index(-100.0f, 20.0f, 380.0f) == 0, "below -> 0");
-    CHECK(cpd_colormap_index(1e9f, 20.0f, 380.0f) == 255, "above -> 255");
-    CHECK(cpd_colormap_index(NAN, 20.0f, 380.0f) == 0, "NaN -> 0");
-    CHECK(cpd_colormap_index(5.0f, 5.0f, 5.0f) == 0, "empty range -> 0");
+    CHECK(cpdr_colormap_index(20.0f, 20.0f, 380.0f) == 0, "lo -> 0");
+    CHECK(cpdr_colormap_index(380.0f, 20.0f, 380.0f) == 255, "hi -> 255");
+    CHECK(cpdr_colormap_index(-100.0f, 20.0f, 380.0f) == 0, "below -> 0");
+    CHECK(cpdr_colormap_index(1e9f, 20.0f, 380.0f) == 255, "above -> 255");
+    CHECK(cpdr_colormap_index(NAN, 20.0f, 380.0f) == 0, "NaN -> 0");
+    CHECK(cpdr_colormap_index(5.0f, 5.0f, 5.0f) == 0, "empty range -> 0");
     /* nearest entry: u * 255 = 100.4 -> 100, 100.6 -> 101 */
-    CHECK(cpd_colormap_index(100.4f, 0.0f, 255.0f) == 100, "100.4 -> 100");
-    CHECK(cpd_colormap_index(100.6f, 0.0f, 255.0f) == 101, "100.6 -> 101");
+    CHECK(cpdr_colormap_index(100.4f, 0.0f, 255.0f) == 100, "100.4 -> 100");
+    CHECK(cpdr_colormap_index(100.6f, 0.0f, 255.0f) == 101, "100.6 -> 101");
     int prev = 0, mono = 1;
     for (int i = 0; i <= 10000; i++) {
-        const int k = cpd_colormap_index(20.0f + 360.0f * i / 10000.0f, 20.0f, 380.0f);
+        const int k = cpdr_colormap_index(20.0f + 360.0f * i / 10000.0f, 20.0f, 380.0f);
         if (k < prev)
             mono = 0;
         prev = k;

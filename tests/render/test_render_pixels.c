@@ -101,7 +101,7 @@ static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map,
                               const float range[2], const char *what)
 {
     uint8_t want[3];
-    cpd_colormap_rgb8(map, cpd_colormap_index(value, range[0], range[1]), want);
+    cpdr_colormap_rgb8(map, cpdr_colormap_index(value, range[0], range[1]), want);
     const int cx = (int)floor(c_px[0]), cy = (int)floor(c_px[1]);
     int bad = 0, n = 0;
     for (int dy = -1; dy <= 1; dy++)
@@ -115,8 +115,8 @@ static void check_disc_centre(const double c_px[2], double rad_px, cpd_cmap map,
     const uint8_t *p = px(cx, cy);
     CHECK(rad_px > 7.1 && bad == 0,
           "%s: centre (%d,%d) = (%d,%d,%d), want %s entry %d = (%d,%d,%d); %d of %d differ (radius %.1f px)",
-          what, cx, cy, p[0], p[1], p[2], cpd_colormap_name(map),
-          cpd_colormap_index(value, range[0], range[1]), want[0], want[1], want[2], bad, n, rad_px);
+          what, cx, cy, p[0], p[1], p[2], cpdr_colormap_name(map),
+          cpdr_colormap_index(value, range[0], range[1]), want[0], want[1], want[2], bad, n, rad_px);
     CHECK(p[3] == 255, "%s: alpha %d", what, p[3]);
 }
 
@@ -162,8 +162,8 @@ static void test_uniform_bob(void)
                 snprintf(what, sizeof what, "uniform T=%.3f C theta=%g deg msaa=%d", T, thetas_deg[t], msaa);
                 check_centre_colour(&s, &v, CPD_CMAP_INFERNO, T, s.T_range_C, what);
                 check_inset_centre(&v, CPD_CMAP_INFERNO, T, s.T_range_C, what);
-                /* the published table, independently of cpd_colormap_rgb8's rounding */
-                const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+                /* the published table, independently of cpdr_colormap_rgb8's rounding */
+                const float(*tab)[3] = cpdr_colormap_table(CPD_CMAP_INFERNO);
                 int cx, cy;
                 world_pixel(&v, s.bob_center_m[0], s.bob_center_m[1], &cx, &cy);
                 for (int c = 0; c < 3; c++)
@@ -175,7 +175,7 @@ static void test_uniform_bob(void)
                     const double R = s.bob_radius_m, d = 0.85 * R;
                     const double off[4][2] = { { d, d }, { -d, d }, { d, -d }, { -d, -d } };
                     uint8_t bob_rgb[3];
-                    cpd_colormap_rgb8(CPD_CMAP_INFERNO, index, bob_rgb);
+                    cpdr_colormap_rgb8(CPD_CMAP_INFERNO, index, bob_rgb);
                     for (int k = 0; k < 4; k++) {
                         int qx, qy;
                         world_pixel(&v, s.bob_center_m[0] + off[k][0], s.bob_center_m[1] + off[k][1], &qx,
@@ -255,7 +255,7 @@ static void test_layouts(void)
             for (int j = 0; j < v.cbar_h; j += v.cbar_h / 7) {
                 const float u = ((float)j + 0.5f) / (float)v.cbar_h;
                 uint8_t want[3];
-                cpd_colormap_rgb8(map, cpd_colormap_index(rg[0] + u * (rg[1] - rg[0]), rg[0], rg[1]), want);
+                cpdr_colormap_rgb8(map, cpdr_colormap_index(rg[0] + u * (rg[1] - rg[0]), rg[0], rg[1]), want);
                 const uint8_t *p = px(v.cbar_x + v.cbar_w / 2, v.cbar_y + v.cbar_h - 1 - j);
                 CHECK(same_rgb(p, want),
                       "layout %d colour bar row %d from the bottom = (%d,%d,%d), want (%d,%d,%d)", layout, j,
@@ -295,7 +295,7 @@ static void test_pole_row(void)
  * end colours times the shading there (1 for the flat slice) */
 static void check_hot_side(const double c_px[2], double rad_px, double theta, int slice, const char *what)
 {
-    const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+    const float(*tab)[3] = cpdr_colormap_table(CPD_CMAP_INFERNO);
     const double ux = cos(theta), uy = sin(theta);
     const int hx = (int)floor(c_px[0] + 0.6 * rad_px * ux), hy = (int)floor(c_px[1] - 0.6 * rad_px * uy);
     const int cx = (int)floor(c_px[0] - 0.6 * rad_px * ux), cy = (int)floor(c_px[1] + 0.6 * rad_px * uy);
@@ -314,7 +314,7 @@ static void check_hot_side(const double c_px[2], double rad_px, double theta, in
           pc[0], pc[1], pc[2]);
 }
 
-/* The field is attached to the material (MODEL.md section 1): hot where the material
+/* The field is attached to the material (docs/model.md section 1): hot where the material
  * phi is near 0 (material +x). At theta = 0 that side faces +x on screen; at theta = 90
  * deg, Rz(90) turns material +x to global +y, so the hot side must be at the top --
  * in the scene's bob and in the inset alike. With cutaway on, the scene's bob keeps
@@ -373,10 +373,10 @@ static void test_cutaway_centre(void)
         check_inset_centre(&v, CPD_CMAP_INFERNO, Tc, s.T_range_C, "cutaway centre");
         check_centre_colour(&s, &v, CPD_CMAP_INFERNO, Ts, s.T_range_C,
                             "cutaway: the scene's bob shows the surface");
-        const float(*tab)[3] = cpd_colormap_table(CPD_CMAP_INFERNO);
+        const float(*tab)[3] = cpdr_colormap_table(CPD_CMAP_INFERNO);
         const int ox = (int)floor(v.inset_c_px[0] + 0.85 * v.inset_r_px), oy = (int)floor(v.inset_c_px[1]);
         const uint8_t *p = px(ox, oy);
-        const int idx = cpd_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
+        const int idx = cpdr_colormap_index(To, s.T_range_C[0], s.T_range_C[1]);
         int ok = 1;
         for (int c = 0; c < 3; c++)
             ok &= abs(p[c] - (int)lround(255.0 * tab[idx][c])) == 0;
