@@ -33,6 +33,8 @@ pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 # FreeType: text of the figures (curiepend_io, src/plot.c) and of the renderer's overlays
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_library(M_LIBRARY m REQUIRED)
+# HDF5 C API (Debian: libhdf5-dev): the run archive DIR/run.h5 (curiepend_io, src/io/archive.c)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 
 # ---- the layers, one folder and one target each (docs/style.md "Layers") ----
 set(CPD_HAVE_OSMESA OFF)

@@ -83,6 +83,7 @@ typedef struct cpd_scenario {
     int png_level; /* zlib level 0..9 */
     cpd_layout layout;
     int cutaway;             /* show the slice through the plane of motion */
+    int archive;             /* write DIR/run.h5 (curiepend/archive.h) */
     double T_min_C, T_max_C; /* colour range of temperature */
     double M_max_A_m;        /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
 } cpd_scenario;

@@ -9,7 +9,11 @@ add_executable(curiepend
   bench.c
   progress.c
   config_cmd.c
+  run_archive.c
+  frame_writer.c
+  resume_cmd.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(curiepend PRIVATE CPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(curiepend PRIVATE curiepend_render curiepend_io curiepend_core)

@@ -29,6 +29,7 @@ static void usage(FILE *f)
                "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
                "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
                "  diff     compare two PNG images pixel by pixel\n"
+               "  resume   continue an interrupted run (or extend a finished one) from DIR/run.h5\n"
                "\n"
                "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
 }
@@ -39,7 +40,7 @@ static const struct {
 } commands[] = {
     { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpdio_diff_main },
+    { "diff", cpdio_diff_main }, { "resume", cpd_cmd_resume },
 };
 
 int main(int argc, char **argv)

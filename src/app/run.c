@@ -15,6 +15,7 @@
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"
 #include "progress.h"
+#include "run.h"
 
 static volatile sig_atomic_t interrupted = 0;
 
@@ -55,6 +56,9 @@ typedef struct run_ctx {
     uint8_t *rgba;
     long frames_written;
     cpdio_trace trace;
+    cpdio_archive *archive; /* DIR/run.h5, NULL when output.archive = false */
+    long frame_k;           /* frame times passed: one snapshot (and frame) each */
+    int resumed;
 } run_ctx;
 
 static cpd_status write_scenario(const cpd_model *m, const char *dir)
@@ -122,7 +126,7 @@ static cpd_status draw_frame(run_ctx *c)
     st = cpdr_draw(c->renderer, &c->scene, c->rgba);
     if (st.code)
         return st;
-    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, c->frames_written);
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, c->frame_k);
     st = cpdio_png_queue_submit(c->queue, path, c->rgba);
     if (st.code)
         return st;
@@ -133,9 +137,9 @@ static cpd_status draw_frame(run_ctx *c)
 /* a frame is due when the simulated time has reached k / fps (within half a step) */
 static int frame_due(const run_ctx *c)
 {
-    if (!c->frames)
+    if (!c->frames && !c->archive)
         return 0;
-    const double t_next = (double)c->frames_written / c->m->sc.fps;
+    const double t_next = (double)c->frame_k / c->m->sc.fps;
     return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
 }
 
@@ -160,13 +164,27 @@ static void remove_stale_frames(const run_ctx *c)
     closedir(d);
 }
 
+/* at every frame time: the frame and the archive's snapshot (with the trace rows so far) */
+static cpd_status frame_time(run_ctx *c)
+{
+    cpd_status st = draw_frame(c);
+    if (!st.code && c->archive) {
+        const char *rows;
+        size_t len;
+        cpdio_trace_take_pending(&c->trace, &rows, &len);
+        st = cpdio_archive_append(c->archive, c->m, c->s, rows, len);
+    }
+    c->frame_k++;
+    return st;
+}
+
 static cpd_status loop(run_ctx *c, int quiet)
 {
     cpd_progress prog;
     cpd_progress_start(&prog, c->m->nsteps, quiet);
-    cpd_status st = cpdio_trace_row(&c->trace, c->m, c->s);
-    if (!st.code && frame_due(c))
-        st = draw_frame(c);
+    cpd_status st = c->resumed ? cpd_ok() : cpdio_trace_row(&c->trace, c->m, c->s);
+    while (!st.code && !c->resumed && frame_due(c))
+        st = frame_time(c);
     while (!st.code && c->s->step < c->m->nsteps && !interrupted) {
         st = cpd_step(c->m, c->s);
         if (st.code)
@@ -174,14 +192,14 @@ static cpd_status loop(run_ctx *c, int quiet)
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
         while (!st.code && frame_due(c))
-            st = draw_frame(c);
+            st = frame_time(c);
         cpd_progress_update(&prog, c->s->step, c->s->t_s);
     }
     cpd_progress_finish(&prog, c->s->step, c->s->t_s);
     return st;
 }
 
-static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
+static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames, cpd_run_resume *resume)
 {
     c->out_dir = out_dir;
     c->frames = !no_frames;
@@ -204,7 +222,18 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
     }
     char path[4096];
     snprintf(path, sizeof path, "%s/trace.csv", out_dir);
-    return cpdio_trace_open(&c->trace, path);
+    c->trace.mirror = c->m->sc.archive;
+    if (!resume) {
+        st = cpdio_trace_open(&c->trace, path);
+        return st.code ? st : cpd_run_archive_create(c->m, out_dir, c->frames, &c->archive);
+    }
+    c->resumed = 1;
+    c->archive = resume->archive, resume->archive = NULL;
+    c->scene = resume->scene, memset(&resume->scene, 0, sizeof resume->scene);
+    c->frame_k = c->frames_written = resume->frame_k;
+    st = cpdio_trace_open_with(&c->trace, path, resume->trace_rows, resume->trace_len);
+    free(resume->trace_rows), resume->trace_rows = NULL;
+    return st;
 }
 
 static cpd_status finish(run_ctx *c, cpd_status st, double t0)
@@ -213,6 +242,10 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     c->queue = NULL;
     if (!st.code)
         st = q;
+    cpd_status ac = cpdio_archive_close(c->archive); /* every complete snapshot is in it */
+    c->archive = NULL;
+    if (!st.code)
+        st = ac;
     cpd_status tc = cpdio_trace_close(&c->trace); /* complete rows so far are good rows */
     if (!st.code)
         st = tc;
@@ -258,28 +291,38 @@ int cpd_cmd_run(int argc, char **argv)
         cpd_model_destroy(&m);
         return cpd_cli_fail("run", st);
     }
+    const int rc = cpd_run_execute(&m, &s, out_dir, quiet, no_frames, NULL);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    return rc;
+}
+
+int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int no_frames,
+                    cpd_run_resume *resume)
+{
+    cpd_status st;
     run_ctx c;
     memset(&c, 0, sizeof c);
-    c.m = &m;
-    c.s = &s;
+    c.m = m;
+    c.s = s;
     const double t0 = cpd_wall_s();
-    st = setup(&c, out_dir, no_frames);
+    st = setup(&c, out_dir, no_frames, resume);
     if (st.code) {
         if (c.queue)
             cpdio_png_queue_finish(c.queue);
+        cpdio_trace_abort(&c.trace);
+        cpdio_archive_close(c.archive);
     } else {
         signal(SIGINT, on_sigint);
         signal(SIGTERM, on_sigint);
         st = loop(&c, quiet);
         st = finish(&c, st, t0);
     }
-    const long steps_done = s.step, frames_done = c.frames_written;
+    const long steps_done = s->step, frames_done = c.frames_written;
     if (c.renderer)
         cpdr_destroy(c.renderer);
     free(c.rgba);
     cpd_scene_destroy(&c.scene);
-    cpd_state_destroy(&s);
-    cpd_model_destroy(&m);
     if (st.code)
         return cpd_cli_fail("run", st);
     if (interrupted) {

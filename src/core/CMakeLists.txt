@@ -13,6 +13,8 @@ add_library(curiepend_core STATIC
   coupled.c
   scene.c
   scene_fill.c
+  snapshot.c
+  grid_cells.c
   sweep.c
   workers.c
 )

@@ -169,6 +169,7 @@ static const key_def keys[] = {
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
+    B("output", "archive", archive, 1, "write DIR/run.h5 (every snapshot: resume, render, export)"),
     D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
       "temperature colour range, low end; auto: see README"),
     D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",

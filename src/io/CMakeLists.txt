@@ -5,10 +5,11 @@ add_library(curiepend_io STATIC
   atomic_file.c
   plot.c
   scenario_ini.c
+  archive.c
 )
 target_include_directories(curiepend_io
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
          $<INSTALL_INTERFACE:include>)
 target_link_libraries(curiepend_io
   PUBLIC curiepend_core PkgConfig::PNG Threads::Threads
-  PRIVATE PkgConfig::FREETYPE PkgConfig::INIH)
+  PRIVATE PkgConfig::FREETYPE PkgConfig::INIH PkgConfig::HDF5)

@@ -156,18 +156,27 @@ cpd_status cpdio_scenario_load(cpd_scenario *sc, const char *path)
 {
     if (!path || !path[0])
         return cpd_error(CPD_ERR_INPUT, "scenario: empty file name");
+    char *buf = NULL;
+    size_t len = 0;
+    cpd_status st = read_file(path, &buf, &len);
+    if (st.code)
+        return st;
+    st = cpdio_scenario_load_text(sc, path, buf, len);
+    free(buf);
+    return st;
+}
+
+cpd_status cpdio_scenario_load_text(cpd_scenario *sc, const char *path, const char *buf, size_t len)
+{
+    if (len > (size_t)MAX_FILE_BYTES)
+        return cpd_error(CPD_ERR_INPUT, "%s: not a scenario (larger than %ld bytes)", path, MAX_FILE_BYTES);
     load_ctx *c = calloc(1, sizeof *c);
     if (!c)
         return cpd_error(CPD_ERR_RUNTIME, "%s: out of memory", path);
-    char *buf = NULL;
-    cpd_status st = read_file(path, &buf, &c->len);
-    if (st.code) {
-        free(c);
-        return st;
-    }
+    cpd_status st = cpd_ok();
+    c->len = len;
     c->set_line = calloc((size_t)cpd_scenario_key_count(), sizeof *c->set_line);
     if (!c->set_line) {
-        free(buf);
         free(c);
         return cpd_error(CPD_ERR_RUNTIME, "%s: out of memory", path);
     }
@@ -200,7 +209,6 @@ cpd_status cpdio_scenario_load(cpd_scenario *sc, const char *path)
             *sc = c->sc;
         }
     }
-    free(buf);
     free(c->set_line);
     free(c);
     return st;

@@ -1,0 +1,242 @@
+/* `curiepend resume DIR [--set time.t_end_s=T] [--quiet]`: continue a run from the last
+ * complete snapshot of DIR/run.h5 (after Ctrl-C, SIGTERM, a full disk or kill -9), or
+ * extend a finished run to a later t_end. The archive is rebuilt up to that snapshot
+ * by replaying the same writes the run made (so its bytes are those of an uninterrupted
+ * run), missing frames are drawn again from the snapshots, and the run loop continues
+ * from the restored state (curiepend/snapshot.h: bit-identical steps). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "commands.h"
+#include "curiepend/scenario_ini.h"
+#include "frame_writer.h"
+#include "run.h"
+
+static void resume_usage(void)
+{
+    printf("usage: curiepend resume DIR [--set time.t_end_s=T] [--quiet]\n"
+           "\n"
+           "Continues the run in DIR from the last complete snapshot of DIR/run.h5: after Ctrl-C,\n"
+           "SIGTERM, a full disk or kill -9 at any moment. The finished trace.csv, frames and\n"
+           "run.h5 are byte-identical to those of an uninterrupted run. With --set time.t_end_s\n"
+           "a run (finished or not) is extended to a later end time (its frames are drawn again:\n"
+           "the strip chart's time axis changes). The scenario is the archived one: any other key\n"
+           "is refused, as is an archive of another program version or a DIR/scenario.ini that is\n"
+           "not the archive's scenario.\n");
+}
+
+typedef struct resume_ctx {
+    const cpd_model *m;
+    const char *dir;
+    cpdio_archive *out;
+    const char *trace; /* rows up to the snapshot */
+    const double *ends;
+    int frames, redraw_all;
+    cpd_frame_writer fw;
+} resume_ctx;
+
+static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
+{
+    resume_ctx *r = ctx;
+    const size_t from = k ? (size_t)r->ends[k - 1] : 0, to = (size_t)r->ends[k];
+    cpd_status st = cpdio_archive_append(r->out, r->m, s, r->trace + from, to - from);
+    if (st.code || !r->frames)
+        return st;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", r->dir, k);
+    if (r->redraw_all || access(path, F_OK) != 0)
+        st = cpd_frame_writer_draw(&r->fw, scn, path);
+    return st;
+}
+
+static cpd_status scenario_text_of(const cpd_scenario *sc, char **out)
+{
+    size_t len = 0;
+    FILE *f = open_memstream(out, &len);
+    if (!f)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    cpd_scenario_write(sc, f);
+    return fclose(f) == 0 ? cpd_ok() : cpd_error(CPD_ERR_RUNTIME, "out of memory");
+}
+
+/* DIR/scenario.ini, when present, must be the archive's scenario (up to t_end) */
+static cpd_status check_folder_scenario(const char *dir, const cpd_scenario *archived)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/scenario.ini", dir);
+    if (access(path, F_OK) != 0)
+        return cpd_ok();
+    cpd_scenario sf, sa = *archived;
+    cpd_scenario_defaults(&sf);
+    cpd_status st = cpdio_scenario_load(&sf, path);
+    if (st.code)
+        return st;
+    sf.t_end_s = sa.t_end_s;
+    char *ta = NULL, *tf = NULL;
+    st = scenario_text_of(&sa, &ta);
+    if (!st.code)
+        st = scenario_text_of(&sf, &tf);
+    if (!st.code && strcmp(ta, tf) != 0)
+        st = cpd_error(CPD_ERR_INPUT,
+                       "%s is another scenario than %s/run.h5's (another run wrote into %s?): "
+                       "refusing to mix them",
+                       path, dir, dir);
+    free(ta);
+    free(tf);
+    return st;
+}
+
+/* the snapshot to continue from: the last one, or for a changed t_end the last one
+ * before both ends (the trace's closing row at the old end is not part of the new run) */
+static cpd_status pick_snapshot(cpdio_archive *a, const cpd_model *m0, const cpd_model *m, long *K)
+{
+    const long n = cpdio_archive_count(a);
+    if (n < 1)
+        return cpd_error(CPD_ERR_INPUT, "%s has no complete snapshot yet: start the run again",
+                         "the archive");
+    double *steps = malloc(sizeof(double) * (size_t)n);
+    if (!steps)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    cpd_status st = cpdio_archive_column(a, "step", steps);
+    long k = n - 1;
+    if (!st.code && m->nsteps != m0->nsteps) {
+        const double lim = (double)(m->nsteps < m0->nsteps ? m->nsteps : m0->nsteps);
+        while (k >= 0 && steps[k] >= lim)
+            k--;
+        if (k < 0)
+            st = cpd_error(CPD_ERR_INPUT, "no snapshot before t_end = %g s", m->sc.t_end_s);
+    }
+    free(steps);
+    *K = k;
+    return st;
+}
+
+typedef struct resume_job {
+    const char *dir;
+    int quiet;
+    cpdio_archive *in;
+    cpd_model m0, m;
+    cpd_state s;
+    char tmp[4200];
+    cpd_run_resume rs;
+    double *ends;
+    int frames;
+} resume_job;
+
+static cpd_status rebuild(resume_job *j, long K)
+{
+    j->frames = cpdio_archive_frames(j->in);
+    resume_ctx r = { .m = &j->m, .dir = j->dir, .frames = j->frames };
+    r.redraw_all = j->m.nsteps != j->m0.nsteps;
+    char *text = NULL;
+    size_t len = 0;
+    cpd_status st = cpdio_archive_trace(j->in, K, &text, &len);
+    j->ends = malloc(sizeof(double) * (size_t)(K + 1));
+    if (!st.code && !j->ends)
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    if (!st.code)
+        st = cpdio_archive_column(j->in, "trace/end", j->ends);
+    char *stext = NULL;
+    if (!st.code)
+        st = cpd_run_scenario_text(&j->m, &stext);
+    snprintf(j->tmp, sizeof j->tmp, "%s/run.h5.tmp.%ld", j->dir, (long)getpid());
+    if (!st.code)
+        st = cpdio_archive_create(j->tmp, &j->m, stext, CPD_PROGRAM, r.frames, &j->rs.archive);
+    free(stext);
+    if (!st.code && r.frames)
+        st = cpd_frame_writer_open(&j->m.sc, &r.fw);
+    r.out = j->rs.archive;
+    r.trace = text;
+    r.ends = j->ends;
+    if (!st.code)
+        st = cpd_replay(j->in, K, &j->m, &j->s, &j->rs.scene, visit, &r);
+    cpd_status fc = cpd_frame_writer_close(&r.fw);
+    if (!st.code)
+        st = fc;
+    j->rs.trace_rows = text;
+    j->rs.trace_len = len;
+    j->rs.frame_k = K + 1;
+    return st;
+}
+
+static int resume_run(resume_job *j, const cpd_cli *cli)
+{
+    static const char *const allowed[] = { "time.t_end_s=" };
+    cpd_status st = cpd_archive_model(j->dir, NULL, 0, allowed, 1, &j->in, &j->m0);
+    cpd_scenario sc;
+    if (!st.code) {
+        st = check_folder_scenario(j->dir, &j->m0.sc);
+        sc = j->m0.sc;
+    }
+    for (int i = 0; !st.code && i < cli->nsets; i++)
+        st = strncmp(cli->sets[i], allowed[0], strlen(allowed[0])) == 0
+                 ? cpd_scenario_set(&sc, cli->sets[i], "--set")
+                 : cpd_error(CPD_ERR_INPUT,
+                             "--set %s: resume continues the archived scenario; only "
+                             "time.t_end_s may change",
+                             cli->sets[i]);
+    if (!st.code)
+        st = cpd_scenario_validate(&sc);
+    if (!st.code)
+        st = cpd_model_create(&sc, &j->m);
+    if (!st.code)
+        st = cpd_state_create(&j->m, &j->s);
+    long K = 0;
+    if (!st.code)
+        st = pick_snapshot(j->in, &j->m0, &j->m, &K);
+    if (!st.code)
+        st = rebuild(j, K);
+    if (!st.code) {
+        cpdio_archive_close(j->in);
+        j->in = NULL;
+        char path[4200];
+        snprintf(path, sizeof path, "%s/run.h5", j->dir);
+        if (rename(j->tmp, path) != 0)
+            st = cpd_error(CPD_ERR_RUNTIME, "%s: cannot rename to %s", j->tmp, path);
+    }
+    if (st.code) {
+        cpdio_archive_close(j->rs.archive);
+        j->rs.archive = NULL;
+        remove(j->tmp);
+        return cpd_cli_fail("resume", st);
+    }
+    if (!j->quiet)
+        fprintf(stderr, "curiepend resume: continuing %s from snapshot %ld (t = %.6g s, step %ld)\n", j->dir,
+                K, j->s.t_s, j->s.step);
+    return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, !j->frames, &j->rs);
+}
+
+int cpd_cmd_resume(int argc, char **argv)
+{
+    int quiet = 0;
+    const cpd_opt opts[] = { { "--quiet", CPD_OPT_FLAG, &quiet, NULL } };
+    cpd_cli cli;
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 1, &cli);
+    if (st.code)
+        return cpd_cli_fail("resume", st);
+    if (cli.help) {
+        resume_usage();
+        return 0;
+    }
+    if (!cli.scenario_path)
+        return cpd_cli_fail("resume",
+                            cpd_error(CPD_ERR_INPUT, "resume needs the run folder: curiepend resume DIR"));
+    resume_job j;
+    memset(&j, 0, sizeof j);
+    j.dir = cli.scenario_path;
+    j.quiet = quiet;
+    const int rc = resume_run(&j, &cli);
+    cpdio_archive_close(j.in);
+    cpdio_archive_close(j.rs.archive);
+    cpd_scene_destroy(&j.rs.scene);
+    free(j.rs.trace_rows);
+    free(j.ends);
+    cpd_state_destroy(&j.s);
+    cpd_model_destroy(&j.m);
+    cpd_model_destroy(&j.m0);
+    return rc;
+}
