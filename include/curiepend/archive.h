@@ -44,6 +44,9 @@ cpd_status cpdio_archive_open(const char *path, cpdio_archive **out);
 /* Close (a writer flushes first) and free; NULL is fine. */
 cpd_status cpdio_archive_close(cpdio_archive *a);
 
+/* Rename the file (a writer stays open and goes on under the new name). */
+cpd_status cpdio_archive_rename(cpdio_archive *a, const char *path);
+
 /* Complete snapshots. */
 long cpdio_archive_count(const cpdio_archive *a);
 /* 1 if the run that wrote it drew frames (resume draws them again). */

@@ -185,6 +185,14 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         st = cpd_model_create(&sc, &j->m);
     if (!st.code)
         st = cpd_state_create(&j->m, &j->s);
+    if (!st.code && cpdio_archive_count(j->in) == 0) { /* killed before its first snapshot */
+        const int frames = cpdio_archive_frames(j->in);
+        cpdio_archive_close(j->in);
+        j->in = NULL;
+        if (!j->quiet)
+            fprintf(stderr, "curiepend resume: %s/run.h5 has no snapshot yet: running from t = 0\n", j->dir);
+        return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, !frames, NULL);
+    }
     long K = 0;
     if (!st.code)
         st = pick_snapshot(j->in, &j->m0, &j->m, &K);
@@ -195,8 +203,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         j->in = NULL;
         char path[4200];
         snprintf(path, sizeof path, "%s/run.h5", j->dir);
-        if (rename(j->tmp, path) != 0)
-            st = cpd_error(CPD_ERR_RUNTIME, "%s: cannot rename to %s", j->tmp, path);
+        st = cpdio_archive_rename(j->rs.archive, path);
     }
     if (st.code) {
         cpdio_archive_close(j->rs.archive);

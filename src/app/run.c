@@ -11,6 +11,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/coupled.h"
+#include "curiepend/fault.h"
 #include "curiepend/png_out.h"
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"
@@ -35,6 +36,8 @@ static void run_usage(void)
            "  DIR/scenario.ini       the effective scenario, so the run can be repeated\n"
            "  DIR/frames/frame_NNNNN.png  output.fps frames per simulated second (needs OSMesa)\n"
            "  DIR/run_info.ini       program version, GL renderer, completion, wall time\n"
+           "  DIR/run.h5             every snapshot (HDF5; output.archive = false turns it off):\n"
+           "                         'curiepend resume DIR' continues an interrupted run from it\n"
            "\n"
            "  --out DIR      output folder (default: out)\n"
            "  --quiet        no progress bar (it is shown only when stderr is a terminal)\n"
@@ -189,6 +192,7 @@ static cpd_status loop(run_ctx *c, int quiet)
         st = cpd_step(c->m, c->s);
         if (st.code)
             break;
+        cpdio_fault_point("step");
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
         while (!st.code && frame_due(c))

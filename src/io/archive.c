@@ -5,16 +5,19 @@
  * not recorded, so the same run gives the same bytes. */
 #include "curiepend/archive.h"
 
+#include "curiepend/fault.h"
 #include "curiepend/grid_cells.h"
 
 #include <hdf5.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #define SCALAR_CHUNK 256
 #define TRACE_CHUNK 65536
@@ -35,6 +38,8 @@ struct cpdio_archive {
     char program[128];
     int n, nsurf;
     int frames;
+    int fd;                /* the writer's own descriptor, for reserving disk space */
+    long long reserve_len; /* bytes kept allocated past HDF5's end of allocation */
 };
 
 /* ---- small HDF5 helpers ---- */
@@ -174,7 +179,7 @@ static int write_magnet(hid_t root, const cpd_model *m)
 }
 
 static hid_t create_series(hid_t loc, const char *name, hid_t ftype, int rank, const hsize_t *row,
-                           int filtered, hsize_t chunk0)
+                           int compressed, hsize_t chunk0)
 {
     hsize_t dims[3], maxd[3], chunk[3];
     for (int r = 0; r < rank; r++)
@@ -185,8 +190,8 @@ static hid_t create_series(hid_t loc, const char *name, hid_t ftype, int rank, c
     const hid_t sp = H5Screate_simple(rank, dims, maxd);
     const hid_t dcpl = plist_untimed(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, rank, chunk);
-    if (filtered) {
-        H5Pset_fletcher32(dcpl);
+    H5Pset_fletcher32(dcpl); /* a checksum per chunk: a corrupted file is refused, never read */
+    if (compressed) {
         H5Pset_shuffle(dcpl);
         H5Pset_deflate(dcpl, DEFLATE_LEVEL);
     }
@@ -220,8 +225,8 @@ static int create_snapshots(cpdio_archive *a, hid_t root)
     if (tr < 0)
         return -1;
     const hsize_t one = 1;
-    /* unfiltered: a compressed chunk would be rewritten, and its old copies left as holes,
-     * at every snapshot until it is full */
+    /* not compressed: a compressed chunk would be rewritten, and its old copies left as
+     * holes, at every snapshot until it is full (a checksummed one keeps its size) */
     a->trace_csv = create_series(tr, "csv", H5T_STD_U8LE, 1, &one, 0, TRACE_CHUNK);
     a->trace_end = create_series(tr, "end", H5T_STD_I64LE, 1, &one, 0, SCALAR_CHUNK);
     rc |= a->trace_csv < 0 || a->trace_end < 0;
@@ -250,11 +255,26 @@ static cpdio_archive *archive_new(const char *path)
     if (!a)
         return NULL;
     a->file = a->trace_csv = a->trace_end = -1;
+    a->fd = -1;
     for (int i = 0; i < CPD_SNAP_MAX_FIELDS; i++)
         a->dset[i] = -1;
     snprintf(a->path, sizeof a->path, "%s", path);
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* errors come back as statuses, not printed */
+    /* HDF5's exit handler closes what is still open, and crashes on a file whose close
+     * failed (a full disk): the process ends without it (the file is as consistent as SWMR
+     * left it); errors come back as statuses, not printed */
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     return a;
+}
+
+/* FNV-1a, 64 bits: the scenario text's checksum (its dataset cannot be chunked, so no
+ * Fletcher-32 filter) */
+static long long text_hash(const char *t)
+{
+    unsigned long long h = 1469598103934665603ULL;
+    for (; *t; t++)
+        h = (h ^ (unsigned char)*t) * 1099511628211ULL;
+    return (long long)(h >> 1);
 }
 
 static int write_header(cpdio_archive *a, const cpd_model *m, const char *scenario_text, const char *program)
@@ -267,6 +287,7 @@ static int write_header(cpdio_archive *a, const cpd_model *m, const char *scenar
     const hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, strlen(scenario_text) + 1);
     rc |= write_fixed(root, "scenario_ini", t, t, 0, NULL, scenario_text, NULL);
+    rc |= attr_int(root, "scenario_ini_fnv1a", text_hash(scenario_text));
     H5Tclose(t);
     rc |= write_grid(root, m) | write_magnet(root, m);
     return rc ? -1 : create_snapshots(a, root);
@@ -286,22 +307,54 @@ cpd_status cpdio_archive_create(const char *path, const cpd_model *m, const char
     const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110); /* SWMR needs the 1.10 format */
     const hid_t fcpl = plist_untimed(H5P_FILE_CREATE);
+    /* built under a temporary name and renamed once its header is in the file: a kill
+     * before that leaves no torn run.h5 */
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
     errno = 0;
-    a->file = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    a->file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fcpl), H5Pclose(fapl);
     cpd_status st = cpd_ok();
     if (a->file < 0)
         st = wfail(a, "cannot create the archive");
     else if (write_header(a, m, scenario_text, program) != 0 || attr_int(a->file, "frames", frames != 0) != 0)
         st = wfail(a, "cannot write the archive's header");
-    else if (H5Fstart_swmr_write(a->file) < 0)
+    else if (H5Fstart_swmr_write(a->file) < 0 || H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
         st = wfail(a, "cannot switch the archive to SWMR writing");
+    else if ((a->fd = open(tmp, O_RDWR)) < 0)
+        st = wfail(a, "cannot open the archive");
+    else if (rename(tmp, path) != 0)
+        st = wfail(a, "cannot rename the new archive into place");
     if (st.code) {
         cpdio_archive_close(a);
+        remove(tmp);
         return st;
     }
     snprintf(a->program, sizeof a->program, "%s", program);
+    /* bound on one snapshot: its fields uncompressed, a trace chunk, metadata */
+    a->reserve_len = 2 * TRACE_CHUNK + (1 << 18);
+    for (int i = 0; i < a->nfields; i++)
+        a->reserve_len += 2 * 8 * (long long)a->field[i].count + 64;
     *out = a;
+    return cpd_ok();
+}
+
+/* A full disk must not hit HDF5 in the middle of a snapshot: a write that fails there
+ * leaves metadata pointing past the end of the file, which HDF5 then refuses to open.
+ * So the next snapshot's space is allocated (posix_fallocate) before it is written:
+ * with it in place HDF5's writes land in blocks the file already owns, and no room
+ * fails here, cleanly, with every earlier snapshot intact. A clean close truncates the
+ * file to HDF5's end of allocation, so the reserve leaves no trace in a finished file. */
+static cpd_status ensure_room(cpdio_archive *a)
+{
+    haddr_t eoa = 0;
+    if (H5Fget_eoa(a->file, &eoa) < 0)
+        return wfail(a, "cannot query the archive's size");
+    const int rc = posix_fallocate(a->fd, 0, (off_t)eoa + (off_t)a->reserve_len);
+    if (rc != 0) {
+        errno = rc;
+        return wfail(a, "no room for the next snapshot");
+    }
     return cpd_ok();
 }
 
@@ -335,6 +388,11 @@ cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state 
     const int nf = cpd_snapshot_fields(m, s, f, CPD_SNAP_MAX_FIELDS);
     if (!a->writer || nf != a->nfields)
         return cpd_error(CPD_ERR_RUNTIME, "%s: archive not open for this model", a->path);
+    if ((size_t)a->reserve_len < 2 * trace_len + (1 << 18))
+        a->reserve_len = 2 * (long long)trace_len + (1 << 18);
+    cpd_status room = ensure_room(a);
+    if (room.code)
+        return room;
     errno = 0;
     for (int i = 0; i < nf; i++)
         if (i != a->step_field && append_row(a->dset[i], a->count, f[i].data, mem_type(f[i].type), 1) != 0)
@@ -342,10 +400,12 @@ cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state 
     if (trace_len && append_row(a->trace_csv, (long)a->trace_len, trace, H5T_NATIVE_UCHAR, trace_len) != 0)
         return wfail(a, "cannot write the trace rows");
     const long long end = a->trace_len + (long long)trace_len;
+    cpdio_fault_point("archive_rows");
     if (append_row(a->trace_end, a->count, &end, H5T_NATIVE_LLONG, 1) != 0 ||
         H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
         return wfail(a, "cannot write a snapshot");
     /* the commit mark: the step row, after everything else of the snapshot is in the file */
+    cpdio_fault_point("archive_commit");
     if (append_row(a->dset[a->step_field], a->count, f[a->step_field].data, H5T_NATIVE_LONG, 1) != 0 ||
         H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
         return wfail(a, "cannot write a snapshot");
@@ -369,6 +429,15 @@ cpd_status cpdio_archive_close(cpdio_archive *a)
     errno = 0;
     if (a->file >= 0)
         rc |= H5Fclose(a->file) < 0;
+    if (a->fd >= 0) { /* give back the reserve: the file ends at HDF5's end of allocation */
+        const hid_t f = rc ? -1 : H5Fopen(a->path, H5F_ACC_RDONLY, H5P_DEFAULT);
+        haddr_t eoa = 0;
+        rc |= f < 0 || H5Fget_eoa(f, &eoa) < 0;
+        if (f >= 0)
+            H5Fclose(f);
+        rc |= rc || ftruncate(a->fd, (off_t)eoa) != 0;
+        close(a->fd);
+    }
     cpd_status st = rc && a->writer ? wfail(a, "cannot close the archive") : cpd_ok();
     free(a->scenario);
     free(a);
@@ -434,6 +503,9 @@ static cpd_status read_scenario(cpdio_archive *a)
         H5Tclose(mt);
     }
     H5Tclose(t), H5Dclose(d);
+    long long h = 0;
+    if (ok && (read_attr_int(a->file, "scenario_ini_fnv1a", &h) != 0 || h != text_hash(a->scenario)))
+        return cpd_error(CPD_ERR_INPUT, "%s: /scenario_ini does not match its checksum (corrupted)", a->path);
     return ok ? cpd_ok() : h5fail(a, "cannot read /scenario_ini");
 }
 
@@ -505,6 +577,14 @@ cpd_status cpdio_archive_open(const char *path, cpdio_archive **out)
         return st;
     }
     *out = a;
+    return cpd_ok();
+}
+
+cpd_status cpdio_archive_rename(cpdio_archive *a, const char *path)
+{
+    if (rename(a->path, path) != 0)
+        return cpd_error(CPD_ERR_RUNTIME, "%s: cannot rename to %s: %s", a->path, path, strerror(errno));
+    snprintf(a->path, sizeof a->path, "%s", path);
     return cpd_ok();
 }
 

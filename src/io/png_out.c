@@ -12,6 +12,8 @@
  * encode/decode helper. Nothing here prints except cpdio_diff_main (a CLI). */
 #include "curiepend/png_out.h"
 
+#include "curiepend/fault.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <float.h>
@@ -219,6 +221,7 @@ cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, 
         return st;
     }
     st = write_temp(fp, path, rgba, w, h, level, filter);
+    cpdio_fault_point("frame_write"); /* tests: killed between the temporary and the rename */
     if (st.code == CPD_OK && rename(tmp, path) != 0) {
         errno_text(errno, et, sizeof et);
         st = cpd_error(CPD_ERR_RUNTIME, "writing PNG '%s': rename from '%s': %s", path, tmp, et);

@@ -1,0 +1,20 @@
+/* Test-only crash points. With CURIEPEND_FAULT_KILL=SITE:N in the environment, the N-th
+ * pass (counting from 1) through cpdio_fault_point("SITE") kills the process with
+ * SIGKILL: how the tests kill a run at an exact moment (a given step, inside an archive
+ * write, between a frame's temporary file and its rename). Without the variable a call
+ * costs one getenv. Sites: "step" (run loop, after each step), "archive_rows" (a
+ * snapshot's rows written, not flushed), "archive_commit" (rows flushed, commit mark not
+ * written), "frame_write" (PNG temporary written, not renamed). */
+#ifndef CURIEPEND_FAULT_H
+#define CURIEPEND_FAULT_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+void cpdio_fault_point(const char *site);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

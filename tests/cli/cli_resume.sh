@@ -1,0 +1,162 @@
+#!/bin/bash
+# The run archive end to end: h5py (Debian python3-h5py, /usr/bin/python3) reads the
+# paths README documents and they agree with trace.csv; `resume` after a kill -9 at
+# exact moments (a random step, inside an archive write before and after its flush,
+# between a frame's temporary and its rename) and at random times, and after SIGTERM,
+# gives trace.csv, every frame and run.h5 byte-identical to an uninterrupted run;
+# resume extends a finished run to a later t_end; changed scenarios, other versions and
+# bad archives are refused with exit 2.
+# usage: bash cli_resume.sh CURIEPEND_EXE TESTS_DIR TMP_DIR
+set -u
+exe=$1
+tmp=$3
+rm -rf "$tmp"
+mkdir -p "$tmp" || exit 1
+. "$(dirname "$0")/../support/lib_check.sh"
+py=/usr/bin/python3
+frames=1
+"$exe" run --quiet --no-frames --out "$tmp/probe" --set time.t_end_s=0.001 2>&1 | grep -q "OSMesa" && frames=0
+nf=""
+[ "$frames" = 0 ] && nf="--no-frames"
+small=(--set mesh.nr=5 --set mesh.ngamma=7 --set mesh.nphi=12 --set output.width_px=256 --set output.height_px=144
+    --set pendulum.theta0_deg=20)
+args=(--quiet $nf "${small[@]}" --set time.t_end_s=0.6)
+
+# same folder contents, temporaries of a killed process aside (folder hygiene: issue 9)
+same_run() { # REF DIR WHAT
+    local d
+    d=$(diff -r -x '*.tmp.*' -x run_info.ini -x scenario.ini "$1" "$2" 2>&1)
+    cmp -s <(tail -n +2 "$1/scenario.ini") <(tail -n +2 "$2/scenario.ini") || d="$d scenario.ini differs"
+    [ -z "$d" ] && ok "$3: trace, frames, scenario and run.h5 byte-identical" || fail "$3: $(echo "$d" | head -3)"
+}
+
+"$exe" run "${args[@]}" --out "$tmp/ref" || fail "reference run"
+nsnap=$(ls "$tmp/ref/frames" 2>/dev/null | wc -l)
+[ "$frames" = 0 ] || [ "$nsnap" = 19 ] && ok "reference: 19 frames" || fail "reference: $nsnap frames"
+
+# 1. h5py reads the documented layout, and it agrees with the trace
+$py - "$tmp/ref/run.h5" "$tmp/ref/trace.csv" <<'PY' && ok "h5py reads the documented paths; they match trace.csv" || fail "h5py check"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+assert f.attrs["format"] == b"curiepend-archive" or f.attrs["format"] == "curiepend-archive"
+assert int(f.attrs["format_version"]) == 1
+scen = f["scenario_ini"][()]
+assert b"[time]" in scen and b"t_end_s = 0.6" in scen, scen[:200]
+pos = f["grid/pos0_m"][...]; vol = f["grid/volume_m3"][...]; area = f["grid/area_m2"][...]
+n = pos.shape[0]
+assert pos.shape == (n, 3) and vol.shape == (n,) and n == 1 + 4 * (2 + 5 * 12)
+R = 0.015
+assert abs(vol.sum() - 4 / 3 * np.pi * R**3) < 1e-12 and abs(area.sum() - 4 * np.pi * R**2) < 1e-12
+assert f["grid/cell_offsets"].shape == f["grid/cell_types"].shape
+assert f["magnet/center_m"].shape == (3,) and f["magnet/half_size_m"].shape == (3,)
+s = f["snapshots"]
+k = s["step"].shape[0]
+assert k == 19, k
+for name, shape in [("T_K", (k, n)), ("M_A_m", (k, n, 3)), ("Mabs_A_m", (k, n)), ("h_W_m2K", (k, area.shape[0])),
+                    ("t_s", (k,)), ("theta_rad", (k,)), ("omega_rad_s", (k,)), ("heater_on", (k,)),
+                    ("Q_in_J", (k,)), ("Q_conv_J", (k,)), ("Q_rad_J", (k,)), ("E_stored_J", (k,))]:
+    assert s[name].shape == shape, (name, s[name].shape, shape)
+    assert s[name].attrs["unit"] is not None
+T = s["T_K"][...]; M = s["M_A_m"][...]; Ma = s["Mabs_A_m"][...]
+assert np.all(T.max(axis=1) == s["T_max_K"][...]) and np.all(T.min(axis=1) == s["T_min_K"][...])
+assert np.allclose(np.sqrt((M**2).sum(axis=2)), Ma, rtol=1e-12, atol=1e-9)
+assert np.all(s["t_s"][...] == s["step"][...] * 1e-3)
+# each snapshot's step row of trace.csv holds the same theta, T_max and Q_in (10 digits)
+rows = np.genfromtxt(sys.argv[2], delimiter=",", names=True)
+for j, st in enumerate(s["step"][...]):
+    r = rows[st]
+    assert abs(r["theta_deg"] - np.degrees(s["theta_rad"][j])) <= 1e-8 * max(1, abs(r["theta_deg"]))
+    assert abs(r["T_max_C"] - (s["T_max_K"][j] - 273.15)) <= 1e-6
+    assert abs(r["Q_in_J"] - s["Q_in_J"][j]) <= 1e-9 * max(1, abs(r["Q_in_J"]))
+text = bytes(f["trace/csv"][: f["trace/end"][-1]])
+assert open(sys.argv[2], "rb").read().split(b"\n", 1)[1].startswith(text)
+PY
+
+# 2. kill -9 at exact moments, then resume
+kill_resume() { # SITE:N
+    rm -rf "$tmp/k"
+    CURIEPEND_FAULT_KILL=$1 "$exe" run "${args[@]}" --out "$tmp/k" 2>/dev/null
+    local rc=$?
+    [ "$rc" = 137 ] || { fail "$1: run exit $rc, expected 137 (SIGKILL)"; return; }
+    "$exe" resume "$tmp/k" --quiet 2>"$tmp/err.txt" || { fail "$1: resume: $(cat "$tmp/err.txt")"; return; }
+    same_run "$tmp/ref" "$tmp/k" "kill at $1"
+}
+step=$((RANDOM % 590 + 5))
+kill_resume "step:$step"
+kill_resume "step:1"
+kill_resume "archive_rows:$((RANDOM % 17 + 2))"
+kill_resume "archive_commit:$((RANDOM % 17 + 2))"
+kill_resume "archive_commit:1"
+[ "$frames" = 1 ] && kill_resume "frame_write:$((RANDOM % 17 + 2))"
+
+# 3. kill -9 and SIGTERM at random times (what HDF5 was doing is unknown)
+for i in 1 2 3; do
+    rm -rf "$tmp/r"
+    "$exe" run "${args[@]}" --out "$tmp/r" 2>/dev/null &
+    pid=$!
+    for w in $(seq 100); do [ -f "$tmp/r/run.h5" ] && break; sleep 0.05; done
+    sleep "0.$((RANDOM % 6))$((RANDOM % 10))"
+    sig=KILL
+    [ "$i" = 3 ] && sig=TERM
+    kill -s $sig $pid 2>/dev/null
+    wait $pid 2>/dev/null
+    if [ -f "$tmp/r/run.h5" ]; then
+        "$exe" resume "$tmp/r" --quiet 2>"$tmp/err.txt" || fail "SIG$sig $i: resume: $(cat "$tmp/err.txt")"
+        same_run "$tmp/ref" "$tmp/r" "SIG$sig at a random time ($i)"
+    else
+        ok "SIG$sig $i came before the archive existed"
+    fi
+done
+
+# 3b. a full disk (a file-size limit) stops the run with exit 1 before HDF5 writes into
+# space the file does not own; resume finishes it
+for lim in 300 700; do
+    rm -rf "$tmp/f"
+    (trap '' XFSZ; ulimit -f $lim; "$exe" run "${args[@]}" --out "$tmp/f" 2>"$tmp/err.txt")
+    rc=$?
+    [ "$rc" = 1 ] && grep -q "File too large" "$tmp/err.txt" && ok "full disk at $lim blocks: exit 1" ||
+        fail "full disk at $lim blocks: exit $rc $(cat "$tmp/err.txt")"
+    "$exe" resume "$tmp/f" --quiet 2>"$tmp/err.txt" || fail "full disk $lim: resume: $(cat "$tmp/err.txt")"
+    same_run "$tmp/ref" "$tmp/f" "resumed after a full disk ($lim blocks)"
+done
+
+# 4. a finished shorter run extended to the reference's end
+"$exe" run --quiet $nf "${small[@]}" --set time.t_end_s=0.25 --out "$tmp/e" || fail "short run"
+"$exe" resume "$tmp/e" --quiet --set time.t_end_s=0.6 2>"$tmp/err.txt" || fail "extend: $(cat "$tmp/err.txt")"
+same_run "$tmp/ref" "$tmp/e" "0.25 s run extended to 0.6 s"
+
+# 5. refused: other keys, another scenario in the folder, another version, bad archives
+expect2() { # WHAT PATTERN CMD...
+    local what=$1 pat=$2
+    shift 2
+    "$@" >"$tmp/out.txt" 2>&1
+    local rc=$?
+    [ "$rc" = 2 ] && grep -qi -- "$pat" "$tmp/out.txt" && ok "$what: exit 2" ||
+        fail "$what: exit $rc, message: $(head -c 300 "$tmp/out.txt")"
+}
+cp -r "$tmp/ref" "$tmp/x"
+expect2 "resume --set mesh.nr" "only time.t_end_s" "$exe" resume "$tmp/x" --set mesh.nr=6
+sed -i 's/^T0_C = .*/T0_C = 300/' "$tmp/x/scenario.ini"
+expect2 "scenario.ini of another run" "another scenario" "$exe" resume "$tmp/x"
+cp "$tmp/ref/scenario.ini" "$tmp/x/scenario.ini"
+$py -c "import h5py,sys; f=h5py.File(sys.argv[1],'a'); f.attrs.modify('program', b'curiepend 0.0.9')" "$tmp/x/run.h5"
+expect2 "archive of another version" "curiepend 0.0.9" "$exe" resume "$tmp/x"
+rm "$tmp/x/run.h5"
+expect2 "missing run.h5" "run.h5" "$exe" resume "$tmp/x"
+head -c 5000 "$tmp/ref/run.h5" >"$tmp/x/run.h5"
+expect2 "truncated run.h5" "run.h5" "$exe" resume "$tmp/x"
+echo "not hdf5" >"$tmp/x/run.h5"
+expect2 "text as run.h5" "not an HDF5 file" "$exe" resume "$tmp/x"
+$py -c "import h5py,sys; f=h5py.File(sys.argv[1],'w'); f['x']=[1,2,3]" "$tmp/x/run.h5"
+expect2 "foreign HDF5 file" "not a curiepend archive" "$exe" resume "$tmp/x"
+# corrupted: bytes flipped inside the snapshot data (chunks carry Fletcher-32 checksums)
+size=$(stat -c %s "$tmp/ref/run.h5")
+for frac in 30 55 80; do
+    cp "$tmp/ref/run.h5" "$tmp/x/run.h5"
+    printf '\xff\x00\xff\x00\xff\x00\xff\x00' | dd of="$tmp/x/run.h5" bs=1 seek=$((size * frac / 100)) conv=notrunc status=none
+    "$exe" resume "$tmp/x" --quiet >"$tmp/out.txt" 2>&1
+    rc=$?
+    [ "$rc" = 2 ] && ok "corrupted at $frac %: exit 2 ($(head -c 120 "$tmp/out.txt"))" ||
+        fail "corrupted at $frac %: exit $rc $(head -c 300 "$tmp/out.txt")"
+done
+finish cli_resume
