@@ -1,7 +1,6 @@
 /* `curiepend run`: scenario -> model + state -> step loop -> observers (CSV trace,
  * renderer, PNG queue). Everything that can fail on bad input is checked before the
  * first file is written. */
-#include <dirent.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -13,15 +12,28 @@
 #include "curiepend/coupled.h"
 #include "curiepend/png_out.h"
 #include "curiepend/render.h"
+#include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
 #include "progress.h"
 
+/* the signal that stopped the run (SIGINT, SIGTERM, SIGHUP), 0 while running */
 static volatile sig_atomic_t interrupted = 0;
 
-static void on_sigint(int sig)
+static void on_stop_signal(int sig)
 {
-    (void)sig;
-    interrupted = 1;
+    interrupted = sig;
+}
+
+/* in place before the first file is written: any of these stops the run like Ctrl-C */
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
 }
 
 static void run_usage(void)
@@ -40,14 +52,17 @@ static void run_usage(void)
            "  --no-frames    trace only, no rendering\n"
            "  --set k=v      override a scenario key, e.g. --set magnet.gap_m=0.015 (repeatable)\n"
            "\n"
-           "Ctrl-C stops the run cleanly: the trace keeps the rows computed so far and\n"
-           "run_info.ini says complete = false. Files appear whole or not at all.\n");
+           "Ctrl-C (or SIGTERM, SIGHUP) stops the run cleanly: the trace keeps the rows computed so\n"
+           "far, run_info.ini says complete = false, the exit status is 128 + the signal number.\n"
+           "DIR is replaced as a whole when the run ends: until then it holds the previous run\n"
+           "unchanged, even after kill -9. One run at a time may use DIR.\n");
 }
 
 typedef struct run_ctx {
     const cpd_model *m;
     cpd_state *s;
-    const char *out_dir;
+    const char *out_dir; /* where the files go until commit: the run folder's staging folder */
+    cpdio_run_folder *folder;
     int frames;
     cpdr_renderer *renderer;
     cpdio_png_queue *queue;
@@ -57,7 +72,8 @@ typedef struct run_ctx {
     cpdio_trace trace;
 } run_ctx;
 
-static cpd_status write_scenario(const cpd_model *m, const char *dir)
+/* into dir (the staging folder); the comment names where it will be: final_dir */
+static cpd_status write_scenario(const cpd_model *m, const char *dir, const char *final_dir)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/scenario.ini", dir);
@@ -65,7 +81,8 @@ static cpd_status write_scenario(const cpd_model *m, const char *dir)
     cpd_status st = cpdio_afile_open(&a, path);
     if (st.code)
         return st;
-    fprintf(a.f, "; effective scenario of a curiepend run: 'curiepend run %s' repeats it\n", path);
+    fprintf(a.f, "; effective scenario of a curiepend run: 'curiepend run %s/scenario.ini' repeats it\n",
+            final_dir);
     cpd_scenario_write(&m->sc, a.f);
     cpd_model_write_derived(m, a.f);
     return cpdio_afile_commit(&a);
@@ -79,10 +96,14 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     cpd_status st = cpdio_afile_open(&a, path);
     if (st.code)
         return st;
-    fprintf(a.f, "[run]\nprogram = curiepend 0.1.0\ncomplete = %s\nsteps = %ld\nsteps_planned = %ld\n",
-            complete ? "true" : "false", c->s->step, c->m->nsteps);
-    fprintf(a.f, "t_end_s = %.10g\ntrace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->s->t_s, c->trace.rows,
-            c->frames_written, wall_s);
+    fprintf(a.f, "[run]\nprogram = curiepend 0.1.0\nrun_id = %s\n", cpdio_run_folder_id(c->folder));
+    fprintf(a.f, "; every file beside this one was written by this run (README \"The output folder\")\n");
+    fprintf(a.f, "complete = %s\n", complete ? "true" : "false");
+    if (interrupted)
+        fprintf(a.f, "stopped_by_signal = %d\n", (int)interrupted);
+    fprintf(a.f, "steps = %ld\nsteps_planned = %ld\n", c->s->step, c->m->nsteps);
+    fprintf(a.f, "t_end_s = %.10g\nt_reached_s = %.10g\n", c->m->sc.t_end_s, c->s->t_s);
+    fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows, c->frames_written, wall_s);
     fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
     if (error)
         fprintf(a.f, "error = %s\n", error);
@@ -139,27 +160,6 @@ static int frame_due(const run_ctx *c)
     return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
 }
 
-/* frames left over from an earlier, longer run in the same folder would mix in */
-static void remove_stale_frames(const run_ctx *c)
-{
-    char dir[4096], path[8192];
-    snprintf(dir, sizeof dir, "%s/frames", c->out_dir);
-    DIR *d = opendir(dir);
-    if (!d)
-        return;
-    struct dirent *e;
-    while ((e = readdir(d))) {
-        long k;
-        char tail[8];
-        if (sscanf(e->d_name, "frame_%ld.%4s", &k, tail) == 2 && strcmp(tail, "png") == 0 &&
-            k >= c->frames_written) {
-            snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-            remove(path);
-        }
-    }
-    closedir(d);
-}
-
 static cpd_status loop(run_ctx *c, int quiet)
 {
     cpd_progress prog;
@@ -190,12 +190,13 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
                         "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
         c->frames = 0;
     }
-    cpd_status st = cpdio_prepare_dir(out_dir);
+    cpd_status st = cpdio_run_folder_open(out_dir, &c->folder);
     if (st.code)
         return st;
+    c->out_dir = cpdio_run_folder_work(c->folder);
     if (c->frames) {
         char frames_dir[4096];
-        snprintf(frames_dir, sizeof frames_dir, "%s/frames", out_dir);
+        snprintf(frames_dir, sizeof frames_dir, "%s/frames", c->out_dir);
         st = cpdio_prepare_dir(frames_dir);
         if (!st.code)
             st = open_renderer(c);
@@ -203,10 +204,13 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
             return st;
     }
     char path[4096];
-    snprintf(path, sizeof path, "%s/trace.csv", out_dir);
+    snprintf(path, sizeof path, "%s/trace.csv", c->out_dir);
     return cpdio_trace_open(&c->trace, path);
 }
 
+/* Close every file in the staging folder; when all of them are written the folder
+ * is committed (complete, interrupted or stopped by a solver error: run_info.ini
+ * says which), otherwise it is dropped and --out keeps the previous run whole. */
 static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 {
     cpd_status q = c->queue ? cpdio_png_queue_finish(c->queue) : cpd_ok();
@@ -217,18 +221,18 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     if (!st.code)
         st = tc;
     /* the scenario is written after its trace, so the pair in the folder always matches */
-    if (!tc.code) {
-        cpd_status ws = write_scenario(c->m, c->out_dir);
-        if (!st.code)
-            st = ws;
-    }
+    cpd_status ws = tc.code ? tc : write_scenario(c->m, c->out_dir, cpdio_run_folder_dir(c->folder));
+    if (!st.code)
+        st = ws;
     const int complete = !st.code && !interrupted && c->s->step == c->m->nsteps;
-    if (complete)
-        remove_stale_frames(c);
     cpd_status ri = write_run_info(c, complete, cpd_wall_s() - t0, st.code ? st.msg : NULL);
     if (!st.code)
         st = ri;
-    return st;
+    if (q.code || tc.code || ws.code || ri.code)
+        return cpd_error(CPD_ERR_RUNTIME, "%s (--out %s left as it was)", st.msg,
+                         cpdio_run_folder_dir(c->folder));
+    cpd_status cm = cpdio_run_folder_commit(c->folder);
+    return st.code ? st : cm;
 }
 
 int cpd_cmd_run(int argc, char **argv)
@@ -248,6 +252,7 @@ int cpd_cmd_run(int argc, char **argv)
         run_usage();
         return 0;
     }
+    catch_stop_signals();
     cpd_model m;
     st = cpd_cli_model(&cli, &m);
     if (st.code)
@@ -268,8 +273,6 @@ int cpd_cmd_run(int argc, char **argv)
         if (c.queue)
             cpdio_png_queue_finish(c.queue);
     } else {
-        signal(SIGINT, on_sigint);
-        signal(SIGTERM, on_sigint);
         st = loop(&c, quiet);
         st = finish(&c, st, t0);
     }
@@ -278,14 +281,15 @@ int cpd_cmd_run(int argc, char **argv)
         cpdr_destroy(c.renderer);
     free(c.rgba);
     cpd_scene_destroy(&c.scene);
+    cpdio_run_folder_close(c.folder);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
     if (st.code)
         return cpd_cli_fail("run", st);
     if (interrupted) {
-        fprintf(stderr, "curiepend run: interrupted at step %ld; %s/trace.csv holds the rows so far\n",
-                steps_done, out_dir);
-        return 130;
+        fprintf(stderr, "curiepend run: stopped by signal %d at step %ld; %s/trace.csv holds the rows so far\n",
+                (int)interrupted, steps_done, out_dir);
+        return 128 + (int)interrupted;
     }
     if (!quiet)
         fprintf(stderr, "curiepend run: %ld steps, %ld frames in %.2f s -> %s/\n", steps_done, frames_done,

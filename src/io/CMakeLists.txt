@@ -3,6 +3,7 @@ add_library(curiepend_io STATIC
   png_out.c
   trace_csv.c
   atomic_file.c
+  run_folder.c
   plot.c
   scenario_ini.c
 )

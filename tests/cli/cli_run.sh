@@ -75,7 +75,8 @@ awk -F, 'NR>1 && $2==300 {print $6}' "$tmp/ft.csv" | awk 'NR>1 && $1>=prev {exit
 # 6. Ctrl-C: the run stops cleanly, the trace holds whole rows, run_info says incomplete
 "$exe" run --quiet --no-frames --out "$tmp/int" --set time.t_end_s=1000 &
 pid=$!
-for _ in $(seq 50); do ls "$tmp/int" 2>/dev/null | grep -q 'trace.csv.tmp' && break; sleep 0.1; done
+# the run writes into a staging folder beside --out until it ends (README "The output folder")
+for _ in $(seq 50); do ls "$tmp"/.int.run.tmp.*/ 2>/dev/null | grep -q 'trace.csv.tmp' && break; sleep 0.1; done
 sleep 0.5
 kill -INT $pid
 wait $pid
