@@ -1,6 +1,9 @@
-/* The constant model (scenario converted to SI and kelvin, plus everything derived
- * from it once: L, I, the magnet's pose from the gap, the grid) and the mutable state
- * of a run. Data flows one way: scenario -> model (const) + state -> step -> observers. */
+/* The constant model: the scenario compiled once (MuJoCo's mjSpec -> mjModel). Every
+ * value the step, the solvers and the scene need is resolved here, converted to SI and
+ * kelvin, with its one default applied (the key table in scenario.c): L, I, the magnet's
+ * pose from the gap, the grid, the convection constants, the solver knobs, the colour
+ * ranges. Data flows one way: scenario -> model (const) + state -> step -> observers.
+ * The step and the scene never read m->sc; it is kept only to be written back out. */
 #ifndef CURIEPEND_MODEL_H
 #define CURIEPEND_MODEL_H
 
@@ -16,20 +19,38 @@
 extern "C" {
 #endif
 
+/* Largest solver.threads (the fork-join keeps per-part results in arrays of this size). */
+#define CPD_THREADS_MAX 64
+
 typedef struct cpd_model {
-    cpd_scenario sc; /* the effective scenario, as the user gave it */
+    cpd_scenario sc; /* the effective scenario, as the user gave it: only for writing it out */
     /* mechanics (docs/model.md §2) */
     double L_m;        /* pivot to bob centre, l + R */
     double R_m;        /* bob radius */
     cpd_pendulum pend; /* I, c, m g L */
     double mass_kg;
     double theta0_rad, omega0_rad_s;
+    int locked;        /* theta held at theta0 (pendulum.locked) */
+    cpd_scheme scheme; /* time.scheme (docs/model.md §5) */
     /* thermal (docs/model.md §3) */
+    double density_kg_m3;
     double rho_cp_J_m3K, k_W_mK;
     double T0_K, T_inf_K, emissivity;
+    int heater_present;   /* heater.power_W > 0 */
     double q_heater_W_m2; /* P / (4 pi R^2) */
     double heater_min_rad, heater_max_rad;
-    double Pr; /* air Prandtl number */
+    /* convection (docs/model.md §3, eq:Nusselt, eq:Re_Pr) */
+    cpd_conv_model conv_model;
+    double h_fixed_W_m2K;     /* convection.model = fixed */
+    double Re_per_speed_s_m;  /* rho_f D / mu_f: Reynolds number per m/s of speed */
+    double k_air_per_D_W_m2K; /* k_inf / D: h = Nu * this */
+    double Pr;                /* air Prandtl number */
+    /* solvers */
+    int picard_max;      /* radiation re-linearizations per step */
+    double picard_tol_K; /* Picard stop */
+    double cg_rtol;      /* relative residual of the thermal CG solve */
+    int cg_max_iter;     /* CG iterations before the step fails (CPD_THERMAL_CG_MAX_ITER) */
+    int threads;         /* 1 .. CPD_THREADS_MAX, per-node work */
     /* magnetics (docs/model.md §4, §6) */
     cpd_mag_law law;
     cpd_magnet magnet;        /* pose derived from the gap */
@@ -43,6 +64,10 @@ typedef struct cpd_model {
     /* grid */
     cpd_grid grid;
     double bob_volume_m3;
+    /* the scene's colour ranges, fixed for the whole run (output.T_min_C .. M_max_A_m,
+     * auto resolved here) */
+    double scene_T_range_C[2];
+    double scene_M_max_A_m;
 } cpd_model;
 
 /* Derive the model; fails (CPD_ERR_INPUT) for impossible geometry, e.g. a magnet

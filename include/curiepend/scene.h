@@ -15,6 +15,11 @@
 extern "C" {
 #endif
 
+/* Frame sizes the renderer draws and the scenario accepts (output.width_px, height_px). */
+#define CPD_FRAME_WIDTH_MIN_PX 64
+#define CPD_FRAME_HEIGHT_MIN_PX 36
+#define CPD_FRAME_SIDE_MAX_PX 8192
+
 typedef struct cpd_scene {
     /* geometry [m, rad], global frame */
     double theta_rad; /* pendulum angle (bob material frame = Rz(theta)) */

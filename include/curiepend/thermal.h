@@ -25,6 +25,10 @@ extern "C" {
 
 #define CPD_SIGMA_SB 5.670374419e-8 /* Stefan-Boltzmann [W/(m^2 K^4)] */
 
+/* CG iterations per solve before a step fails: the preconditioner is the exact inverse of
+ * a nearby matrix, so a solve takes 1-3 (thermal.c); 50 means the reference is far off. */
+#define CPD_THERMAL_CG_MAX_ITER 50
+
 typedef struct cpd_thermal cpd_thermal; /* opaque solver workspace */
 
 typedef struct cpd_thermal_params {
@@ -34,8 +38,8 @@ typedef struct cpd_thermal_params {
     double h_ref_W_m2K;  /* surface coefficient the reference factorization uses */
     double T_ref_K;      /* temperature for the reference radiation term */
     double emissivity;   /* for the reference radiation term */
-    double cg_rtol;      /* relative residual of the CG solve (default 1e-13 if 0) */
-    int cg_max_iter;     /* default 50 if 0 */
+    double cg_rtol;      /* relative residual of the CG solve, > 0 (solver.cg_rtol) */
+    int cg_max_iter;     /* >= 1; the model uses CPD_THERMAL_CG_MAX_ITER */
 } cpd_thermal_params;
 
 typedef struct cpd_thermal_bc {

@@ -39,21 +39,18 @@ void cpd_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
 cpd_status cpd_convection(const cpd_model *m, double theta_rad, double omega_rad_s, double *h_W_m2K,
                           double *h_mean_W_m2K, double *Re_max)
 {
-    const cpd_scenario *sc = &m->sc;
     const cpd_grid *g = &m->grid;
-    const double D = 2.0 * m->R_m;
-    const double nu_coef = sc->air_density_kg_m3 * D / sc->air_viscosity_Pa_s; /* Re per (m/s) */
-    const double kD = sc->air_conductivity_W_mK / D;
+    const double nu_coef = m->Re_per_speed_s_m, kD = m->k_air_per_D_W_m2K;
     const double c = cos(theta_rad), s = sin(theta_rad);
     const double cx = m->L_m * s, cy = -m->L_m * c;
     double hA = 0.0, A = 0.0, remax = 0.0;
     for (int q = 0; q < g->nsurf; q++) {
         double h;
-        if (sc->conv_model == CPD_CONV_FIXED) {
-            h = sc->h_W_m2K;
+        if (m->conv_model == CPD_CONV_FIXED) {
+            h = m->h_fixed_W_m2K;
         } else {
             double v;
-            if (sc->conv_model == CPD_CONV_CENTER) {
+            if (m->conv_model == CPD_CONV_CENTER) {
                 v = fabs(omega_rad_s) * m->L_m;
             } else {
                 /* local speed of the surface point: |omega| times its distance from the pivot axis */
@@ -86,7 +83,7 @@ typedef struct mag_job {
     const cpd_model *m;
     cpd_state *s;
     const double *T_K;
-    int iters[64]; /* per part */
+    int iters[CPD_THREADS_MAX]; /* per part */
 } mag_job;
 
 static void magnetize_range(void *ctx, int part, int lo, int hi)
@@ -173,7 +170,7 @@ void cpd_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const dou
 
 static int heater_on(const cpd_model *m, double theta_rad)
 {
-    return m->sc.power_W > 0.0 && theta_rad >= m->heater_min_rad && theta_rad <= m->heater_max_rad;
+    return m->heater_present && theta_rad >= m->heater_min_rad && theta_rad <= m->heater_max_rad;
 }
 
 /* temperatures and |M| summaries for the trace */
@@ -242,8 +239,8 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
         .q_in_W_m2 = d->heater_on ? m->q_heater_W_m2 : 0.0,
         .T_inf_K = m->T_inf_K,
         .emissivity = m->emissivity,
-        .picard_max = m->sc.picard_max,
-        .picard_tol_K = m->sc.picard_tol_K,
+        .picard_max = m->picard_max,
+        .picard_tol_K = m->picard_tol_K,
     };
     cpd_thermal_energy e;
     st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
@@ -266,9 +263,9 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     cpd_force_torque(m, s, d->F_mag_N, &d->tau_mag_Nm);
     const double t3 = now_s(s);
     /* 4. mechanical update with the torque held over the step */
-    if (!m->sc.locked) {
+    if (!m->locked) {
         cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
-        if (m->sc.scheme == CPD_SCHEME_HEUN) {
+        if (m->scheme == CPD_SCHEME_HEUN) {
             /* stricter option (never the default, docs/model.md §5): the torque at the
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
@@ -339,12 +336,12 @@ static cpd_status state_create(const cpd_model *m, cpd_state *s, int with_therma
         .h_ref_W_m2K = hmean,
         .T_ref_K = m->T0_K,
         .emissivity = m->emissivity,
-        .cg_rtol = m->sc.cg_rtol,
-        .cg_max_iter = 0,
+        .cg_rtol = m->cg_rtol,
+        .cg_max_iter = m->cg_max_iter,
     };
     st = with_thermal ? cpd_thermal_create(&m->grid, &tp, &s->thermal) : cpd_ok();
-    if (!st.code && m->sc.threads > 1)
-        st = cpd_workers_create(m->sc.threads, &s->workers);
+    if (!st.code && m->threads > 1)
+        st = cpd_workers_create(m->threads, &s->workers);
     if (st.code) {
         cpd_state_destroy(s);
         return st;

@@ -116,20 +116,42 @@ static void fill_mechanics(const cpd_scenario *sc, cpd_model *m)
     m->pend.mgL_Nm = sc->mass_kg * sc->gravity_m_s2 * m->L_m;
     m->theta0_rad = sc->theta0_deg * DEG;
     m->omega0_rad_s = sc->locked ? 0.0 : sc->omega0_rad_s;
+    m->locked = sc->locked;
+    m->scheme = sc->scheme;
 }
 
 static void fill_thermal(const cpd_scenario *sc, cpd_model *m)
 {
+    m->density_kg_m3 = sc->density_kg_m3;
     m->rho_cp_J_m3K = sc->density_kg_m3 * sc->heat_capacity_J_kgK;
     m->k_W_mK = sc->conductivity_W_mK;
     m->T0_K = sc->T0_C + KELVIN;
     m->T_inf_K = sc->ambient_T_C + KELVIN;
     m->emissivity = sc->emissivity;
     /* docs/model.md §3: P spread uniformly over the whole surface */
+    m->heater_present = sc->power_W > 0.0;
     m->q_heater_W_m2 = sc->power_W / (4.0 * M_PI * m->R_m * m->R_m);
     m->heater_min_rad = sc->theta_min_deg * DEG;
     m->heater_max_rad = sc->theta_max_deg * DEG;
+}
+
+static void fill_convection(const cpd_scenario *sc, cpd_model *m)
+{
+    const double D = 2.0 * m->R_m;
+    m->conv_model = sc->conv_model;
+    m->h_fixed_W_m2K = sc->h_W_m2K;
+    m->Re_per_speed_s_m = sc->air_density_kg_m3 * D / sc->air_viscosity_Pa_s;
+    m->k_air_per_D_W_m2K = sc->air_conductivity_W_mK / D;
     m->Pr = sc->air_viscosity_Pa_s * sc->air_heat_capacity_J_kgK / sc->air_conductivity_W_mK;
+}
+
+static void fill_solver(const cpd_scenario *sc, cpd_model *m)
+{
+    m->picard_max = sc->picard_max;
+    m->picard_tol_K = sc->picard_tol_K;
+    m->cg_rtol = sc->cg_rtol;
+    m->cg_max_iter = CPD_THERMAL_CG_MAX_ITER;
+    m->threads = sc->threads;
 }
 
 static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
@@ -142,6 +164,27 @@ static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
     m->magnet_on = sc->remanence_T > 0.0;
 }
 
+/* The colour ranges are fixed for the whole run. auto (docs/model.md leaves it open): the
+ * span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K, so a run
+ * that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C) shows
+ * tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. |M| never
+ * exceeds Ms, which is largest at the coldest temperature shown. */
+static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
+{
+    double lo = sc->T_min_C, hi = sc->T_max_C;
+    if (isnan(lo)) {
+        const double a = sc->T0_C < sc->Tc_C ? sc->T0_C : sc->Tc_C,
+                     b = sc->T0_C < sc->Tc_C ? sc->Tc_C : sc->T0_C;
+        const double pad = fmax(0.5, 0.05 * (b - a));
+        lo = a - pad;
+        hi = b + pad;
+    }
+    m->scene_T_range_C[0] = lo;
+    m->scene_T_range_C[1] = hi;
+    const double Mmax = isnan(sc->M_max_A_m) ? cpd_mag_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
+    m->scene_M_max_A_m = Mmax > 0.0 ? Mmax : 1.0;
+}
+
 cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
 {
     memset(m, 0, sizeof *m);
@@ -151,7 +194,10 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     m->sc = *sc;
     fill_mechanics(sc, m);
     fill_thermal(sc, m);
+    fill_convection(sc, m);
+    fill_solver(sc, m);
     fill_magnetics(sc, m);
+    fill_scene_ranges(sc, m);
     m->dt_s = sc->dt_s;
     m->nsteps = lround(sc->t_end_s / sc->dt_s);
 
@@ -188,7 +234,7 @@ void cpd_model_destroy(cpd_model *m)
 
 void cpd_model_write_derived(const cpd_model *m, FILE *f)
 {
-    const double h0 = 2.0 * m->sc.air_conductivity_W_mK / (2.0 * m->R_m); /* Nu = 2 at rest */
+    const double h0 = 2.0 * m->k_air_per_D_W_m2K; /* Nu = 2 at rest */
     fprintf(f, "\n[derived]\n");
     fprintf(f, "; computed from the keys above; skipped when this file is read back\n");
     fprintf(f, "L_m = %.17g\n", m->L_m);
@@ -200,7 +246,7 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f)
     fprintf(f, "min_clearance_m = %.17g\n", m->min_clearance_m);
     fprintf(f, "min_clearance_theta_deg = %.6f\n", m->min_clearance_theta_rad / DEG);
     fprintf(f, "bob_volume_m3 = %.17g\n", m->bob_volume_m3);
-    fprintf(f, "bob_mass_from_density_kg = %.17g\n", m->sc.density_kg_m3 * m->bob_volume_m3);
+    fprintf(f, "bob_mass_from_density_kg = %.17g\n", m->density_kg_m3 * m->bob_volume_m3);
     fprintf(f, "nodes = %d\n", m->grid.n);
     fprintf(f, "surface_nodes = %d\n", m->grid.nsurf);
     fprintf(f, "steps = %ld\n", m->nsteps);

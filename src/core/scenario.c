@@ -16,6 +16,8 @@
 #include <string.h>
 
 #include "curiepend/grid.h"
+#include "curiepend/model.h"
+#include "curiepend/scene.h"
 
 /* ---- the key table ---------------------------------------------------- */
 
@@ -159,13 +161,15 @@ static const key_def keys[] = {
       "Picard stop when max |dT| falls below this"),
     D("solver", "cg_rtol", cg_rtol, 1e-11, 1e-16, 1e-6, 0, "",
       "relative residual tolerance of iterative solves"),
-    I("solver", "threads", threads, 1, 1, 64, 0, "",
+    I("solver", "threads", threads, 1, 1, CPD_THREADS_MAX, 0, "",
       "threads for the per-node field + magnetization (results do not depend on it)"),
     /* [output] */
     I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps", "write a trace row every N steps"),
     D("output", "fps", fps, 30, 0, 1000, KF_MIN_OPEN, "1/s", "frames per simulated second"),
-    I("output", "width_px", width_px, 1280, 64, 8192, 0, "px", "frame width (the renderer's range)"),
-    I("output", "height_px", height_px, 720, 36, 8192, 0, "px", "frame height (the renderer's range)"),
+    I("output", "width_px", width_px, 1280, CPD_FRAME_WIDTH_MIN_PX, CPD_FRAME_SIDE_MAX_PX, 0, "px",
+      "frame width (the renderer's range)"),
+    I("output", "height_px", height_px, 720, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX, 0, "px",
+      "frame height (the renderer's range)"),
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),

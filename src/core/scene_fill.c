@@ -94,7 +94,6 @@ static cpd_status push_history(const cpd_state *s, cpd_scene *scn)
 
 static void fill_geometry(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
 {
-    const cpd_scenario *sc = &m->sc;
     scn->theta_rad = s->theta_rad;
     scn->L_m = m->L_m;
     scn->bob_radius_m = m->R_m;
@@ -112,38 +111,15 @@ static void fill_geometry(const cpd_model *m, const cpd_state *s, cpd_scene *scn
     scn->heater_min_rad = m->heater_min_rad;
     scn->heater_max_rad = m->heater_max_rad;
     scn->heater_on = s->diag.heater_on;
-    scn->heater_present = sc->power_W > 0.0;
-}
-
-/* The colour ranges are fixed for the whole run. auto (docs/model.md leaves it open): the
- * span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K, so a run
- * that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C) shows
- * tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. */
-static void temperature_range(const cpd_model *m, double *lo_C, double *hi_C)
-{
-    const cpd_scenario *sc = &m->sc;
-    if (!isnan(sc->T_min_C)) {
-        *lo_C = sc->T_min_C;
-        *hi_C = sc->T_max_C;
-        return;
-    }
-    const double a = sc->T0_C < sc->Tc_C ? sc->T0_C : sc->Tc_C, b = sc->T0_C < sc->Tc_C ? sc->Tc_C : sc->T0_C;
-    const double pad = fmax(0.5, 0.05 * (b - a));
-    *lo_C = a - pad;
-    *hi_C = b + pad;
+    scn->heater_present = m->heater_present;
 }
 
 static void fill_ranges_and_hud(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
 {
-    const cpd_scenario *sc = &m->sc;
-    double lo, hi;
-    temperature_range(m, &lo, &hi);
-    scn->T_range_C[0] = (float)lo;
-    scn->T_range_C[1] = (float)hi;
-    /* |M| never exceeds Ms, which is largest at the coldest temperature shown */
-    const double Mmax = isnan(sc->M_max_A_m) ? cpd_mag_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
+    scn->T_range_C[0] = (float)m->scene_T_range_C[0];
+    scn->T_range_C[1] = (float)m->scene_T_range_C[1];
     scn->M_range_A_m[0] = 0.0f;
-    scn->M_range_A_m[1] = (float)(Mmax > 0.0 ? Mmax : 1.0);
+    scn->M_range_A_m[1] = (float)m->scene_M_max_A_m;
     scn->t_s = s->t_s;
     scn->t_end_s = (double)m->nsteps * m->dt_s;
     scn->omega_rad_s = s->omega_rad_s;

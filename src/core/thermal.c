@@ -371,11 +371,12 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
         (st = check_param("h_ref_W_m2K", p->h_ref_W_m2K, 0)).code ||
         (st = check_param("T_ref_K", p->T_ref_K, 0)).code ||
         (st = check_param("bob.emissivity", p->emissivity, 0)).code ||
-        (st = check_param("cg_rtol", p->cg_rtol, 0)).code)
+        (st = check_param("solver.cg_rtol", p->cg_rtol, 1)).code)
         return st;
-    if (p->cg_max_iter < 0)
-        return cpd_error(CPD_ERR_INPUT, "thermal: cg_max_iter = %d is out of range: need >= 0 (0 = 50)",
-                         p->cg_max_iter);
+    if (p->cg_max_iter < 1)
+        return cpd_error(CPD_ERR_INPUT,
+                         "thermal: cg_max_iter = %d is out of range: need >= 1 (the model uses %d)",
+                         p->cg_max_iter, CPD_THERMAL_CG_MAX_ITER);
     if (!g || g->n < 1 || !g->volume_m3 || !g->edge_a)
         return cpd_error(CPD_ERR_INPUT, "thermal: the grid is not built");
 
@@ -386,10 +387,6 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
     th->first_surface = g->first_surface;
     th->nsurf = g->nsurf;
     th->p = *p;
-    if (th->p.cg_rtol == 0.0)
-        th->p.cg_rtol = 1e-13;
-    if (th->p.cg_max_iter == 0)
-        th->p.cg_max_iter = 50;
     const int n = g->n, ns = g->nsurf;
     const size_t dn = sizeof(double) * (size_t)n;
     th->C = malloc(dn), th->Cdt = malloc(dn), th->area = malloc(sizeof(double) * (size_t)ns);

@@ -1,11 +1,13 @@
 #include "workers.h"
 
+#include "curiepend/model.h"
+
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <time.h>
 
-#define MAX_THREADS 64
+#define MAX_THREADS CPD_THREADS_MAX
 /* A wake-up through a condition variable costs tens of microseconds here, about as
  * much as a step's share of the work, so both sides spin this long before they sleep
  * (the gap between two jobs is one thermal solve, ~60 us). */

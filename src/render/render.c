@@ -1042,8 +1042,11 @@ cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out)
     if (!opt)
         return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
     const int w = opt->width_px > 0 ? opt->width_px : 1280, h = opt->height_px > 0 ? opt->height_px : 720;
-    if (w < 64 || h < 36 || w > 8192 || h > 8192)
-        return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (64x36 .. 8192x8192)", w, h);
+    if (w < CPD_FRAME_WIDTH_MIN_PX || h < CPD_FRAME_HEIGHT_MIN_PX || w > CPD_FRAME_SIDE_MAX_PX ||
+        h > CPD_FRAME_SIDE_MAX_PX)
+        return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (%dx%d .. %dx%d)", w, h,
+                         CPD_FRAME_WIDTH_MIN_PX, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX,
+                         CPD_FRAME_SIDE_MAX_PX);
     if (opt->layout < 0 || opt->layout > 2)
         return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
                          opt->layout);

@@ -17,6 +17,8 @@
 #define RHO_CP (8765.0 * 555.0)
 #define K_BOB 65.0
 #define R_BOB 0.015
+/* the tolerance these tests were written for (tighter than the solver.cg_rtol default) */
+#define CG_RTOL 1e-13
 
 typedef struct sim {
     cpd_grid g;
@@ -77,7 +79,9 @@ static cpd_thermal_params bob_params(double dt, double h_ref, double T_ref, doub
                              .dt_s = dt,
                              .h_ref_W_m2K = h_ref,
                              .T_ref_K = T_ref,
-                             .emissivity = eps };
+                             .emissivity = eps,
+                             .cg_rtol = CG_RTOL,
+                             .cg_max_iter = CPD_THERMAL_CG_MAX_ITER };
     return p;
 }
 
@@ -95,7 +99,9 @@ static void test_inputs(void)
         { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = -1e-3 }, "time.dt_s" },
         { { .rho_cp_J_m3K = NAN, .k_W_mK = K_BOB, .dt_s = 1e-3 }, "rho*cp" },
         { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .emissivity = -0.1 }, "bob.emissivity" },
-        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .cg_max_iter = -2 }, "cg_max_iter" },
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .cg_rtol = CG_RTOL, .cg_max_iter = -2 },
+          "cg_max_iter" },
+        { { .rho_cp_J_m3K = RHO_CP, .k_W_mK = K_BOB, .dt_s = 1e-3, .cg_max_iter = 5 }, "solver.cg_rtol" },
     };
     for (size_t c = 0; c < sizeof bad / sizeof bad[0]; c++) {
         cpd_status st = cpd_thermal_create(&g, &bad[c].p, &th);
@@ -624,7 +630,14 @@ static void test_radiation(void)
     const int nstep = (int)(tend / dt + 0.5);
     sim s;
     cpd_thermal_params p = {
-        .rho_cp_J_m3K = rc, .k_W_mK = k, .dt_s = dt, .h_ref_W_m2K = 0.0, .T_ref_K = 700.0, .emissivity = eps
+        .rho_cp_J_m3K = rc,
+        .k_W_mK = k,
+        .dt_s = dt,
+        .h_ref_W_m2K = 0.0,
+        .T_ref_K = 700.0,
+        .emissivity = eps,
+        .cg_rtol = CG_RTOL,
+        .cg_max_iter = CPD_THERMAL_CG_MAX_ITER,
     };
     if (!sim_open(&s, 5, 7, 8, R, &p))
         return;

@@ -23,7 +23,8 @@ static void compare(int nr, int ng, int nphi, double dt)
                                    .h_ref_W_m2K = 10.0,
                                    .T_ref_K = 631.0,
                                    .emissivity = 0.8,
-                                   .cg_rtol = 1e-13 };
+                                   .cg_rtol = 1e-13,
+                                   .cg_max_iter = CPD_THERMAL_CG_MAX_ITER };
     double *h = malloc(sizeof(double) * g.nsurf), *T0 = malloc(sizeof(double) * g.n);
     double *T1 = malloc(sizeof(double) * g.n), *T2 = malloc(sizeof(double) * g.n);
     for (int q = 0; q < g.nsurf; q++) {
