@@ -13,14 +13,15 @@
  *
  * The system is solved for the increment d = T' - T, A d = b* - (K + S*) T.  Its
  * right-hand side has the size of the step's heat flows, not of C/dt T (about 1e6 times
- * larger here), so a relative CG residual of 1e-13 leaves an energy residual of that
- * relative size, far below the balance terms; the floor is then the rounding of T'
+ * larger here), so a relative CG residual of solver.cg_rtol (default 1e-11) leaves an
+ * energy residual of that relative size, far below the balance terms; the floor is then the rounding of T'
  * itself (eps |T| per node against a step change of ~1e-3 K: ~1e-12 relative).
  *
  * Solver.  A differs from the reference A_ref = C/dt + K + S_ref (S_ref from h_ref,
  * T_ref and the emissivity of the params) only on the surface diagonal, by a small
  * fraction of C/dt there (2 dt (h + 4 eps sigma T^3)/(rho cp dr) ~ 1e-5 by default), so
- * conjugate gradients on A preconditioned by A_ref^{-1} needs 1-3 iterations for 1e-13.
+ * conjugate gradients on A preconditioned by A_ref^{-1} needs 1-3 iterations (2 per step
+ * in the paper's run at the default cg_rtol).
  *
  * A_ref^{-1} is applied exactly through the rotational symmetry of the grid: volumes,
  * conductances and S_ref depend on (r, gamma) only, so an orthonormal real DFT over phi
@@ -29,10 +30,11 @@
  * the diagonal; the caps and the centre couple to the phi-mean only, i.e. to m = 0).
  * Each of these small SPD systems is factored once by CHOLMOD (simplicial LL', AMD) at
  * create; the factors are copied, so a step calls no library and allocates nothing.
- * Why not one factor of the 3-D matrix: at the default 2395 nodes it holds 127k (METIS)
- * to 156k (AMD) nonzeros and its best solve (cholmod_solve2) takes ~90 us, three per
- * step; the mode factors hold 8.4k and DFT + solves + inverse DFT take ~18 us (2.1 GHz
- * EPYC, -O2).  A step there costs ~80 us with 3 CG iterations (cg_rtol 1e-13). */
+ * Why not one factor of the 3-D matrix: at the default mesh (9 x 13 x 24, 2129 nodes,
+ * docs/model.md §3) its factor holds nnz(L) = 128k and one solve takes ~0.3 ms, two or
+ * three per step; the mode factors hold 7k nonzeros, and a whole step (DFT + mode
+ * solves + inverse DFT inside 2 CG iterations at the default solver.cg_rtol = 1e-11)
+ * takes ~57 us (`curiepend bench`, 2-core machine, -O2). */
 #include "curiepend/thermal.h"
 
 #include <cholmod.h>

@@ -1,4 +1,4 @@
-/* Scenario INI files (docs/model.md "Scenario"): the only libinih user. The key
+/* Scenario INI files (docs/model.md §8): the only libinih user. The key
  * table, parsing of single values and validation stay in the core
  * (curiepend/scenario.h); this module only reads files line by line and names
  * FILE:LINE in every error. A failed load leaves the scenario unchanged. */

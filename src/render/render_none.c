@@ -1,5 +1,6 @@
-/* The renderer stub linked when OSMesa (or FreeType) was not found at build time
- * (docs/style.md habit 4): the simulator still builds and runs; frames fail fast. */
+/* The renderer stub linked when OSMesa was not found or not wanted at build time
+ * (-DCPD_WITH_OSMESA=OFF; docs/style.md habit 4): the simulator still builds and runs,
+ * every frame call fails at once with the message below. */
 #include "curiepend/render.h"
 
 #include <stddef.h>
