@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(curiepend VERSION 0.1.0 LANGUAGES C)
+# the one place the version is written: curiepend/version.h is generated from it
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/curiepend/version.h @ONLY)
 
 # options
 option(CPD_BUILD_TESTS "build the test suite" ON)
@@ -52,3 +54,6 @@ if(CPD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# install rules, curiepend.pc and the CMake package (after every target exists)
+include(cmake/install.cmake)

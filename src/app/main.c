@@ -4,10 +4,7 @@
 
 #include "commands.h"
 #include "curiepend/png_out.h"
-
-#ifndef CPD_VERSION
-#define CPD_VERSION "0.1.0"
-#endif
+#include "curiepend/version.h"
 
 static void usage(FILE *f)
 {

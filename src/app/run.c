@@ -14,6 +14,7 @@
 #include "curiepend/png_out.h"
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"
+#include "curiepend/version.h"
 #include "progress.h"
 
 static volatile sig_atomic_t interrupted = 0;
@@ -79,7 +80,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     cpd_status st = cpdio_afile_open(&a, path);
     if (st.code)
         return st;
-    fprintf(a.f, "[run]\nprogram = curiepend 0.1.0\ncomplete = %s\nsteps = %ld\nsteps_planned = %ld\n",
+    fprintf(a.f, "[run]\nprogram = curiepend " CPD_VERSION "\ncomplete = %s\nsteps = %ld\nsteps_planned = %ld\n",
             complete ? "true" : "false", c->s->step, c->m->nsteps);
     fprintf(a.f, "t_end_s = %.10g\ntrace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->s->t_s, c->trace.rows,
             c->frames_written, wall_s);
