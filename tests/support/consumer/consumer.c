@@ -31,7 +31,8 @@ int main(void)
     printf("version %s\n", CPD_VERSION);
     printf("header %s\n", cpdio_trace_header());
     printf("render %d\n", cpdr_available());
-    printf("step %ld t_s=%.6f theta_deg=%.9f\n", s.step, s.t_s, s.theta_rad * (180.0 / 3.14159265358979323846));
+    printf("step %ld t_s=%.6f theta_deg=%.9f\n", s.step, s.t_s,
+           s.theta_rad * (180.0 / 3.14159265358979323846));
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
     return 0;
