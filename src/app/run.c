@@ -14,6 +14,7 @@
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
+#include "curiepend/version.h"
 #include "progress.h"
 
 /* the signal that stopped the run (SIGINT, SIGTERM, SIGHUP), 0 while running */
@@ -96,7 +97,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     cpd_status st = cpdio_afile_open(&a, path);
     if (st.code)
         return st;
-    fprintf(a.f, "[run]\nprogram = curiepend 0.1.0\nrun_id = %s\n", cpdio_run_folder_id(c->folder));
+    fprintf(a.f, "[run]\nprogram = curiepend " CPD_VERSION "\nrun_id = %s\n", cpdio_run_folder_id(c->folder));
     fprintf(a.f, "; every file beside this one was written by this run (README \"The output folder\")\n");
     fprintf(a.f, "complete = %s\n", complete ? "true" : "false");
     if (interrupted)
