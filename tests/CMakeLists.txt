@@ -2,13 +2,17 @@
 # Every tests/<layer>/test_*.c is one CTest test; exit 77 = skipped (only where the
 # test's precondition, e.g. OSMesa, is absent: never after a successful probe).
 set(CPD_TEST_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# fixtures shared by the tests (the synthetic scene); depends on the core only
+add_library(cpd_test_support STATIC support/scene_fixture.c)
+target_include_directories(cpd_test_support PUBLIC ${CPD_TEST_SUPPORT})
+target_link_libraries(cpd_test_support PUBLIC curiepend_core)
 function(cpd_add_c_tests layer libs)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.c)
   foreach(src ${srcs})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${CPD_TEST_SUPPORT} ${ARGN})
-    target_link_libraries(${name} PRIVATE ${libs})
+    target_link_libraries(${name} PRIVATE ${libs} cpd_test_support)
     target_compile_definitions(${name} PRIVATE
       CPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       CPD_TEST_DATA="${CPD_TEST_SUPPORT}/data"

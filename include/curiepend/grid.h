@@ -47,7 +47,7 @@ typedef struct cpd_grid {
 #define CPD_GRID_MAX_NODES 2000000
 
 /* Build the grid; fails with CPD_ERR_INPUT on counts out of range. */
-cpd_status cpd_grid_create(cpd_grid *g, int nr, int ngamma, int nphi, double R_m);
+cpd_status cpd_grid_create(int nr, int ngamma, int nphi, double R_m, cpd_grid *out);
 
 /* Free the arrays (safe on a zeroed grid). */
 void cpd_grid_destroy(cpd_grid *g);

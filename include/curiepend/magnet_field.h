@@ -23,29 +23,29 @@ typedef struct cpd_magnet {
 } cpd_magnet;
 
 /* Fill a magnet (computes cos/sin of the tilt). */
-void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad, const double half_m[3],
-                     const double J_T[3]);
+void cpd_magnet_field_init(const double center_m[3], double tilt_rad, const double half_m[3],
+                           const double J_T[3], cpd_magnet *mag);
 
 /* B at p, magnet frame (centre at origin). Finite everywhere outside the magnet,
  * including face planes and edge-extension lines. */
-void cpd_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3]);
+void cpd_magnet_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3]);
 
 /* B and its analytic gradient at p, magnet frame. */
-void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3],
-                          double G_T_m[9]);
+void cpd_magnet_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3],
+                                 double B_T[3], double G_T_m[9]);
 
 /* Global-frame versions. */
-void cpd_magnet_field(const cpd_magnet *mag, const double p_m[3], double B_T[3]);
+void cpd_magnet_field_at(const cpd_magnet *mag, const double p_m[3], double B_T[3]);
 void cpd_magnet_field_grad(const cpd_magnet *mag, const double p_m[3], double B_T[3], double G_T_m[9]);
 
 /* Batched: n points p (3n), outputs B (3n) and G (9n). The hot loop of the coupled step. */
 void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m);
 
 /* 1 if p lies inside or on the surface of the magnet body, else 0. */
-int cpd_magnet_contains(const cpd_magnet *mag, const double p_m[3]);
+int cpd_magnet_field_contains(const cpd_magnet *mag, const double p_m[3]);
 
 /* Distance from p to the magnet body's surface (0 inside). */
-double cpd_magnet_distance(const cpd_magnet *mag, const double p_m[3]);
+double cpd_magnet_field_distance(const cpd_magnet *mag, const double p_m[3]);
 
 #ifdef __cplusplus
 }

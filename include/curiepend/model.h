@@ -52,7 +52,7 @@ typedef struct cpd_model {
     int cg_max_iter;     /* CG iterations before the step fails (CPD_THERMAL_CG_MAX_ITER) */
     int threads;         /* 1 .. CPD_THREADS_MAX, per-node work */
     /* magnetics (docs/model.md §4, §6) */
-    cpd_mag_law law;
+    cpd_magnetization_law law;
     cpd_magnet magnet;        /* pose derived from the gap */
     int magnet_on;            /* remanence > 0 */
     double magnet_distance_m; /* pivot to magnet centre along the theta_m ray */
@@ -83,51 +83,11 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
 /* Write the [derived] section (docs/model.md §8). */
 void cpd_model_write_derived(const cpd_model *m, FILE *f);
 
-/* What the step observed (for the trace and the renderer). */
-typedef struct cpd_diag {
-    double tau_mag_Nm;     /* physical magnetic torque about +z (docs/model.md §2) */
-    double tau_gravity_Nm; /* -m g L sin(theta) at the current theta */
-    double F_mag_N[3];     /* total magnetic force, global frame */
-    int heater_on;
-    double h_mean_W_m2K;              /* area-weighted mean convection coefficient */
-    double Re_max;                    /* largest local Reynolds number used */
-    double Q_in_J, Q_conv_J, Q_rad_J; /* cumulative since the start */
-    double E_stored_J;                /* stored heat relative to the start */
-    double energy_residual_J;         /* E_stored - (Q_in - Q_conv - Q_rad), cumulative */
-    double step_residual_J;           /* the last step's residual */
-    double T_min_K, T_mean_K, T_max_K, T_center_K;
-    double M_mean_A_m; /* volume-weighted mean |M| */
-    int cg_iterations, mag_iterations_max;
-} cpd_diag;
+/* Node positions in the global frame at angle theta: c(theta) + Rz(theta) r0 (pos_m: 3n). */
+void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m);
 
-typedef struct cpd_state {
-    long step;
-    double t_s;
-    double theta_rad, omega_rad_s;
-    double *T_K;      /* temperature per node (n) */
-    double *M_A_m;    /* magnetization per node, global frame (3n) */
-    double *Mabs_A_m; /* |M| per node (n) */
-    cpd_diag diag;
-    /* profiling (set profile = 1 to accumulate wall seconds per part of cpd_step) */
-    int profile;
-    double prof_s[4]; /* thermal (incl. convection), field + magnetization, force, mechanics */
-    /* workspace (owned) */
-    cpd_thermal *thermal;
-    struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
-    double *T_new_K;             /* (n) */
-    double *H_A_m;               /* |H_ext| per node (n) */
-    double *h_W_m2K;             /* (nsurf) */
-    double *pos_m;               /* node positions, global frame (3n) */
-    double *B_T;                 /* (3n) */
-    double *G_T_m;               /* (9n) */
-} cpd_state;
-
-/* Allocate the state at the initial condition and evaluate the diagnostics there. */
-cpd_status cpd_state_create(const cpd_model *m, cpd_state *s);
-/* The same without the thermal solver: for sweeps and force evaluations at a
- * prescribed temperature field (cpd_step must not be called on it). */
-cpd_status cpd_state_create_static(const cpd_model *m, cpd_state *s);
-void cpd_state_destroy(cpd_state *s);
+/* 1 if the heater is on at theta (power > 0 and theta inside the heated window). */
+int cpd_model_heater_on(const cpd_model *m, double theta_rad);
 
 #ifdef __cplusplus
 }

@@ -67,11 +67,11 @@ typedef struct cpd_scene {
 /* Free the arrays (safe on a zeroed scene). */
 void cpd_scene_destroy(cpd_scene *s);
 
-/* A synthetic scene for tests and golden images: uniform temperature T_C and |M|
- * M_A_m on a grid of the given size, bob at theta, default paper geometry
- * (L = 0.115 m, R = 0.015 m, 5 cm magnet at 30 deg, gap 1 cm). */
-cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad, float T_C,
-                                  float M_A_m);
+/* Fill a scene snapshot from (model, state): copies the fields, appends to the history,
+ * allocates on first use (free with cpd_scene_destroy). */
+struct cpd_model;
+struct cpd_state;
+cpd_status cpd_scene_update(const struct cpd_model *m, const struct cpd_state *s, cpd_scene *scn);
 
 #ifdef __cplusplus
 }

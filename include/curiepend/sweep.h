@@ -3,6 +3,7 @@
 #define CURIEPEND_SWEEP_H
 
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -5,6 +5,7 @@
 
 #include "curiepend/atomic_file.h"
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -9,7 +9,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 #include "curiepend/thermal_direct.h"
 #include "progress.h"
 
@@ -38,13 +38,13 @@ static double time_central_diff(const cpd_model *m, const cpd_state *s, int reps
         for (int i = 0; i < n; i++) {
             double B[3], G[9];
             const double *p = s->pos_m + 3 * i;
-            cpd_magnet_field(&m->magnet, p, B);
+            cpd_magnet_field_at(&m->magnet, p, B);
             for (int j = 0; j < 3; j++) {
                 double pp[3] = { p[0], p[1], p[2] }, pm[3] = { p[0], p[1], p[2] }, Bp[3], Bm[3];
                 pp[j] += h;
                 pm[j] -= h;
-                cpd_magnet_field(&m->magnet, pp, Bp);
-                cpd_magnet_field(&m->magnet, pm, Bm);
+                cpd_magnet_field_at(&m->magnet, pp, Bp);
+                cpd_magnet_field_at(&m->magnet, pm, Bm);
                 for (int k = 0; k < 3; k++)
                     G[3 * k + j] = (Bp[k] - Bm[k]) / (2.0 * h);
             }

@@ -79,7 +79,7 @@ static cpd_status read_points(const cpd_model *m, FILE *in, const char *name, do
             return cpd_error(CPD_ERR_INPUT, "%s:%ld: '%s': expected x,y,z (three finite numbers in metres)",
                              name, lineno, line);
         }
-        if (cpd_magnet_contains(&m->magnet, x)) {
+        if (cpd_magnet_field_contains(&m->magnet, x)) {
             const cpd_status st =
                 cpd_error(CPD_ERR_INPUT, "%s:%ld: point (%g, %g, %g) m is inside the magnet", name, lineno,
                           x[0], x[1], x[2]);
@@ -105,7 +105,7 @@ static cpd_status process(const cpd_model *m, FILE *in, const char *name)
     printf("x_m,y_m,z_m,Bx_T,By_T,Bz_T\n");
     for (long i = 0; i < n; i++) {
         double B[3];
-        cpd_magnet_field(&m->magnet, p + 3 * i, B);
+        cpd_magnet_field_at(&m->magnet, p + 3 * i, B);
         printf("%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", p[3 * i], p[3 * i + 1], p[3 * i + 2], B[0], B[1],
                B[2]);
     }

@@ -10,7 +10,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 #include "curiepend/png_out.h"
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"

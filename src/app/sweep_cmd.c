@@ -119,7 +119,7 @@ static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
 static cpd_status check_clear(const cpd_model *m, double theta_deg)
 {
     const double c[3] = { m->L_m * sin(theta_deg * DEG), -m->L_m * cos(theta_deg * DEG), 0.0 };
-    if (cpd_magnet_distance(&m->magnet, c) <= m->R_m)
+    if (cpd_magnet_field_distance(&m->magnet, c) <= m->R_m)
         return cpd_error(CPD_ERR_INPUT, "gap %g m, theta %g deg: the bob intersects the magnet", m->sc.gap_m,
                          theta_deg);
     return cpd_ok();

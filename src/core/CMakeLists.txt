@@ -10,9 +10,10 @@ add_library(curiepend_core STATIC
   magnetization.c
   pendulum.c
   model.c
-  coupled.c
+  convection.c
+  state.c
+  step.c
   scene.c
-  scene_fill.c
   sweep.c
   workers.c
 )

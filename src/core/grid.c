@@ -108,7 +108,7 @@ static cpd_status count_error(int nr, int ngamma, int nphi)
                      nr, ngamma, nphi, n, CPD_GRID_MAX_NODES);
 }
 
-cpd_status cpd_grid_create(cpd_grid *g, int nr, int ngamma, int nphi, double R_m)
+cpd_status cpd_grid_create(int nr, int ngamma, int nphi, double R_m, cpd_grid *g)
 {
     memset(g, 0, sizeof *g);
     long nl = cpd_grid_node_count(nr, ngamma, nphi);

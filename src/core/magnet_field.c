@@ -504,19 +504,19 @@ static void single_point(const double half_m[3], const double J_T[3], const doub
     sums_to_field(sums, 0, J_T, B_T);
 }
 
-void cpd_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3])
+void cpd_magnet_field_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3])
 {
     single_point(half_m, J_T, p_m, B_T, NULL);
 }
 
-void cpd_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3], double B_T[3],
-                          double G_T_m[9])
+void cpd_magnet_field_grad_local(const double half_m[3], const double J_T[3], const double p_m[3],
+                                 double B_T[3], double G_T_m[9])
 {
     single_point(half_m, J_T, p_m, B_T, G_T_m);
 }
 
-void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad, const double half_m[3],
-                     const double J_T[3])
+void cpd_magnet_field_init(const double center_m[3], double tilt_rad, const double half_m[3],
+                           const double J_T[3], cpd_magnet *mag)
 {
     for (int i = 0; i < 3; i++) {
         mag->center_m[i] = center_m[i];
@@ -566,11 +566,11 @@ static void grad_to_global(const cpd_magnet *mag, const double g[9], double out[
     out[8] = g[8];
 }
 
-void cpd_magnet_field(const cpd_magnet *mag, const double p_m[3], double B_T[3])
+void cpd_magnet_field_at(const cpd_magnet *mag, const double p_m[3], double B_T[3])
 {
     double q[3], b[3];
     to_local(mag, p_m, q);
-    cpd_field_local(mag->half_m, mag->J_T, q, b);
+    cpd_magnet_field_local(mag->half_m, mag->J_T, q, b);
     vec_to_global(mag, b, B_T);
 }
 
@@ -605,14 +605,14 @@ void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, do
     }
 }
 
-int cpd_magnet_contains(const cpd_magnet *mag, const double p_m[3])
+int cpd_magnet_field_contains(const cpd_magnet *mag, const double p_m[3])
 {
     double q[3];
     to_local(mag, p_m, q);
     return fabs(q[0]) <= mag->half_m[0] && fabs(q[1]) <= mag->half_m[1] && fabs(q[2]) <= mag->half_m[2];
 }
 
-double cpd_magnet_distance(const cpd_magnet *mag, const double p_m[3])
+double cpd_magnet_field_distance(const cpd_magnet *mag, const double p_m[3])
 {
     double q[3], d2 = 0.0;
     to_local(mag, p_m, q);

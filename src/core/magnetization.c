@@ -24,7 +24,7 @@ static inline double tanh_em1(double u)
     return u < 0.0 ? -r : r;
 }
 
-double cpd_mag_Ms(const cpd_mag_law *law, double T_K)
+double cpd_magnetization_Ms(const cpd_magnetization_law *law, double T_K)
 {
     /* eq:sat_mag; the paper's model is 0 at and above Tc */
     if (!(T_K < law->Tc_K))
@@ -32,7 +32,7 @@ double cpd_mag_Ms(const cpd_mag_law *law, double T_K)
     return law->Ms0_A_m * exp(law->beta * log1p(-T_K / law->Tc_K));
 }
 
-double cpd_mag_residual(const cpd_mag_law *law, double Ms_A_m, double H_A_m, double m)
+double cpd_magnetization_residual(const cpd_magnetization_law *law, double Ms_A_m, double H_A_m, double m)
 {
     if (Ms_A_m <= 0.0)
         return m;
@@ -44,7 +44,8 @@ double cpd_mag_residual(const cpd_mag_law *law, double Ms_A_m, double H_A_m, dou
  * affine map), g(0) <= 0 <= g(m_hi). Newton from any point at or right of the root
  * therefore decreases monotonically to it; a point left of the root jumps right
  * of it in one step. We keep the bracket as a guard against round-off. */
-double cpd_mag_solve(const cpd_mag_law *law, double Ms_A_m, double H_A_m, double m_guess, int *iters)
+double cpd_magnetization_solve(const cpd_magnetization_law *law, double Ms_A_m, double H_A_m, double m_guess,
+                               int *iters)
 {
     const double N = law->N_demag;
     int it = 0;
@@ -100,12 +101,12 @@ double cpd_mag_solve(const cpd_mag_law *law, double Ms_A_m, double H_A_m, double
 #endif
 
 CPD_MAG_CLONES
-void cpd_mag_solve_n(const cpd_mag_law *law, int n, const double *T_K, const double *H_A_m, double *m_inout,
-                     int *iters_max)
+void cpd_magnetization_solve_n(const cpd_magnetization_law *law, int n, const double *T_K,
+                               const double *H_A_m, double *m_inout, int *iters_max)
 {
     const double N = law->N_demag, invTc = 1.0 / law->Tc_K, beta = law->beta, Ms0 = law->Ms0_A_m,
                  rtol = law->rtol;
-    /* acceptance of the second Newton iterate, as in cpd_mag_solve: s^2 <= K Ms^2 */
+    /* acceptance of the second Newton iterate, as in cpd_magnetization_solve: s^2 <= K Ms^2 */
     const double K = N > 0.0 ? 0.5 * rtol / (0.385 * N * N) : INFINITY;
     const double invN = N > 0.0 ? 1.0 / N : INFINITY;
     int itmax = n > 0 ? 2 : 0;
@@ -145,7 +146,7 @@ void cpd_mag_solve_n(const cpd_mag_law *law, int n, const double *T_K, const dou
                 m[i] = m2[i];
             } else {
                 int it = 0;
-                m[i] = cpd_mag_solve(law, ms, H[i], m[i], &it);
+                m[i] = cpd_magnetization_solve(law, ms, H[i], m[i], &it);
                 if (it > itmax)
                     itmax = it;
             }

@@ -31,7 +31,7 @@ static void place_magnet(const cpd_scenario *sc, double distance_m, cpd_magnet *
     direction_vector(sc->direction, dir);
     for (int i = 0; i < 3; i++)
         J[i] = sc->remanence_T * dir[i];
-    cpd_magnet_init(mag, center, sc->tilt_deg * DEG, half, J);
+    cpd_magnet_field_init(center, sc->tilt_deg * DEG, half, J, mag);
 }
 
 cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
@@ -48,7 +48,7 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
         0.5 * sqrt(sc->size_x_m * sc->size_x_m + sc->size_y_m * sc->size_y_m + sc->size_z_m * sc->size_z_m);
     double lo = L_m, hi = L_m + target + diag + 1e-3;
     place_magnet(sc, hi, mag);
-    if (!(cpd_magnet_distance(mag, c) >= target))
+    if (!(cpd_magnet_field_distance(mag, c) >= target))
         return cpd_error(CPD_ERR_INPUT,
                          "magnet.gap_m = %g: cannot place the magnet (no distance along the "
                          "magnet.angle_deg ray gives this gap)",
@@ -56,7 +56,7 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
         const double mid = 0.5 * (lo + hi);
         place_magnet(sc, mid, mag);
-        if (cpd_magnet_distance(mag, c) < target)
+        if (cpd_magnet_field_distance(mag, c) < target)
             lo = mid;
         else
             hi = mid;
@@ -75,7 +75,7 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
     for (int i = 0; i <= n; i++) {
         const double th = -M_PI + 2.0 * M_PI * i / n;
         bob_center(L_m, th, c);
-        const double d = cpd_magnet_distance(mag, c) - R_m;
+        const double d = cpd_magnet_field_distance(mag, c) - R_m;
         if (d < best) {
             best = d;
             best_th = th;
@@ -88,14 +88,14 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
         double c1[3], c2[3];
         bob_center(L_m, x1, c1);
         bob_center(L_m, x2, c2);
-        if (cpd_magnet_distance(mag, c1) < cpd_magnet_distance(mag, c2))
+        if (cpd_magnet_field_distance(mag, c1) < cpd_magnet_field_distance(mag, c2))
             b = x2;
         else
             a = x1;
     }
     const double th = 0.5 * (a + b);
     bob_center(L_m, th, c);
-    const double d = cpd_magnet_distance(mag, c) - R_m;
+    const double d = cpd_magnet_field_distance(mag, c) - R_m;
     if (d < best) {
         best = d;
         best_th = th;
@@ -181,7 +181,7 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
     }
     m->scene_T_range_C[0] = lo;
     m->scene_T_range_C[1] = hi;
-    const double Mmax = isnan(sc->M_max_A_m) ? cpd_mag_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
+    const double Mmax = isnan(sc->M_max_A_m) ? cpd_magnetization_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
     m->scene_M_max_A_m = Mmax > 0.0 ? Mmax : 1.0;
 }
 
@@ -208,7 +208,7 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (sc->locked) {
         double c[3];
         bob_center(m->L_m, m->theta0_rad, c);
-        if (cpd_magnet_distance(&m->magnet, c) - m->R_m <= 0.0)
+        if (cpd_magnet_field_distance(&m->magnet, c) - m->R_m <= 0.0)
             return cpd_error(CPD_ERR_INPUT, "pendulum.theta0_deg = %g: the locked bob intersects the magnet",
                              sc->theta0_deg);
     } else if (m->min_clearance_m <= 0.0) {
@@ -220,7 +220,7 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
             m->min_clearance_theta_rad / DEG, -m->min_clearance_m, sc->gap_m, sc->angle_deg, sc->tilt_deg,
             sc->size_x_m, sc->size_y_m, sc->size_z_m);
     }
-    st = cpd_grid_create(&m->grid, sc->nr, sc->ngamma, sc->nphi, m->R_m);
+    st = cpd_grid_create(sc->nr, sc->ngamma, sc->nphi, m->R_m, &m->grid);
     if (st.code)
         return st;
     m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
@@ -255,5 +255,24 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f)
     fprintf(f, "h_at_rest_W_m2K = %.17g\n", h0);
     fprintf(f, "biot_at_rest = %.17g\n", h0 * m->R_m / m->k_W_mK);
     fprintf(f, "small_swing_period_s = %.17g\n", 2.0 * M_PI / sqrt(m->pend.mgL_Nm / m->pend.I_kg_m2));
-    fprintf(f, "Ms_at_T0_A_m = %.17g\n", cpd_mag_Ms(&m->law, m->T0_K));
+    fprintf(f, "Ms_at_T0_A_m = %.17g\n", cpd_magnetization_Ms(&m->law, m->T0_K));
+}
+
+void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
+{
+    /* docs/model.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
+    const double c = cos(theta_rad), s = sin(theta_rad);
+    const double cx = m->L_m * s, cy = -m->L_m * c;
+    const double *p0 = m->grid.pos0_m;
+    for (int i = 0; i < m->grid.n; i++) {
+        const double x = p0[3 * i], y = p0[3 * i + 1];
+        pos_m[3 * i] = cx + c * x - s * y;
+        pos_m[3 * i + 1] = cy + s * x + c * y;
+        pos_m[3 * i + 2] = p0[3 * i + 2];
+    }
+}
+
+int cpd_model_heater_on(const cpd_model *m, double theta_rad)
+{
+    return m->heater_present && theta_rad >= m->heater_min_rad && theta_rad <= m->heater_max_rad;
 }

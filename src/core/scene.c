@@ -1,14 +1,148 @@
-/* Scene snapshots: freeing, and the synthetic uniform scene used by tests and golden
- * images (default paper geometry, docs/model.md §1). */
+/* (model, state) -> cpd_scene: the GL-free snapshot the renderer draws (docs/style.md §3.2),
+ * and its freeing. */
 #include "curiepend/scene.h"
 
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define PI_D 3.14159265358979323846 /* M_PI is not in strict C11/POSIX */
+#define KELVIN 273.15
+
+static cpd_status ensure(float **p, size_t count)
+{
+    float *q = realloc(*p, sizeof(float) * (count ? count : 1));
+    if (!q)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for the scene");
+    *p = q;
+    return cpd_ok();
+}
+
+static cpd_status alloc_fields(const cpd_grid *g, cpd_scene *scn)
+{
+    if (scn->ngamma == g->ngamma && scn->nphi == g->nphi && scn->nr == g->nr && scn->surface_T_C)
+        return cpd_ok();
+    const size_t ns = (size_t)g->ngamma * g->nphi, nsl = (size_t)g->nr * g->nphi;
+    cpd_status st = ensure(&scn->surface_T_C, ns);
+    if (!st.code)
+        st = ensure(&scn->surface_M_A_m, ns);
+    if (!st.code)
+        st = ensure(&scn->slice_T_C, nsl);
+    if (!st.code)
+        st = ensure(&scn->slice_M_A_m, nsl);
+    if (st.code)
+        return st;
+    scn->ngamma = g->ngamma;
+    scn->nphi = g->nphi;
+    scn->nr = g->nr;
+    return cpd_ok();
+}
+
+/* value at shell i, polar row j (0 = north pole .. ngamma-1 = south pole), column k */
+static double node_value(const cpd_grid *g, const double *v, int i, int j, int k)
+{
+    if (i == 0)
+        return v[0];
+    if (j == 0)
+        return v[cpd_grid_pole(g, i, 0)];
+    if (j == g->ngamma - 1)
+        return v[cpd_grid_pole(g, i, 1)];
+    return v[cpd_grid_ring(g, i, j, k)];
+}
+
+/* the plane of motion is material z = 0, gamma = pi/2: a ring when ngamma is odd,
+ * otherwise midway between the two rings next to it */
+static double slice_value(const cpd_grid *g, const double *v, int i, int k)
+{
+    const int ng = g->ngamma;
+    if (ng % 2 == 1)
+        return node_value(g, v, i, (ng - 1) / 2, k);
+    return 0.5 * (node_value(g, v, i, ng / 2 - 1, k) + node_value(g, v, i, ng / 2, k));
+}
+
+static void fill_fields(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
+    const cpd_grid *g = &m->grid;
+    for (int j = 0; j < g->ngamma; j++)
+        for (int k = 0; k < g->nphi; k++) {
+            const size_t o = (size_t)j * g->nphi + k;
+            scn->surface_T_C[o] = (float)(node_value(g, s->T_K, g->nr - 1, j, k) - KELVIN);
+            scn->surface_M_A_m[o] = (float)node_value(g, s->Mabs_A_m, g->nr - 1, j, k);
+        }
+    for (int i = 0; i < g->nr; i++)
+        for (int k = 0; k < g->nphi; k++) {
+            const size_t o = (size_t)i * g->nphi + k;
+            scn->slice_T_C[o] = (float)(slice_value(g, s->T_K, i, k) - KELVIN);
+            scn->slice_M_A_m[o] = (float)slice_value(g, s->Mabs_A_m, i, k);
+        }
+}
+
+static cpd_status push_history(const cpd_state *s, cpd_scene *scn)
+{
+    if (scn->nhist == scn->hist_cap) {
+        const int cap = scn->hist_cap ? 2 * scn->hist_cap : 1024;
+        cpd_status st = ensure(&scn->hist_t_s, (size_t)cap);
+        if (!st.code)
+            st = ensure(&scn->hist_theta_deg, (size_t)cap);
+        if (st.code)
+            return st;
+        scn->hist_cap = cap;
+    }
+    scn->hist_t_s[scn->nhist] = (float)s->t_s;
+    scn->hist_theta_deg[scn->nhist] = (float)(s->theta_rad * 180.0 / M_PI);
+    scn->nhist++;
+    return cpd_ok();
+}
+
+static void fill_geometry(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
+    scn->theta_rad = s->theta_rad;
+    scn->L_m = m->L_m;
+    scn->bob_radius_m = m->R_m;
+    scn->bob_center_m[0] = m->L_m * sin(s->theta_rad);
+    scn->bob_center_m[1] = -m->L_m * cos(s->theta_rad);
+    scn->bob_center_m[2] = 0.0;
+    memcpy(scn->magnet_center_m, m->magnet.center_m, sizeof scn->magnet_center_m);
+    memcpy(scn->magnet_half_m, m->magnet.half_m, sizeof scn->magnet_half_m);
+    scn->magnet_tilt_rad = m->magnet.tilt_rad;
+    const double J = sqrt(m->magnet.J_T[0] * m->magnet.J_T[0] + m->magnet.J_T[1] * m->magnet.J_T[1] +
+                          m->magnet.J_T[2] * m->magnet.J_T[2]);
+    for (int i = 0; i < 3; i++)
+        scn->magnet_dir[i] = J > 0.0 ? m->magnet.J_T[i] / J : 0.0;
+    scn->magnet_on = m->magnet_on;
+    scn->heater_min_rad = m->heater_min_rad;
+    scn->heater_max_rad = m->heater_max_rad;
+    scn->heater_on = s->diag.heater_on;
+    scn->heater_present = m->heater_present;
+}
+
+static void fill_ranges_and_hud(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
+    scn->T_range_C[0] = (float)m->scene_T_range_C[0];
+    scn->T_range_C[1] = (float)m->scene_T_range_C[1];
+    scn->M_range_A_m[0] = 0.0f;
+    scn->M_range_A_m[1] = (float)m->scene_M_max_A_m;
+    scn->t_s = s->t_s;
+    scn->t_end_s = (double)m->nsteps * m->dt_s;
+    scn->omega_rad_s = s->omega_rad_s;
+    scn->T_min_C = s->diag.T_min_K - KELVIN;
+    scn->T_max_C = s->diag.T_max_K - KELVIN;
+    scn->T_mean_C = s->diag.T_mean_K - KELVIN;
+    scn->tau_mag_Nm = s->diag.tau_mag_Nm;
+}
+
+cpd_status cpd_scene_update(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
+    cpd_status st = alloc_fields(&m->grid, scn);
+    if (st.code)
+        return st;
+    fill_geometry(m, s, scn);
+    fill_fields(m, s, scn);
+    fill_ranges_and_hud(m, s, scn);
+    return push_history(s, scn);
+}
 
 void cpd_scene_destroy(cpd_scene *s)
 {
@@ -21,75 +155,4 @@ void cpd_scene_destroy(cpd_scene *s)
     free(s->hist_t_s);
     free(s->hist_theta_deg);
     memset(s, 0, sizeof *s);
-}
-
-static float *filled(int n, float v)
-{
-    float *a = malloc((size_t)n * sizeof *a);
-    if (a)
-        for (int i = 0; i < n; i++)
-            a[i] = v;
-    return a;
-}
-
-cpd_status cpd_scene_make_uniform(cpd_scene *s, int nr, int ngamma, int nphi, double theta_rad, float T_C,
-                                  float M_A_m)
-{
-    if (!s)
-        return cpd_error(CPD_ERR_INPUT, "cpd_scene_make_uniform: scene is NULL");
-    memset(s, 0, sizeof *s);
-    if (nr < 2 || ngamma < 3 || nphi < 3)
-        return cpd_error(CPD_ERR_INPUT,
-                         "cpd_scene_make_uniform: grid nr=%d ngamma=%d nphi=%d too small (need >= 2, 3, 3)",
-                         nr, ngamma, nphi);
-
-    /* default paper geometry (the built-in scenario: rod 0.1 m + R 0.015 m, 5 cm cube at
-     * 30 deg, gap 1 cm), the magnet placed by the model's own rule (docs/model.md §1) */
-    cpd_scenario sc;
-    cpd_scenario_defaults(&sc);
-    const double R_m = sc.radius_m, L_m = sc.rod_length_m + R_m;
-    cpd_magnet mag;
-    double d_m;
-    const cpd_status st = cpd_model_magnet_for_gap(&sc, L_m, R_m, sc.gap_m, &mag, &d_m);
-    if (st.code)
-        return st;
-    s->theta_rad = theta_rad;
-    s->L_m = L_m;
-    s->bob_radius_m = R_m;
-    s->bob_center_m[0] = L_m * sin(theta_rad);
-    s->bob_center_m[1] = -L_m * cos(theta_rad);
-    memcpy(s->magnet_half_m, mag.half_m, sizeof s->magnet_half_m);
-    memcpy(s->magnet_center_m, mag.center_m, sizeof s->magnet_center_m);
-    s->magnet_tilt_rad = mag.tilt_rad;
-    s->magnet_dir[1] = 1.0; /* +y, docs/model.md §1 */
-    s->magnet_on = 1;
-    s->heater_min_rad = sc.theta_min_deg * PI_D / 180.0;
-    s->heater_max_rad = sc.theta_max_deg * PI_D / 180.0;
-    s->heater_present = 1;
-    s->heater_on = theta_rad >= s->heater_min_rad && theta_rad <= s->heater_max_rad;
-
-    s->ngamma = ngamma;
-    s->nphi = nphi;
-    s->nr = nr;
-    s->surface_T_C = filled(ngamma * nphi, T_C);
-    s->surface_M_A_m = filled(ngamma * nphi, M_A_m);
-    s->slice_T_C = filled(nr * nphi, T_C);
-    s->slice_M_A_m = filled(nr * nphi, M_A_m);
-    if (!s->surface_T_C || !s->surface_M_A_m || !s->slice_T_C || !s->slice_M_A_m) {
-        cpd_scene_destroy(s);
-        return cpd_error(CPD_ERR_RUNTIME, "cpd_scene_make_uniform: out of memory");
-    }
-
-    /* fixed colour ranges: ambient-ish to above the Curie point; 0 to Ms0 (docs/model.md §8) */
-    s->T_range_C[0] = 20.0f;
-    s->T_range_C[1] = 380.0f;
-    s->M_range_A_m[0] = 0.0f;
-    s->M_range_A_m[1] = 5.1e5f;
-
-    s->t_s = 0.0;
-    s->t_end_s = 20.0;
-    s->omega_rad_s = 0.0;
-    s->T_min_C = s->T_max_C = s->T_mean_C = T_C;
-    s->tau_mag_Nm = 0.0;
-    return cpd_ok();
 }

@@ -1,6 +1,6 @@
 #include "curiepend/sweep.h"
 
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 
 cpd_status cpd_sweep_setup(const cpd_scenario *sc, double gap_m, cpd_model *m, cpd_state *s)
 {
@@ -26,5 +26,5 @@ void cpd_sweep_eval(const cpd_model *m, cpd_state *s, double theta_rad, double T
         s->T_K[i] = T_K;
         s->Mabs_A_m[i] = -1.0; /* no warm start: every point is solved from scratch */
     }
-    cpd_magnetics(m, s, theta_rad, s->T_K, F_N, tau_z_Nm);
+    cpd_step_magnetics(m, s, theta_rad, s->T_K, F_N, tau_z_Nm);
 }

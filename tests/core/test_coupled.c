@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "check.h"
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 
 #define DEG (M_PI / 180.0)
 

@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "check.h"
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -41,12 +41,12 @@ static void uniform_M(mesh me, double *ferr, double *terr)
         return;
     const double th = 30.0 * DEG;
     const double M0[3] = { 0.6e5, 0.75e5, 0.2e5 };
-    cpd_node_positions(&m, th, s.pos_m);
+    cpd_model_node_positions(&m, th, s.pos_m);
     cpd_magnet_field_grad_n(&m.magnet, m.grid.n, s.pos_m, s.B_T, s.G_T_m);
     for (int i = 0; i < m.grid.n; i++)
         memcpy(s.M_A_m + 3 * i, M0, sizeof M0);
     double F[3], tau;
-    cpd_force_torque(&m, &s, F, &tau);
+    cpd_step_force_torque(&m, &s, F, &tau);
     const double c[3] = { m.L_m * sin(th), -m.L_m * cos(th), 0.0 };
     double B[3], G[9];
     cpd_magnet_field_grad(&m.magnet, c, B, G);
@@ -93,7 +93,7 @@ static void paper_force(mesh me, double F[3], double *tau)
         s.T_K[i] = 345.0 + 273.15;
         s.Mabs_A_m[i] = -1.0;
     }
-    cpd_magnetics(&m, &s, 30.0 * DEG, s.T_K, F, tau);
+    cpd_step_magnetics(&m, &s, 30.0 * DEG, s.T_K, F, tau);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
 }
@@ -140,11 +140,11 @@ static void test_curie(void)
     double F[3], tau;
     for (int i = 0; i < m.grid.n; i++)
         s.T_K[i] = m.law.Tc_K;
-    cpd_magnetics(&m, &s, 30 * DEG, s.T_K, F, &tau);
+    cpd_step_magnetics(&m, &s, 30 * DEG, s.T_K, F, &tau);
     CHECK(F[0] == 0.0 && F[1] == 0.0 && tau == 0.0, "F = 0 at Tc");
     for (int i = 0; i < m.grid.n; i++)
         s.T_K[i] = m.law.Tc_K - 0.2;
-    cpd_magnetics(&m, &s, 30 * DEG, s.T_K, F, &tau);
+    cpd_step_magnetics(&m, &s, 30 * DEG, s.T_K, F, &tau);
     CHECK(fabs(F[0]) > 0.0, "F != 0 just below Tc");
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);

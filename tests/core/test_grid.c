@@ -25,7 +25,7 @@ static void check_mesh(int nr, int ngamma, int nphi, double R)
 {
     char what[160];
     cpd_grid g;
-    cpd_status st = cpd_grid_create(&g, nr, ngamma, nphi, R);
+    cpd_status st = cpd_grid_create(nr, ngamma, nphi, R, &g);
     CHECK(st.code == CPD_OK, "create (%d,%d,%d): %s", nr, ngamma, nphi, st.msg);
     if (st.code)
         return;
@@ -179,7 +179,7 @@ static void check_bad(int nr, int ngamma, int nphi, double R, const char *key)
 {
     cpd_grid g;
     memset(&g, 0x5a, sizeof g);
-    cpd_status st = cpd_grid_create(&g, nr, ngamma, nphi, R);
+    cpd_status st = cpd_grid_create(nr, ngamma, nphi, R, &g);
     CHECK(st.code == CPD_ERR_INPUT, "(%d,%d,%d,R=%g) gave code %d", nr, ngamma, nphi, R, st.code);
     CHECK(strstr(st.msg, key) != NULL, "(%d,%d,%d): message names no %s: %s", nr, ngamma, nphi, key, st.msg);
     CHECK(g.n == 0 && g.pos0_m == NULL && g.edge_a == NULL, "(%d,%d,%d): grid not zeroed on failure", nr,

@@ -143,12 +143,12 @@ typedef struct local_ctx {
 static void local_field(const void *ctx, const double p[3], double B[3])
 {
     const local_ctx *c = ctx;
-    cpd_field_local(c->h, c->J, p, B);
+    cpd_magnet_field_local(c->h, c->J, p, B);
 }
 
 static void global_field(const void *ctx, const double p[3], double B[3])
 {
-    cpd_magnet_field((const cpd_magnet *)ctx, p, B);
+    cpd_magnet_field_at((const cpd_magnet *)ctx, p, B);
 }
 
 static void grad_cd6(field_fn f, const void *ctx, const double p[3], double step, double G[9])
@@ -194,12 +194,12 @@ static void test_reference(void)
             continue;
         const double *J = v, *h = v + 3, *p = v + 6, *Bref = v + 9;
         double B[3], Bg[3], G[9], Bm[3], Bld[3];
-        cpd_field_local(h, J, p, B);
-        cpd_field_grad_local(h, J, p, Bg, G);
+        cpd_magnet_field_local(h, J, p, B);
+        cpd_magnet_field_grad_local(h, J, p, Bg, G);
         cpd_magnet mag;
         const double zero[3] = { 0, 0, 0 };
-        cpd_magnet_init(&mag, zero, 0.0, h, J);
-        cpd_magnet_field(&mag, p, Bm);
+        cpd_magnet_field_init(zero, 0.0, h, J, &mag);
+        cpd_magnet_field_at(&mag, p, Bm);
         field_naive_ld(h, J, p, Bld);
 
         const double nref = norm3(Bref), err = diff3(B, Bref), tol = 1e-9 * nref + 1e-13;
@@ -242,7 +242,7 @@ static void test_naive_random(void)
         double p[3], B[3], Bld[3];
         /* out to 0.5 m: both the closed form and the far-field quadrature (>= 0.18 m) */
         random_outside(&s, h, 1e-4, 1.0, 0.3, p);
-        cpd_field_local(h, J, p, B);
+        cpd_magnet_field_local(h, J, p, B);
         field_naive_ld(h, J, p, Bld);
         const double e = diff3(B, Bld) / norm3(Bld);
         const int far = norm3(p) >= 8.0 * norm3(h);
@@ -274,7 +274,7 @@ static void test_naive_random(void)
         p[axis] = (2.0 * rnd(&s) - 1.0) * 0.9 * h[axis];
         p[u] = su * (h[u] + d * cos(ang));
         p[v] = sv * (h[v] + d * sin(ang));
-        cpd_field_local(h, J, p, B);
+        cpd_magnet_field_local(h, J, p, B);
         field_naive_ld(h, J, p, Bld);
         worst_edge = fmax(worst_edge, diff3(B, Bld) / norm3(Bld));
     }
@@ -291,8 +291,8 @@ static void test_naive_random(void)
             p0[i] = d[i] / dn * r * (1.0 - 1e-12);
             p1[i] = d[i] / dn * r * (1.0 + 1e-12);
         }
-        cpd_field_grad_local(h, J, p0, B0, G0);
-        cpd_field_grad_local(h, J, p1, B1, G1);
+        cpd_magnet_field_grad_local(h, J, p0, B0, G0);
+        cpd_magnet_field_grad_local(h, J, p1, B1, G1);
         worst_sw = fmax(worst_sw, fmax(diff3(B0, B1) / norm3(B1), diff9(G0, G1) / norm9(G1)));
     }
     printf("switch to the far form at 8 half diagonals: worst jump of B or G %.3g (relative)\n", worst_sw);
@@ -320,7 +320,7 @@ static void gradient_case(const char *what, field_fn f, const void *ctx, const c
         p[1] = mag->center_m[1] + sn * q[0] + c * q[1];
         p[2] = mag->center_m[2] + q[2];
         if (f == local_field) {
-            cpd_field_grad_local(h, mag->J_T, q, B, G);
+            cpd_magnet_field_grad_local(h, mag->J_T, q, B, G);
             grad_cd6(f, ctx, q, step, Gcd);
         } else {
             cpd_magnet_field_grad(mag, p, B, G);
@@ -355,7 +355,7 @@ static void test_gradient(void)
     {
         const double h[3] = { 0.025, 0.025, 0.025 }, J[3] = { 0, 1.2, 0 };
         cpd_magnet mag;
-        cpd_magnet_init(&mag, zero, 0.0, h, J);
+        cpd_magnet_field_init(zero, 0.0, h, J, &mag);
         local_ctx ctx = { h, J };
         gradient_case("cube +y, magnet frame", local_field, &ctx, &mag, h, 1, 300, 0.003, 0.08, 0.12);
         gradient_case("cube +y, 0.1-1 mm", local_field, &ctx, &mag, h, 11, 100, 1e-4, 1e-3, 0.03);
@@ -364,7 +364,7 @@ static void test_gradient(void)
     {
         const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
         cpd_magnet mag;
-        cpd_magnet_init(&mag, zero, 0.0, h, J);
+        cpd_magnet_field_init(zero, 0.0, h, J, &mag);
         local_ctx ctx = { h, J };
         gradient_case("box, general J, magnet frame", local_field, &ctx, &mag, h, 2, 300, 0.003, 0.08, 0.12);
         gradient_case("box, general J, far zone", local_field, &ctx, &mag, h, 21, 100, 0.2, 3.0, 2.0);
@@ -373,7 +373,7 @@ static void test_gradient(void)
         const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { -0.7, 0.5, 0.9 };
         const double c[3] = { 0.08, -0.03, 0.01 };
         cpd_magnet mag;
-        cpd_magnet_init(&mag, c, 0.61, h, J);
+        cpd_magnet_field_init(c, 0.61, h, J, &mag);
         gradient_case("box, tilted 0.61 rad, global", global_field, &mag, &mag, h, 3, 300, 0.003, 0.08, 0.12);
     }
 }
@@ -389,7 +389,7 @@ static double dipole_rel_error(const double h[3], const double J[3], const doubl
     double Bd[3], B[3];
     for (int i = 0; i < 3; i++)
         Bd[i] = V / (4.0 * M_PI * r * r * r) * (3.0 * jr * dir[i] - J[i]);
-    cpd_field_local(h, J, p, B);
+    cpd_magnet_field_local(h, J, p, B);
     return diff3(B, Bd) / norm3(Bd);
 }
 
@@ -437,7 +437,7 @@ static void test_global_frame(void)
     const double c[3] = { 0.1, -0.05, 0.02 };
     const double psi = 0.37;
     cpd_magnet mag;
-    cpd_magnet_init(&mag, c, psi, h, J);
+    cpd_magnet_field_init(c, psi, h, J, &mag);
     CHECK_NEAR(mag.cos_tilt, cos(psi), 0.0, "cos_tilt");
     CHECK_NEAR(mag.sin_tilt, sin(psi), 0.0, "sin_tilt");
     unsigned long long s = 99;
@@ -448,7 +448,7 @@ static void test_global_frame(void)
         const double cs = cos(psi), sn = sin(psi);
         const double p[3] = { c[0] + cs * q[0] - sn * q[1], c[1] + sn * q[0] + cs * q[1], c[2] + q[2] };
         double Bl[3], Gl[9], B[3], G[9], Bexp[3], Gexp[9];
-        cpd_field_grad_local(h, J, q, Bl, Gl);
+        cpd_magnet_field_grad_local(h, J, q, Bl, Gl);
         cpd_magnet_field_grad(&mag, p, B, G);
         /* rotated field of the untilted magnet: B = R B_l, G = R G_l R^T */
         const double R[9] = { cs, -sn, 0, sn, cs, 0, 0, 0, 1 };
@@ -477,9 +477,9 @@ static void test_global_frame(void)
         const double c2[3] = { c[0] + d[0], c[1] + d[1], c[2] + d[2] };
         const double p2[3] = { p[0] + d[0], p[1] + d[1], p[2] + d[2] };
         cpd_magnet mag2;
-        cpd_magnet_init(&mag2, c2, psi, h, J);
+        cpd_magnet_field_init(c2, psi, h, J, &mag2);
         double B2[3];
-        cpd_magnet_field(&mag2, p2, B2);
+        cpd_magnet_field_at(&mag2, p2, B2);
         worst_shift = fmax(worst_shift, diff3(B2, B) / norm3(B) / bound);
     }
     printf("global frame, in units of the rounding bound: tilted vs rotated "
@@ -495,8 +495,8 @@ static void test_global_frame(void)
         const double hsw[3] = { 0.01, 0.02, 0.005 }, Jmx[3] = { -1.2, 0, 0 };
         const double cq[3] = { 0.05, 0.07, -0.01 };
         cpd_magnet mq, msw;
-        cpd_magnet_init(&mq, cq, M_PI / 2, hq, Jy);
-        cpd_magnet_init(&msw, cq, 0.0, hsw, Jmx);
+        cpd_magnet_field_init(cq, M_PI / 2, hq, Jy, &mq);
+        cpd_magnet_field_init(cq, 0.0, hsw, Jmx, &msw);
         double worst = 0.0;
         for (int n = 0; n < 50; n++) {
             double q[3];
@@ -524,10 +524,10 @@ static void test_symmetry(void)
         random_outside(&s, h, 1e-4, 0.1, 0.12, p);
         const double px[3] = { -p[0], p[1], p[2] }, pz[3] = { p[0], p[1], -p[2] };
         const double py[3] = { p[0], -p[1], p[2] };
-        cpd_field_local(h, J, p, B);
-        cpd_field_local(h, J, px, Bx);
-        cpd_field_local(h, J, pz, Bz);
-        cpd_field_local(h, J, py, By);
+        cpd_magnet_field_local(h, J, p, B);
+        cpd_magnet_field_local(h, J, px, Bx);
+        cpd_magnet_field_local(h, J, pz, Bz);
+        cpd_magnet_field_local(h, J, py, By);
         const double nb = norm3(B);
         /* x -> -x: Bx odd, By and Bz even; z -> -z: Bz odd; y -> -y (the pole axis): By even,
          * Bx and Bz odd */
@@ -544,12 +544,12 @@ static void test_symmetry(void)
         p[0] = 0.0;
         if (box_distance(h, p) < 1e-4)
             continue;
-        cpd_field_local(h, J, p, B);
+        cpd_magnet_field_local(h, J, p, B);
         worst_plane = fmax(worst_plane, fabs(B[0]) / norm3(B));
         p[0] = 0.01, p[2] = 0.0;
         if (box_distance(h, p) < 1e-4)
             continue;
-        cpd_field_local(h, J, p, B);
+        cpd_magnet_field_local(h, J, p, B);
         worst_plane = fmax(worst_plane, fabs(B[2]) / norm3(B));
     }
     printf("mirror symmetry of the +y cube: worst %.3g, odd components on the planes %.3g (relative)\n",
@@ -590,8 +590,8 @@ static void test_singular_lines(void)
     for (int n = 0; n < npts; n++) {
         const double *p = pts[n];
         double B[3], G[9], Bf[3], Bld[3];
-        cpd_field_grad_local(h, J, p, B, G);
-        cpd_field_local(h, J, p, Bf);
+        cpd_magnet_field_grad_local(h, J, p, B, G);
+        cpd_magnet_field_local(h, J, p, Bf);
         CHECK(finite3(B) && finite9(G) && finite3(Bf), "point %d (%g,%g,%g): not finite", n, p[0], p[1],
               p[2]);
         /* continuity: the value 1e-9 m away, on either side and along every axis, is the
@@ -604,7 +604,7 @@ static void test_singular_lines(void)
             for (int sgn = -1; sgn <= 1; sgn += 2) {
                 double q[3] = { p[0], p[1], p[2] }, Bq[3], lin[3];
                 q[j] += sgn * delta;
-                cpd_field_local(h, J, q, Bq);
+                cpd_magnet_field_local(h, J, q, Bq);
                 for (int i = 0; i < 3; i++)
                     lin[i] = B[i] + G[3 * i + j] * (q[j] - p[j]);
                 worst_lin = fmax(worst_lin, diff3(Bq, lin) / tol);
@@ -613,7 +613,7 @@ static void test_singular_lines(void)
          * NaN on the lines themselves) */
         const double q[3] = { p[0] + 3.1e-7, p[1] - 2.3e-7, p[2] + 1.7e-7 };
         double Bq[3];
-        cpd_field_local(h, J, q, Bq);
+        cpd_magnet_field_local(h, J, q, Bq);
         field_naive_ld(h, J, q, Bld);
         worst_ld = fmax(worst_ld, diff3(Bq, Bld) / norm3(Bld));
     }
@@ -627,12 +627,12 @@ static void test_singular_lines(void)
     {
         const double p[3] = { a, b, c + 0.003 };
         double B0[3], G0[9], Bd[3];
-        cpd_field_grad_local(h, J, p, B0, G0);
+        cpd_magnet_field_grad_local(h, J, p, B0, G0);
         double worst = 0.0;
         for (int k = 3; k <= 15; k += 2) {
             const double d = pow(10.0, -k);
             const double q[3] = { a + 0.6 * d, b - 0.8 * d, c + 0.003 };
-            cpd_field_local(h, J, q, Bd);
+            cpd_magnet_field_local(h, J, q, Bd);
             /* |B(q) - B(p)| <= |G| d (plus rounding): the limit is the value on the line */
             worst = fmax(worst, diff3(Bd, B0) / (norm9(G0) * d + 64.0 * 2.220446049250313e-16 * norm3(B0)));
         }
@@ -671,7 +671,7 @@ static void test_mean_value(void)
     const double c0[3] = { 0.03, -0.02, 0.01 };
     const double psi = 0.2;
     cpd_magnet mag;
-    cpd_magnet_init(&mag, c0, psi, h, J);
+    cpd_magnet_field_init(c0, psi, h, J, &mag);
     /* a ball of radius R whose surface is 1 cm from the magnet (the paper's gap) */
     const double R = 0.015;
     double dir[3] = { 0.6, 0.7, 0.2 };
@@ -684,7 +684,7 @@ static void test_mean_value(void)
         const double t = 0.5 * (lo + hi);
         for (int i = 0; i < 3; i++)
             ctr[i] = c0[i] + t * dir[i];
-        if (cpd_magnet_distance(&mag, ctr) > R + 0.01)
+        if (cpd_magnet_field_distance(&mag, ctr) > R + 0.01)
             hi = t;
         else
             lo = t;
@@ -745,7 +745,7 @@ static void test_batched(void)
     const double h[3] = { 0.02, 0.01, 0.005 }, J[3] = { 0.3, -1.1, 0.45 };
     const double c[3] = { 0.01, 0.02, -0.005 };
     cpd_magnet mag;
-    cpd_magnet_init(&mag, c, -0.4, h, J);
+    cpd_magnet_field_init(c, -0.4, h, J, &mag);
     enum { N = 23 };
     double p[3 * N], B[3 * N], G[9 * N];
     unsigned long long s = 4242;
@@ -762,7 +762,7 @@ static void test_batched(void)
         for (int n = 0; n < len; n++) {
             double b1[3], g1[9], b2[3];
             cpd_magnet_field_grad(&mag, p + 3 * n, b1, g1);
-            cpd_magnet_field(&mag, p + 3 * n, b2);
+            cpd_magnet_field_at(&mag, p + 3 * n, b2);
             if (memcmp(b1, B + 3 * n, sizeof b1) != 0 || memcmp(g1, G + 9 * n, sizeof g1) != 0 ||
                 memcmp(b2, b1, sizeof b1) != 0)
                 same = 0;
@@ -783,27 +783,27 @@ static void test_contains_distance(void)
     const double h[3] = { 0.03125, 0.015625, 0.0078125 }, J[3] = { 0, 1.2, 0 };
     const double c[3] = { 0.25, 0.5, 0.0 };
     cpd_magnet m0, mt;
-    cpd_magnet_init(&m0, c, 0.0, h, J);
-    cpd_magnet_init(&mt, c, M_PI / 2, h, J);
+    cpd_magnet_field_init(c, 0.0, h, J, &m0);
+    cpd_magnet_field_init(c, M_PI / 2, h, J, &mt);
     const double in[3] = { 0.25 + 0.03, 0.5 - 0.015, 0.007 };
     const double face[3] = { 0.25 + 0.03125, 0.5, 0.0078125 };
     const double out1[3] = { 0.25 + 0.04125, 0.5, 0.0 };
     const double outc[3] = { 0.25 + 0.03125 + 0.003, 0.5 + 0.015625 + 0.004, 0.0 };
     const double outk[3] = { 0.25 - 0.03125 - 0.001, 0.5 - 0.015625 - 0.002, -0.0078125 - 0.002 };
-    CHECK(cpd_magnet_contains(&m0, in) == 1, "inside point");
-    CHECK(cpd_magnet_contains(&m0, face) == 1, "surface point counts as contained");
-    CHECK(cpd_magnet_contains(&m0, out1) == 0, "outside point");
-    CHECK_NEAR(cpd_magnet_distance(&m0, in), 0.0, 0.0, "distance inside");
-    CHECK_NEAR(cpd_magnet_distance(&m0, face), 0.0, 0.0, "distance on the surface");
-    CHECK_NEAR(cpd_magnet_distance(&m0, out1), 0.01, 1e-15, "distance to a face");
-    CHECK_NEAR(cpd_magnet_distance(&m0, outc), 0.005, 1e-15, "distance to an edge (3-4-5)");
-    CHECK_NEAR(cpd_magnet_distance(&m0, outk), sqrt(1e-6 + 4e-6 + 4e-6), 1e-15, "distance to a corner");
+    CHECK(cpd_magnet_field_contains(&m0, in) == 1, "inside point");
+    CHECK(cpd_magnet_field_contains(&m0, face) == 1, "surface point counts as contained");
+    CHECK(cpd_magnet_field_contains(&m0, out1) == 0, "outside point");
+    CHECK_NEAR(cpd_magnet_field_distance(&m0, in), 0.0, 0.0, "distance inside");
+    CHECK_NEAR(cpd_magnet_field_distance(&m0, face), 0.0, 0.0, "distance on the surface");
+    CHECK_NEAR(cpd_magnet_field_distance(&m0, out1), 0.01, 1e-15, "distance to a face");
+    CHECK_NEAR(cpd_magnet_field_distance(&m0, outc), 0.005, 1e-15, "distance to an edge (3-4-5)");
+    CHECK_NEAR(cpd_magnet_field_distance(&m0, outk), sqrt(1e-6 + 4e-6 + 4e-6), 1e-15, "distance to a corner");
     /* tilted by 90 deg: the body's long side now lies along global y */
     const double ty_in[3] = { 0.25 + 0.015, 0.5 + 0.03, 0.0 };
     const double ty_out[3] = { 0.25 + 0.025, 0.5 + 0.01, 0.0 };
-    CHECK(cpd_magnet_contains(&mt, ty_in) == 1, "tilted: inside");
-    CHECK(cpd_magnet_contains(&mt, ty_out) == 0, "tilted: outside");
-    CHECK_NEAR(cpd_magnet_distance(&mt, ty_out), 0.025 - 0.015625, 1e-14, "tilted: distance");
+    CHECK(cpd_magnet_field_contains(&mt, ty_in) == 1, "tilted: inside");
+    CHECK(cpd_magnet_field_contains(&mt, ty_out) == 0, "tilted: outside");
+    CHECK_NEAR(cpd_magnet_field_distance(&mt, ty_out), 0.025 - 0.015625, 1e-14, "tilted: distance");
 }
 
 int main(void)

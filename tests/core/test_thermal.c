@@ -29,7 +29,7 @@ typedef struct sim {
 static int sim_open(sim *s, int nr, int ngamma, int nphi, double R, const cpd_thermal_params *p)
 {
     memset(s, 0, sizeof *s);
-    cpd_status st = cpd_grid_create(&s->g, nr, ngamma, nphi, R);
+    cpd_status st = cpd_grid_create(nr, ngamma, nphi, R, &s->g);
     CHECK(st.code == CPD_OK, "grid (%d,%d,%d): %s", nr, ngamma, nphi, st.msg);
     if (st.code)
         return 0;
@@ -90,7 +90,7 @@ static void test_inputs(void)
 {
     cpd_grid g;
     cpd_thermal *th = NULL;
-    CHECK(cpd_grid_create(&g, 4, 5, 6, R_BOB).code == CPD_OK, "grid");
+    CHECK(cpd_grid_create(4, 5, 6, R_BOB, &g).code == CPD_OK, "grid");
     struct {
         cpd_thermal_params p;
         const char *key;

@@ -13,7 +13,7 @@ static void compare(int nr, int ng, int nphi, double dt)
 {
     cpd_grid g;
     memset(&g, 0, sizeof g);
-    cpd_status st = cpd_grid_create(&g, nr, ng, nphi, 0.015);
+    cpd_status st = cpd_grid_create(nr, ng, nphi, 0.015, &g);
     CHECK(st.code == 0, "grid: %s", st.msg);
     if (st.code)
         return;

@@ -19,6 +19,7 @@
 #include "check.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
+#include "scene_fixture.h"
 
 #define W 640
 #define H 360
@@ -29,7 +30,7 @@
 /* a scene that exercises every part: non-uniform fields, history, heater on */
 static cpd_status demo_scene(cpd_scene *s)
 {
-    cpd_status st = cpd_scene_make_uniform(s, 8, 17, 32, 27.0 * PI_D / 180.0, 0.0f, 0.0f);
+    cpd_status st = cpd_test_scene_uniform(8, 17, 32, 27.0 * PI_D / 180.0, 0.0f, 0.0f, s);
     if (st.code)
         return st;
     for (int j = 0; j < s->ngamma; j++)

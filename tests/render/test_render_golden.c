@@ -18,6 +18,7 @@
 #include "curiepend/png_out.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
+#include "scene_fixture.h"
 
 #define W 320
 #define H 180
@@ -26,7 +27,7 @@
 /* non-uniform fields and a damped swing history (the split golden) */
 static cpd_status demo_scene(cpd_scene *s)
 {
-    cpd_status st = cpd_scene_make_uniform(s, 8, 17, 32, 12.0 * PI_D / 180.0, 0.0f, 0.0f);
+    cpd_status st = cpd_test_scene_uniform(8, 17, 32, 12.0 * PI_D / 180.0, 0.0f, 0.0f, s);
     if (st.code)
         return st;
     for (int j = 0; j < s->ngamma; j++)
@@ -70,7 +71,7 @@ static cpd_status build_case(int which, cpd_scene *s)
 {
     switch (which) {
     case 0: { /* cold bob at the magnet: theta = 30 deg, T = 25 C, fully magnetized */
-        cpd_status st = cpd_scene_make_uniform(s, 6, 13, 24, 30.0 * PI_D / 180.0, 25.0f, 4.9e5f);
+        cpd_status st = cpd_test_scene_uniform(6, 13, 24, 30.0 * PI_D / 180.0, 25.0f, 4.9e5f, s);
         s->t_s = 1.0;
         /* a sparse history (one sample per frame): the chart joins it with segments */
         s->nhist = s->hist_cap = 11;
@@ -85,7 +86,7 @@ static cpd_status build_case(int which, cpd_scene *s)
         return st;
     }
     case 1: { /* hot bob at the bottom: theta = 0, T = 360 C (above Tc), |M| = 0, heater off */
-        cpd_status st = cpd_scene_make_uniform(s, 6, 13, 24, 0.0, 360.0f, 0.0f);
+        cpd_status st = cpd_test_scene_uniform(6, 13, 24, 0.0, 360.0f, 0.0f, s);
         s->t_s = 2.0;
         s->omega_rad_s = 0.8;
         return st;

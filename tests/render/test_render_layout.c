@@ -10,6 +10,7 @@
 #include "check.h"
 #include "colormap.h"
 #include "curiepend/scene.h"
+#include "scene_fixture.h"
 #include "render_view.h"
 
 #define PI_D 3.14159265358979323846
@@ -121,9 +122,9 @@ static void test_scene(void)
     cpd_scene s;
     memset(&s, 0, sizeof s);
     cpd_scene_destroy(&s); /* safe on a zeroed scene */
-    CHECK(cpd_scene_make_uniform(&s, 1, 9, 16, 0.0, 25.0f, 0.0f).code == CPD_ERR_INPUT, "nr = 1 refused");
+    CHECK(cpd_test_scene_uniform(1, 9, 16, 0.0, 25.0f, 0.0f, &s).code == CPD_ERR_INPUT, "nr = 1 refused");
     const double theta = 0.4;
-    cpd_status st = cpd_scene_make_uniform(&s, 5, 9, 16, theta, 123.0f, 4.0e5f);
+    cpd_status st = cpd_test_scene_uniform(5, 9, 16, theta, 123.0f, 4.0e5f, &s);
     CHECK(st.code == CPD_OK, "make_uniform: %s", st.msg);
     if (st.code)
         return;
@@ -167,8 +168,8 @@ static void test_layout(void)
         for (int layout = 0; layout <= 2; layout++) {
             const int Wd = sizes[z][0], Hd = sizes[z][1];
             cpd_scene s0, s1;
-            cpd_scene_make_uniform(&s0, 3, 5, 8, 0.0, 25.0f, 0.0f);
-            cpd_scene_make_uniform(&s1, 3, 5, 8, 1.2, 25.0f, 0.0f);
+            cpd_test_scene_uniform(3, 5, 8, 0.0, 25.0f, 0.0f, &s0);
+            cpd_test_scene_uniform(3, 5, 8, 1.2, 25.0f, 0.0f, &s1);
             cpdr_frame_layout a, b;
             cpd_status st = cpdr_layout_compute(Wd, Hd, layout, &s0, &a);
             CHECK(st.code == CPD_OK, "%dx%d layout %d: %s", Wd, Hd, layout, st.msg);

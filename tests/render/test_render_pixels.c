@@ -14,6 +14,7 @@
 #include "colormap.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
+#include "scene_fixture.h"
 #include "render_view.h"
 
 #define W 640
@@ -148,7 +149,7 @@ static void test_uniform_bob(void)
         for (int t = 0; t < 3; t++) {
             cpd_scene s;
             const int index = 40 + 70 * t;
-            cpd_scene_make_uniform(&s, 6, 9, 16, thetas_deg[t] * PI_D / 180.0, 0.0f, 1e5f);
+            cpd_test_scene_uniform(6, 9, 16, thetas_deg[t] * PI_D / 180.0, 0.0f, 1e5f, &s);
             /* 0.6 of a step above: the nearest entry is index + 1 (round, not floor) */
             const float frac = t == 1 ? 0.6f : 0.1f;
             const int want_index = index + (t == 1);
@@ -227,7 +228,7 @@ static void test_layouts(void)
         if (!r)
             return;
         cpd_scene s;
-        cpd_scene_make_uniform(&s, 6, 9, 16, 10.0 * PI_D / 180.0, 0.0f, 0.0f);
+        cpd_test_scene_uniform(6, 9, 16, 10.0 * PI_D / 180.0, 0.0f, 0.0f, &s);
         const float T = value_at_index(200, s.T_range_C), M = value_at_index(77, s.M_range_A_m);
         for (int i = 0; i < s.ngamma * s.nphi; i++) {
             s.surface_T_C[i] = T;
@@ -276,7 +277,7 @@ static void test_pole_row(void)
     if (!r)
         return;
     cpd_scene s;
-    cpd_scene_make_uniform(&s, 6, 13, 24, 20.0 * PI_D / 180.0, 0.0f, 0.0f);
+    cpd_test_scene_uniform(6, 13, 24, 20.0 * PI_D / 180.0, 0.0f, 0.0f, &s);
     const float Tpole = value_at_index(180, s.T_range_C), Trest = value_at_index(20, s.T_range_C);
     for (int j = 0; j < s.ngamma; j++)
         for (int k = 0; k < s.nphi; k++)
@@ -327,7 +328,7 @@ static void test_material_rotation(int cutaway)
     for (int t = 0; t < 3; t++) {
         const double theta = (t == 0 ? 0.0 : t == 1 ? 90.0 : -50.0) * PI_D / 180.0;
         cpd_scene s;
-        cpd_scene_make_uniform(&s, 9, 17, 32, theta, 0.0f, 0.0f);
+        cpd_test_scene_uniform(9, 17, 32, theta, 0.0f, 0.0f, &s);
         const float hot = s.T_range_C[1], cold = s.T_range_C[0];
         for (int k = 0; k < s.nphi; k++) {
             const float v = cos(2.0 * PI_D * k / s.nphi) > 0.0 ? hot : cold;
@@ -359,7 +360,7 @@ static void test_cutaway_centre(void)
     if (!r)
         return;
     cpd_scene s;
-    cpd_scene_make_uniform(&s, 7, 9, 16, -15.0 * PI_D / 180.0, 0.0f, 0.0f);
+    cpd_test_scene_uniform(7, 9, 16, -15.0 * PI_D / 180.0, 0.0f, 0.0f, &s);
     const float Tc = value_at_index(140, s.T_range_C), To = value_at_index(240, s.T_range_C);
     const float Ts = value_at_index(60, s.T_range_C);
     for (int i = 0; i < s.nr; i++)
@@ -397,7 +398,7 @@ static void test_inset_geometry(void)
         if (!r)
             return;
         cpd_scene s;
-        cpd_scene_make_uniform(&s, 6, 9, 16, 25.0 * PI_D / 180.0, 0.0f, 0.0f);
+        cpd_test_scene_uniform(6, 9, 16, 25.0 * PI_D / 180.0, 0.0f, 0.0f, &s);
         const float T = value_at_index(170, s.T_range_C), M = value_at_index(90, s.M_range_A_m);
         for (int i = 0; i < s.ngamma * s.nphi; i++) {
             s.surface_T_C[i] = T;
@@ -460,7 +461,7 @@ static void test_magnet(void)
         return;
     for (int variant = 0; variant < 3; variant++) {
         cpd_scene s;
-        cpd_scene_make_uniform(&s, 6, 9, 16, -30.0 * PI_D / 180.0, 100.0f, 0.0f);
+        cpd_test_scene_uniform(6, 9, 16, -30.0 * PI_D / 180.0, 100.0f, 0.0f, &s);
         if (variant == 1)
             s.magnet_dir[1] = -1.0; /* -y: north at the bottom */
         if (variant == 2)
@@ -589,7 +590,7 @@ static void test_errors(void)
     printf("cpdr_info: %s\n", info);
     CHECK(strstr(info, " | osmesa") != NULL && strchr(info, '|') != strrchr(info, '|'), "info '%s'", info);
     cpd_scene s;
-    cpd_scene_make_uniform(&s, 6, 9, 16, 0.0, 100.0f, 0.0f);
+    cpd_test_scene_uniform(6, 9, 16, 0.0, 100.0f, 0.0f, &s);
     float *keep = s.surface_M_A_m;
     s.surface_M_A_m = NULL;
     st = cpdr_draw(r, &s, frame);

@@ -1,0 +1,75 @@
+/* The mutable state of a run (positions, temperatures, magnetization, the step's
+ * diagnostics and its workspace). Created from a model, advanced by cpd_step (step.h),
+ * read by observers (trace, scene). The model must outlive the state. */
+#ifndef CURIEPEND_STATE_H
+#define CURIEPEND_STATE_H
+
+#include "curiepend/model.h"
+#include "curiepend/status.h"
+#include "curiepend/thermal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What the step observed (for the trace and the renderer). */
+typedef struct cpd_diag {
+    double tau_mag_Nm;     /* physical magnetic torque about +z (docs/model.md §2) */
+    double tau_gravity_Nm; /* -m g L sin(theta) at the current theta */
+    double F_mag_N[3];     /* total magnetic force, global frame */
+    int heater_on;
+    double h_mean_W_m2K;              /* area-weighted mean convection coefficient */
+    double Re_max;                    /* largest local Reynolds number used */
+    double Q_in_J, Q_conv_J, Q_rad_J; /* cumulative since the start */
+    double E_stored_J;                /* stored heat relative to the start */
+    double energy_residual_J;         /* E_stored - (Q_in - Q_conv - Q_rad), cumulative */
+    double step_residual_J;           /* the last step's residual */
+    double T_min_K, T_mean_K, T_max_K, T_center_K;
+    double M_mean_A_m; /* volume-weighted mean |M| */
+    int cg_iterations, mag_iterations_max;
+} cpd_diag;
+
+typedef struct cpd_state {
+    long step;
+    double t_s;
+    double theta_rad, omega_rad_s;
+    double *T_K;      /* temperature per node (n) */
+    double *M_A_m;    /* magnetization per node, global frame (3n) */
+    double *Mabs_A_m; /* |M| per node (n) */
+    cpd_diag diag;
+    /* profiling (set profile = 1 to accumulate wall seconds per part of cpd_step) */
+    int profile;
+    double prof_s[4]; /* thermal (incl. convection), field + magnetization, force, mechanics */
+    /* workspace (owned) */
+    cpd_thermal *thermal;
+    struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
+    double *T_new_K;             /* (n) */
+    double *H_A_m;               /* |H_ext| per node (n) */
+    double *h_W_m2K;             /* (nsurf) */
+    double *pos_m;               /* node positions, global frame (3n) */
+    double *B_T;                 /* (3n) */
+    double *G_T_m;               /* (9n) */
+} cpd_state;
+
+/* Allocate the state (thermal solver, workers, workspace) and cpd_state_init it. */
+cpd_status cpd_state_create(const cpd_model *m, cpd_state *out);
+/* The same without the thermal solver: for sweeps and force evaluations at a
+ * prescribed temperature field (cpd_step must not be called on it). */
+cpd_status cpd_state_create_static(const cpd_model *m, cpd_state *out);
+
+/* (Re)set a created state to the model's initial condition (step 0, theta0, omega0,
+ * uniform T0, no warm start) and evaluate the diagnostics there. Fails only if the
+ * initial convection is outside its correlation. */
+cpd_status cpd_state_init(const cpd_model *m, cpd_state *s);
+
+/* Recompute the temperature and |M| summaries and the gravity torque in s->diag
+ * from T, |M| and theta (after the step, or after restoring a state). */
+void cpd_state_summarize(const cpd_model *m, cpd_state *s);
+
+/* Free everything (safe on a zeroed state). */
+void cpd_state_destroy(cpd_state *s);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
