@@ -4,7 +4,7 @@
  * Prints "version V", the trace header, then "step 1 t_s=... theta_deg=...". */
 #include <stdio.h>
 
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/version.h"
