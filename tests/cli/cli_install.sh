@@ -21,7 +21,7 @@ else
     finish cli_install
     exit 1
 fi
-for f in bin/curiepend include/curiepend/version.h include/curiepend/coupled.h \
+for f in bin/curiepend include/curiepend/version.h include/curiepend/step.h \
     lib/libcuriepend_core.a lib/libcuriepend_io.a lib/libcuriepend_render.a \
     lib/pkgconfig/curiepend.pc lib/cmake/curiepend/curiependConfig.cmake \
     lib/cmake/curiepend/curiependConfigVersion.cmake share/curiepend/scenarios/paper.ini \
