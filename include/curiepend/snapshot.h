@@ -10,6 +10,7 @@
 #include <stddef.h>
 
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 #include "curiepend/scenario_ini.h"
 #include "run.h"
 

@@ -12,6 +12,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "curiepend/run_folder.h"
 #include "curiepend/scenario_ini.h"
 #include "frame_writer.h"
 #include "run.h"
@@ -31,7 +32,7 @@ static void resume_usage(void)
 
 typedef struct resume_ctx {
     const cpd_model *m;
-    const char *dir;
+    const char *work; /* the staging folder the run continues in */
     cpdio_archive *out;
     const char *trace; /* rows up to the snapshot */
     const double *ends;
@@ -47,7 +48,7 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
     if (st.code || !r->frames)
         return st;
     char path[4200];
-    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", r->dir, k);
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", r->work, k);
     if (r->redraw_all || access(path, F_OK) != 0)
         st = cpd_frame_writer_draw(&r->fw, scn, path);
     return st;
@@ -130,7 +131,8 @@ typedef struct resume_job {
 static cpd_status rebuild(resume_job *j, long K)
 {
     j->frames = cpdio_archive_frames(j->in);
-    resume_ctx r = { .m = &j->m, .dir = j->dir, .frames = j->frames };
+    const char *work = cpdio_run_folder_work(j->rs.folder);
+    resume_ctx r = { .m = &j->m, .work = work, .frames = j->frames };
     r.redraw_all = j->m.nsteps != j->m0.nsteps;
     char *text = NULL;
     size_t len = 0;
@@ -143,7 +145,7 @@ static cpd_status rebuild(resume_job *j, long K)
     char *stext = NULL;
     if (!st.code)
         st = cpd_run_scenario_text(&j->m, &stext);
-    snprintf(j->tmp, sizeof j->tmp, "%s/run.h5.tmp.%ld", j->dir, (long)getpid());
+    snprintf(j->tmp, sizeof j->tmp, "%s/run.h5.tmp.%ld", work, (long)getpid());
     if (!st.code)
         st = cpdio_archive_create(j->tmp, &j->m, stext, CPD_PROGRAM, r.frames, &j->rs.archive);
     free(stext);
@@ -166,10 +168,15 @@ static cpd_status rebuild(resume_job *j, long K)
 static int resume_run(resume_job *j, const cpd_cli *cli)
 {
     static const char *const allowed[] = { "time.t_end_s=" };
-    cpd_status st = cpd_archive_model(j->dir, NULL, 0, allowed, 1, &j->in, &j->m0);
+    /* the folder lock first: the archive to continue is the newest of DIR's and a dead
+     * staging folder's */
+    cpd_status st = cpdio_run_folder_adopt(j->dir, &j->rs.folder);
+    const char *src = st.code ? "" : cpdio_run_folder_source(j->rs.folder);
+    if (!st.code)
+        st = cpd_archive_model(src, NULL, 0, allowed, 1, &j->in, &j->m0);
     cpd_scenario sc;
     if (!st.code) {
-        st = check_folder_scenario(j->dir, &j->m0.sc);
+        st = check_folder_scenario(src, &j->m0.sc);
         sc = j->m0.sc;
     }
     for (int i = 0; !st.code && i < cli->nsets; i++)
@@ -191,6 +198,8 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         j->in = NULL;
         if (!j->quiet)
             fprintf(stderr, "curiepend resume: %s/run.h5 has no snapshot yet: running from t = 0\n", j->dir);
+        cpdio_run_folder_close(j->rs.folder); /* a new run from t = 0 opens the folder itself */
+        j->rs.folder = NULL;
         return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, !frames, NULL);
     }
     long K = 0;
@@ -202,7 +211,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         cpdio_archive_close(j->in);
         j->in = NULL;
         char path[4200];
-        snprintf(path, sizeof path, "%s/run.h5", j->dir);
+        snprintf(path, sizeof path, "%s/run.h5", cpdio_run_folder_work(j->rs.folder));
         st = cpdio_archive_rename(j->rs.archive, path);
     }
     if (st.code) {
@@ -239,6 +248,7 @@ int cpd_cmd_resume(int argc, char **argv)
     const int rc = resume_run(&j, &cli);
     cpdio_archive_close(j.in);
     cpdio_archive_close(j.rs.archive);
+    cpdio_run_folder_close(j.rs.folder);
     cpd_scene_destroy(&j.rs.scene);
     free(j.rs.trace_rows);
     free(j.ends);

@@ -7,17 +7,16 @@
 #include "curiepend/model.h"
 #include "curiepend/scene.h"
 
-#ifndef CPD_VERSION
-#define CPD_VERSION "0.1.0"
-#endif
+#include "curiepend/version.h"
 #define CPD_PROGRAM "curiepend " CPD_VERSION
 
 /* Where a resumed run picks up: its state is at the archive's last snapshot. */
 typedef struct cpd_run_resume {
-    cpdio_archive *archive; /* open for appending, holding snapshots 0..frame_k-1 (taken over) */
-    cpd_scene scene;        /* the strip-chart history up to the snapshot (taken over) */
-    long frame_k;           /* frame times done = snapshots in the archive */
-    char *trace_rows;       /* the trace's rows up to the snapshot (taken over, freed) */
+    struct cpdio_run_folder *folder; /* locked, with the staging folder to continue in (taken over) */
+    cpdio_archive *archive;          /* open for appending, holding snapshots 0..frame_k-1 (taken over) */
+    cpd_scene scene;                 /* the strip-chart history up to the snapshot (taken over) */
+    long frame_k;                    /* frame times done = snapshots in the archive */
+    char *trace_rows;                /* the trace's rows up to the snapshot (taken over, freed) */
     size_t trace_len;
 } cpd_run_resume;
 

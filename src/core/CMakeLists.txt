@@ -10,16 +10,18 @@ add_library(curiepend_core STATIC
   magnetization.c
   pendulum.c
   model.c
-  coupled.c
+  convection.c
+  state.c
+  step.c
   scene.c
-  scene_fill.c
   snapshot.c
   grid_cells.c
   sweep.c
   workers.c
 )
 target_include_directories(curiepend_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(curiepend_core

@@ -31,7 +31,7 @@ static void place_magnet(const cpd_scenario *sc, double distance_m, cpd_magnet *
     direction_vector(sc->direction, dir);
     for (int i = 0; i < 3; i++)
         J[i] = sc->remanence_T * dir[i];
-    cpd_magnet_init(mag, center, sc->tilt_deg * DEG, half, J);
+    cpd_magnet_field_init(center, sc->tilt_deg * DEG, half, J, mag);
 }
 
 cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R_m, double gap_m,
@@ -48,7 +48,7 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
         0.5 * sqrt(sc->size_x_m * sc->size_x_m + sc->size_y_m * sc->size_y_m + sc->size_z_m * sc->size_z_m);
     double lo = L_m, hi = L_m + target + diag + 1e-3;
     place_magnet(sc, hi, mag);
-    if (!(cpd_magnet_distance(mag, c) >= target))
+    if (!(cpd_magnet_field_distance(mag, c) >= target))
         return cpd_error(CPD_ERR_INPUT,
                          "magnet.gap_m = %g: cannot place the magnet (no distance along the "
                          "magnet.angle_deg ray gives this gap)",
@@ -56,7 +56,7 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; it++) {
         const double mid = 0.5 * (lo + hi);
         place_magnet(sc, mid, mag);
-        if (cpd_magnet_distance(mag, c) < target)
+        if (cpd_magnet_field_distance(mag, c) < target)
             lo = mid;
         else
             hi = mid;
@@ -75,7 +75,7 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
     for (int i = 0; i <= n; i++) {
         const double th = -M_PI + 2.0 * M_PI * i / n;
         bob_center(L_m, th, c);
-        const double d = cpd_magnet_distance(mag, c) - R_m;
+        const double d = cpd_magnet_field_distance(mag, c) - R_m;
         if (d < best) {
             best = d;
             best_th = th;
@@ -88,14 +88,14 @@ static void min_clearance(const cpd_magnet *mag, double L_m, double R_m, double 
         double c1[3], c2[3];
         bob_center(L_m, x1, c1);
         bob_center(L_m, x2, c2);
-        if (cpd_magnet_distance(mag, c1) < cpd_magnet_distance(mag, c2))
+        if (cpd_magnet_field_distance(mag, c1) < cpd_magnet_field_distance(mag, c2))
             b = x2;
         else
             a = x1;
     }
     const double th = 0.5 * (a + b);
     bob_center(L_m, th, c);
-    const double d = cpd_magnet_distance(mag, c) - R_m;
+    const double d = cpd_magnet_field_distance(mag, c) - R_m;
     if (d < best) {
         best = d;
         best_th = th;
@@ -116,20 +116,42 @@ static void fill_mechanics(const cpd_scenario *sc, cpd_model *m)
     m->pend.mgL_Nm = sc->mass_kg * sc->gravity_m_s2 * m->L_m;
     m->theta0_rad = sc->theta0_deg * DEG;
     m->omega0_rad_s = sc->locked ? 0.0 : sc->omega0_rad_s;
+    m->locked = sc->locked;
+    m->scheme = sc->scheme;
 }
 
 static void fill_thermal(const cpd_scenario *sc, cpd_model *m)
 {
+    m->density_kg_m3 = sc->density_kg_m3;
     m->rho_cp_J_m3K = sc->density_kg_m3 * sc->heat_capacity_J_kgK;
     m->k_W_mK = sc->conductivity_W_mK;
     m->T0_K = sc->T0_C + KELVIN;
     m->T_inf_K = sc->ambient_T_C + KELVIN;
     m->emissivity = sc->emissivity;
     /* docs/model.md §3: P spread uniformly over the whole surface */
+    m->heater_present = sc->power_W > 0.0;
     m->q_heater_W_m2 = sc->power_W / (4.0 * M_PI * m->R_m * m->R_m);
     m->heater_min_rad = sc->theta_min_deg * DEG;
     m->heater_max_rad = sc->theta_max_deg * DEG;
+}
+
+static void fill_convection(const cpd_scenario *sc, cpd_model *m)
+{
+    const double D = 2.0 * m->R_m;
+    m->conv_model = sc->conv_model;
+    m->h_fixed_W_m2K = sc->h_W_m2K;
+    m->Re_per_speed_s_m = sc->air_density_kg_m3 * D / sc->air_viscosity_Pa_s;
+    m->k_air_per_D_W_m2K = sc->air_conductivity_W_mK / D;
     m->Pr = sc->air_viscosity_Pa_s * sc->air_heat_capacity_J_kgK / sc->air_conductivity_W_mK;
+}
+
+static void fill_solver(const cpd_scenario *sc, cpd_model *m)
+{
+    m->picard_max = sc->picard_max;
+    m->picard_tol_K = sc->picard_tol_K;
+    m->cg_rtol = sc->cg_rtol;
+    m->cg_max_iter = CPD_THERMAL_CG_MAX_ITER;
+    m->threads = sc->threads;
 }
 
 static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
@@ -142,6 +164,27 @@ static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
     m->magnet_on = sc->remanence_T > 0.0;
 }
 
+/* The colour ranges are fixed for the whole run. auto (docs/model.md leaves it open): the
+ * span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K, so a run
+ * that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C) shows
+ * tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. |M| never
+ * exceeds Ms, which is largest at the coldest temperature shown. */
+static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
+{
+    double lo = sc->T_min_C, hi = sc->T_max_C;
+    if (isnan(lo)) {
+        const double a = sc->T0_C < sc->Tc_C ? sc->T0_C : sc->Tc_C,
+                     b = sc->T0_C < sc->Tc_C ? sc->Tc_C : sc->T0_C;
+        const double pad = fmax(0.5, 0.05 * (b - a));
+        lo = a - pad;
+        hi = b + pad;
+    }
+    m->scene_T_range_C[0] = lo;
+    m->scene_T_range_C[1] = hi;
+    const double Mmax = isnan(sc->M_max_A_m) ? cpd_magnetization_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
+    m->scene_M_max_A_m = Mmax > 0.0 ? Mmax : 1.0;
+}
+
 cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
 {
     memset(m, 0, sizeof *m);
@@ -151,7 +194,10 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     m->sc = *sc;
     fill_mechanics(sc, m);
     fill_thermal(sc, m);
+    fill_convection(sc, m);
+    fill_solver(sc, m);
     fill_magnetics(sc, m);
+    fill_scene_ranges(sc, m);
     m->dt_s = sc->dt_s;
     m->nsteps = lround(sc->t_end_s / sc->dt_s);
 
@@ -162,7 +208,7 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (sc->locked) {
         double c[3];
         bob_center(m->L_m, m->theta0_rad, c);
-        if (cpd_magnet_distance(&m->magnet, c) - m->R_m <= 0.0)
+        if (cpd_magnet_field_distance(&m->magnet, c) - m->R_m <= 0.0)
             return cpd_error(CPD_ERR_INPUT, "pendulum.theta0_deg = %g: the locked bob intersects the magnet",
                              sc->theta0_deg);
     } else if (m->min_clearance_m <= 0.0) {
@@ -174,7 +220,7 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
             m->min_clearance_theta_rad / DEG, -m->min_clearance_m, sc->gap_m, sc->angle_deg, sc->tilt_deg,
             sc->size_x_m, sc->size_y_m, sc->size_z_m);
     }
-    st = cpd_grid_create(&m->grid, sc->nr, sc->ngamma, sc->nphi, m->R_m);
+    st = cpd_grid_create(sc->nr, sc->ngamma, sc->nphi, m->R_m, &m->grid);
     if (st.code)
         return st;
     m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
@@ -188,7 +234,7 @@ void cpd_model_destroy(cpd_model *m)
 
 void cpd_model_write_derived(const cpd_model *m, FILE *f)
 {
-    const double h0 = 2.0 * m->sc.air_conductivity_W_mK / (2.0 * m->R_m); /* Nu = 2 at rest */
+    const double h0 = 2.0 * m->k_air_per_D_W_m2K; /* Nu = 2 at rest */
     fprintf(f, "\n[derived]\n");
     fprintf(f, "; computed from the keys above; skipped when this file is read back\n");
     fprintf(f, "L_m = %.17g\n", m->L_m);
@@ -200,7 +246,7 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f)
     fprintf(f, "min_clearance_m = %.17g\n", m->min_clearance_m);
     fprintf(f, "min_clearance_theta_deg = %.6f\n", m->min_clearance_theta_rad / DEG);
     fprintf(f, "bob_volume_m3 = %.17g\n", m->bob_volume_m3);
-    fprintf(f, "bob_mass_from_density_kg = %.17g\n", m->sc.density_kg_m3 * m->bob_volume_m3);
+    fprintf(f, "bob_mass_from_density_kg = %.17g\n", m->density_kg_m3 * m->bob_volume_m3);
     fprintf(f, "nodes = %d\n", m->grid.n);
     fprintf(f, "surface_nodes = %d\n", m->grid.nsurf);
     fprintf(f, "steps = %ld\n", m->nsteps);
@@ -209,5 +255,24 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f)
     fprintf(f, "h_at_rest_W_m2K = %.17g\n", h0);
     fprintf(f, "biot_at_rest = %.17g\n", h0 * m->R_m / m->k_W_mK);
     fprintf(f, "small_swing_period_s = %.17g\n", 2.0 * M_PI / sqrt(m->pend.mgL_Nm / m->pend.I_kg_m2));
-    fprintf(f, "Ms_at_T0_A_m = %.17g\n", cpd_mag_Ms(&m->law, m->T0_K));
+    fprintf(f, "Ms_at_T0_A_m = %.17g\n", cpd_magnetization_Ms(&m->law, m->T0_K));
+}
+
+void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
+{
+    /* docs/model.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
+    const double c = cos(theta_rad), s = sin(theta_rad);
+    const double cx = m->L_m * s, cy = -m->L_m * c;
+    const double *p0 = m->grid.pos0_m;
+    for (int i = 0; i < m->grid.n; i++) {
+        const double x = p0[3 * i], y = p0[3 * i + 1];
+        pos_m[3 * i] = cx + c * x - s * y;
+        pos_m[3 * i + 1] = cy + s * x + c * y;
+        pos_m[3 * i + 2] = p0[3 * i + 2];
+    }
+}
+
+int cpd_model_heater_on(const cpd_model *m, double theta_rad)
+{
+    return m->heater_present && theta_rad >= m->heater_min_rad && theta_rad <= m->heater_max_rad;
 }

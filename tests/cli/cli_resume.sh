@@ -25,7 +25,7 @@ args=(--quiet $nf "${small[@]}" --set time.t_end_s=0.6)
 # same folder contents, temporaries of a killed process aside (folder hygiene: issue 9)
 same_run() { # REF DIR WHAT
     local d
-    d=$(diff -r -x '*.tmp.*' -x run_info.ini -x scenario.ini "$1" "$2" 2>&1)
+    d=$(diff -r -x '*.tmp.*' -x run_info.ini -x scenario.ini -x .curiepend.lock "$1" "$2" 2>&1)
     cmp -s <(tail -n +2 "$1/scenario.ini") <(tail -n +2 "$2/scenario.ini") || d="$d scenario.ini differs"
     [ -z "$d" ] && ok "$3: trace, frames, scenario and run.h5 byte-identical" || fail "$3: $(echo "$d" | head -3)"
 }
@@ -94,13 +94,16 @@ for i in 1 2 3; do
     rm -rf "$tmp/r"
     "$exe" run "${args[@]}" --out "$tmp/r" 2>/dev/null &
     pid=$!
-    for w in $(seq 100); do [ -f "$tmp/r/run.h5" ] && break; sleep 0.05; done
+    # the run writes into its staging folder beside r (README "The output folder")
+    for w in $(seq 200); do ls "$tmp"/.r.run.tmp.*/run.h5 >/dev/null 2>&1 && break; sleep 0.02; done
     sleep "0.$((RANDOM % 6))$((RANDOM % 10))"
     sig=KILL
     [ "$i" = 3 ] && sig=TERM
     kill -s $sig $pid 2>/dev/null
     wait $pid 2>/dev/null
-    if [ -f "$tmp/r/run.h5" ]; then
+    if [ -f "$tmp/r/run_info.ini" ] && grep -q "complete = true" "$tmp/r/run_info.ini"; then
+        fail "SIG$sig $i came after the run had finished: not a test of resume"
+    elif ls -d "$tmp"/.r.run.tmp.*/run.h5 "$tmp/r/run.h5" 2>/dev/null | grep -q .; then
         "$exe" resume "$tmp/r" --quiet 2>"$tmp/err.txt" || fail "SIG$sig $i: resume: $(cat "$tmp/err.txt")"
         same_run "$tmp/ref" "$tmp/r" "SIG$sig at a random time ($i)"
     else

@@ -11,7 +11,7 @@
 
 #include "check.h"
 #include "curiepend/archive.h"
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 #include "curiepend/grid_cells.h"
 #include "curiepend/snapshot.h"
 
