@@ -2,6 +2,11 @@
 # Every tests/<layer>/test_*.c is one CTest test; exit 77 = skipped (only where the
 # test's precondition, e.g. OSMesa, is absent: never after a successful probe).
 set(CPD_TEST_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# Timeouts match the tests: every C test takes under ~7 s here (Release, 2 busy cores), the
+# shell tests under ~30 s; a hang fails in a minute, not ten. Raise for slow builds
+# (sanitizers, valgrind): -DCPD_TEST_TIMEOUT_S=300 -DCPD_CLI_TEST_TIMEOUT_S=900.
+set(CPD_TEST_TIMEOUT_S 60 CACHE STRING "timeout of each C test [s]")
+set(CPD_CLI_TEST_TIMEOUT_S 180 CACHE STRING "timeout of each shell test [s]")
 # fixtures shared by the tests (the synthetic scene); depends on the core only
 add_library(cpd_test_support STATIC support/scene_fixture.c)
 target_include_directories(cpd_test_support PUBLIC ${CPD_TEST_SUPPORT})
@@ -19,7 +24,7 @@ function(cpd_add_c_tests layer libs)
       CPD_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
       CPD_EXE="$<TARGET_FILE:curiepend>")
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS ${layer})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${CPD_TEST_TIMEOUT_S} LABELS ${layer})
   endforeach()
 endfunction()
 cpd_add_c_tests(core curiepend_core)
@@ -31,5 +36,5 @@ file(GLOB CPD_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_*.s
 foreach(sh ${CPD_SH_TESTS})
   get_filename_component(name ${sh} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${sh} $<TARGET_FILE:curiepend> ${CPD_TEST_SUPPORT} ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
-  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${CPD_CLI_TEST_TIMEOUT_S} LABELS cli)
 endforeach()

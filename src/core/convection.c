@@ -7,7 +7,7 @@
 double cpd_convection_nusselt(double Re, double Pr)
 {
     /* eq:Nusselt as the paper writes it: the two branches do not meet at Re = 200
-     * (Nu jumps from ~9.3 to ~8.7 with Pr = 0.71); kept as written, docs/model.md §3 */
+     * (Nu drops from 9.570 to 7.929 with Pr = 0.71; tests/core/test_convection.c); kept as written, docs/model.md §3 */
     if (!(Re >= 0.0) || Re >= CPD_CONVECTION_RE_MAX)
         return NAN;
     const double pr3 = cbrt(Pr);

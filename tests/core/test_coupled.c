@@ -164,10 +164,13 @@ static void test_determinism(void)
     cpd_state s1, s2;
     if (!make(&sc, &m1, &s1) || !make(&sc3, &m2, &s2))
         return;
-    for (int i = 0; i < 300; i++) {
-        cpd_step(&m1, &s1);
-        cpd_step(&m2, &s2);
+    cpd_status st1 = cpd_ok(), st2 = cpd_ok();
+    for (int i = 0; i < 300 && !st1.code && !st2.code; i++) {
+        st1 = cpd_step(&m1, &s1);
+        st2 = cpd_step(&m2, &s2);
     }
+    CHECK(st1.code == 0 && st2.code == 0, "steps: %s %s", st1.msg, st2.msg);
+    CHECK(s1.step == 300 && s2.step == 300, "300 steps each: %ld %ld", s1.step, s2.step);
     CHECK(s1.theta_rad == s2.theta_rad && s1.omega_rad_s == s2.omega_rad_s, "same theta");
     CHECK(memcmp(s1.T_K, s2.T_K, sizeof(double) * m1.grid.n) == 0, "same temperatures");
     CHECK(memcmp(&s1.diag, &s2.diag, sizeof s1.diag) == 0, "same diagnostics");
@@ -186,8 +189,10 @@ static void test_locked(void)
     cpd_state s;
     if (!make(&sc, &m, &s))
         return;
-    while (s.step < m.nsteps)
-        cpd_step(&m, &s);
+    cpd_status st = cpd_ok();
+    while (!st.code && s.step < m.nsteps)
+        st = cpd_step(&m, &s);
+    CHECK(st.code == 0 && s.step == m.nsteps, "locked run: %s (step %ld of %ld)", st.msg, s.step, m.nsteps);
     CHECK(s.theta_rad == m.theta0_rad && s.omega_rad_s == 0.0, "locked pendulum stays");
     CHECK_NEAR(s.diag.h_mean_W_m2K, 2.0 * sc.air_conductivity_W_mK / (2.0 * sc.radius_m), 1e-12,
                "at rest Nu = 2");

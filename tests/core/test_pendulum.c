@@ -35,6 +35,8 @@ static void test_small_swing(void)
         om_prev = om;
     }
     CHECK(nc >= 10 && np >= 10, "enough oscillations: %d crossings, %d peaks", nc, np);
+    if (nc < 10 || np < 10)
+        return; /* the period and decay below need them */
     const double period = (crossings[nc - 1] - crossings[0]) / (nc - 1);
     const double want = 2.0 * M_PI / cpd_pendulum_damped_omega(&p);
     printf("period %.9f s, analytic %.9f s (rel %.2e)\n", period, want, period / want - 1.0);

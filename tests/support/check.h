@@ -1,5 +1,6 @@
 /* A minimal test harness: CHECK records a failure and goes on; main returns
- * check_exit(). Each failure prints file:line and the values. */
+ * check_exit(). Each failure prints file:line and the values. A test that ran no
+ * check at all fails: it proved nothing (docs/testing.md). */
 #ifndef CPD_TEST_CHECK_H
 #define CPD_TEST_CHECK_H
 
@@ -31,6 +32,10 @@ static int check_count = 0;
 static int check_exit(const char *name)
 {
     printf("%s: %d checks, %d failed\n", name, check_count, check_failures);
+    if (check_count == 0) {
+        fprintf(stderr, "FAIL %s: no check ran\n", name);
+        return 1;
+    }
     return check_failures ? 1 : 0;
 }
 
