@@ -7,6 +7,7 @@ configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/curiep
 option(CPD_BUILD_TESTS "build the test suite" ON)
 option(CPD_WITH_OSMESA "build the OSMesa/EGL renderer when OSMesa is found" ON)
 option(CPD_WERROR "treat warnings as errors" OFF)
+set(CPD_SANITIZE "" CACHE STRING "sanitizers for the whole build, e.g. address,undefined (README: Sanitizers)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
@@ -19,6 +20,11 @@ set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
 add_compile_options(-Wall -Wextra)
 if(CPD_WERROR)
   add_compile_options(-Werror)
+endif()
+if(CPD_SANITIZE)
+  # every error is fatal (a UBSan report fails the test); frames keep the stacks readable
+  add_compile_options(-fsanitize=${CPD_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${CPD_SANITIZE})
 endif()
 # POSIX + XSI (rename, fsync, pthreads, isatty, M_PI) under strict C11
 add_compile_definitions(_XOPEN_SOURCE=700)

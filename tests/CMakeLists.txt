@@ -29,3 +29,13 @@ foreach(sh ${CPD_SH_TESTS})
   add_test(NAME ${name} COMMAND bash ${sh} $<TARGET_FILE:curiepend> ${CPD_TEST_SUPPORT} ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
 endforeach()
+
+# sanitizer builds (-DCPD_SANITIZE=...): the leaks inside libOSMesa/llvmpipe are suppressed by
+# the shipped list; every other report fails the test
+if(CPD_SANITIZE)
+  get_property(cpd_all_tests DIRECTORY PROPERTY TESTS)
+  set_property(TEST ${cpd_all_tests} APPEND PROPERTY ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${CPD_TEST_SUPPORT}/lsan.supp:print_suppressions=0"
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1"
+    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
