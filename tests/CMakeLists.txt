@@ -2,11 +2,18 @@
 # Every tests/<layer>/test_*.c is one CTest test; exit 77 = skipped (only where the
 # test's precondition, e.g. OSMesa, is absent: never after a successful probe).
 set(CPD_TEST_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support)
-# Timeouts match the tests: every C test takes under ~7 s here (Release, 2 busy cores), the
-# shell tests under ~30 s; a hang fails in a minute, not ten. Raise for slow builds
-# (sanitizers, valgrind): -DCPD_TEST_TIMEOUT_S=300 -DCPD_CLI_TEST_TIMEOUT_S=900.
-set(CPD_TEST_TIMEOUT_S 60 CACHE STRING "timeout of each C test [s]")
-set(CPD_CLI_TEST_TIMEOUT_S 180 CACHE STRING "timeout of each shell test [s]")
+# Timeouts match the tests: every C test takes under ~7 s here (Release, 2 busy cores), so a
+# hung one fails in a minute; the shell tests include kill campaigns of minutes. Raise both
+# for slow builds (sanitizers, valgrind): -DCPD_TEST_TIMEOUT_S=300 -DCPD_CLI_TEST_TIMEOUT_S=900.
+if(CPD_SANITIZE)
+  set(cpd_timeouts 300 900) # ASan/UBSan run the tests ~3-10x slower
+else()
+  set(cpd_timeouts 60 300)
+endif()
+list(GET cpd_timeouts 0 cpd_t0)
+list(GET cpd_timeouts 1 cpd_t1)
+set(CPD_TEST_TIMEOUT_S ${cpd_t0} CACHE STRING "timeout of each C test [s]")
+set(CPD_CLI_TEST_TIMEOUT_S ${cpd_t1} CACHE STRING "timeout of each shell test [s]")
 # fixtures shared by the tests (the synthetic scene); depends on the core only
 add_library(cpd_test_support STATIC support/scene_fixture.c)
 target_include_directories(cpd_test_support PUBLIC ${CPD_TEST_SUPPORT})
