@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "commands.h"
-#include "curiepend/png_out.h"
 
 #ifndef CPD_VERSION
 #define CPD_VERSION "0.1.0"
@@ -39,7 +38,7 @@ static const struct {
 } commands[] = {
     { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpdio_diff_main },
+    { "diff", cpd_cmd_diff },
 };
 
 int main(int argc, char **argv)

@@ -11,7 +11,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/coupled.h"
-#include "curiepend/png_out.h"
+#include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/trace_csv.h"
 #include "progress.h"

@@ -1,6 +1,10 @@
 # curiepend_io: files (docs/style.md "Layers"): PNG, CSV, atomic files, plots.
 add_library(curiepend_io STATIC
-  png_out.c
+  png_ctx.c
+  png_write.c
+  png_read.c
+  png_queue.c
+  image_diff.c
   trace_csv.c
   atomic_file.c
   plot.c

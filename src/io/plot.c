@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "curiepend/png_out.h"
+#include "curiepend/png_write.h"
 
 /* ---- colours ---- */
 

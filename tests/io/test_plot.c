@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 
 #include "check.h"
-#include "curiepend/png_out.h"
+#include "curiepend/png_read.h"
 #include "plot.h"
 
 #define W 1200

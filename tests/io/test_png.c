@@ -1,8 +1,12 @@
-/* PNG writer, reader, queue and diff (src/png_out.c).
+/* PNG writer, reader, queue and diff (src/io/png_write.c, png_read.c, png_queue.c,
+ * image_diff.c; the `curiepend diff` program, src/app/diff_cmd.c, run as a process).
  * Round trips must be exact; the same input must give the same bytes; every
  * failing write must leave no temporary and must not touch the destination. */
 #include "check.h"
-#include "curiepend/png_out.h"
+#include "curiepend/image_diff.h"
+#include "curiepend/png_queue.h"
+#include "curiepend/png_read.h"
+#include "curiepend/png_write.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -15,6 +19,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* ---- helpers ---- */
@@ -726,31 +731,97 @@ static void test_diff_api(void)
     free(img);
 }
 
+/* ---- 4b. pixel cap and buffer reuse ---- */
+
+static void test_read_cap(void)
+{
+    uint8_t *img = random_rgba(100, 100, 17);
+    cpdio_png_write(tpath("cap.png"), img, 100, 100, NULL);
+    int w = 0, h = 0;
+    CHECK(cpdio_png_info(tpath("cap.png"), &w, &h).code == CPD_OK && w == 100 && h == 100, "info: %dx%d", w,
+          h);
+    uint8_t *buf = NULL;
+    size_t cap = 0;
+    cpd_status st = cpdio_png_read_into(tpath("cap.png"), 9999, &buf, &cap, &w, &h);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "pixel limit") && buf == NULL && cap == 0,
+          "9999-pixel cap: %d '%s' (nothing may be allocated)", st.code, st.msg);
+    st = cpdio_png_read_into(tpath("cap.png"), 10000, &buf, &cap, &w, &h);
+    CHECK(st.code == CPD_OK && w == 100 && h == 100 && cap == 40000 && memcmp(buf, img, 40000) == 0,
+          "10000-pixel cap: %d '%s'", st.code, st.msg);
+    /* a smaller image reuses the buffer */
+    uint8_t *first = buf;
+    cpdio_png_write(tpath("cap_small.png"), img, 10, 10, NULL);
+    st = cpdio_png_read_into(tpath("cap_small.png"), 0, &buf, &cap, &w, &h);
+    CHECK(st.code == CPD_OK && buf == first && cap == 40000 && w == 10, "reuse: %d", st.code);
+    free(buf);
+    free(img);
+}
+
+/* ---- 7b. one-pixel shift allowance ---- */
+
+static void test_diff_shift(void)
+{
+    const int w = 40, h = 30;
+    uint8_t *a = calloc((size_t)w * h * 4, 1), *b = calloc((size_t)w * h * 4, 1);
+    /* a white 10x8 box at (10, 10) in a, at (11, 10) in b; then (12, 10) */
+    for (int k = 0; k < 3; k++) {
+        memset(a, 0, (size_t)w * h * 4);
+        memset(b, 0, (size_t)w * h * 4);
+        for (int y = 10; y < 18; y++)
+            for (int x = 10; x < 20; x++) {
+                memset(a + 4 * (y * w + x), 255, 4);
+                memset(b + 4 * (y * w + x + k), 255, 4);
+            }
+        cpdio_diff_result r;
+        cpdio_diff_opts exact = { .channel_tol = 0 }, shift = { .shift_px = 1 };
+        CHECK(cpdio_diff(a, b, w, h, &exact, &r, NULL).code == CPD_OK, "exact");
+        CHECK(r.differing == 16 * k && r.match == (k == 0), "shift %d, exact: %ld differ", k, r.differing);
+        CHECK(cpdio_diff(a, b, w, h, &shift, &r, NULL).code == CPD_OK, "shift");
+        CHECK(r.match == (k <= 1) && (k <= 1 ? r.differing == 0 : r.differing >= 16),
+              "shift %d, --shift 1: %ld differ", k, r.differing);
+    }
+    /* a pixel changed in place (no neighbour has its value) is not forgiven */
+    memset(b, 0, (size_t)w * h * 4);
+    memset(a, 0, (size_t)w * h * 4);
+    b[4 * (5 * w + 5)] = 9;
+    cpdio_diff_result r;
+    cpdio_diff_opts shift = { .shift_px = 1 }, bad = { .shift_px = 2 };
+    cpdio_diff(a, b, w, h, &shift, &r, NULL);
+    CHECK(r.differing == 1 && r.max_channel_diff == 9, "isolated pixel forgiven: %ld", r.differing);
+    CHECK(cpdio_diff(a, b, w, h, &bad, &r, NULL).code == CPD_ERR_INPUT, "shift 2 accepted");
+    free(a);
+    free(b);
+}
+
 /* ---- 8. diff, command ---- */
 
-/* run cpdio_diff_main with stdout and stderr captured into out (both) */
+/* run `curiepend diff ...` (CPD_EXE; argv[0] = "diff") with stdout and stderr
+ * captured into out (both); returns its exit status, -1 when it did not exit */
 static int run_diff(char *out, size_t outn, int argc, const char **argv)
 {
     const char *cap = tpath("diff_out.txt");
     fflush(stdout);
     fflush(stderr);
-    int so = dup(1), se = dup(2);
-    int fd = open(cap, O_WRONLY | O_CREAT | O_TRUNC, 0666);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    close(fd);
-    int rc = cpdio_diff_main(argc, (char **)argv);
-    fflush(stdout);
-    fflush(stderr);
-    dup2(so, 1);
-    dup2(se, 2);
-    close(so);
-    close(se);
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open(cap, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+        const char *args[64] = { CPD_EXE };
+        for (int i = 0; i < argc && i < 62; i++)
+            args[i + 1] = argv[i];
+        execv(CPD_EXE, (char **)args);
+        _exit(127);
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status))
+        return -1;
     size_t n;
     uint8_t *b = slurp(cap, &n);
     snprintf(out, outn, "%.*s", (int)n, b ? (const char *)b : "");
     free(b);
-    return rc;
+    return WEXITSTATUS(status);
 }
 
 #define RUN_DIFF(out, ...)                                                                     \
@@ -868,9 +939,11 @@ int main(void)
     test_bytes();
     test_read_formats();
     test_read_errors();
+    test_read_cap();
     test_write_failures();
     test_queue();
     test_diff_api();
+    test_diff_shift();
     test_diff_main();
     return check_exit("test_png");
 }

@@ -15,7 +15,9 @@
 #include <sys/stat.h>
 
 #include "check.h"
-#include "curiepend/png_out.h"
+#include "curiepend/image_diff.h"
+#include "curiepend/png_read.h"
+#include "curiepend/png_write.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
 
@@ -165,7 +167,7 @@ int main(void)
             continue;
         CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
         if (rw == W && rh == H) {
-            const cpdio_diff_opts dopt = { 0, 0.0 }; /* exact */
+            const cpdio_diff_opts dopt = { .channel_tol = 0 }; /* exact */
             cpdio_diff_result res;
             st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
             CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);

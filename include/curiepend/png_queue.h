@@ -1,0 +1,27 @@
+/* A queue of frames encoded by one worker thread (curiepend/png_write.h per frame),
+ * so the renderer draws the next frame while the previous one is compressed. */
+#ifndef CURIEPEND_PNG_QUEUE_H
+#define CURIEPEND_PNG_QUEUE_H
+
+#include <stdint.h>
+
+#include "curiepend/png_write.h"
+#include "curiepend/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* submit() copies the pixels and blocks while `depth` frames are pending. After a
+ * failed frame the later ones are dropped, so the files on disk are exactly the frames
+ * before the failing one. */
+typedef struct cpdio_png_queue cpdio_png_queue;
+cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts *o, cpdio_png_queue **out);
+cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba);
+/* Wait for all pending frames; returns the first error any frame had. Frees q. */
+cpd_status cpdio_png_queue_finish(cpdio_png_queue *q);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
