@@ -3,10 +3,7 @@
 #include <string.h>
 
 #include "commands.h"
-
-#ifndef CPD_VERSION
-#define CPD_VERSION "0.1.0"
-#endif
+#include "curiepend/version.h"
 
 static void usage(FILE *f)
 {
