@@ -7,6 +7,7 @@ add_library(curiepend_io STATIC
   image_diff.c
   trace_csv.c
   atomic_file.c
+  run_folder.c
   plot.c
   scenario_ini.c
 )
