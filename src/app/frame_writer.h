@@ -6,7 +6,7 @@
 #include <stdint.h>
 
 #include "curiepend/archive.h"
-#include "curiepend/png_out.h"
+#include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/scenario.h"
 

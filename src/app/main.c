@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "commands.h"
-#include "curiepend/png_out.h"
 #include "curiepend/version.h"
 
 static void usage(FILE *f)
@@ -37,7 +36,7 @@ static const struct {
 } commands[] = {
     { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpdio_diff_main }, { "resume", cpd_cmd_resume },
+    { "diff", cpd_cmd_diff },    { "resume", cpd_cmd_resume },
 };
 
 int main(int argc, char **argv)

@@ -11,7 +11,7 @@
 #include "commands.h"
 #include "curiepend/fault.h"
 #include "curiepend/step.h"
-#include "curiepend/png_out.h"
+#include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
