@@ -32,6 +32,11 @@ int cpdr_available(void);
 
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out);
 
+/* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the frame
+ * size for the layout (exit 2), CURIEPEND_GL_BACKEND, the font. `geometry` needs only
+ * the fixed geometry of the scene (L, bob radius, magnet, heater window). */
+cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry);
+
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */
 cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba);
 

@@ -85,6 +85,8 @@ typedef struct cpd_scenario {
     int cutaway;             /* show the slice through the plane of motion */
     double T_min_C, T_max_C; /* colour range of temperature */
     double M_max_A_m;        /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
+    /* [limits] */
+    int memory_MiB; /* refuse a run whose memory estimate is above this; 0 = auto (half the RAM) */
 } cpd_scenario;
 
 /* The built-in defaults: the paper's case (Tables 1-2, docs/model.md §8). */

@@ -9,6 +9,7 @@ add_executable(curiepend
   bench.c
   progress.c
   config_cmd.c
+  preflight.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/model.h"
+#include "preflight.h"
 
 int cpd_cmd_config(int argc, char **argv)
 {
@@ -22,6 +23,13 @@ int cpd_cmd_config(int argc, char **argv)
     st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("config", st);
+    /* what `run` would refuse before its first file, config refuses too */
+    const cpd_preflight_opts pre = { .frames = cpdr_available(), .out_dir = NULL, .cmd = "config" };
+    st = cpd_preflight(&m, &pre);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("config", st);
+    }
     cpd_scenario_write(&m.sc, stdout);
     cpd_model_write_derived(&m, stdout);
     cpd_model_destroy(&m);

@@ -15,6 +15,7 @@
 #include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/version.h"
+#include "preflight.h"
 #include "progress.h"
 
 /* the signal that stopped the run (SIGINT, SIGTERM, SIGHUP), 0 while running */
@@ -114,15 +115,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
 static cpd_status open_renderer(run_ctx *c)
 {
     const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = {
-        .width_px = sc->width_px,
-        .height_px = sc->height_px,
-        .msaa_samples = 4,
-        .layout = (int)sc->layout,
-        .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
-    };
+    const cpdr_options o = cpd_preflight_render_options(c->m);
     cpd_status st = cpdr_create(&o, &c->renderer);
     if (st.code)
         return st;
@@ -152,13 +145,15 @@ static cpd_status draw_frame(run_ctx *c)
     return cpd_ok();
 }
 
-/* a frame is due when the simulated time has reached k / fps (within half a step) */
+/* frame k shows t = k / fps: due at the first step within half a step of it, never
+ * past the end (fps <= 1 / dt is checked by the scenario, so never twice in a step) */
 static int frame_due(const run_ctx *c)
 {
     if (!c->frames)
         return 0;
     const double t_next = (double)c->frames_written / c->m->sc.fps;
-    return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
+    const double t_last = (double)c->m->nsteps * c->m->dt_s + 1e-9 * c->m->dt_s;
+    return t_next <= t_last && c->s->t_s + 0.5 * c->m->dt_s >= t_next;
 }
 
 static cpd_status loop(run_ctx *c, int quiet)
@@ -174,7 +169,7 @@ static cpd_status loop(run_ctx *c, int quiet)
             break;
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
-        while (!st.code && frame_due(c))
+        if (!st.code && frame_due(c))
             st = draw_frame(c);
         cpd_progress_update(&prog, c->s->step, c->s->t_s);
     }
@@ -182,16 +177,15 @@ static cpd_status loop(run_ctx *c, int quiet)
     return st;
 }
 
-static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
+/* the renderer first (GL context, font: no file yet), then the run folder */
+static cpd_status setup(run_ctx *c, const char *out_dir, int frames)
 {
     c->out_dir = out_dir;
-    c->frames = !no_frames;
-    if (c->frames && !cpdr_available()) {
-        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
-                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
-        c->frames = 0;
-    }
-    cpd_status st = cpdio_run_folder_open(out_dir, &c->folder);
+    c->frames = frames;
+    cpd_status st = c->frames ? open_renderer(c) : cpd_ok();
+    if (st.code)
+        return st;
+    st = cpdio_run_folder_open(out_dir, &c->folder);
     if (st.code)
         return st;
     c->out_dir = cpdio_run_folder_work(c->folder);
@@ -199,8 +193,6 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
         char frames_dir[4096];
         snprintf(frames_dir, sizeof frames_dir, "%s/frames", c->out_dir);
         st = cpdio_prepare_dir(frames_dir);
-        if (!st.code)
-            st = open_renderer(c);
         if (st.code)
             return st;
     }
@@ -258,6 +250,18 @@ int cpd_cmd_run(int argc, char **argv)
     st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("run", st);
+    int frames = !no_frames;
+    if (frames && !cpdr_available()) {
+        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
+                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
+        frames = 0;
+    }
+    const cpd_preflight_opts pre = { .frames = frames, .out_dir = out_dir, .cmd = "run" };
+    st = cpd_preflight(&m, &pre);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("run", st);
+    }
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {
@@ -269,7 +273,7 @@ int cpd_cmd_run(int argc, char **argv)
     c.m = &m;
     c.s = &s;
     const double t0 = cpd_wall_s();
-    st = setup(&c, out_dir, no_frames);
+    st = setup(&c, out_dir, frames);
     if (st.code) {
         if (c.queue)
             cpdio_png_queue_finish(c.queue);
@@ -288,7 +292,8 @@ int cpd_cmd_run(int argc, char **argv)
     if (st.code)
         return cpd_cli_fail("run", st);
     if (interrupted) {
-        fprintf(stderr, "curiepend run: stopped by signal %d at step %ld; %s/trace.csv holds the rows so far\n",
+        fprintf(stderr,
+                "curiepend run: stopped by signal %d at step %ld; %s/trace.csv holds the rows so far\n",
                 (int)interrupted, steps_done, out_dir);
         return 128 + (int)interrupted;
     }

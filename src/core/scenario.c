@@ -179,6 +179,9 @@ static const key_def keys[] = {
       "temperature colour range, high end; auto: see README"),
     D("output", "M_max_A_m", M_max_A_m, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO, "A/m",
       "|M| colour range is [0, M_max]; auto = Ms at the low end of the T range"),
+    /* [limits] (README "Limits") */
+    I("limits", "memory_MiB", memory_MiB, 0, 0, INT_MAX, 0, "MiB",
+      "refuse a run whose memory estimate is above this; 0 = auto, half the machine's RAM"),
 };
 
 #undef D
@@ -832,12 +835,18 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");
     if (!(sc->t_end_s / sc->dt_s <= MAX_STEPS)) {
-        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed", sc->t_end_s / sc->dt_s,
-                 MAX_STEPS);
-        return key_error(sc, "time", "dt_s", why);
+        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed (shorten t_end_s or raise dt_s)",
+                 sc->t_end_s / sc->dt_s, MAX_STEPS);
+        return key_error(sc, "time", "t_end_s", why);
     }
     if (!check_mesh(sc, why, sizeof why))
         return key_error(sc, "mesh", "nr", why);
+    /* frames at k / fps, one step at most each: a second frame in one step would repeat it */
+    if (!(sc->fps * sc->dt_s <= 1.0 + 1e-12)) {
+        snprintf(why, sizeof why, "%g frames per simulated second is more than one per time step (1 / dt_s = %g)",
+                 sc->fps, 1.0 / sc->dt_s);
+        return key_error(sc, "output", "fps", why);
+    }
     return cpd_ok();
 }
 

@@ -23,10 +23,10 @@
 #define PATH_CAP 4096
 
 struct cpdio_run_folder {
-    char dir[PATH_CAP];    /* as given, for messages */
-    char abs[PATH_CAP];    /* canonical path of DIR */
-    char parent[PATH_CAP]; /* its parent folder */
-    char prefix[PATH_CAP]; /* ".<name>.run.tmp." : staging folders of DIR start with it */
+    char dir[PATH_CAP];      /* as given, for messages */
+    char abs[PATH_CAP];      /* canonical path of DIR */
+    char parent[PATH_CAP];   /* its parent folder */
+    char prefix[PATH_CAP];   /* ".<name>.run.tmp." : staging folders of DIR start with it */
     char work[3 * PATH_CAP]; /* this run's staging folder */
     char run_id[64];
     int dir_lock_fd;  /* DIR/.curiepend.lock */
@@ -93,7 +93,8 @@ static cpd_status lock_path(const char *path, const char *dir, int *fd_out)
         }
         close(fd); /* the folder was swapped under us: lock the new one */
     }
-    return cpd_error(CPD_ERR_RUNTIME, "--out %s: the folder keeps changing; another program is using it", dir);
+    return cpd_error(CPD_ERR_RUNTIME, "--out %s: the folder keeps changing; another program is using it",
+                     dir);
 }
 
 /* "name.tmp.PID" of a process that no longer exists (an atomic file it never renamed) */
@@ -212,8 +213,8 @@ static cpd_status make_staging(cpdio_run_folder *rf)
 {
     snprintf(rf->work, sizeof rf->work, "%s/%s%ld", rf->parent, rf->prefix, (long)getpid());
     if (mkdir(rf->work, 0777) != 0)
-        return cpd_error(CPD_ERR_RUNTIME, "%s: cannot create the staging folder beside --out %s: %s", rf->work,
-                         rf->dir, strerror(errno));
+        return cpd_error(CPD_ERR_RUNTIME, "%s: cannot create the staging folder beside --out %s: %s",
+                         rf->work, rf->dir, strerror(errno));
     char lock[4 * PATH_CAP];
     snprintf(lock, sizeof lock, "%s/%s", rf->work, LOCK_NAME);
     return lock_path(lock, rf->dir, &rf->work_lock_fd);

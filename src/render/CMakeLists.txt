@@ -11,7 +11,7 @@ if(CPD_HAVE_OSMESA)
   if(EGL_FOUND)
     list(APPEND CPD_GL_SOURCES glctx_egl.c)
   endif()
-  add_library(curiepend_render STATIC ${CPD_GL_SOURCES} glctx.c render_layout.c colormap.c
+  add_library(curiepend_render STATIC ${CPD_GL_SOURCES} glctx.c render_layout.c render_check.c colormap.c
     ${PROJECT_BINARY_DIR}/generated/shaders_embedded.c)
   target_link_libraries(curiepend_render PUBLIC curiepend_io PRIVATE PkgConfig::OSMESA PkgConfig::FREETYPE)
   if(EGL_FOUND)
@@ -21,7 +21,7 @@ if(CPD_HAVE_OSMESA)
   target_compile_definitions(curiepend_render PRIVATE CPD_FONT_DEFAULT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 else()
   message(STATUS "curiepend: OSMesa not found or not wanted, building without frames")
-  add_library(curiepend_render STATIC render_none.c render_layout.c colormap.c)
+  add_library(curiepend_render STATIC render_none.c render_layout.c render_check.c colormap.c)
   target_link_libraries(curiepend_render PUBLIC curiepend_io)
 endif()
 target_include_directories(curiepend_render

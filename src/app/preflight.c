@@ -1,0 +1,161 @@
+#include "preflight.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+/* Memory model of a run, measured with /usr/bin/time -f %M (Release, llvmpipe):
+ * 59 MiB with the default mesh and no frames; +0.48 KiB per node up to 121 759
+ * nodes (taken as 1 KiB: the factor's fill grows faster than the node count);
+ * frames: +47 B per pixel at 3840x2160 (RGBA copies, the PNG queue, the MSAA and
+ * resolve framebuffers) plus the GL driver. */
+#define BASE_MIB 64.0
+#define NODE_BYTES 1024.0
+#define GL_BASE_MIB 32.0
+#define FRAME_BYTES_PER_PX 56.0
+/* the thermal solver's dense azimuthal transform table: 16 bytes x ((nphi-1)/2)^2 */
+#define DFT_ENTRY_BYTES 16.0
+/* what a run writes: 232 B per trace row, a PNG at level 1 ~0.6 B per pixel at most */
+#define TRACE_ROW_BYTES 240.0
+#define PNG_BYTES_PER_PX 0.6
+
+cpdr_options cpd_preflight_render_options(const cpd_model *m)
+{
+    const cpd_scenario *sc = &m->sc;
+    const cpdr_options o = {
+        .width_px = sc->width_px,
+        .height_px = sc->height_px,
+        .msaa_samples = 4,
+        .layout = (int)sc->layout,
+        .cutaway = sc->cutaway,
+        .backend = CPDR_BACKEND_AUTO,
+        .font_path = NULL,
+    };
+    return o;
+}
+
+void cpd_preflight_geometry(const cpd_model *m, cpd_scene *g)
+{
+    memset(g, 0, sizeof *g);
+    g->theta_rad = m->sc.theta0_deg * M_PI / 180.0;
+    g->L_m = m->L_m;
+    g->bob_radius_m = m->R_m;
+    g->bob_center_m[0] = m->L_m * sin(g->theta_rad);
+    g->bob_center_m[1] = -m->L_m * cos(g->theta_rad);
+    memcpy(g->magnet_center_m, m->magnet.center_m, sizeof g->magnet_center_m);
+    memcpy(g->magnet_half_m, m->magnet.half_m, sizeof g->magnet_half_m);
+    g->magnet_tilt_rad = m->magnet.tilt_rad;
+    g->magnet_on = m->magnet_on;
+    g->heater_min_rad = m->heater_min_rad;
+    g->heater_max_rad = m->heater_max_rad;
+    g->heater_present = m->heater_present;
+}
+
+double cpd_preflight_memory_MiB(const cpd_model *m, int frames, char *why, size_t n)
+{
+    const double MiB = 1024.0 * 1024.0;
+    const cpd_scenario *sc = &m->sc;
+    const double nodes = (double)m->grid.n;
+    const double half = (double)((sc->nphi - 1) / 2);
+    const double mesh = nodes * NODE_BYTES / MiB, dft = DFT_ENTRY_BYTES * half * half / MiB;
+    const double px = (double)sc->width_px * sc->height_px;
+    const double fr = frames ? GL_BASE_MIB + px * FRAME_BYTES_PER_PX / MiB : 0.0;
+    if (why)
+        snprintf(
+            why, n,
+            "program %.0f MiB + mesh %.0f nodes %.0f MiB + azimuthal transform (mesh.nphi = %d) %.0f MiB + "
+            "frames %s%dx%d %.0f MiB",
+            BASE_MIB, nodes, mesh, sc->nphi, dft, frames ? "" : "off, ", sc->width_px, sc->height_px, fr);
+    return BASE_MIB + mesh + dft + fr;
+}
+
+double cpd_preflight_memory_limit_MiB(const cpd_scenario *sc)
+{
+    if (sc->memory_MiB > 0)
+        return sc->memory_MiB;
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || page <= 0)
+        return INFINITY;
+    return 0.5 * (double)pages * (double)page / (1024.0 * 1024.0);
+}
+
+static cpd_status check_memory(const cpd_model *m, int frames)
+{
+    char why[400];
+    const double need = cpd_preflight_memory_MiB(m, frames, why, sizeof why);
+    const double limit = cpd_preflight_memory_limit_MiB(&m->sc);
+    if (need <= limit)
+        return cpd_ok();
+    return cpd_error(CPD_ERR_INPUT,
+                     "the run needs about %.0f MiB (%s), more than limits.memory_MiB = %.0f%s; use a smaller "
+                     "mesh or frame, or raise limits.memory_MiB",
+                     need, why, limit, m->sc.memory_MiB > 0 ? "" : " (auto: half the machine's RAM)");
+}
+
+/* free bytes on the file system that will hold dir (its nearest existing ancestor) */
+static double free_bytes(const char *dir)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s", dir);
+    for (;;) {
+        struct statvfs v;
+        if (statvfs(path, &v) == 0)
+            return (double)v.f_bavail * (double)v.f_frsize;
+        char *slash = strrchr(path, '/');
+        if (!slash || slash == path)
+            return statvfs(slash ? "/" : ".", &v) == 0 ? (double)v.f_bavail * (double)v.f_frsize : INFINITY;
+        *slash = '\0';
+    }
+}
+
+static void warn_disk(const cpd_model *m, const cpd_preflight_opts *o)
+{
+    const cpd_scenario *sc = &m->sc;
+    const double rows = (double)m->nsteps / sc->trace_every + 2.0;
+    const double nframes = o->frames ? floor(sc->t_end_s * sc->fps + 1e-9) + 1.0 : 0.0;
+    const double need = rows * TRACE_ROW_BYTES + nframes * sc->width_px * sc->height_px * PNG_BYTES_PER_PX;
+    const double have = free_bytes(o->out_dir);
+    if (need > have)
+        fprintf(stderr,
+                "curiepend %s: warning: the run will write about %.0f MiB (%.0f trace rows, %.0f frames) but "
+                "the file system of %s has %.0f MiB free\n",
+                o->cmd ? o->cmd : "run", need / 1048576.0, rows, nframes, o->out_dir, have / 1048576.0);
+}
+
+cpd_status cpd_preflight(const cpd_model *m, const cpd_preflight_opts *o)
+{
+    if (o->frames) {
+        cpd_scene g;
+        cpd_preflight_geometry(m, &g);
+        const cpdr_options ro = cpd_preflight_render_options(m);
+        cpd_status st = cpdr_check(&ro, &g);
+        if (st.code)
+            return st;
+    }
+    cpd_status st = check_memory(m, o->frames);
+    if (st.code)
+        return st;
+    if (o->out_dir)
+        warn_disk(m, o);
+    return cpd_ok();
+}
+
+cpd_status cpd_preflight_program(const char *name, const char *purpose)
+{
+    const char *path = getenv("PATH");
+    char buf[4096];
+    while (path && *path) {
+        const char *colon = strchr(path, ':');
+        const size_t len = colon ? (size_t)(colon - path) : strlen(path);
+        snprintf(buf, sizeof buf, "%.*s/%s", (int)len, len ? path : ".", name);
+        if (access(buf, X_OK) == 0)
+            return cpd_ok();
+        path = colon ? colon + 1 : NULL;
+    }
+    return cpd_error(CPD_ERR_RUNTIME, "%s needs %s, which is not on PATH (Debian: apt-get install %s)",
+                     purpose, name, name);
+}
