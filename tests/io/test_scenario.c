@@ -658,8 +658,12 @@ static void test_validate(void)
     expect_invalid(&s, "half-set colour range", "both ends");
     s = d, s.dt_s = 21;
     expect_invalid(&s, "dt > t_end", "time.dt_s = 21");
-    s = d, s.dt_s = 20;
+    s = d, s.dt_s = 20, s.fps = 0.05;
     CHECK(cpd_scenario_validate(&s).code == CPD_OK, "dt == t_end is one step");
+    s = d, s.dt_s = 0.01, s.fps = 1000;
+    expect_invalid(&s, "two frames in one step", "output.fps = 1000");
+    s = d, s.dt_s = 0.01, s.fps = 100;
+    CHECK(cpd_scenario_validate(&s).code == CPD_OK, "one frame per step is allowed");
     s = d, s.dt_s = 1e-7;
     expect_invalid(&s, "2e8 steps", "steps");
     s = d, s.dt_s = 4e-7;
