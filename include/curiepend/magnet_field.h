@@ -20,6 +20,11 @@ typedef struct cpd_magnet {
     double cos_tilt, sin_tilt;
     double half_m[3]; /* half side lengths, magnet frame */
     double J_T[3];    /* polarization mu0*M, magnet frame */
+    /* batched path (set by cpd_magnet_init; a zeroed struct takes the generic one):
+     * 1 + a when J lies along magnet axis a alone, else 0 (0 forces the generic path,
+     * which gives the same values: the benchmark's "today" path) */
+    int fast_axis;
+    int untilted; /* 1 when cos(tilt) = 1 and sin(tilt) = 0 exactly */
 } cpd_magnet;
 
 /* Fill a magnet (computes cos/sin of the tilt). */

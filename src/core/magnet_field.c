@@ -265,8 +265,13 @@ static inline __attribute__((always_inline)) void corner_logs(sums_acc *acc, con
 
 /* the sums of one point; o[q * CPD_FIELD_LANES] receives quantity q */
 static inline __attribute__((always_inline)) void point_sums(double x, double y, double z, double a, double b,
-                                                             double c, int grad, double *o)
+                                                             double c, int grad, int axis, double *o)
 {
+    /* J along one axis needs one arctan sum, two logs and five gradient sums (file
+     * comment); the others are skipped, the ones computed are the same operations */
+    const int want_ax = axis < 0 || axis == 0, want_ay = axis < 0 || axis == 1,
+              want_az = axis < 0 || axis == 2;
+    const int want_lx = axis != 0, want_ly = axis != 1, want_lz = axis != 2;
     const axis_data ax = axis_setup(x, a), ay = axis_setup(y, b), az = axis_setup(z, c);
     double G[2][2][2];
     CPD_UNROLL2
@@ -307,21 +312,33 @@ static inline __attribute__((always_inline)) void point_sums(double x, double y,
     }
 
     const int L = CPD_FIELD_LANES;
-    o[SUM_AX * L] = arg_sum(px[0][0], px[0][1], px[1][0], px[1][1]);
-    o[SUM_AY * L] = arg_sum(py[0][0], py[0][1], py[1][0], py[1][1]);
-    o[SUM_AZ * L] = arg_sum(pz[0][0], pz[0][1], pz[1][0], pz[1][1]);
+    if (want_ax)
+        o[SUM_AX * L] = arg_sum(px[0][0], px[0][1], px[1][0], px[1][1]);
+    if (want_ay)
+        o[SUM_AY * L] = arg_sum(py[0][0], py[0][1], py[1][0], py[1][1]);
+    if (want_az)
+        o[SUM_AZ * L] = arg_sum(pz[0][0], pz[0][1], pz[1][0], pz[1][1]);
     /* term -sigma ln f summed with S */
-    o[SUM_LX * L] = -ax.sigma * log(acc.num[0] / acc.den[0]);
-    o[SUM_LY * L] = -ay.sigma * log(acc.num[1] / acc.den[1]);
-    o[SUM_LZ * L] = -az.sigma * log(acc.num[2] / acc.den[2]);
+    if (want_lx)
+        o[SUM_LX * L] = -ax.sigma * log(acc.num[0] / acc.den[0]);
+    if (want_ly)
+        o[SUM_LY * L] = -ay.sigma * log(acc.num[1] / acc.den[1]);
+    if (want_lz)
+        o[SUM_LZ * L] = -az.sigma * log(acc.num[2] / acc.den[2]);
     if (grad) {
         o[SUM_Q * L] = -acc.d[0];
-        o[SUM_LZX * L] = -az.sigma * acc.d[1];
-        o[SUM_LZY * L] = -az.sigma * acc.d[2];
-        o[SUM_LYX * L] = -ay.sigma * acc.d[3];
-        o[SUM_LYZ * L] = -ay.sigma * acc.d[4];
-        o[SUM_LXY * L] = -ax.sigma * acc.d[5];
-        o[SUM_LXZ * L] = -ax.sigma * acc.d[6];
+        if (want_lz) {
+            o[SUM_LZX * L] = -az.sigma * acc.d[1];
+            o[SUM_LZY * L] = -az.sigma * acc.d[2];
+        }
+        if (want_ly) {
+            o[SUM_LYX * L] = -ay.sigma * acc.d[3];
+            o[SUM_LYZ * L] = -ay.sigma * acc.d[4];
+        }
+        if (want_lx) {
+            o[SUM_LXY * L] = -ax.sigma * acc.d[5];
+            o[SUM_LXZ * L] = -ax.sigma * acc.d[6];
+        }
     }
 }
 
@@ -346,7 +363,7 @@ CPD_FIELD_CLONES static void block_sums_field(const double half_m[3], const doub
     const double a = half_m[0], b = half_m[1], c = half_m[2];
 #pragma omp simd
     for (int l = 0; l < CPD_FIELD_LANES; l++)
-        point_sums(px[l], py[l], pz[l], a, b, c, 0, sums + l);
+        point_sums(px[l], py[l], pz[l], a, b, c, 0, -1, sums + l);
 }
 
 CPD_FIELD_CLONES static void block_sums_grad(const double half_m[3], const double *px, const double *py,
@@ -355,8 +372,66 @@ CPD_FIELD_CLONES static void block_sums_grad(const double half_m[3], const doubl
     const double a = half_m[0], b = half_m[1], c = half_m[2];
 #pragma omp simd
     for (int l = 0; l < CPD_FIELD_LANES; l++)
-        point_sums(px[l], py[l], pz[l], a, b, c, 1, sums + l);
+        point_sums(px[l], py[l], pz[l], a, b, c, 1, -1, sums + l);
 }
+
+/* forward: the quadrature far away, and column a of B, G from the sums */
+static void block_far_fix(const double half_m[3], const double *px, const double *py, const double *pz,
+                          int grad, double *sums);
+/* B and G of lane l for J along axis a only (j = J[a] the one nonzero component): column
+ * a of the matrix of the file comment and its derivatives, o[q * LANES] = B_0..2, then
+ * dB_i/dx_j at 3 + 3i + j.  The same products as sums_to_field and sums_to_grad with the
+ * zero terms of J dropped, so the values are equal (x + 0 = x), a zero result possibly
+ * with the other sign.  Straight-line so that the lane loop vectorizes. */
+static inline __attribute__((always_inline)) void sums_to_axis(const double *sums, int l, const int a,
+                                                               double j, double *o)
+{
+    const int L = CPD_FIELD_LANES;
+    const double k = 1.0 / (4.0 * M_PI);
+#define S_(q) sums[(q)*L + l]
+#define O_(i, v) o[(i)*L] = k * ((v)*j)
+    const double q = S_(SUM_Q);
+    if (a == 0) {
+        const double lzx = S_(SUM_LZX), lzy = S_(SUM_LZY), lyx = S_(SUM_LYX), lyz = S_(SUM_LYZ);
+        O_(0, S_(SUM_AX)), O_(1, S_(SUM_LZ)), O_(2, S_(SUM_LY));
+        O_(3, -(lzy + lyz)), O_(4, lzx), O_(5, lyx);
+        O_(6, lzx), O_(7, lzy), O_(8, q);
+        O_(9, lyx), O_(10, q), O_(11, lyz);
+    } else if (a == 1) {
+        const double lzx = S_(SUM_LZX), lzy = S_(SUM_LZY), lxy = S_(SUM_LXY), lxz = S_(SUM_LXZ);
+        O_(0, S_(SUM_LZ)), O_(1, S_(SUM_AY)), O_(2, S_(SUM_LX));
+        O_(3, lzx), O_(4, lzy), O_(5, q);
+        O_(6, lzy), O_(7, -(lzx + lxz)), O_(8, lxy);
+        O_(9, q), O_(10, lxy), O_(11, lxz);
+    } else {
+        const double lyx = S_(SUM_LYX), lyz = S_(SUM_LYZ), lxy = S_(SUM_LXY), lxz = S_(SUM_LXZ);
+        O_(0, S_(SUM_LY)), O_(1, S_(SUM_LX)), O_(2, S_(SUM_AZ));
+        O_(3, lyx), O_(4, q), O_(5, lyz);
+        O_(6, q), O_(7, lxy), O_(8, lxz);
+        O_(9, lyz), O_(10, lxz), O_(11, -(lyx + lxy));
+    }
+#undef O_
+#undef S_
+}
+
+/* the same for J along one axis a of the magnet frame: only the sums that axis reads,
+ * the far lanes replaced, then B and G of every lane (out[0..2] = B, out[3 + 3i + j] =
+ * dB_i/dx_j, lanes innermost) in a vector loop too */
+#define CPD_BLOCK_AXIS(NAME, AXIS)                                                                   \
+    CPD_FIELD_CLONES static void NAME(const double half_m[3], const double J[3], const double *px,   \
+                                      const double *py, const double *pz, double *sums, double *out) \
+    {                                                                                                \
+        const double a = half_m[0], b = half_m[1], c = half_m[2];                                    \
+        _Pragma("omp simd") for (int l = 0; l < CPD_FIELD_LANES; l++)                                \
+            point_sums(px[l], py[l], pz[l], a, b, c, 1, AXIS, sums + l);                             \
+        block_far_fix(half_m, px, py, pz, 1, sums);                                                  \
+        _Pragma("omp simd") for (int l = 0; l < CPD_FIELD_LANES; l++)                                \
+            sums_to_axis(sums, l, AXIS, J[AXIS], out + l);                                           \
+    }
+CPD_BLOCK_AXIS(block_axis_x, 0)
+CPD_BLOCK_AXIS(block_axis_y, 1)
+CPD_BLOCK_AXIS(block_axis_z, 2)
+#undef CPD_BLOCK_AXIS
 #pragma GCC diagnostic pop
 
 /* ---------- far away: Gauss quadrature of the dipole kernel ----------
@@ -526,6 +601,14 @@ void cpd_magnet_init(cpd_magnet *mag, const double center_m[3], double tilt_rad,
     mag->tilt_rad = tilt_rad;
     mag->cos_tilt = cos(tilt_rad);
     mag->sin_tilt = sin(tilt_rad);
+    /* the specialized batched path: J along one magnet axis (every scenario's
+     * magnet.direction), and no rotation when the tilt is zero */
+    int nonzero = 0, axis = 0;
+    for (int i = 0; i < 3; i++)
+        if (J_T[i] != 0.0)
+            nonzero++, axis = i;
+    mag->fast_axis = nonzero == 1 ? axis + 1 : 0;
+    mag->untilted = mag->cos_tilt == 1.0 && mag->sin_tilt == 0.0;
 }
 
 /* global point -> magnet frame: Rz(-tilt) (p - centre) */
@@ -579,7 +662,8 @@ void cpd_magnet_field_grad(const cpd_magnet *mag, const double p_m[3], double B_
     cpd_magnet_field_grad_n(mag, 1, p_m, B_T, G_T_m);
 }
 
-void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+/* the batched path of today's generic code: all 13 sums, full J, rotations */
+static void field_grad_n_generic(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
 {
     double px[CPD_FIELD_LANES], py[CPD_FIELD_LANES], pz[CPD_FIELD_LANES];
     double sums[SUM_COUNT * CPD_FIELD_LANES];
@@ -603,6 +687,88 @@ void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, do
             grad_to_global(mag, g, G_T_m + 9 * (i0 + l));
         }
     }
+}
+
+/* J along one axis: a third of the arctan sums, two thirds of the logs and five of the
+ * seven gradient sums; without tilt the frame change is the translation alone (a
+ * rotation by cos = 1, sin = 0 changes no nonzero value).  Equal to the generic path
+ * value for value (tests/core/test_magnet_field.c checks it). */
+static inline __attribute__((always_inline)) void
+field_grad_n_axis(const cpd_magnet *mag, const int a, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    double px[CPD_FIELD_LANES], py[CPD_FIELD_LANES], pz[CPD_FIELD_LANES];
+    double sums[SUM_COUNT * CPD_FIELD_LANES];
+    const double cx = mag->center_m[0], cy = mag->center_m[1], cz = mag->center_m[2];
+    for (int i0 = 0; i0 < n; i0 += CPD_FIELD_LANES) {
+        const int m = n - i0 < CPD_FIELD_LANES ? n - i0 : CPD_FIELD_LANES;
+        for (int l = 0; l < CPD_FIELD_LANES; l++) {
+            const double *p = p_m + 3 * (i0 + (l < m ? l : m - 1));
+            if (mag->untilted) {
+                px[l] = p[0] - cx;
+                py[l] = p[1] - cy;
+                pz[l] = p[2] - cz;
+            } else {
+                double q[3];
+                to_local(mag, p, q);
+                px[l] = q[0];
+                py[l] = q[1];
+                pz[l] = q[2];
+            }
+        }
+        double out[12 * CPD_FIELD_LANES];
+        if (a == 0)
+            block_axis_x(mag->half_m, mag->J_T, px, py, pz, sums, out);
+        else if (a == 1)
+            block_axis_y(mag->half_m, mag->J_T, px, py, pz, sums, out);
+        else
+            block_axis_z(mag->half_m, mag->J_T, px, py, pz, sums, out);
+        for (int l = 0; l < m; l++) {
+            double *B = B_T + 3 * (i0 + l), *G = G_T_m + 9 * (i0 + l);
+            const double *o = out + l;
+            const int L = CPD_FIELD_LANES;
+            if (mag->untilted) {
+                B[0] = o[0], B[1] = o[L], B[2] = o[2 * L];
+                G[0] = o[3 * L], G[1] = o[4 * L], G[2] = o[5 * L];
+                G[3] = o[6 * L], G[4] = o[7 * L], G[5] = o[8 * L];
+                G[6] = o[9 * L], G[7] = o[10 * L], G[8] = o[11 * L];
+            } else {
+                double b[3], g[9];
+                for (int i = 0; i < 3; i++)
+                    b[i] = o[i * L];
+                for (int i = 0; i < 9; i++)
+                    g[i] = o[(3 + i) * L];
+                vec_to_global(mag, b, B);
+                grad_to_global(mag, g, G);
+            }
+        }
+    }
+}
+
+static void field_grad_n_x(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    field_grad_n_axis(mag, 0, n, p_m, B_T, G_T_m);
+}
+
+static void field_grad_n_y(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    field_grad_n_axis(mag, 1, n, p_m, B_T, G_T_m);
+}
+
+static void field_grad_n_z(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    field_grad_n_axis(mag, 2, n, p_m, B_T, G_T_m);
+}
+
+void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m)
+{
+    if (mag->fast_axis == 1)
+        field_grad_n_x(mag, n, p_m, B_T, G_T_m);
+    else if (mag->fast_axis == 2)
+        field_grad_n_y(mag, n, p_m, B_T, G_T_m);
+    else if (mag->fast_axis == 3)
+        field_grad_n_z(mag, n, p_m, B_T, G_T_m);
+    else
+        field_grad_n_generic(mag, n, p_m, B_T, G_T_m);
 }
 
 int cpd_magnet_contains(const cpd_magnet *mag, const double p_m[3])

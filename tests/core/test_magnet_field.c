@@ -775,6 +775,52 @@ static void test_batched(void)
     CHECK(sentinel == 12.5, "n = 0 wrote output");
 }
 
+/* ---------- 9b. the single-axis path = the generic path, value for value ---------- */
+
+static void test_axis_path(void)
+{
+    const double h[3] = { 0.025, 0.02, 0.0125 }, c[3] = { 0.08, -0.15, 0.0 };
+    const double tilts[2] = { 0.0, 0.37 };
+    enum { N = 61 };
+    double p[3 * N], B1[3 * N], G1[9 * N], B2[3 * N], G2[9 * N];
+    unsigned long long s = 777;
+    for (int n = 0; n < N; n++) {
+        double q[3];
+        random_outside(&s, h, 1e-4, 0.3, 0.5, q); /* some beyond 8 half diagonals: quadrature */
+        if (n % 7 == 0)
+            q[2] = 0.0; /* the mid plane, where sums vanish */
+        if (n % 11 == 0)
+            q[0] = 0.0;
+        for (int i = 0; i < 3; i++)
+            p[3 * n + i] = q[i] + c[i];
+    }
+    p[3 * 3] = c[0] + 3.0, p[3 * 3 + 1] = c[1], p[3 * 3 + 2] = c[2]; /* far for sure */
+    int set = 1, equal = 1;
+    for (int a = 0; a < 3; a++)
+        for (int sg = -1; sg <= 1; sg += 2)
+            for (int t = 0; t < 2; t++) {
+                double J[3] = { 0, 0, 0 };
+                J[a] = 1.2 * sg;
+                cpd_magnet fast, slow;
+                cpd_magnet_init(&fast, c, tilts[t], h, J);
+                slow = fast;
+                slow.fast_axis = 0;
+                set = set && fast.fast_axis == a + 1 && fast.untilted == (t == 0);
+                cpd_magnet_field_grad_n(&fast, N, p, B1, G1);
+                cpd_magnet_field_grad_n(&slow, N, p, B2, G2);
+                for (int i = 0; i < 3 * N; i++) /* == : a zero may carry the other sign */
+                    equal = equal && B1[i] == B2[i];
+                for (int i = 0; i < 9 * N; i++)
+                    equal = equal && G1[i] == G2[i];
+            }
+    CHECK(set, "cpd_magnet_init did not select the single-axis path");
+    CHECK(equal, "the single-axis path differs from the generic path");
+    const double J3[3] = { 0.3, 1.0, 0.0 };
+    cpd_magnet mix;
+    cpd_magnet_init(&mix, c, 0.0, h, J3);
+    CHECK(mix.fast_axis == 0, "J with two components took the single-axis path");
+}
+
 /* ---------- 10. contains / distance ---------- */
 
 static void test_contains_distance(void)
@@ -817,6 +863,7 @@ int main(void)
     test_singular_lines();
     test_mean_value();
     test_batched();
+    test_axis_path();
     test_contains_distance();
     return check_exit("test_magnet_field");
 }
