@@ -8,23 +8,17 @@
 
 #include "curiepend/step.h"
 #include "curiepend/scenario_ini.h"
+#include "preflight.h"
 #include "run.h"
 
-cpd_status cpd_frame_writer_open(const cpd_scenario *sc, cpd_frame_writer *fw)
+cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw)
 {
+    const cpd_scenario *sc = &m->sc;
     memset(fw, 0, sizeof *fw);
     if (!cpdr_available())
         return cpd_error(CPD_ERR_RUNTIME, "frames need OSMesa: this curiepend was built without it (install "
                                           "libosmesa6-dev and rebuild)");
-    const cpdr_options o = {
-        .width_px = sc->width_px,
-        .height_px = sc->height_px,
-        .msaa_samples = 4,
-        .layout = (int)sc->layout,
-        .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
-    };
+    const cpdr_options o = cpd_preflight_render_options(m);
     cpd_status st = cpdr_create(&o, &fw->renderer);
     if (st.code)
         return st;

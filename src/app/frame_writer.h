@@ -17,8 +17,9 @@ typedef struct cpd_frame_writer {
     long written;
 } cpd_frame_writer;
 
-/* Renderer and queue for the output keys of sc (size, layout, cut-away, PNG level). */
-cpd_status cpd_frame_writer_open(const cpd_scenario *sc, cpd_frame_writer *fw);
+/* Renderer and queue for the output keys of m (size, layout, cut-away, PNG level), as
+ * the run opens them. */
+cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw);
 /* Draw scn and queue it for path. */
 cpd_status cpd_frame_writer_draw(cpd_frame_writer *fw, const cpd_scene *scn, const char *path);
 /* Wait for the queued frames (first error) and free everything. */

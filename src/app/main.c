@@ -34,9 +34,9 @@ static const struct {
     const char *name;
     int (*fn)(int argc, char **argv);
 } commands[] = {
-    { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
-    { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpd_cmd_diff },    { "resume", cpd_cmd_resume },
+    { "run", cpd_cmd_run },     { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
+    { "sweep", cpd_cmd_sweep }, { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
+    { "diff", cpd_cmd_diff },   { "resume", cpd_cmd_resume },
 };
 
 int main(int argc, char **argv)

@@ -15,6 +15,7 @@
 #include "curiepend/run_folder.h"
 #include "curiepend/scenario_ini.h"
 #include "frame_writer.h"
+#include "preflight.h"
 #include "run.h"
 
 static void resume_usage(void)
@@ -150,7 +151,7 @@ static cpd_status rebuild(resume_job *j, long K)
         st = cpdio_archive_create(j->tmp, &j->m, stext, CPD_PROGRAM, r.frames, &j->rs.archive);
     free(stext);
     if (!st.code && r.frames)
-        st = cpd_frame_writer_open(&j->m.sc, &r.fw);
+        st = cpd_frame_writer_open(&j->m, &r.fw);
     r.out = j->rs.archive;
     r.trace = text;
     r.ends = j->ends;
@@ -190,6 +191,12 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         st = cpd_scenario_validate(&sc);
     if (!st.code)
         st = cpd_model_create(&sc, &j->m);
+    if (!st.code) {
+        const cpd_preflight_opts pre = { .frames = cpdio_archive_frames(j->in),
+                                         .out_dir = j->dir,
+                                         .cmd = "resume" };
+        st = cpd_preflight(&j->m, &pre);
+    }
     if (!st.code)
         st = cpd_state_create(&j->m, &j->s);
     if (!st.code && cpdio_archive_count(j->in) == 0) { /* killed before its first snapshot */
@@ -200,7 +207,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
             fprintf(stderr, "curiepend resume: %s/run.h5 has no snapshot yet: running from t = 0\n", j->dir);
         cpdio_run_folder_close(j->rs.folder); /* a new run from t = 0 opens the folder itself */
         j->rs.folder = NULL;
-        return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, !frames, NULL);
+        return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, frames, NULL);
     }
     long K = 0;
     if (!st.code)
@@ -223,7 +230,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
     if (!j->quiet)
         fprintf(stderr, "curiepend resume: continuing %s from snapshot %ld (t = %.6g s, step %ld)\n", j->dir,
                 K, j->s.t_s, j->s.step);
-    return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, !j->frames, &j->rs);
+    return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, j->frames, &j->rs);
 }
 
 int cpd_cmd_resume(int argc, char **argv)

@@ -16,6 +16,7 @@
 #include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/version.h"
+#include "preflight.h"
 #include "progress.h"
 #include "run.h"
 
@@ -121,15 +122,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
 static cpd_status open_renderer(run_ctx *c)
 {
     const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = {
-        .width_px = sc->width_px,
-        .height_px = sc->height_px,
-        .msaa_samples = 4,
-        .layout = (int)sc->layout,
-        .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
-    };
+    const cpdr_options o = cpd_preflight_render_options(c->m);
     cpd_status st = cpdr_create(&o, &c->renderer);
     if (st.code)
         return st;
@@ -159,13 +152,15 @@ static cpd_status draw_frame(run_ctx *c)
     return cpd_ok();
 }
 
-/* a frame is due when the simulated time has reached k / fps (within half a step) */
+/* frame k shows t = k / fps: due at the first step within half a step of it, never
+ * past the end (fps <= 1 / dt is checked by the scenario, so never twice in a step) */
 static int frame_due(const run_ctx *c)
 {
     if (!c->frames && !c->archive)
         return 0;
     const double t_next = (double)c->frame_k / c->m->sc.fps;
-    return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
+    const double t_last = (double)c->m->nsteps * c->m->dt_s + 1e-9 * c->m->dt_s;
+    return t_next <= t_last && c->s->t_s + 0.5 * c->m->dt_s >= t_next;
 }
 
 /* at every frame time: the frame and the archive's snapshot (with the trace rows so far) */
@@ -187,7 +182,7 @@ static cpd_status loop(run_ctx *c, int quiet)
     cpd_progress prog;
     cpd_progress_start(&prog, c->m->nsteps, quiet);
     cpd_status st = c->resumed ? cpd_ok() : cpdio_trace_row(&c->trace, c->m, c->s);
-    while (!st.code && !c->resumed && frame_due(c))
+    if (!st.code && !c->resumed && frame_due(c))
         st = frame_time(c);
     while (!st.code && c->s->step < c->m->nsteps && !interrupted) {
         st = cpd_step(c->m, c->s);
@@ -196,7 +191,7 @@ static cpd_status loop(run_ctx *c, int quiet)
         cpdio_fault_point("step");
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
-        while (!st.code && frame_due(c))
+        if (!st.code && frame_due(c))
             st = frame_time(c);
         cpd_progress_update(&prog, c->s->step, c->s->t_s);
     }
@@ -204,16 +199,14 @@ static cpd_status loop(run_ctx *c, int quiet)
     return st;
 }
 
-static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames, cpd_run_resume *resume)
+/* the renderer first (GL context, font: no file yet), then the run folder */
+static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_resume *resume)
 {
     c->out_dir = out_dir;
-    c->frames = !no_frames;
-    if (c->frames && !cpdr_available()) {
-        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
-                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
-        c->frames = 0;
-    }
-    cpd_status st = cpd_ok();
+    c->frames = frames;
+    cpd_status st = c->frames ? open_renderer(c) : cpd_ok();
+    if (st.code)
+        return st;
     if (resume)
         c->folder = resume->folder, resume->folder = NULL;
     else
@@ -225,8 +218,6 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames, cpd_run_
         char frames_dir[4096];
         snprintf(frames_dir, sizeof frames_dir, "%s/frames", c->out_dir);
         st = cpdio_prepare_dir(frames_dir);
-        if (!st.code)
-            st = open_renderer(c);
         if (st.code)
             return st;
     }
@@ -305,19 +296,31 @@ int cpd_cmd_run(int argc, char **argv)
     st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("run", st);
+    int frames = !no_frames;
+    if (frames && !cpdr_available()) {
+        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
+                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
+        frames = 0;
+    }
+    const cpd_preflight_opts pre = { .frames = frames, .out_dir = out_dir, .cmd = "run" };
+    st = cpd_preflight(&m, &pre);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("run", st);
+    }
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {
         cpd_model_destroy(&m);
         return cpd_cli_fail("run", st);
     }
-    const int rc = cpd_run_execute(&m, &s, out_dir, quiet, no_frames, NULL);
+    const int rc = cpd_run_execute(&m, &s, out_dir, quiet, frames, NULL);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
     return rc;
 }
 
-int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int no_frames,
+int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int frames,
                     cpd_run_resume *resume)
 {
     cpd_status st;
@@ -326,7 +329,7 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     c.m = m;
     c.s = s;
     const double t0 = cpd_wall_s();
-    st = setup(&c, out_dir, no_frames, resume);
+    st = setup(&c, out_dir, frames, resume);
     if (st.code) {
         if (c.queue)
             cpdio_png_queue_finish(c.queue);

@@ -20,9 +20,10 @@ typedef struct cpd_run_resume {
     size_t trace_len;
 } cpd_run_resume;
 
-/* Simulate from s to the model's end into out_dir; resume = NULL for a new run.
+/* Simulate from s to the model's end into out_dir (frames: draw them, checked by
+ * cpd_preflight); resume = NULL for a new run.
  * Returns the exit status (messages printed). */
-int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int no_frames,
+int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int frames,
                     cpd_run_resume *resume);
 
 /* The effective scenario as the archive stores it: the [sections] and [derived] of
