@@ -5,6 +5,7 @@ project(curiepend VERSION 0.1.0 LANGUAGES C)
 option(CPD_BUILD_TESTS "build the test suite" ON)
 option(CPD_WITH_OSMESA "build the OSMesa/EGL renderer when OSMesa is found" ON)
 option(CPD_WERROR "treat warnings as errors" OFF)
+option(CPD_WITH_MPI "curiepend map over MPI ranks (Debian libopenmpi-dev)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)

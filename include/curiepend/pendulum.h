@@ -24,6 +24,17 @@ double cpd_pendulum_accel(const cpd_pendulum *p, double theta_rad, double omega_
 void cpd_pendulum_step(const cpd_pendulum *p, double tau_z_Nm, double dt_s, double *theta_rad,
                        double *omega_rad_s);
 
+/* The same step, and the energy it moved (docs/map.md "Energy"): W_J = work of the held
+ * torque, tau_z (theta_{n+1} - theta_n), exact for the held torque; D_J = energy
+ * dissipated by damping, c * integral of omega^2 by RK4's own quadrature of its stages.
+ * theta and omega come out bit-identical to cpd_pendulum_step. Over a step,
+ * E_{n+1} - E_n - (W - D) is the RK4 local error, O(dt^5). */
+void cpd_pendulum_step_energy(const cpd_pendulum *p, double tau_z_Nm, double dt_s, double *theta_rad,
+                              double *omega_rad_s, double *W_J, double *D_J);
+
+/* Mechanical energy: I omega^2 / 2 + m g L (1 - cos theta). */
+double cpd_pendulum_energy(const cpd_pendulum *p, double theta_rad, double omega_rad_s);
+
 /* Linearized small-swing solution of the free damped pendulum (tau = 0), for tests:
  * angular frequency of the decaying oscillation and the decay rate of the amplitude. */
 double cpd_pendulum_damped_omega(const cpd_pendulum *p);

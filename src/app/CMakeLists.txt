@@ -9,7 +9,19 @@ add_executable(curiepend
   bench.c
   progress.c
   config_cmd.c
+  map_cmd.c
+  map_store.c
+  map_exec.c
+  map_plot.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(curiepend PRIVATE curiepend_render curiepend_io curiepend_core)
+# MPI (docs/map.md "Parallel"): off by default; the program builds without it
+if(CPD_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_sources(curiepend PRIVATE map_mpi.c)
+  target_link_libraries(curiepend PRIVATE MPI::MPI_C)
+else()
+  target_sources(curiepend PRIVATE map_mpi_none.c)
+endif()

@@ -8,5 +8,6 @@ int cpd_cmd_field(int argc, char **argv);
 int cpd_cmd_sweep(int argc, char **argv);
 int cpd_cmd_bench(int argc, char **argv);
 int cpd_cmd_plot(int argc, char **argv);
+int cpd_cmd_map(int argc, char **argv);
 
 #endif

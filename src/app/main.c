@@ -28,6 +28,8 @@ static void usage(FILE *f)
                "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
                "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
                "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
+               "  map      design-space maps: full runs over a grid of keys, classified (sustained,\n"
+               "           captured, released, irregular), in parallel (--jobs, MPI, --shard)\n"
                "  diff     compare two PNG images pixel by pixel\n"
                "\n"
                "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
@@ -39,7 +41,7 @@ static const struct {
 } commands[] = {
     { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpdio_diff_main },
+    { "diff", cpdio_diff_main }, { "map", cpd_cmd_map },
 };
 
 int main(int argc, char **argv)

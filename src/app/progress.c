@@ -17,6 +17,13 @@ void cpd_progress_start(cpd_progress *p, long total_steps, int quiet)
     p->total = total_steps > 0 ? total_steps : 1;
     p->t0_wall_s = cpd_wall_s();
     p->last_wall_s = 0.0;
+    p->unit = NULL;
+}
+
+void cpd_progress_start_count(cpd_progress *p, long total, int quiet, const char *unit)
+{
+    cpd_progress_start(p, total, quiet);
+    p->unit = unit;
 }
 
 static void draw(const cpd_progress *p, long step, double t_sim_s, double now)
@@ -30,8 +37,12 @@ static void draw(const cpd_progress *p, long step, double t_sim_s, double now)
     for (int i = 0; i < width; i++)
         bar[i] = i < filled ? '#' : '-';
     bar[width] = '\0';
-    fprintf(stderr, "\r[%s] %3.0f%%  step %ld/%ld  t = %.2f s  ETA %.0f s ", bar, 100.0 * frac, step,
-            p->total, t_sim_s, eta);
+    if (p->unit)
+        fprintf(stderr, "\r[%s] %3.0f%%  %s %ld/%ld  ETA %.0f s ", bar, 100.0 * frac, p->unit, step, p->total,
+                eta);
+    else
+        fprintf(stderr, "\r[%s] %3.0f%%  step %ld/%ld  t = %.2f s  ETA %.0f s ", bar, 100.0 * frac, step,
+                p->total, t_sim_s, eta);
     fflush(stderr);
 }
 

@@ -14,6 +14,10 @@ add_library(curiepend_core STATIC
   scene.c
   scene_fill.c
   sweep.c
+  classify.c
+  ledger.c
+  map_grid.c
+  map_point.c
   workers.c
 )
 target_include_directories(curiepend_core
