@@ -59,8 +59,9 @@ static void map_usage(void)
            "\n"
            "Resumable: a rerun with the same arguments computes only the missing points.\n"
            "Under mpirun (a build with -DCPD_WITH_MPI=ON) the ranks share the points; rank 0\n"
-           "writes. Every mode gives the same map.csv bytes. Method: docs/map.md.\n",
-           CPD_MAP_MAX_AXES);
+           "writes. Every mode gives the same map.csv bytes. Method: docs/map.md.\n"
+           "This curiepend was built %s MPI.\n",
+           CPD_MAP_MAX_AXES, map_mpi_built() ? "with" : "without");
 }
 
 typedef struct map_args {
@@ -196,6 +197,8 @@ static cpd_status build_grid(const map_args *a, const cpd_cli *cli, cpd_map_sett
         if ((st = cpd_scenario_set(base, set, "--settle")).code || (st = cpd_scenario_validate(base)).code)
             return st;
     }
+    if (a->plot && (st = map_plot_check(g)).code)
+        return st;
     return check_points(g, base, a);
 }
 
@@ -506,8 +509,8 @@ static int run_merge(const map_args *a)
     cpd_status st = find_shards(a->merge, &s);
     if (!st.code)
         st = grid_from_ini(s.ini, a->merge, &g);
-    if (!st.code && a->plot && g.naxes > 2)
-        st = cpd_error(CPD_ERR_INPUT, "--plot: %d varied keys (a figure shows one or two)", g.naxes);
+    if (!st.code && a->plot)
+        st = map_plot_check(&g);
     if (!st.code && !(src = malloc(sizeof(char *) * (size_t)g.npoints)))
         st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
     if (!st.code)

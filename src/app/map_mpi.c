@@ -148,3 +148,8 @@ cpd_status map_mpi_run(const map_job *j, int rank, int size, map_tally *t)
         return map_exec_serial(j, t);
     return rank == 0 ? run_master(j, size, t) : worker(j);
 }
+
+int map_mpi_built(void)
+{
+    return 1;
+}

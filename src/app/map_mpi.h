@@ -19,4 +19,7 @@ cpd_status map_mpi_run(const map_job *j, int rank, int size, map_tally *t);
 
 void map_mpi_finalize(int size);
 
+/* 1 when this program was built with MPI. */
+int map_mpi_built(void);
+
 #endif

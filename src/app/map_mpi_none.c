@@ -24,3 +24,8 @@ void map_mpi_finalize(int size)
 {
     (void)size;
 }
+
+int map_mpi_built(void)
+{
+    return 0;
+}

@@ -6,6 +6,10 @@
 
 #include "map_store.h"
 
+/* A figure is possible: one or two keys, each with increasing numbers (checked before
+ * the map starts). */
+cpd_status map_plot_check(const cpd_map_grid *g);
+
 cpd_status map_plot_write(const char *path, const cpd_map_grid *g, const map_figures *fig);
 
 #endif

@@ -15,7 +15,7 @@ cpd_status cpd_ledger_step(const cpd_model *m, cpd_state *s, cpd_ledger *l)
 {
     double th = s->theta_rad, om = s->omega_rad_s;
     cpd_status st = cpd_step(m, s);
-    if (st.code || m->sc.locked)
+    if (st.code || m->locked)
         return st; /* a locked bob does no work and dissipates nothing */
     /* the step held diag.tau_mag_Nm over its mechanical update (docs/model.md §5; for
      * time.scheme = heun the averaged torque, held over the repeated step) */

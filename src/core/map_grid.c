@@ -6,12 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* shortest %g text that reads back as exactly v */
+/* shortest %g text that reads back as exactly v ("50", not "5e+01", between 1e-4 and 1e15) */
 static void shortest(double v, char *buf, size_t n)
 {
+    const int plain = v == 0.0 || (fabs(v) >= 1e-4 && fabs(v) < 1e15);
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, n, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
+        if (strtod(buf, NULL) == v && !(plain && strchr(buf, 'e')))
             return;
     }
 }
@@ -70,8 +71,11 @@ static cpd_status parse_range(cpd_map_axis *a, char *spec)
         /* each value from its index, never by accumulation; the last of N is exactly `to` */
         const double v = c2 ? from + (double)i * step
                             : (i == n - 1 ? to : from + (to - from) * (double)i / (double)(n - 1));
-        a->number[i] = v;
-        shortest(v, a->value[i], CPD_MAP_VALUE_LEN);
+        /* rounded to 12 significant digits: 0:1:0.1 gives 0.3, not 0.30000000000000004 */
+        char tmp[40];
+        snprintf(tmp, sizeof tmp, "%.12g", v);
+        a->number[i] = strtod(tmp, NULL);
+        shortest(a->number[i], a->value[i], CPD_MAP_VALUE_LEN);
     }
     return st;
 }
@@ -183,7 +187,7 @@ cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base
         snprintf(assign, sizeof assign, "%s=%s", g->axis[i].key, g->axis[i].value[idx[i]]);
         cpd_status st = cpd_scenario_set(sc, assign, "--vary");
         if (st.code)
-            return st;
+            return cpd_error(st.code, "map point %ld: %s", p, st.msg);
     }
     cpd_status st = cpd_scenario_validate(sc);
     if (st.code)

@@ -370,6 +370,37 @@ static void cov_dashed(covbuf *cb, double ax, double ay, double bx, double by, d
     }
 }
 
+/* a marker of radius r centred at (cx, cy); hw = the outline's half width */
+static void cov_marker(covbuf *cb, int kind, double cx, double cy, double r, double hw)
+{
+    if (kind == CPDIO_MARK_CROSS) {
+        const double d = r * 0.8;
+        cov_segment(cb, cx - d, cy - d, cx + d, cy + d, hw);
+        cov_segment(cb, cx - d, cy + d, cx + d, cy - d, hw);
+        return;
+    }
+    const int i0 = (int)floor(cx - r - 2.0), i1 = (int)ceil(cx + r + 2.0);
+    const int j0 = (int)floor(cy - r - 2.0), j1 = (int)ceil(cy + r + 2.0);
+    for (int j = j0 < cb->y0 ? cb->y0 : j0; j < j1 && j < cb->y0 + cb->h; j++)
+        for (int i = i0 < cb->x0 ? cb->x0 : i0; i < i1 && i < cb->x0 + cb->w; i++) {
+            const double dx = i + 0.5 - cx, dy = j + 0.5 - cy;
+            const double dc = hypot(dx, dy), ds = fmax(fabs(dx), fabs(dy));
+            double cov = 0.0;
+            if (kind == CPDIO_MARK_DISC)
+                cov = r + 0.5 - dc;
+            else if (kind == CPDIO_MARK_RING)
+                cov = hw + 0.5 - fabs(dc - r);
+            else if (kind == CPDIO_MARK_SQUARE)
+                cov = 0.85 * r + 0.5 - ds;
+            else if (kind == CPDIO_MARK_BOX)
+                cov = hw + 0.5 - fabs(ds - 0.85 * r);
+            cov = cov > 1.0 ? 1.0 : cov;
+            float *p = &cb->v[(size_t)(j - cb->y0) * (size_t)cb->w + (size_t)(i - cb->x0)];
+            if (cov > 0.0 && (float)cov > *p)
+                *p = (float)cov;
+        }
+}
+
 /* ---- validation and ranges ---- */
 
 static cpd_status check_figure(const cpdio_plot_figure *f)
@@ -522,7 +553,22 @@ typedef struct fig_ctx {
     axis xa;
     axis ya[CPDIO_PLOT_MAX_PANELS];
     cpdio_plot_layout L;
+    const cpdio_plot_extras *ex; /* NULL = no markers */
 } fig_ctx;
+
+/* the marks of series s in panel p, or NULL */
+static const cpdio_plot_marks *marks_of(const fig_ctx *g, int p, int s)
+{
+    for (int k = 0; g->ex && k < g->ex->nmarks; k++)
+        if (g->ex->marks[k].panel == p && g->ex->marks[k].series == s)
+            return &g->ex->marks[k];
+    return NULL;
+}
+
+static const char *marker_label(const fig_ctx *g, int kind)
+{
+    return g->ex ? g->ex->marker_labels[kind] : NULL;
+}
 
 static int pixel_of(double v, int lo, int hi) /* the pixel holding continuous coordinate v, clamped */
 {
@@ -628,12 +674,18 @@ static void draw_series(fig_ctx *g, int p)
     const cpdio_plot_panel *pn = &g->f->panels[p];
     for (int s = 0; s < pn->nseries; s++) {
         const cpdio_plot_series *se = &pn->series[s];
-        if (se->n == 1)
+        const cpdio_plot_marks *mk = marks_of(g, p, s);
+        if (se->n == 1 && !mk)
             cov_segment(&g->cb, map_x(A, se->x[0]), map_y(A, se->y[0]), map_x(A, se->x[0]),
                         map_y(A, se->y[0]), 2.0 * g->z.line_hw);
-        for (long i = 1; i < se->n; i++)
+        for (long i = 1; i < se->n && !(mk && mk->markers_only); i++)
             cov_segment(&g->cb, map_x(A, se->x[i - 1]), map_y(A, se->y[i - 1]), map_x(A, se->x[i]),
                         map_y(A, se->y[i]), g->z.line_hw);
+        cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
+        for (long i = 0; mk && mk->marker && i < se->n; i++)
+            if (mk->marker[i] > CPDIO_MARK_NONE && mk->marker[i] < CPDIO_MARK_COUNT)
+                cov_marker(&g->cb, mk->marker[i], map_x(A, se->x[i]), map_y(A, se->y[i]), 5.0 * g->z.line_hw,
+                           g->z.line_hw);
         cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
     }
 }
@@ -684,6 +736,15 @@ static cpd_status draw_legend(fig_ctx *g, int p)
         wmax = w > wmax ? w : wmax;
         nl++;
     }
+    for (int k = 1; p == 0 && k < CPDIO_MARK_COUNT; k++) {
+        if (!marker_label(g, k))
+            continue;
+        int w;
+        if ((st = text_width(&g->t, marker_label(g, k), z->legend, &w)).code)
+            return st;
+        wmax = w > wmax ? w : wmax;
+        nl++;
+    }
     if (!nl)
         return st;
     const int sample = (int)lround(2.0 * z->legend), row = (int)lround(1.45 * z->legend);
@@ -712,6 +773,16 @@ static cpd_status draw_legend(fig_ctx *g, int p)
         cov_segment(&g->cb, bx + z->pad, yc, bx + z->pad + sample, yc, z->line_hw * 1.25);
         cov_composite(&g->cb, &g->c, palette[(s + pn->color_offset) % 8]);
         st = draw_text(&g->c, &g->t, pn->series[s].label, z->legend, bx + z->pad + sample + z->pad / 2, yc,
+                       AL_START, AL_CENTER, 0, col_text);
+        k++;
+    }
+    for (int mk = 1; !st.code && p == 0 && mk < CPDIO_MARK_COUNT; mk++) {
+        if (!marker_label(g, mk))
+            continue;
+        const int yc = by + z->pad / 2 + k * row + row / 2;
+        cov_marker(&g->cb, mk, bx + z->pad + sample / 2.0, yc, 5.0 * z->line_hw, z->line_hw);
+        cov_composite(&g->cb, &g->c, col_text);
+        st = draw_text(&g->c, &g->t, marker_label(g, mk), z->legend, bx + z->pad + sample + z->pad / 2, yc,
                        AL_START, AL_CENTER, 0, col_text);
         k++;
     }
@@ -790,6 +861,12 @@ static cpd_status draw_labels(fig_ctx *g)
 
 cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_plot_layout *out_layout)
 {
+    return cpdio_plot_draw_ex(fig, NULL, rgba, out_layout);
+}
+
+cpd_status cpdio_plot_draw_ex(const cpdio_plot_figure *fig, const cpdio_plot_extras *ex, uint8_t *rgba,
+                              cpdio_plot_layout *out_layout)
+{
     cpd_status st = check_figure(fig);
     if (st.code)
         return st;
@@ -797,6 +874,7 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
     if (!g)
         return cpd_error(CPD_ERR_RUNTIME, "plot: out of memory");
     g->f = fig;
+    g->ex = ex;
     g->c = (canvas){ rgba, fig->width_px, fig->height_px };
     g->z = figure_sizes(fig);
     memset(rgba, 255, (size_t)fig->width_px * (size_t)fig->height_px * 4);
@@ -839,17 +917,337 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
 
 cpd_status cpdio_plot_write_png(const char *path, const cpdio_plot_figure *fig)
 {
+    return cpdio_plot_write_png_ex(path, fig, NULL);
+}
+
+cpd_status cpdio_plot_write_png_ex(const char *path, const cpdio_plot_figure *fig,
+                                   const cpdio_plot_extras *ex)
+{
     cpd_status st = check_figure(fig);
     if (st.code)
         return st;
     uint8_t *rgba = malloc((size_t)fig->width_px * (size_t)fig->height_px * 4);
     if (!rgba)
         return cpd_error(CPD_ERR_RUNTIME, "plot: out of memory (%dx%d)", fig->width_px, fig->height_px);
-    st = cpdio_plot_draw(fig, rgba, NULL);
+    st = cpdio_plot_draw_ex(fig, ex, rgba, NULL);
     /* line art compresses well with every filter and the best zlib level */
     const cpdio_png_opts o = { 9, 2 };
     if (!st.code)
         st = cpdio_png_write(path, rgba, fig->width_px, fig->height_px, &o);
+    free(rgba);
+    return st;
+}
+
+/* ---- heat maps ---- */
+
+/* viridis (van der Walt & Smith, matplotlib), 9 anchors, linear between them */
+static rgb8 viridis(double u)
+{
+    static const rgb8 a[9] = { { 68, 1, 84 },    { 71, 44, 122 },  { 59, 81, 139 },
+                               { 44, 113, 142 }, { 33, 144, 141 }, { 39, 173, 129 },
+                               { 92, 200, 99 },  { 170, 220, 50 }, { 253, 231, 37 } };
+    u = u < 0.0 ? 0.0 : u > 1.0 ? 1.0 : u;
+    const double f = u * 8.0;
+    const int k = f >= 8.0 ? 7 : (int)f;
+    const double w = f - k;
+    return (rgb8){ (uint8_t)lround(a[k].r + w * (a[k + 1].r - a[k].r)),
+                   (uint8_t)lround(a[k].g + w * (a[k + 1].g - a[k].g)),
+                   (uint8_t)lround(a[k].b + w * (a[k + 1].b - a[k].b)) };
+}
+
+static cpd_status check_centres(const double *c, int n, const char *what)
+{
+    if (n < 1 || n > 1000 || !c)
+        return cpd_error(CPD_ERR_INPUT, "heat map: %d %s values (allowed 1..1000)", n, what);
+    for (int i = 0; i < n; i++)
+        if (!isfinite(c[i]) || (i > 0 && !(c[i] > c[i - 1])))
+            return cpd_error(CPD_ERR_INPUT, "heat map: %s value %d (%g) is not finite or not increasing",
+                             what, i + 1, c[i]);
+    return cpd_ok();
+}
+
+static cpd_status check_heatmap(const cpdio_plot_heatmap *h)
+{
+    if (!h || h->width_px < 200 || h->width_px > 8000 || h->height_px < 200 || h->height_px > 8000)
+        return cpd_error(CPD_ERR_INPUT, "heat map: size %dx%d px (allowed 200..8000 each)",
+                         h ? h->width_px : 0, h ? h->height_px : 0);
+    cpd_status st = check_centres(h->x, h->nx, "x");
+    if (!st.code)
+        st = check_centres(h->y, h->ny, "y");
+    if (!st.code && !h->value)
+        st = cpd_error(CPD_ERR_INPUT, "heat map: no values");
+    for (long k = 0; !st.code && k < (long)h->nx * h->ny; k++)
+        if (isinf(h->value[k]))
+            st = cpd_error(CPD_ERR_INPUT, "heat map: cell %ld is infinite", k);
+    return st;
+}
+
+/* cell edges halfway between centres, the outer ones half a spacing out */
+static void cell_edges(const double *c, int n, double *e)
+{
+    if (n == 1) {
+        const double d = c[0] != 0.0 ? 0.1 * fabs(c[0]) : 0.5;
+        e[0] = c[0] - d, e[1] = c[0] + d;
+        return;
+    }
+    for (int i = 1; i < n; i++)
+        e[i] = 0.5 * (c[i - 1] + c[i]);
+    e[0] = c[0] - (e[1] - c[0]);
+    e[n] = c[n - 1] + (c[n - 1] - e[n - 1]);
+}
+
+static void value_range(const cpdio_plot_heatmap *h, double *lo, double *hi)
+{
+    *lo = INFINITY, *hi = -INFINITY;
+    for (long k = 0; k < (long)h->nx * h->ny; k++)
+        if (isfinite(h->value[k]))
+            *lo = fmin(*lo, h->value[k]), *hi = fmax(*hi, h->value[k]);
+    if (!(*hi >= *lo))
+        *lo = 0.0, *hi = 1.0;
+    if (*hi == *lo) {
+        const double d = *lo != 0.0 ? 0.1 * fabs(*lo) : 1.0;
+        *lo -= d, *hi += d;
+    }
+}
+
+typedef struct heat_ctx {
+    fig_ctx g; /* the line chart's context, one panel: frame, ticks and labels are shared */
+    cpdio_plot_figure fake;
+    cpdio_plot_panel panel;
+    const cpdio_plot_heatmap *h;
+    double *xe, *ye;
+    axis va; /* the colour bar's axis */
+    int bar_x0, bar_x1, legend_y;
+} heat_ctx;
+
+static cpd_status widest_tick(heat_ctx *c, const axis *a, int *w)
+{
+    char buf[96];
+    *w = 0;
+    for (int k = 0; k < a->n; k++) {
+        int tw;
+        format_tick(a->t[k], a->step, buf, sizeof buf);
+        cpd_status st = text_width(&c->g.t, buf, c->g.z.tick, &tw);
+        if (st.code)
+            return st;
+        *w = tw > *w ? tw : *w;
+    }
+    return cpd_ok();
+}
+
+static cpd_status heat_layout(heat_ctx *c)
+{
+    const cpdio_plot_heatmap *h = c->h;
+    const sizes *z = &c->g.z;
+    cell_edges(h->x, h->nx, c->xe);
+    cell_edges(h->y, h->ny, c->ye);
+    make_axis(&c->g.xa, c->xe[0], c->xe[h->nx], h->width_px >= 900 ? 8 : 5);
+    make_axis(&c->g.ya[0], c->ye[0], c->ye[h->ny], h->height_px >= 700 ? 7 : 5);
+    double vlo, vhi;
+    value_range(h, &vlo, &vhi);
+    make_axis(&c->va, vlo, vhi, 6);
+    int yw, vw;
+    cpd_status st = widest_tick(c, &c->g.ya[0], &yw);
+    if (!st.code)
+        st = widest_tick(c, &c->va, &vw);
+    if (st.code)
+        return st;
+    const int label_line = (int)lround(1.2 * z->label), bar_w = (int)lround(2.2 * z->pad);
+    const int left = z->pad + label_line + z->pad + yw + z->pad / 2 + z->tick_len + 1;
+    const int right = 2 * z->pad + bar_w + z->tick_len + z->pad / 2 + vw + z->pad + label_line + z->pad / 2;
+    int has_legend = 0;
+    for (int k = 1; k < CPDIO_MARK_COUNT; k++)
+        has_legend |= h->marker_labels[k] != NULL;
+    const int title_h = h->title ? z->pad + (int)lround(1.35 * z->title) : z->pad;
+    c->legend_y = title_h + (int)lround(0.9 * z->legend);
+    const int top = title_h + (has_legend ? (int)lround(1.9 * z->legend) : z->pad);
+    const int bottom = z->tick_len + z->pad / 2 + (int)lround(1.1 * z->tick) + z->pad / 2 +
+                       (h->x_label ? label_line : 0) + z->pad;
+    cpdio_plot_area *A = &c->g.L.panel[0];
+    A->x0 = left, A->x1 = h->width_px - right, A->y0 = top, A->y1 = h->height_px - bottom;
+    if (A->x1 - A->x0 < 60 || A->y1 - A->y0 < 60)
+        return cpd_error(CPD_ERR_INPUT, "heat map: %dx%d px is too small", h->width_px, h->height_px);
+    A->x_min = c->xe[0], A->x_max = c->xe[h->nx], A->y_min = c->ye[0], A->y_max = c->ye[h->ny];
+    c->g.L.npanels = 1;
+    c->bar_x0 = A->x1 + 2 * z->pad, c->bar_x1 = c->bar_x0 + bar_w;
+    return cpd_ok();
+}
+
+static void heat_cells(heat_ctx *c)
+{
+    const cpdio_plot_heatmap *h = c->h;
+    const cpdio_plot_area *A = &c->g.L.panel[0];
+    for (int j = 0; j < h->ny; j++)
+        for (int i = 0; i < h->nx; i++) {
+            const double v = h->value[(size_t)j * (size_t)h->nx + (size_t)i];
+            const rgb8 col =
+                isnan(v) ? (rgb8){ 0xD0, 0xD0, 0xD0 } : viridis((v - c->va.lo) / (c->va.hi - c->va.lo));
+            const int x0 = (int)lround(map_x(A, c->xe[i])), x1 = (int)lround(map_x(A, c->xe[i + 1]));
+            const int y0 = (int)lround(map_y(A, c->ye[j + 1])), y1 = (int)lround(map_y(A, c->ye[j]));
+            fill_rect(&c->g.c, x0, y0, x1, y1, col);
+        }
+}
+
+/* a marker: a white halo, then the black shape */
+static void heat_marker(heat_ctx *c, int kind, double x, double y, double r)
+{
+    const double hw = fmax(0.8, 0.16 * r);
+    cov_marker(&c->g.cb, kind, x, y, r + 1.5 * hw, 2.5 * hw);
+    if (kind == CPDIO_MARK_DISC || kind == CPDIO_MARK_SQUARE)
+        cov_marker(&c->g.cb, kind, x, y, r + 1.5 * hw, hw);
+    cov_composite(&c->g.cb, &c->g.c, (rgb8){ 255, 255, 255 });
+    cov_marker(&c->g.cb, kind, x, y, r, hw);
+    cov_composite(&c->g.cb, &c->g.c, (rgb8){ 0, 0, 0 });
+}
+
+static void heat_markers(heat_ctx *c)
+{
+    const cpdio_plot_heatmap *h = c->h;
+    const cpdio_plot_area *A = &c->g.L.panel[0];
+    if (!h->marker)
+        return;
+    const double cw = (A->x1 - A->x0) / (double)h->nx, ch = (A->y1 - A->y0) / (double)h->ny;
+    const double r = fmin(7.0 * c->g.z.line_hw, 0.28 * fmin(cw, ch));
+    for (int j = 0; j < h->ny; j++)
+        for (int i = 0; i < h->nx; i++) {
+            const int kind = h->marker[(size_t)j * (size_t)h->nx + (size_t)i];
+            if (kind > CPDIO_MARK_NONE && kind < CPDIO_MARK_COUNT)
+                heat_marker(c, kind, map_x(A, h->x[i]), map_y(A, h->y[j]), r);
+        }
+}
+
+static cpd_status heat_bar(heat_ctx *c)
+{
+    const cpdio_plot_area *A = &c->g.L.panel[0];
+    const sizes *z = &c->g.z;
+    for (int y = A->y0; y < A->y1; y++)
+        fill_rect(&c->g.c, c->bar_x0, y, c->bar_x1, y + 1,
+                  viridis((A->y1 - 0.5 - y) / (double)(A->y1 - A->y0)));
+    fill_rect(&c->g.c, c->bar_x0 - 1, A->y0 - 1, c->bar_x1 + 1, A->y0, col_frame);
+    fill_rect(&c->g.c, c->bar_x0 - 1, A->y1, c->bar_x1 + 1, A->y1 + 1, col_frame);
+    fill_rect(&c->g.c, c->bar_x0 - 1, A->y0, c->bar_x0, A->y1, col_frame);
+    fill_rect(&c->g.c, c->bar_x1, A->y0, c->bar_x1 + 1, A->y1, col_frame);
+    cpd_status st = cpd_ok();
+    char buf[96];
+    int vw = 0;
+    for (int k = 0; !st.code && k < c->va.n; k++) {
+        const double u = (c->va.t[k] - c->va.lo) / (c->va.hi - c->va.lo);
+        const int j = pixel_of(A->y1 - u * (A->y1 - A->y0), A->y0, A->y1);
+        fill_rect(&c->g.c, c->bar_x1 + 1, j, c->bar_x1 + 1 + z->tick_len, j + 1, col_frame);
+        format_tick(c->va.t[k], c->va.step, buf, sizeof buf);
+        int w;
+        if ((st = text_width(&c->g.t, buf, z->tick, &w)).code)
+            return st;
+        vw = w > vw ? w : vw;
+        st = draw_text(&c->g.c, &c->g.t, buf, z->tick, c->bar_x1 + 1 + z->tick_len + z->pad / 2, j, AL_START,
+                       AL_CENTER, 0, col_text);
+    }
+    if (!st.code && c->h->value_label)
+        st = draw_text(&c->g.c, &c->g.t, c->h->value_label, z->label,
+                       c->bar_x1 + 1 + z->tick_len + z->pad / 2 + vw + z->pad, (A->y0 + A->y1) / 2, AL_CENTER,
+                       AL_START, 1, col_text);
+    return st;
+}
+
+/* the marker shapes in one row under the title */
+static cpd_status heat_legend(heat_ctx *c)
+{
+    const sizes *z = &c->g.z;
+    const cpdio_plot_area *A = &c->g.L.panel[0];
+    int total = 0, w[CPDIO_MARK_COUNT] = { 0 };
+    const int sym = (int)lround(1.4 * z->legend), gap = (int)lround(1.5 * z->legend);
+    cpd_status st = cpd_ok();
+    for (int k = 1; !st.code && k < CPDIO_MARK_COUNT; k++)
+        if (c->h->marker_labels[k]) {
+            st = text_width(&c->g.t, c->h->marker_labels[k], z->legend, &w[k]);
+            total += (total ? gap : 0) + sym + w[k];
+        }
+    int x = (A->x0 + A->x1) / 2 - total / 2;
+    for (int k = 1; !st.code && k < CPDIO_MARK_COUNT; k++) {
+        if (!c->h->marker_labels[k])
+            continue;
+        heat_marker(c, k, x + 0.35 * sym, c->legend_y, 0.32 * z->legend);
+        st = draw_text(&c->g.c, &c->g.t, c->h->marker_labels[k], z->legend, x + sym, c->legend_y, AL_START,
+                       AL_CENTER, 0, col_text);
+        x += sym + w[k] + gap;
+    }
+    return st;
+}
+
+static cpd_status heat_draw(heat_ctx *c)
+{
+    cpd_status st = heat_layout(c);
+    if (st.code)
+        return st;
+    c->g.cb = (covbuf){ calloc((size_t)c->h->width_px * (size_t)c->h->height_px, sizeof(float)), 0, 0,
+                        c->h->width_px, c->h->height_px };
+    if (!c->g.cb.v)
+        return cpd_error(CPD_ERR_RUNTIME, "heat map: out of memory");
+    heat_cells(c);
+    const cpdio_plot_area *A = &c->g.L.panel[0];
+    covbuf full = c->g.cb;
+    c->g.cb = (covbuf){ full.v, A->x0, A->y0, A->x1 - A->x0, A->y1 - A->y0 };
+    heat_markers(c);
+    c->g.cb = full;
+    draw_frame_and_ticks(&c->g, 0);
+    st = draw_tick_labels(&c->g, 0);
+    if (!st.code)
+        st = heat_bar(c);
+    if (!st.code)
+        st = heat_legend(c);
+    if (!st.code)
+        st = draw_labels(&c->g);
+    return st;
+}
+
+cpd_status cpdio_plot_heatmap_draw(const cpdio_plot_heatmap *h, uint8_t *rgba, cpdio_plot_area *area)
+{
+    cpd_status st = check_heatmap(h);
+    if (st.code)
+        return st;
+    heat_ctx *c = calloc(1, sizeof *c);
+    double *edges = malloc(sizeof(double) * (size_t)(h->nx + h->ny + 2));
+    if (!c || !edges) {
+        free(c);
+        free(edges);
+        return cpd_error(CPD_ERR_RUNTIME, "heat map: out of memory");
+    }
+    c->h = h, c->xe = edges, c->ye = edges + h->nx + 1;
+    c->panel = (cpdio_plot_panel){ .y_label = h->y_label };
+    c->fake = (cpdio_plot_figure){ .width_px = h->width_px,
+                                   .height_px = h->height_px,
+                                   .title = h->title,
+                                   .x_label = h->x_label,
+                                   .panels = &c->panel,
+                                   .npanels = 1 };
+    c->g.f = &c->fake;
+    c->g.c = (canvas){ rgba, h->width_px, h->height_px };
+    c->g.z = figure_sizes(&c->fake);
+    memset(rgba, 255, (size_t)h->width_px * (size_t)h->height_px * 4);
+    st = text_open(&c->g.t, h->font_path ? h->font_path : CPDIO_PLOT_FONT_DEFAULT);
+    if (!st.code)
+        st = heat_draw(c);
+    if (!st.code && area)
+        *area = c->g.L.panel[0];
+    free(c->g.cb.v);
+    text_close(&c->g.t);
+    free(edges);
+    free(c);
+    return st;
+}
+
+cpd_status cpdio_plot_heatmap_write_png(const char *path, const cpdio_plot_heatmap *h)
+{
+    cpd_status st = check_heatmap(h);
+    if (st.code)
+        return st;
+    uint8_t *rgba = malloc((size_t)h->width_px * (size_t)h->height_px * 4);
+    if (!rgba)
+        return cpd_error(CPD_ERR_RUNTIME, "heat map: out of memory (%dx%d)", h->width_px, h->height_px);
+    st = cpdio_plot_heatmap_draw(h, rgba, NULL);
+    const cpdio_png_opts o = { 9, 2 };
+    if (!st.code)
+        st = cpdio_png_write(path, rgba, h->width_px, h->height_px, &o);
     free(rgba);
     return st;
 }

@@ -18,6 +18,17 @@
 #define CPDIO_PLOT_MAX_REFS 4
 #define CPDIO_PLOT_FONT_DEFAULT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
 
+/* point markers (maps: one shape per outcome) */
+enum {
+    CPDIO_MARK_NONE = 0,
+    CPDIO_MARK_DISC,   /* filled circle */
+    CPDIO_MARK_SQUARE, /* filled square */
+    CPDIO_MARK_RING,   /* open circle */
+    CPDIO_MARK_CROSS,  /* x */
+    CPDIO_MARK_BOX,    /* open square */
+    CPDIO_MARK_COUNT
+};
+
 typedef struct cpdio_plot_series {
     const double *x, *y; /* n points each, all finite */
     long n;
@@ -52,6 +63,21 @@ typedef struct cpdio_plot_figure {
     const char *font_path; /* NULL = CPDIO_PLOT_FONT_DEFAULT */
 } cpdio_plot_figure;
 
+/* Markers on a figure's points (maps), kept apart from the figure so line charts stay
+ * as they are: per series, one CPDIO_MARK_* per point in the series colour, optionally
+ * without the line; legend entries for the shapes in the top panel's legend. */
+typedef struct cpdio_plot_marks {
+    int panel, series;
+    const unsigned char *marker; /* the series' n points */
+    int markers_only;            /* 1: no line between the points */
+} cpdio_plot_marks;
+
+typedef struct cpdio_plot_extras {
+    const cpdio_plot_marks *marks;
+    int nmarks;
+    const char *marker_labels[CPDIO_MARK_COUNT]; /* NULL = no legend entry for that shape */
+} cpdio_plot_extras;
+
 /* Where each panel's plot area landed: pixel edges (x0,y0 inclusive top-left, x1,y1
  * exclusive) and the data range mapped onto them. x maps to x0 + (x - x_min) / (x_max -
  * x_min) * (x1 - x0) in continuous pixel coordinates (pixel i covers [i, i+1)), y to
@@ -73,6 +99,33 @@ cpd_status cpdio_plot_draw(const cpdio_plot_figure *fig, uint8_t *rgba, cpdio_pl
 
 /* Draw and write a PNG atomically (cpdio_png_write). */
 cpd_status cpdio_plot_write_png(const char *path, const cpdio_plot_figure *fig);
+
+/* The same with markers (ex may be NULL). */
+cpd_status cpdio_plot_draw_ex(const cpdio_plot_figure *fig, const cpdio_plot_extras *ex, uint8_t *rgba,
+                              cpdio_plot_layout *layout);
+cpd_status cpdio_plot_write_png_ex(const char *path, const cpdio_plot_figure *fig,
+                                   const cpdio_plot_extras *ex);
+
+/* A heat map: cells over an nx x ny grid of (x, y) centres, coloured by value on a
+ * perceptual blue-green-yellow scale (viridis) with a colour bar, an optional marker
+ * per cell (black on a white halo) and a legend row of the marker shapes under the
+ * title. Cell edges lie halfway between centres (the outer ones half a spacing out). */
+typedef struct cpdio_plot_heatmap {
+    int width_px, height_px; /* 200..8000 each */
+    const char *title;       /* NULL = none */
+    const char *x_label, *y_label, *value_label;
+    int nx, ny;                  /* 1..1000 each */
+    const double *x, *y;         /* centres, strictly increasing, finite */
+    const double *value;         /* nx * ny, cell (i, j) at j * nx + i; NAN = no value (grey) */
+    const unsigned char *marker; /* nx * ny CPDIO_MARK_*, or NULL */
+    const char *marker_labels[CPDIO_MARK_COUNT];
+    const char *font_path; /* NULL = CPDIO_PLOT_FONT_DEFAULT */
+} cpdio_plot_heatmap;
+
+/* Draw into rgba (width_px * height_px * 4); where the cells landed (may be NULL).
+ * Errors as cpdio_plot_draw's. */
+cpd_status cpdio_plot_heatmap_draw(const cpdio_plot_heatmap *h, uint8_t *rgba, cpdio_plot_area *area);
+cpd_status cpdio_plot_heatmap_write_png(const char *path, const cpdio_plot_heatmap *h);
 
 /* Series colour i (Okabe-Ito order: blue, vermillion, bluish green, reddish purple,
  * orange, sky blue, black, yellow), cycling. */
