@@ -8,6 +8,7 @@
 #define CURIEPEND_LEDGER_H
 
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -1,7 +1,7 @@
 /* Mechanical energy bookkeeping around cpd_step (ledger.h, docs/map.md "Energy"). */
 #include "curiepend/ledger.h"
 
-#include "curiepend/coupled.h"
+#include "curiepend/step.h"
 
 void cpd_ledger_start(const cpd_model *m, const cpd_state *s, cpd_ledger *l)
 {

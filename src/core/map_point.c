@@ -7,6 +7,7 @@
 
 #include "curiepend/ledger.h"
 #include "curiepend/model.h"
+#include "curiepend/state.h"
 
 #define KELVIN 273.15
 #define NWIN 8 /* sampled series */

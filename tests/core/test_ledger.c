@@ -8,7 +8,7 @@
 #include <stdlib.h>
 
 #include "check.h"
-#include "curiepend/coupled.h"
+#include "curiepend/state.h"
 #include "curiepend/ledger.h"
 
 #define DEG (M_PI / 180.0)
