@@ -13,6 +13,7 @@ add_executable(curiepend
   map_store.c
   map_exec.c
   map_plot.c
+  diff_cmd.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

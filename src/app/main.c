@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "commands.h"
-#include "curiepend/png_out.h"
 #include "curiepend/version.h"
 
 static void usage(FILE *f)
@@ -38,7 +37,7 @@ static const struct {
 } commands[] = {
     { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpdio_diff_main }, { "map", cpd_cmd_map },
+    { "diff", cpd_cmd_diff },    { "map", cpd_cmd_map },
 };
 
 int main(int argc, char **argv)
