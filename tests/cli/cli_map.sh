@@ -84,7 +84,7 @@ else
 fi
 
 # 6. resume after kill -9: only the missing points are computed
-slow="--set mesh.nr=5 --set mesh.ngamma=7 --set mesh.nphi=12 --set time.t_end_s=8"
+slow="--set mesh.nr=5 --set mesh.ngamma=7 --set mesh.nphi=12 --set time.t_end_s=5"
 sgrid="--vary heater.power_W=30,50 --vary magnet.gap_m=0.01,0.015,0.02"
 "$exe" map $slow $sgrid --out "$tmp/res" --quiet 2>/dev/null &
 pid=$!
@@ -105,6 +105,24 @@ rc=$?
 "$exe" map $slow $sgrid --out "$tmp/res_ref" --jobs 2 --quiet 2>/dev/null
 cmp -s "$tmp/res/map.csv" "$tmp/res_ref/map.csv" && ok "resumed map.csv = an uninterrupted one (--jobs 2)" ||
     fail "resumed map.csv differs"
+
+# Ctrl-C (SIGINT) of a --jobs 2 map: the workers stop, exit 130, the rerun completes it
+"$exe" map $slow $sgrid --out "$tmp/int" --jobs 2 --quiet 2>"$tmp/int.txt" &
+pid=$!
+for _ in $(seq 1 600); do
+    [ "$(ls "$tmp/int/points" 2>/dev/null | grep -c '\.row$')" -ge 1 ] && break
+    sleep 0.05
+done
+kill -INT $pid
+wait $pid
+rc=$?
+have=$(ls "$tmp/int/points" | grep -c '\.row$')
+[ "$rc" = 130 ] && grep -q "interrupted" "$tmp/int.txt" && [ ! -e "$tmp/int/map.csv" ] &&
+    ok "SIGINT of --jobs 2: exit 130 with $have points stored" || fail "SIGINT: exit $rc, $(cat "$tmp/int.txt")"
+"$exe" map $slow $sgrid --out "$tmp/int" --jobs 2 2>"$tmp/err.txt"
+[ "$?" = 0 ] && [ "$(computed "$tmp/err.txt")" = $((6 - have)) ] && cmp -s "$tmp/int/map.csv" "$tmp/res_ref/map.csv" &&
+    ok "rerun after SIGINT computed the $((6 - have)) missing, map.csv = uninterrupted" ||
+    fail "rerun after SIGINT: $(cat "$tmp/err.txt")"
 
 # 7. another map in the same folder is refused, nothing changes
 "$exe" map $coarse --vary heater.power_W=0,10 --out "$tmp/serial" 2>"$tmp/err.txt"
