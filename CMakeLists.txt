@@ -7,6 +7,7 @@ configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/curiep
 option(CPD_BUILD_TESTS "build the test suite" ON)
 option(CPD_WITH_OSMESA "build the OSMesa/EGL renderer when OSMesa is found" ON)
 option(CPD_WERROR "treat warnings as errors" OFF)
+option(CPD_WITH_MPI "curiepend map over MPI ranks (Debian libopenmpi-dev)" OFF)
 set(CPD_SANITIZE "" CACHE STRING "sanitizers for the whole build, e.g. address,undefined (README: Sanitizers)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -24,6 +24,8 @@ static void usage(FILE *f)
                "  sweep    force-temperature | torque-angle sweeps (the paper's Fig. 2 and Fig. 3)\n"
                "  bench    time the coupled step (thermal, field+magnetization, force) on three meshes\n"
                "  plot     draw columns of a run's trace.csv against time as a PNG (the paper's Fig. 4)\n"
+               "  map      design-space maps: full runs over a grid of keys, classified (sustained,\n"
+               "           captured, released, irregular), in parallel (--jobs, MPI, --shard)\n"
                "  diff     compare two PNG images pixel by pixel\n"
                "  resume   continue an interrupted run (or extend a finished one) from DIR/run.h5\n"
                "\n"
@@ -34,9 +36,10 @@ static const struct {
     const char *name;
     int (*fn)(int argc, char **argv);
 } commands[] = {
-    { "run", cpd_cmd_run },     { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
-    { "sweep", cpd_cmd_sweep }, { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpd_cmd_diff },   { "resume", cpd_cmd_resume },
+    { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
+    { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
+    { "diff", cpd_cmd_diff },    { "map", cpd_cmd_map },
+    { "resume", cpd_cmd_resume }, /* archive: run.h5 */
 };
 
 int main(int argc, char **argv)

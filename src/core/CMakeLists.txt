@@ -17,6 +17,10 @@ add_library(curiepend_core STATIC
   snapshot.c
   grid_cells.c
   sweep.c
+  classify.c
+  ledger.c
+  map_grid.c
+  map_point.c
   workers.c
 )
 target_include_directories(curiepend_core
