@@ -36,6 +36,9 @@ find_package(Threads REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+# FFTW (Debian: libfftw3-dev): the thermal preconditioner's azimuthal transform
+find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 # FreeType: text of the figures (curiepend_io, src/plot.c) and of the renderer's overlays

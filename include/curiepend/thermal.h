@@ -40,7 +40,15 @@ typedef struct cpd_thermal_params {
     double emissivity;   /* for the reference radiation term */
     double cg_rtol;      /* relative residual of the CG solve, > 0 (solver.cg_rtol) */
     int cg_max_iter;     /* >= 1; the model uses CPD_THERMAL_CG_MAX_ITER */
+    int transform;       /* azimuthal transform of the preconditioner: CPD_THERMAL_TRANSFORM_* */
 } cpd_thermal_params;
+
+/* The azimuthal transform: AUTO (0) takes the folded dense DFT up to
+ * CPD_THERMAL_DENSE_MAX_NPHI (the default mesh's path, its bits unchanged) and FFTW
+ * above, whose time is O(nphi log nphi) and memory O(nphi) per ring instead of the
+ * dense table's 16 (nphi/2)^2 bytes; the two agree to rounding. */
+enum { CPD_THERMAL_TRANSFORM_AUTO = 0, CPD_THERMAL_TRANSFORM_DENSE = 1, CPD_THERMAL_TRANSFORM_FFT = 2 };
+#define CPD_THERMAL_DENSE_MAX_NPHI 64
 
 typedef struct cpd_thermal_bc {
     const double *h_W_m2K; /* convection coefficient per surface node (nsurf) */

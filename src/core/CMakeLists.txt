@@ -21,9 +21,9 @@ target_include_directories(curiepend_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(curiepend_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR} ${FFTW3_INCLUDE_DIR})
 target_link_libraries(curiepend_core
-  PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY}
+  PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${FFTW3_LIBRARY}
   PUBLIC ${M_LIBRARY} Threads::Threads)
 # the field kernel may use vector math (libmvec) without errno
 set_source_files_properties(magnet_field.c magnetization.c PROPERTIES

@@ -38,7 +38,9 @@
 #include "curiepend/thermal.h"
 
 #include <cholmod.h>
+#include <fftw3.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -74,6 +76,10 @@ struct cpd_thermal {
     int *ringbase;          /* node of ring rho at k = 0 (nrr) */
     v2d *W;                 /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
     v2d *fold;              /* transform scratch (3 npair) */
+    int use_fft;            /* 1: FFTW real transforms over all rings at once, no W table */
+    double *ring_buf;       /* ring values, ring after ring (nrr nphi), and their half-complex */
+    double *ring_hc;        /* transforms (nrr nphi) */
+    fftw_plan fwd, inv;     /* r2hc and hc2r of the nrr rings */
     int n0;                 /* mode 0: unknowns nrr + nsingle */
     int *pinv0, *Lp0, *Li0; /* position of unknown u in the factor's order (n0), pattern */
     double *Lx0, *Linv0, *y0;
@@ -86,6 +92,47 @@ struct cpd_thermal {
     double *Ts;                        /* linearization point */
 };
 
+/* FFTW's planner is not thread-safe (its execution is): plans are made and destroyed
+ * under this lock, so solvers may be created on several threads at once */
+static pthread_mutex_t fft_planner_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void fft_release(cpd_thermal *th)
+{
+    pthread_mutex_lock(&fft_planner_lock);
+    if (th->fwd)
+        fftw_destroy_plan(th->fwd);
+    if (th->inv)
+        fftw_destroy_plan(th->inv);
+    pthread_mutex_unlock(&fft_planner_lock);
+    fftw_free(th->ring_buf);
+    fftw_free(th->ring_hc);
+    th->fwd = th->inv = NULL;
+    th->ring_buf = th->ring_hc = NULL;
+}
+
+/* one r2hc and one hc2r plan over the nrr rings, contiguous in ring_buf / ring_hc.
+ * FFTW_ESTIMATE: no measurement, so the plan (and the bits) depend only on the sizes
+ * and the machine, not on the timing of the moment */
+static int fft_setup(cpd_thermal *th)
+{
+    const int N = th->nphi, howmany = th->nrr;
+    const size_t len = (size_t)N * (size_t)howmany;
+    th->ring_buf = fftw_malloc(sizeof(double) * (len ? len : 1));
+    th->ring_hc = fftw_malloc(sizeof(double) * (len ? len : 1));
+    if (!th->ring_buf || !th->ring_hc)
+        return -1;
+    if (!howmany)
+        return 0;
+    const fftw_r2r_kind kf = FFTW_R2HC, ki = FFTW_HC2R;
+    pthread_mutex_lock(&fft_planner_lock);
+    th->fwd = fftw_plan_many_r2r(1, &N, howmany, th->ring_buf, NULL, 1, N, th->ring_hc, NULL, 1, N, &kf,
+                                 FFTW_ESTIMATE);
+    th->inv = fftw_plan_many_r2r(1, &N, howmany, th->ring_hc, NULL, 1, N, th->ring_buf, NULL, 1, N, &ki,
+                                 FFTW_ESTIMATE);
+    pthread_mutex_unlock(&fft_planner_lock);
+    return th->fwd && th->inv ? 0 : -1;
+}
+
 static void thermal_free(cpd_thermal *th)
 {
     if (!th)
@@ -94,6 +141,7 @@ static void thermal_free(cpd_thermal *th)
     free(th->pinvb), free(th->Lpb), free(th->Lib), free(th->Lxb), free(th->Linvb), free(th->yb);
     free(th->C), free(th->Cdt), free(th->area), free(th->rp), free(th->ci), free(th->w), free(th->dS);
     free(th->single), free(th->ringbase), free(th->W), free(th->fold);
+    fft_release(th);
     free(th->rhs), free(th->d), free(th->r), free(th->z), free(th->pv), free(th->wv), free(th->kTs),
         free(th->Ts);
     free(th);
@@ -138,12 +186,67 @@ static int ring_node(const cpd_thermal *th, int rho)
 }
 
 /* assemble mode m of A_ref (upper triangle) and factor it: simplicial, packed LL' */
+/* the ring part of every mode m >= 1, from one pass over the edges: the additions to the
+ * diagonal in edge order (lam w for azimuthal edges, w otherwise) and the off-diagonal
+ * entries, so that assembling a mode costs O(rings + entries), not O(edges), and adds
+ * the same numbers in the same order as the pass over the edges for that mode */
+typedef struct mode_asm {
+    int nev, noff;
+    int *ev_rho, *off_a, *off_b;
+    double *ev_w, *off_w;
+    unsigned char *ev_az;
+} mode_asm;
+
+static void mode_asm_free(mode_asm *a)
+{
+    free(a->ev_rho), free(a->off_a), free(a->off_b), free(a->ev_w), free(a->off_w), free(a->ev_az);
+}
+
+static int classify(const cpd_thermal *th, int node, int *rho, int *k);
+
+static int mode_asm_build(const cpd_thermal *th, const cpd_grid *g, mode_asm *a)
+{
+    const size_t ne = (size_t)g->nedge + 1;
+    memset(a, 0, sizeof *a);
+    a->ev_rho = malloc(sizeof(int) * 2 * ne), a->ev_w = malloc(sizeof(double) * 2 * ne);
+    a->ev_az = malloc(2 * ne);
+    a->off_a = malloc(sizeof(int) * ne), a->off_b = malloc(sizeof(int) * ne),
+    a->off_w = malloc(sizeof(double) * ne);
+    if (!a->ev_rho || !a->ev_w || !a->ev_az || !a->off_a || !a->off_b || !a->off_w)
+        return -1;
+    for (int e = 0; e < g->nedge; e++) {
+        int ra = 0, ka = 0, rb = 0, kb = 0;
+        int sa = classify(th, g->edge_a[e], &ra, &ka), sb = classify(th, g->edge_b[e], &rb, &kb);
+        double w = th->p.k_W_mK * g->edge_g_m[e];
+#define EVENT(R, W, AZ) (a->ev_rho[a->nev] = (R), a->ev_w[a->nev] = (W), a->ev_az[a->nev++] = (AZ))
+        if (sa < 0 && sb < 0 && ra == rb) {
+            if ((ka == 0 && kb == 1) || (ka == 1 && kb == 0))
+                EVENT(ra, w, 1);
+        } else if (sa < 0 && sb < 0) {
+            if (ka == 0) {
+                EVENT(ra, w, 0);
+                EVENT(rb, w, 0);
+                a->off_a[a->noff] = ra < rb ? ra : rb;
+                a->off_b[a->noff] = ra < rb ? rb : ra;
+                a->off_w[a->noff++] = -w;
+            }
+        } else if (!(sa >= 0 && sb >= 0)) {
+            int rho = sa >= 0 ? rb : ra, k = sa >= 0 ? kb : ka;
+            if (k == 0)
+                EVENT(rho, w, 0);
+        }
+#undef EVENT
+    }
+    return 0;
+}
+
 static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const double *dref, int m,
-                              cholmod_common *cc, cholmod_factor **out)
+                              const mode_asm *as, cholmod_common *cc, cholmod_factor **out)
 {
     const int nm = th->nrr + (m == 0 ? th->nsingle : 0), N = th->nphi;
     const double lam = 2.0 * (1.0 - cos(2.0 * M_PI * m / N)), sqN = sqrt((double)N);
-    cholmod_triplet *t = cholmod_allocate_triplet(nm, nm, nm + g->nedge, 1, CHOLMOD_REAL, cc);
+    const size_t cap = (size_t)nm + (m > 0 && as ? (size_t)as->noff : (size_t)g->nedge);
+    cholmod_triplet *t = cholmod_allocate_triplet(nm, nm, cap, 1, CHOLMOD_REAL, cc);
     double *diag = calloc((size_t)nm, sizeof(double));
     if (!t || !diag) {
         cholmod_free_triplet(&t, cc);
@@ -164,7 +267,16 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
     if (m == 0)
         for (int s = 0; s < th->nsingle; s++)
             diag[th->nrr + s] = dref[th->single[s]];
-    for (int e = 0; e < g->nedge; e++) {
+    if (m > 0 && as) {
+        for (int v = 0; v < as->nev; v++)
+            diag[as->ev_rho[v]] += as->ev_az[v] ? lam * as->ev_w[v] : as->ev_w[v];
+        for (int v = 0; v < as->noff; v++) {
+            ti[nz] = as->off_a[v];
+            tj[nz] = as->off_b[v];
+            tx[nz++] = as->off_w[v];
+        }
+    }
+    for (int e = 0; e < g->nedge && !(m > 0 && as); e++) {
         int ra = 0, ka = 0, rb = 0, kb = 0;
         int sa = classify(th, g->edge_a[e], &ra, &ka), sb = classify(th, g->edge_b[e], &rb, &kb);
         double w = th->p.k_W_mK * g->edge_g_m[e];
@@ -244,10 +356,19 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     const int H = th->npair;
     th->single = malloc(sizeof(int) * (size_t)th->nsingle);
     th->ringbase = malloc(sizeof(int) * (size_t)(th->nrr ? th->nrr : 1));
-    th->W = malloc(sizeof(v2d) * (H ? (size_t)H * (size_t)H : 1));
-    th->fold = malloc(sizeof(v2d) * 3 * (size_t)(H ? H : 1));
+    th->use_fft = th->p.transform == CPD_THERMAL_TRANSFORM_FFT ||
+                  (th->p.transform == CPD_THERMAL_TRANSFORM_AUTO && N > CPD_THERMAL_DENSE_MAX_NPHI);
+    if (th->use_fft) {
+        if (fft_setup(th) != 0) {
+            return cpd_error(CPD_ERR_RUNTIME,
+                             "thermal: FFTW could not plan the azimuthal transform (mesh.nphi = %d)", N);
+        }
+    } else {
+        th->W = malloc(sizeof(v2d) * (H ? (size_t)H * (size_t)H : 1));
+        th->fold = malloc(sizeof(v2d) * 3 * (size_t)(H ? H : 1));
+    }
     double *dref = malloc(sizeof(double) * (size_t)th->n);
-    if (!th->single || !th->ringbase || !th->W || !th->fold || !dref) {
+    if (!th->single || !th->ringbase || (!th->use_fft && (!th->W || !th->fold)) || !dref) {
         free(dref);
         return cpd_error(CPD_ERR_RUNTIME,
                          "thermal: out of memory for the azimuthal transform (mesh.nphi = %d)", N);
@@ -259,7 +380,7 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
         th->single[2 * (i - 1) + 1] = cpd_grid_pole(g, i, 1);
     }
     th->single[2 * th->nsh] = 0;
-    for (int m = 1; m <= H; m++)
+    for (int m = 1; m <= H && !th->use_fft; m++)
         for (int k = 1; k <= H; k++) {
             double a = 2.0 * M_PI * (double)(((long long)m * k) % N) / N; /* reduced first: exact */
             th->W[(size_t)(m - 1) * H + k - 1] = (v2d){ sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a) };
@@ -278,7 +399,7 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     cc.supernodal = CHOLMOD_SIMPLICIAL;
     cc.final_ll = 1;
     cholmod_factor *L = NULL;
-    cpd_status st = factor_mode(th, g, dref, 0, &cc, &L);
+    cpd_status st = factor_mode(th, g, dref, 0, NULL, &cc, &L);
     if (!st.code) {
         const int n0 = th->n0 = th->nrr + th->nsingle;
         const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
@@ -309,8 +430,11 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
         cholmod_free_factor(&L, &cc);
     }
     const int B = th->nblk, nb = th->nrr;
+    mode_asm as = { 0 };
+    if (!st.code && mode_asm_build(th, g, &as) != 0)
+        st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory assembling the azimuthal modes");
     for (int m = 1; m <= B && !st.code; m++) {
-        if ((st = factor_mode(th, g, dref, m, &cc, &L)).code)
+        if ((st = factor_mode(th, g, dref, m, &as, &cc, &L)).code)
             break;
         const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
         const double *Lx = L->x;
@@ -358,6 +482,7 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
         }
         cholmod_free_factor(&L, &cc);
     }
+    mode_asm_free(&as);
     cholmod_finish(&cc);
     free(dref);
     return st;
@@ -526,7 +651,7 @@ static void solveb(const cpd_thermal *th)
  * For even N = 2M it folds again, k with M - k, whose table entries are (-1)^m (C, -S):
  * even and odd m then each need half the k.  (N/2)(N/4) two-lane products per ring
  * instead of the N^2 of the plain DFT. */
-static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z)
+static void precond_dense(const cpd_thermal *th, const double *restrict r, double *restrict z)
 {
     const int N = th->nphi, H = th->npair, B = th->nblk, nrr = th->nrr, even = (N % 2 == 0);
     const int M = N / 2, K2 = even ? (M - 1) / 2 : H, mid = even && M % 2 == 0 ? M / 2 - 1 : -1;
@@ -625,6 +750,62 @@ static void precond(const cpd_thermal *th, const double *restrict r, double *res
     }
     for (int s = 0; s < th->nsingle; s++)
         z[th->single[s]] = th->y0[th->pinv0[nrr + s]];
+}
+
+/* z = A_ref^{-1} r with FFTW: the same orthonormal coefficients as precond_dense, from
+ * one half-complex transform of all rings (r_m = sum x_k cos, i_m = -sum x_k sin), and
+ * back through the unnormalized inverse with the scales folded in.  O(nphi log nphi)
+ * time and O(nphi) memory per ring; equal to the dense path to rounding
+ * (tests/core/test_thermal.c). */
+static void precond_fft(const cpd_thermal *th, const double *restrict r, double *restrict z)
+{
+    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = th->nrr, even = (N % 2 == 0);
+    const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N), hs2N = 0.5 * s2N;
+    double *restrict buf = th->ring_buf, *restrict hc = th->ring_hc;
+    for (int rho = 0; rho < nrr; rho++)
+        memcpy(buf + (size_t)rho * N, r + th->ringbase[rho], sizeof(double) * (size_t)N);
+    if (nrr)
+        fftw_execute_r2r(th->fwd, buf, hc);
+    for (int rho = 0; rho < nrr; rho++) {
+        const double *c = hc + (size_t)rho * N;
+        v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
+        th->y0[th->pinv0[rho]] = c[0] * rsN;
+        for (int m = 1; m <= H; m++)
+            yr[m - 1] = (v2d){ s2N * c[m], -s2N * c[N - m] };
+        if (even)
+            yr[B - 1] = (v2d){ c[N / 2] * rsN, 0.0 };
+    }
+    for (int s = 0; s < th->nsingle; s++)
+        th->y0[th->pinv0[nrr + s]] = r[th->single[s]];
+
+    solve0(th);
+    solveb(th);
+
+    for (int rho = 0; rho < nrr; rho++) {
+        double *c = hc + (size_t)rho * N;
+        const v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
+        c[0] = th->y0[th->pinv0[rho]] * rsN;
+        for (int m = 1; m <= H; m++) {
+            c[m] = hs2N * yr[m - 1][0];
+            c[N - m] = -hs2N * yr[m - 1][1];
+        }
+        if (even)
+            c[N / 2] = yr[B - 1][0] * rsN;
+    }
+    if (nrr)
+        fftw_execute_r2r(th->inv, hc, buf);
+    for (int rho = 0; rho < nrr; rho++)
+        memcpy(z + th->ringbase[rho], buf + (size_t)rho * N, sizeof(double) * (size_t)N);
+    for (int s = 0; s < th->nsingle; s++)
+        z[th->single[s]] = th->y0[th->pinv0[nrr + s]];
+}
+
+static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z)
+{
+    if (th->use_fft)
+        precond_fft(th, r, z);
+    else
+        precond_dense(th, r, z);
 }
 
 /* y = K x in difference form, so that sum_i (K x)_i vanishes to the round-off of the

@@ -705,6 +705,87 @@ static void test_radiation(void)
     sim_close(&s);
 }
 
+/* ---- the FFTW transform = the dense folded DFT, to rounding ----
+ * Both are orthonormal transforms of the same ring values, so the preconditioner's
+ * outputs differ by rounding (a few eps log2(nphi) of the ring's norm), and the CG
+ * solutions of a step by that times the step's condition (~1 here, A ~ C/dt) plus the
+ * rounding of T' = T + d itself (half an ulp of T): the bound tested is 1e-13 of the
+ * step's largest change plus 1 ulp of |T|max per step, accumulated over the chained
+ * steps.  Odd, even, N/2 odd and even, a
+ * prime; memory: the dense table is 16 (nphi/2)^2 bytes, FFTW's plans O(nphi). */
+static void test_fft_transform(void)
+{
+    const int nphis[] = { 24, 25, 30, 48, 97 };
+    for (size_t c = 0; c < sizeof nphis / sizeof nphis[0]; c++) {
+        const int nphi = nphis[c];
+        cpd_thermal_params p = bob_params(1e-3, 20.0, 600.0, 0.8);
+        sim a, b;
+        p.transform = CPD_THERMAL_TRANSFORM_DENSE;
+        int ok = sim_open(&a, 5, 7, nphi, R_BOB, &p);
+        p.transform = CPD_THERMAL_TRANSFORM_FFT;
+        ok = sim_open(&b, 5, 7, nphi, R_BOB, &p) && ok;
+        if (!ok) {
+            sim_close(&a), sim_close(&b);
+            continue;
+        }
+        for (int i = 0; i < a.g.n; i++) { /* not rotation-invariant: every wavenumber present */
+            const double *x = xyz(&a, i);
+            a.T[i] = b.T[i] = 600.0 + 40.0 * x[0] / R_BOB + 15.0 * sin(7.0 * x[1] / R_BOB + x[2] / R_BOB);
+        }
+        for (int l = 0; l < a.g.nsurf; l++)
+            a.h[l] = b.h[l] = 20.0 + 10.0 * sin(0.37 * l) * sin(0.37 * l);
+        const cpd_thermal_bc bc = { .h_W_m2K = a.h,
+                                    .q_in_W_m2 = 1e4,
+                                    .T_inf_K = 300.0,
+                                    .emissivity = 0.8,
+                                    .picard_max = 3,
+                                    .picard_tol_K = 1e-9 };
+        double worst = 0.0, allowed = 0.0;
+        for (int k = 0; k < 20; k++) {
+            cpd_thermal_energy ea, eb;
+            double dmax = 0.0;
+            if (sim_step(&a, &bc, &ea) || sim_step(&b, &bc, &eb))
+                break;
+            for (int i = 0; i < a.g.n; i++) {
+                const double d = fabs(a.T[i] - a.T2[i]);
+                if (d > dmax)
+                    dmax = d;
+            }
+            double tmax = 0.0;
+            for (int i = 0; i < a.g.n; i++) {
+                const double e = fabs(a.T[i] - b.T[i]);
+                if (e > worst)
+                    worst = e;
+                if (fabs(a.T[i]) > tmax)
+                    tmax = fabs(a.T[i]);
+            }
+            allowed += 1e-13 * dmax + 2.220446049250313e-16 * tmax;
+            CHECK(ea.cg_iterations == eb.cg_iterations, "nphi %d step %d: CG iterations %d vs %d", nphi, k,
+                  ea.cg_iterations, eb.cg_iterations);
+        }
+        CHECK(worst <= allowed, "nphi %d: FFT and dense paths differ by %.3g K, bound %.3g K", nphi, worst,
+              allowed);
+        printf("fft vs dense, nphi %3d: largest |dT| %.3g K over 20 steps (bound %.3g K)\n", nphi, worst,
+               allowed);
+        sim_close(&a), sim_close(&b);
+    }
+    /* a mesh whose dense table would take 6.4 GB (issue 9, finding 7): AUTO takes FFTW */
+    cpd_thermal_params p = bob_params(1e-3, 20.0, 600.0, 0.8);
+    sim s;
+    if (sim_open(&s, 2, 3, 40000, R_BOB, &p)) {
+        for (int i = 0; i < s.g.n; i++)
+            s.T[i] = 600.0 + 10.0 * cos(2.0 * M_PI * i / 40000.0);
+        for (int l = 0; l < s.g.nsurf; l++)
+            s.h[l] = 20.0;
+        const cpd_thermal_bc bc = { .h_W_m2K = s.h, .q_in_W_m2 = 0.0, .T_inf_K = 300.0, .picard_max = 1 };
+        cpd_thermal_energy e;
+        if (!sim_step(&s, &bc, &e))
+            CHECK(fabs(e.residual_J) <= 1e-9 * balance_scale(&e), "nphi 40000: energy residual %g J",
+                  e.residual_J);
+        sim_close(&s);
+    }
+}
+
 int main(void)
 {
     test_inputs();
@@ -716,5 +797,6 @@ int main(void)
     test_balance();
     test_symmetries();
     test_radiation();
+    test_fft_transform();
     return check_exit("test_thermal");
 }
