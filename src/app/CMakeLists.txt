@@ -14,6 +14,8 @@ add_executable(curiepend
   run_archive.c
   frame_writer.c
   resume_cmd.c
+  render_cmd.c
+  export_cmd.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

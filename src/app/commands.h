@@ -11,5 +11,7 @@ int cpd_cmd_plot(int argc, char **argv);
 int cpd_cmd_map(int argc, char **argv);
 int cpd_cmd_diff(int argc, char **argv);
 int cpd_cmd_resume(int argc, char **argv);
+int cpd_cmd_render(int argc, char **argv);
+int cpd_cmd_export(int argc, char **argv);
 
 #endif

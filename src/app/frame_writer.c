@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "curiepend/atomic_file.h"
 #include "curiepend/step.h"
 #include "curiepend/scenario_ini.h"
 #include "preflight.h"
@@ -64,6 +65,44 @@ cpd_status cpd_replay(cpdio_archive *a, long last, const cpd_model *m, cpd_state
             return st;
     }
     return cpd_ok();
+}
+
+/* canonical path of p, which may not exist yet (its parent must) */
+static int resolve(const char *p, char *out)
+{
+    char buf[4096], parent[4096];
+    if (realpath(p, out))
+        return 0;
+    snprintf(buf, sizeof buf, "%s", p);
+    size_t n = strlen(buf);
+    while (n > 1 && buf[n - 1] == '/')
+        buf[--n] = '\0';
+    char *slash = strrchr(buf, '/');
+    const char *base = slash ? slash + 1 : buf;
+    if (slash)
+        *slash = '\0';
+    if (!realpath(slash ? (buf[0] ? buf : "/") : ".", parent))
+        return -1;
+    if (strlen(parent) + strlen(base) + 2 > 4096)
+        return -1;
+    snprintf(out, 4096, "%.2000s/%.2000s", parent, base);
+    return 0;
+}
+
+cpd_status cpd_out_beside_run(const char *cmd, const char *dir, const char *out)
+{
+    char a[4096], b[4096];
+    if (!realpath(dir, a))
+        return cpd_error(CPD_ERR_INPUT, "%s: no such run folder", dir);
+    if (resolve(out, b) != 0)
+        return cpd_error(CPD_ERR_INPUT, "--out %s: its parent folder does not exist", out);
+    const size_t n = strlen(a);
+    if (strncmp(a, b, n) == 0 && (b[n] == '\0' || b[n] == '/'))
+        return cpd_error(CPD_ERR_INPUT,
+                         "--out %s is inside the run folder %s: %s only reads the run; choose "
+                         "another folder",
+                         out, dir, cmd);
+    return cpdio_prepare_dir(out);
 }
 
 static int allowed_set(const char *set, const char *const *allowed, int nallowed)

@@ -38,4 +38,8 @@ cpd_status cpd_replay(cpdio_archive *a, long last, const cpd_model *m, cpd_state
 cpd_status cpd_archive_model(const char *dir, const char *const *sets, int nsets, const char *const *allowed,
                              int nallowed, cpdio_archive **a, cpd_model *m);
 
+/* --out for render/export: not the run folder dir nor inside it (checked before it is
+ * created), then created. */
+cpd_status cpd_out_beside_run(const char *cmd, const char *dir, const char *out);
+
 #endif

@@ -28,6 +28,8 @@ static void usage(FILE *f)
                "           captured, released, irregular), in parallel (--jobs, MPI, --shard)\n"
                "  diff     compare two PNG images pixel by pixel\n"
                "  resume   continue an interrupted run (or extend a finished one) from DIR/run.h5\n"
+               "  render   frames from DIR/run.h5 without simulating (other size, layout, colours)\n"
+               "  export   DIR/run.h5 as a ParaView time series (VTK XML: bob.pvd, .vtu)\n"
                "\n"
                "'curiepend COMMAND --help' describes each command. Scenario keys: README.md.\n");
 }
@@ -40,6 +42,8 @@ static const struct {
     { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
     { "diff", cpd_cmd_diff },    { "map", cpd_cmd_map },
     { "resume", cpd_cmd_resume }, /* archive: run.h5 */
+    { "render", cpd_cmd_render }, /* archive: run.h5 */
+    { "export", cpd_cmd_export }, /* archive: run.h5 */
 };
 
 int main(int argc, char **argv)

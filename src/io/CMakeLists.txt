@@ -12,6 +12,7 @@ add_library(curiepend_io STATIC
   scenario_ini.c
   archive.c
   fault.c
+  vtk_out.c
 )
 target_include_directories(curiepend_io
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
