@@ -40,8 +40,11 @@ void cpd_map_grid_destroy(cpd_map_grid *g);
 void cpd_map_grid_coords(const cpd_map_grid *g, long p, int *idx);
 
 /* The scenario of point p: base with each axis's value applied (origin "--vary"),
- * then validated. */
-cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base, long p, cpd_scenario *sc);
+ * then validated. A value outside its key's range is an error (CPD_ERR_INPUT); values
+ * that are each fine but do not fit together (a heater window with min >= max) give
+ * CPD_ERR_INPUT with *inconsistent = 1: the point is invalid, the map may go on. */
+cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base, long p, cpd_scenario *sc,
+                                 int *inconsistent);
 
 #ifdef __cplusplus
 }

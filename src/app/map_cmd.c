@@ -160,22 +160,37 @@ static cpd_status parse_args(int argc, char **argv, map_args *a, cpd_cli *cli, c
     return cpd_ok();
 }
 
-/* every point's scenario and model, before the first byte is written */
+/* every point's scenario and model, before the first byte is written: a value outside
+ * its key's range stops the map; values that do not fit together make that point
+ * invalid (it is reported, not run) unless every point is */
 static cpd_status check_points(const cpd_map_grid *g, const cpd_scenario *base, const map_args *a)
 {
+    long valid = 0, mine = 0;
+    cpd_status first = cpd_ok();
     for (long p = 0; p < g->npoints; p++) {
         if (a->shard_n > 0 && p % a->shard_n != a->shard_k)
             continue;
+        mine++;
         cpd_scenario sc;
-        cpd_status st = cpd_map_grid_scenario(g, base, p, &sc);
-        if (st.code)
+        int inconsistent;
+        cpd_status st = cpd_map_grid_scenario(g, base, p, &sc, &inconsistent);
+        if (st.code && !inconsistent)
             return st;
-        cpd_model m;
-        st = cpd_model_create(&sc, &m);
-        cpd_model_destroy(&m);
-        if (st.code)
-            return cpd_error(st.code, "map point %ld: %s", p, st.msg);
+        if (!st.code) {
+            cpd_model m;
+            st = cpd_model_create(&sc, &m);
+            cpd_model_destroy(&m);
+            if (st.code && st.code != CPD_ERR_INPUT)
+                return st;
+            if (st.code)
+                st = cpd_error(st.code, "map point %ld: %s", p, st.msg);
+        }
+        valid += !st.code;
+        if (st.code && !first.code)
+            first = st;
     }
+    if (mine > 0 && valid == 0)
+        return cpd_error(CPD_ERR_INPUT, "no point of the map is valid; the first: %s", first.msg);
     return cpd_ok();
 }
 

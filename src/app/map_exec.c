@@ -19,18 +19,24 @@ cpd_status map_compute_row(const map_job *j, long p, char *row, size_t n, double
 {
     const double t0 = cpd_wall_s();
     cpd_scenario sc;
-    cpd_status st = cpd_map_grid_scenario(j->g, j->base, p, &sc);
-    if (st.code)
+    int inconsistent = 0;
+    *interrupted = 0, *failed = 0, *wall_s = 0.0;
+    cpd_status st = cpd_map_grid_scenario(j->g, j->base, p, &sc, &inconsistent);
+    if (st.code && !inconsistent)
         return st;
-    cpd_map_result r;
-    st = cpd_map_point_run(&sc, j->ms, j->stop, &r);
+    cpd_map_result r = { 0 };
+    if (!st.code) {
+        st = cpd_map_point_run(&sc, j->ms, j->stop, &r);
+        /* the model's geometric checks (a magnet the bob would hit) make a point invalid */
+        inconsistent = st.code == CPD_ERR_INPUT;
+        if (inconsistent)
+            st = cpd_error(st.code, "map point %ld: %s", p, st.msg);
+    }
     *wall_s = cpd_wall_s() - t0;
     *interrupted = r.interrupted;
     *failed = st.code == CPD_ERR_RUNTIME;
-    if (st.code == CPD_ERR_INPUT)
-        return cpd_error(st.code, "map point %ld: %s", p, st.msg);
     if (!r.interrupted)
-        map_row_format(j->g, p, &r, *failed ? st.msg : NULL, row, n);
+        map_row_format(j->g, p, &r, inconsistent ? "invalid" : "failed", st.code ? st.msg : NULL, row, n);
     return cpd_ok();
 }
 

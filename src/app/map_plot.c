@@ -20,6 +20,8 @@ static unsigned char mark_of(int outcome)
         return CPDIO_MARK_RING;
     case CPD_OUTCOME_IRREGULAR:
         return CPDIO_MARK_CROSS;
+    case -2:
+        return CPDIO_MARK_NONE; /* invalid: an empty grey cell */
     default:
         return CPDIO_MARK_BOX;
     }

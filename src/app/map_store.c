@@ -32,8 +32,8 @@ static size_t put_num(char *buf, size_t n, double v)
     return isfinite(v) ? (size_t)snprintf(buf, n, ",%.9g", v) : (size_t)snprintf(buf, n, ",");
 }
 
-void map_row_format(const cpd_map_grid *g, long p, const cpd_map_result *r, const char *error, char *buf,
-                    size_t n)
+void map_row_format(const cpd_map_grid *g, long p, const cpd_map_result *r, const char *kind, const char *error,
+                    char *buf, size_t n)
 {
     int idx[CPD_MAP_MAX_AXES];
     cpd_map_grid_coords(g, p, idx);
@@ -41,7 +41,7 @@ void map_row_format(const cpd_map_grid *g, long p, const cpd_map_result *r, cons
     for (int i = 0; i < g->naxes && k < n; i++)
         k += (size_t)snprintf(buf + k, n - k, ",%s", g->axis[i].value[idx[i]]);
     if (error) {
-        k += (size_t)snprintf(buf + k, n - k, ",failed");
+        k += (size_t)snprintf(buf + k, n - k, ",%s", kind);
         for (int c = 1; c < MAP_COL_ERROR && k < n; c++)
             k += (size_t)snprintf(buf + k, n - k, ",");
         /* the message as one field: no commas, quotes or line breaks */
@@ -272,6 +272,8 @@ static void figures_set(map_figures *fig, long p, const char *row, int naxes)
 {
     char out[32];
     fig->outcome[p] = -1;
+    if (map_row_field(row, naxes, MAP_COL_OUTCOME, out, sizeof out) && strcmp(out, "invalid") == 0)
+        fig->outcome[p] = -2;
     if (map_row_field(row, naxes, MAP_COL_OUTCOME, out, sizeof out))
         for (int o = CPD_OUTCOME_SUSTAINED; o <= CPD_OUTCOME_IRREGULAR; o++)
             if (strcmp(out, cpd_outcome_name((cpd_outcome)o)) == 0)

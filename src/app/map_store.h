@@ -45,9 +45,10 @@ enum {
 void map_csv_header(const cpd_map_grid *g, FILE *f);
 
 /* Point p's row (no '\n'): its inputs, outcome and figures; error != NULL marks a
- * point whose run failed (outcome "failed", the message in the last column). */
-void map_row_format(const cpd_map_grid *g, long p, const cpd_map_result *r, const char *error, char *buf,
-                    size_t n);
+ * point that has none: outcome `kind` ("failed": the run failed; "invalid": its values
+ * do not fit together), the message in the last column. */
+void map_row_format(const cpd_map_grid *g, long p, const cpd_map_result *r, const char *kind, const char *error,
+                    char *buf, size_t n);
 
 /* Column `col` (MAP_COL_*) of a row as text (copied into buf); 0 when absent. */
 int map_row_field(const char *row, int naxes, int col, char *buf, size_t n);
@@ -73,7 +74,7 @@ int map_load_point(const char *dir, long p, char *row, size_t n, double *wall_s)
 /* What the figure needs of each point (arrays of npoints, filled by map_write_csv). */
 typedef struct map_figures {
     double *amplitude_deg, *period_s, *efficiency;
-    int *outcome; /* cpd_outcome, or -1 for a failed point */
+    int *outcome; /* cpd_outcome, -1 for a failed point, -2 for an invalid one */
 } map_figures;
 
 cpd_status map_figures_alloc(long npoints, map_figures *f);

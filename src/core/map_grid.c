@@ -177,8 +177,10 @@ void cpd_map_grid_coords(const cpd_map_grid *g, long p, int *idx)
     }
 }
 
-cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base, long p, cpd_scenario *sc)
+cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base, long p, cpd_scenario *sc,
+                                 int *inconsistent)
 {
+    *inconsistent = 0;
     int idx[CPD_MAP_MAX_AXES];
     cpd_map_grid_coords(g, p, idx);
     *sc = *base;
@@ -190,7 +192,9 @@ cpd_status cpd_map_grid_scenario(const cpd_map_grid *g, const cpd_scenario *base
             return cpd_error(st.code, "map point %ld: %s", p, st.msg);
     }
     cpd_status st = cpd_scenario_validate(sc);
-    if (st.code)
+    if (st.code) {
+        *inconsistent = 1;
         return cpd_error(st.code, "map point %ld: %s", p, st.msg);
+    }
     return st;
 }

@@ -147,6 +147,16 @@ bad "K/N" --vary heater.power_W=1,2 --shard 2/2
 "$exe" map $coarse --out "$tmp/bad" >/dev/null 2>"$tmp/err.txt"
 [ "$?" = 2 ] && [ ! -e "$tmp/bad" ] && ok "no --vary -> 2" || fail "no --vary"
 
+# a point whose values do not fit together (heater window min >= max) is reported, not run
+"$exe" map $coarse --vary heater.theta_min_deg=20,45 --out "$tmp/inv" --quiet 2>"$tmp/err.txt"
+rc=$?
+[ "$rc" = 0 ] && sed -n 3p "$tmp/inv/map.csv" | grep -q '^1,45,invalid,.*theta_min_deg < theta_max_deg' &&
+    sed -n 2p "$tmp/inv/map.csv" | grep -qv invalid && ok "an inconsistent point: outcome invalid, the reason given" ||
+    fail "invalid point: exit $rc, $(cat "$tmp/err.txt" "$tmp/inv/map.csv")"
+"$exe" map $coarse --vary heater.theta_min_deg=45,50 --out "$tmp/bad" 2>"$tmp/err.txt"
+[ "$?" = 2 ] && [ ! -e "$tmp/bad" ] && grep -q "no point of the map is valid" "$tmp/err.txt" &&
+    ok "no valid point -> 2, nothing written" || fail "all invalid: $(cat "$tmp/err.txt")"
+
 # 9. figures
 "$exe" map $coarse $grid --out "$tmp/serial" --plot "$tmp/map2d.png" --quiet 2>"$tmp/err.txt"
 [ "$?" = 0 ] && decodes "$tmp/map2d.png" && ok "2-D --plot PNG" || fail "2-D plot: $(cat "$tmp/err.txt")"
