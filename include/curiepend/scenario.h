@@ -21,6 +21,10 @@ typedef enum { CPD_CONV_LOCAL = 0, CPD_CONV_CENTER = 1, CPD_CONV_FIXED = 2 } cpd
 typedef enum { CPD_SCHEME_PAPER = 0, CPD_SCHEME_HEUN = 1 } cpd_scheme;
 typedef enum { CPD_LAYOUT_SPLIT = 0, CPD_LAYOUT_TEMPERATURE = 1, CPD_LAYOUT_MAGNETIZATION = 2 } cpd_layout;
 
+/* Room for a text value (output.video) and its terminating NUL; kept below the 64-byte
+ * value buffers of the writer and the error messages. */
+#define CPD_SCENARIO_TEXT_MAX 48
+
 typedef struct cpd_scenario {
     /* [pendulum] */
     double rod_length_m;
@@ -82,9 +86,12 @@ typedef struct cpd_scenario {
     int width_px, height_px;
     int png_level; /* zlib level 0..9 */
     cpd_layout layout;
-    int cutaway;             /* show the slice through the plane of motion */
-    double T_min_C, T_max_C; /* colour range of temperature */
-    double M_max_A_m;        /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
+    int cutaway;                       /* show the slice through the plane of motion */
+    int frames;                        /* write the PNG frames */
+    char video[CPD_SCENARIO_TEXT_MAX]; /* "" = none, else a file name in the run folder (.mp4/.webm) */
+    int video_crf;                     /* constant rate factor of the video encoder */
+    double T_min_C, T_max_C;           /* colour range of temperature */
+    double M_max_A_m;                  /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
 } cpd_scenario;
 
 /* The built-in defaults: the paper's case (Tables 1-2, docs/model.md §8). */

@@ -14,6 +14,7 @@
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
 #include "curiepend/trace_csv.h"
+#include "curiepend/video_pipe.h"
 #include "curiepend/version.h"
 #include "progress.h"
 
@@ -45,12 +46,15 @@ static void run_usage(void)
            "Simulates the scenario (default: the paper's 20-second case) and writes\n"
            "  DIR/trace.csv          one row per output step (output.trace_every), SI units in the names\n"
            "  DIR/scenario.ini       the effective scenario, so the run can be repeated\n"
-           "  DIR/frames/frame_NNNNN.png  output.fps frames per simulated second (needs OSMesa)\n"
+           "  DIR/frames/frame_NNNNN.png  output.fps frames per simulated second (needs OSMesa;\n"
+           "                         output.frames = false: none)\n"
+           "  DIR/NAME.mp4|.webm     with --set output.video=NAME.mp4: the frames as a video, encoded\n"
+           "                         while the run goes by the ffmpeg program (output.video_crf)\n"
            "  DIR/run_info.ini       program version, GL renderer, completion, wall time\n"
            "\n"
            "  --out DIR      output folder (default: out)\n"
            "  --quiet        no progress bar (it is shown only when stderr is a terminal)\n"
-           "  --no-frames    trace only, no rendering\n"
+           "  --no-frames    trace only, no rendering (no PNGs, no video)\n"
            "  --set k=v      override a scenario key, e.g. --set magnet.gap_m=0.015 (repeatable)\n"
            "\n"
            "Ctrl-C (or SIGTERM, SIGHUP) stops the run cleanly: the trace keeps the rows computed so\n"
@@ -69,7 +73,8 @@ typedef struct run_ctx {
     cpdio_png_queue *queue;
     cpd_scene scene;
     uint8_t *rgba;
-    long frames_written;
+    long frames_written; /* frames drawn (PNGs when output.frames, video frames when output.video) */
+    cpdio_video *video;  /* output.video: ffmpeg encoding the frames as they are drawn */
     cpdio_trace trace;
 } run_ctx;
 
@@ -104,7 +109,10 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
         fprintf(a.f, "stopped_by_signal = %d\n", (int)interrupted);
     fprintf(a.f, "steps = %ld\nsteps_planned = %ld\n", c->s->step, c->m->nsteps);
     fprintf(a.f, "t_end_s = %.10g\nt_reached_s = %.10g\n", c->m->sc.t_end_s, c->s->t_s);
-    fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows, c->frames_written, wall_s);
+    fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows,
+            c->m->sc.frames ? c->frames_written : 0, wall_s);
+    if (c->m->sc.video[0])
+        fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);
     fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
     if (error)
         fprintf(a.f, "error = %s\n", error);
@@ -145,7 +153,9 @@ static cpd_status draw_frame(run_ctx *c)
     if (st.code)
         return st;
     snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, c->frames_written);
-    st = cpdio_png_queue_submit(c->queue, path, c->rgba);
+    st = c->m->sc.frames ? cpdio_png_queue_submit(c->queue, path, c->rgba) : cpd_ok();
+    if (!st.code && c->video)
+        st = cpdio_video_frame(c->video, c->rgba);
     if (st.code)
         return st;
     c->frames_written++;
@@ -191,16 +201,31 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
                         "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
         c->frames = 0;
     }
-    cpd_status st = cpdio_run_folder_open(out_dir, &c->folder);
+    const cpd_scenario *sc = &c->m->sc;
+    if (c->frames && !sc->frames && !sc->video[0])
+        c->frames = 0; /* output.frames = false and no video: nothing to draw */
+    cpdio_video_opts vo = { .path = sc->video,
+                            .width_px = sc->width_px,
+                            .height_px = sc->height_px,
+                            .fps = sc->fps,
+                            .crf = sc->video_crf };
+    cpd_status st = c->frames && sc->video[0] ? cpdio_video_check(&vo) : cpd_ok(); /* before any file */
+    if (st.code)
+        return st;
+    st = cpdio_run_folder_open(out_dir, &c->folder);
     if (st.code)
         return st;
     c->out_dir = cpdio_run_folder_work(c->folder);
     if (c->frames) {
-        char frames_dir[4096];
+        char frames_dir[4096], video_path[4096];
         snprintf(frames_dir, sizeof frames_dir, "%s/frames", c->out_dir);
-        st = cpdio_prepare_dir(frames_dir);
+        st = sc->frames ? cpdio_prepare_dir(frames_dir) : cpd_ok();
         if (!st.code)
             st = open_renderer(c);
+        snprintf(video_path, sizeof video_path, "%s/%s", c->out_dir, sc->video);
+        vo.path = video_path;
+        if (!st.code && sc->video[0])
+            st = cpdio_video_open(&vo, &c->video);
         if (st.code)
             return st;
     }
@@ -216,6 +241,11 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 {
     cpd_status q = c->queue ? cpdio_png_queue_finish(c->queue) : cpd_ok();
     c->queue = NULL;
+    if (c->video && q.code)
+        cpdio_video_abort(c->video);
+    else if (c->video)
+        q = cpdio_video_close(c->video); /* the video of the frames so far, renamed into place */
+    c->video = NULL;
     if (!st.code)
         st = q;
     cpd_status tc = cpdio_trace_close(&c->trace); /* complete rows so far are good rows */
@@ -277,6 +307,7 @@ int cpd_cmd_run(int argc, char **argv)
         st = loop(&c, quiet);
         st = finish(&c, st, t0);
     }
+    cpdio_video_abort(c.video); /* only when setup or finish did not close it */
     const long steps_done = s.step, frames_done = c.frames_written;
     if (c.renderer)
         cpdr_destroy(c.renderer);
@@ -288,7 +319,8 @@ int cpd_cmd_run(int argc, char **argv)
     if (st.code)
         return cpd_cli_fail("run", st);
     if (interrupted) {
-        fprintf(stderr, "curiepend run: stopped by signal %d at step %ld; %s/trace.csv holds the rows so far\n",
+        fprintf(stderr,
+                "curiepend run: stopped by signal %d at step %ld; %s/trace.csv holds the rows so far\n",
                 (int)interrupted, steps_done, out_dir);
         return 128 + (int)interrupted;
     }

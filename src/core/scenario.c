@@ -21,7 +21,7 @@
 
 /* ---- the key table ---------------------------------------------------- */
 
-typedef enum { KT_DOUBLE, KT_INT, KT_BOOL, KT_ENUM } key_type;
+typedef enum { KT_DOUBLE, KT_INT, KT_BOOL, KT_ENUM, KT_STRING } key_type;
 
 enum {
     KF_MIN_OPEN = 1u << 0, /* value must be > min (else >= min) */
@@ -67,6 +67,11 @@ static const char *const scheme_names[] = { "paper", "heun" };
 #define B(sec, k, f, d, help)                                  \
     {                                                          \
         sec, k, KT_BOOL, OFF(f), d, 0, 1, 0, NULL, 0, "", help \
+    }
+/* a short text (char[CPD_SCENARIO_TEXT_MAX]); "" is written and read as "none" */
+#define S(sec, k, f, help)                                       \
+    {                                                            \
+        sec, k, KT_STRING, OFF(f), 0, 0, 0, 0, NULL, 0, "", help \
     }
 #define E(sec, k, f, d, names, help)                                                           \
     {                                                                                          \
@@ -173,6 +178,11 @@ static const key_def keys[] = {
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
+    B("output", "frames", frames, 1, "write frames/frame_NNNNN.png (false: only the video, if any)"),
+    S("output", "video", video,
+      "none, or a file name in the --out folder ending in .mp4 (H.264) or .webm (VP9), encoded by ffmpeg"),
+    I("output", "video_crf", video_crf, 18, 0, 51, 0, "",
+      "video quality: constant rate factor (lower = better)"),
     D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
       "temperature colour range, low end; auto: see README"),
     D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
@@ -185,6 +195,7 @@ static const key_def keys[] = {
 #undef I
 #undef B
 #undef E
+#undef S
 #undef OFF
 
 enum { NKEYS = (int)(sizeof keys / sizeof keys[0]) };
@@ -241,7 +252,7 @@ void cpd_scenario_defaults(cpd_scenario *sc)
         const key_def *k = &keys[i];
         if (k->type == KT_DOUBLE)
             *dfield(sc, k) = k->def;
-        else
+        else if (k->type != KT_STRING) /* strings: "" from the memset */
             *ifield(sc, k) = (int)k->def;
     }
 }
@@ -284,6 +295,11 @@ static void format_value(char *buf, size_t n, const cpd_scenario *sc, const key_
         snprintf(buf, n, "%s", v >= 0 && v < k->nnames ? k->names[v] : "?");
         break;
     }
+    case KT_STRING: {
+        const char *t = (const char *)sc + k->offset;
+        snprintf(buf, n, "%s", t[0] ? t : "none");
+        break;
+    }
     }
 }
 
@@ -295,6 +311,13 @@ static void format_allowed(char *buf, size_t n, const key_def *k)
         snprintf(unit, sizeof unit, " (%s)", k->unit);
     if (k->type == KT_BOOL) {
         snprintf(buf, n, "must be true/false, yes/no, on/off or 1/0");
+        return;
+    }
+    if (k->type == KT_STRING) {
+        snprintf(buf, n,
+                 "must be none or a file name (letters, digits, . _ -; at most %d characters) "
+                 "ending in .mp4 or .webm",
+                 CPD_SCENARIO_TEXT_MAX - 1);
         return;
     }
     if (k->type == KT_ENUM) {
@@ -478,6 +501,22 @@ static int in_range(const key_def *k, double x)
     return (k->flags & KF_MAX_OPEN) ? x < k->max : x <= k->max;
 }
 
+/* output.video: "" (none) or a plain file name ending in .mp4/.webm, written inside the run
+ * folder (no path: the folder is the unit of a run) */
+static int video_name_ok(const char *t)
+{
+    const size_t len = strlen(t);
+    if (len == 0)
+        return 1;
+    if (len >= CPD_SCENARIO_TEXT_MAX || t[0] == '.')
+        return 0;
+    for (size_t i = 0; i < len; i++)
+        if (!isalnum((unsigned char)t[i]) && t[i] != '.' && t[i] != '_' && t[i] != '-')
+            return 0;
+    const char *dot = strrchr(t, '.');
+    return dot && dot != t && (strcmp(dot, ".mp4") == 0 || strcmp(dot, ".webm") == 0);
+}
+
 /* Check a stored value of key k (after parsing, or in validate). msg gets the
  * reason, without the key = value prefix. */
 static int check_value(const cpd_scenario *sc, const key_def *k, char *msg, size_t n)
@@ -525,6 +564,12 @@ static int check_value(const cpd_scenario *sc, const key_def *k, char *msg, size
         }
         return 1;
     }
+    case KT_STRING:
+        if (!video_name_ok((const char *)sc + k->offset)) {
+            format_allowed(msg, n, k);
+            return 0;
+        }
+        return 1;
     }
     return 0;
 }
@@ -571,6 +616,19 @@ static int apply_value(cpd_scenario *sc, const key_def *k, const char *s, char *
             return 0;
         }
         *ifield(sc, k) = v;
+        break;
+    }
+    case KT_STRING: {
+        char *t = (char *)sc + k->offset;
+        const size_t len = strlen(s);
+        if (len >= CPD_SCENARIO_TEXT_MAX) {
+            format_allowed(msg, n, k);
+            return 0;
+        }
+        if (str_ieq(s, "none"))
+            t[0] = '\0';
+        else
+            memcpy(t, s, len + 1);
         break;
     }
     }

@@ -6,6 +6,7 @@ add_library(curiepend_io STATIC
   run_folder.c
   plot.c
   scenario_ini.c
+  video_pipe.c
 )
 target_include_directories(curiepend_io
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
