@@ -16,6 +16,7 @@
 #include "curiepend/trace_csv.h"
 #include "curiepend/video_pipe.h"
 #include "curiepend/version.h"
+#include "preflight.h"
 #include "progress.h"
 
 /* the signal that stopped the run (SIGINT, SIGTERM, SIGHUP), 0 while running */
@@ -122,15 +123,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
 static cpd_status open_renderer(run_ctx *c)
 {
     const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = {
-        .width_px = sc->width_px,
-        .height_px = sc->height_px,
-        .msaa_samples = 4,
-        .layout = (int)sc->layout,
-        .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
-    };
+    const cpdr_options o = cpd_preflight_render_options(c->m);
     cpd_status st = cpdr_create(&o, &c->renderer);
     if (st.code)
         return st;
@@ -162,13 +155,15 @@ static cpd_status draw_frame(run_ctx *c)
     return cpd_ok();
 }
 
-/* a frame is due when the simulated time has reached k / fps (within half a step) */
+/* frame k shows t = k / fps: due at the first step within half a step of it, never
+ * past the end (fps <= 1 / dt is checked by the scenario, so never twice in a step) */
 static int frame_due(const run_ctx *c)
 {
     if (!c->frames)
         return 0;
     const double t_next = (double)c->frames_written / c->m->sc.fps;
-    return c->s->t_s + 0.5 * c->m->dt_s >= t_next;
+    const double t_last = (double)c->m->nsteps * c->m->dt_s + 1e-9 * c->m->dt_s;
+    return t_next <= t_last && c->s->t_s + 0.5 * c->m->dt_s >= t_next;
 }
 
 static cpd_status loop(run_ctx *c, int quiet)
@@ -184,7 +179,7 @@ static cpd_status loop(run_ctx *c, int quiet)
             break;
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
-        while (!st.code && frame_due(c))
+        if (!st.code && frame_due(c))
             st = draw_frame(c);
         cpd_progress_update(&prog, c->s->step, c->s->t_s);
     }
@@ -192,15 +187,11 @@ static cpd_status loop(run_ctx *c, int quiet)
     return st;
 }
 
-static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
+/* the renderer first (GL context, font: no file yet), then the run folder */
+static cpd_status setup(run_ctx *c, const char *out_dir, int frames)
 {
     c->out_dir = out_dir;
-    c->frames = !no_frames;
-    if (c->frames && !cpdr_available()) {
-        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
-                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
-        c->frames = 0;
-    }
+    c->frames = frames;
     const cpd_scenario *sc = &c->m->sc;
     if (c->frames && !sc->frames && !sc->video[0])
         c->frames = 0; /* output.frames = false and no video: nothing to draw */
@@ -209,7 +200,9 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
                             .height_px = sc->height_px,
                             .fps = sc->fps,
                             .crf = sc->video_crf };
-    cpd_status st = c->frames && sc->video[0] ? cpdio_video_check(&vo) : cpd_ok(); /* before any file */
+    cpd_status st = c->frames && sc->video[0] ? cpdio_video_check(&vo) : cpd_ok(); /* ffmpeg: no file yet */
+    if (!st.code && c->frames)
+        st = open_renderer(c);
     if (st.code)
         return st;
     st = cpdio_run_folder_open(out_dir, &c->folder);
@@ -220,8 +213,6 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
         char frames_dir[4096], video_path[4096];
         snprintf(frames_dir, sizeof frames_dir, "%s/frames", c->out_dir);
         st = sc->frames ? cpdio_prepare_dir(frames_dir) : cpd_ok();
-        if (!st.code)
-            st = open_renderer(c);
         snprintf(video_path, sizeof video_path, "%s/%s", c->out_dir, sc->video);
         vo.path = video_path;
         if (!st.code && sc->video[0])
@@ -288,6 +279,18 @@ int cpd_cmd_run(int argc, char **argv)
     st = cpd_cli_model(&cli, &m);
     if (st.code)
         return cpd_cli_fail("run", st);
+    int frames = !no_frames;
+    if (frames && !cpdr_available()) {
+        fprintf(stderr, "curiepend run: frames need OSMesa: this curiepend was built without it (install "
+                        "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
+        frames = 0;
+    }
+    const cpd_preflight_opts pre = { .frames = frames, .out_dir = out_dir, .cmd = "run" };
+    st = cpd_preflight(&m, &pre);
+    if (st.code) {
+        cpd_model_destroy(&m);
+        return cpd_cli_fail("run", st);
+    }
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {
@@ -299,7 +302,7 @@ int cpd_cmd_run(int argc, char **argv)
     c.m = &m;
     c.s = &s;
     const double t0 = cpd_wall_s();
-    st = setup(&c, out_dir, no_frames);
+    st = setup(&c, out_dir, frames);
     if (st.code) {
         if (c.queue)
             cpdio_png_queue_finish(c.queue);
