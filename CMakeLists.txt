@@ -7,6 +7,7 @@ configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/include/curiep
 option(CPD_BUILD_TESTS "build the test suite" ON)
 option(CPD_WITH_OSMESA "build the OSMesa/EGL renderer when OSMesa is found" ON)
 option(CPD_WERROR "treat warnings as errors" OFF)
+option(CPD_FUZZ "build the libFuzzer targets in tests/fuzz (needs CC=clang; tests/fuzz/README)" OFF)
 set(CPD_SANITIZE "" CACHE STRING "sanitizers for the whole build, e.g. address,undefined (README: Sanitizers)")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -25,6 +26,11 @@ if(CPD_SANITIZE)
   # every error is fatal (a UBSan report fails the test); frames keep the stacks readable
   add_compile_options(-fsanitize=${CPD_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${CPD_SANITIZE})
+endif()
+if(CPD_FUZZ)
+  # coverage for libFuzzer in every library, ASan + UBSan; the fuzz targets add -fsanitize=fuzzer
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 # POSIX + XSI (rename, fsync, pthreads, isatty, M_PI) under strict C11
 add_compile_definitions(_XOPEN_SOURCE=700)
@@ -59,6 +65,9 @@ add_subdirectory(src/app)
 if(CPD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CPD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # install rules, curiepend.pc and the CMake package (after every target exists)

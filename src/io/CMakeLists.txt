@@ -8,6 +8,7 @@ add_library(curiepend_io STATIC
   trace_csv.c
   atomic_file.c
   run_folder.c
+  trace_read.c
   plot.c
   scenario_ini.c
 )
