@@ -10,15 +10,13 @@
 
 /* Memory model of a run, measured with /usr/bin/time -f %M (Release, llvmpipe):
  * 59 MiB with the default mesh and no frames; +0.48 KiB per node up to 121 759
- * nodes (taken as 1 KiB: the factor's fill grows faster than the node count);
+ * nodes (81 MiB in all at 200 003 nodes with nphi = 200 000) (taken as 1 KiB: the factor's fill grows faster than the node count);
  * frames: +47 B per pixel at 3840x2160 (RGBA copies, the PNG queue, the MSAA and
  * resolve framebuffers) plus the GL driver. */
 #define BASE_MIB 64.0
 #define NODE_BYTES 1024.0
 #define GL_BASE_MIB 32.0
 #define FRAME_BYTES_PER_PX 56.0
-/* the thermal solver's dense azimuthal transform table: 16 bytes x ((nphi-1)/2)^2 */
-#define DFT_ENTRY_BYTES 16.0
 /* what a run writes: 232 B per trace row, a PNG at level 1 ~0.6 B per pixel at most */
 #define TRACE_ROW_BYTES 240.0
 #define PNG_BYTES_PER_PX 0.6
@@ -60,17 +58,13 @@ double cpd_preflight_memory_MiB(const cpd_model *m, int frames, char *why, size_
     const double MiB = 1024.0 * 1024.0;
     const cpd_scenario *sc = &m->sc;
     const double nodes = (double)m->grid.n;
-    const double half = (double)((sc->nphi - 1) / 2);
-    const double mesh = nodes * NODE_BYTES / MiB, dft = DFT_ENTRY_BYTES * half * half / MiB;
+    const double mesh = nodes * NODE_BYTES / MiB; /* the azimuthal transform is an FFT: O(nphi) */
     const double px = (double)sc->width_px * sc->height_px;
     const double fr = frames ? GL_BASE_MIB + px * FRAME_BYTES_PER_PX / MiB : 0.0;
     if (why)
-        snprintf(
-            why, n,
-            "program %.0f MiB + mesh %.0f nodes %.0f MiB + azimuthal transform (mesh.nphi = %d) %.0f MiB + "
-            "frames %s%dx%d %.0f MiB",
-            BASE_MIB, nodes, mesh, sc->nphi, dft, frames ? "" : "off, ", sc->width_px, sc->height_px, fr);
-    return BASE_MIB + mesh + dft + fr;
+        snprintf(why, n, "program %.0f MiB + mesh %.0f nodes %.0f MiB + frames %s%dx%d %.0f MiB", BASE_MIB,
+                 nodes, mesh, frames ? "" : "off, ", sc->width_px, sc->height_px, fr);
+    return BASE_MIB + mesh + fr;
 }
 
 double cpd_preflight_memory_limit_MiB(const cpd_scenario *sc)

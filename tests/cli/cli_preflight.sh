@@ -51,9 +51,11 @@ fi
 refused "limits.memory_MiB=50" --no-frames --set limits.memory_MiB=50
 grep -q "needs about [0-9]* MiB" "$tmp/err.txt" && ok "the estimate is in the message" || fail "no estimate"
 s0=$(date +%s)
-refused "nphi=40000 above 4096 MiB" --no-frames --set mesh.nr=2 --set mesh.ngamma=3 --set mesh.nphi=40000 \
-    --set limits.memory_MiB=4096
-[ $(($(date +%s) - s0)) -lt 20 ] && ok "refused without allocating" || fail "nphi=40000 took $(($(date +%s) - s0)) s"
+refused "1.9M nodes above 1024 MiB" --no-frames --set mesh.nr=100 --set mesh.ngamma=101 --set mesh.nphi=200 \
+    --set limits.memory_MiB=1024
+[ $(($(date +%s) - s0)) -lt 20 ] && ok "refused without allocating" || fail "1.9M nodes took $(($(date +%s) - s0)) s"
+[ "$frames" = 1 ] && refused "8192x8192 frames above 2048 MiB" --set output.width_px=8192 --set output.height_px=8192 \
+    --set limits.memory_MiB=2048
 "$exe" config --set limits.memory_MiB=50 >/dev/null 2>&1
 [ $? = 2 ] && ok "config applies the memory limit too" || fail "config memory limit"
 "$exe" config | grep -q '^memory_MiB = 0' && ok "limits.memory_MiB defaults to 0 (auto)" || fail "memory_MiB key"
