@@ -8,11 +8,13 @@ add_library(curiepend_io STATIC
   trace_csv.c
   atomic_file.c
   run_folder.c
+  trace_read.c
   plot.c
   scenario_ini.c
   archive.c
   fault.c
   vtk_out.c
+  video_pipe.c
 )
 target_include_directories(curiepend_io
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
