@@ -1,36 +1,62 @@
 #!/bin/bash
-# The seams of docs/style.md, checked: the simulation core includes no GL, EGL, OSMesa or
-# libpng header and links none of their symbols; only glctx_osmesa.c includes
-# <GL/osmesa.h>; every symbol the libraries export carries the project prefix.
+# The seams of docs/style.md, checked on every file the tree holds (globs, no file list):
+# - the simulation core (src/core) includes no GL, EGL, OSMesa, libpng, FreeType or libinih
+#   header, and no header of the io or render layer (a public header that declares cpdio_
+#   or cpdr_ names), and its library references none of their symbols;
+# - public headers include no GL, libpng, FreeType or libinih header;
+# - only glctx_osmesa.c includes <GL/osmesa.h>;
+# - each library exports only its own prefix: core cpd_, io cpdio_, render cpdr_
+#   (every defined global symbol nm lists, weak and indirect ones included).
 # usage: bash cli_layering.sh CURIEPEND_EXE TESTS_DIR TMP_DIR
 set -u
 exe=$1
 src=$(cd "$2/../.." && pwd)
-build=$(dirname "$exe")
+build=$(cd "$(dirname "$exe")" && pwd)
 . "$(dirname "$0")/../support/lib_check.sh"
 
-bad=$(grep -El '#include *[<"](GL/|EGL/|GLES|png\.h|osmesa|ft2build|ini\.h)' "$src"/src/core/*.[ch] 2>/dev/null | xargs -rn1 basename | tr '\n' ' ')
-[ -z "$bad" ] && ok "core sources include no GL/EGL/OSMesa/libpng header" || fail "GL or PNG include in:$bad"
-hdr=$(grep -El '#include *[<"](GL/|EGL/|png\.h)' "$src"/include/curiepend/*.h 2>/dev/null)
-[ -z "$hdr" ] && ok "public headers include no GL/PNG header" || fail "public headers with GL/PNG: $hdr"
-osm=$(grep -El '#include *[<"]GL/osmesa.h' "$src"/src/*/*.c "$src"/src/*/*.h 2>/dev/null | xargs -n1 basename | tr '\n' ' ')
-[ "$osm" = "glctx_osmesa.c " ] && ok "only glctx_osmesa.c includes <GL/osmesa.h>" || fail "osmesa.h included by: $osm"
+forbidden='#include *[<"](GL/|EGL/|GLES|png\.h|pngconf\.h|osmesa|ft2build\.h|freetype/|ini\.h)'
+core_files=$(ls "$src"/src/core/*.[ch] 2>/dev/null)
+[ -n "$core_files" ] && ok "core sources found: $(echo $core_files | wc -w) files" || fail "no sources in src/core"
+bad=$(grep -EHn "$forbidden" $core_files 2>/dev/null | sed "s|$src/||" | tr '\n' ' ')
+[ -z "$bad" ] && ok "core sources include no GL/EGL/OSMesa/libpng/FreeType/libinih header" ||
+    fail "forbidden include in the core: $bad"
 
-lib=$(find "$build/.." -name libcuriepend_core.a | head -1)
-libdir=$(dirname "$lib")
-if [ -f "$lib" ] && command -v nm >/dev/null; then
-    undef=$(nm -u "$lib" | grep -E ' (gl[A-Z]|egl|OSMesa|png_)' | sort -u | head)
-    [ -z "$undef" ] && ok "libcuriepend_core.a references no GL/EGL/OSMesa/libpng symbol" || fail "core needs: $undef"
-    for l in core io render; do
-        f=$(find "$build/.." -name "libcuriepend_$l.a" | head -1)
-        [ -f "$f" ] || continue
-        # defined global symbols (T/D/B/R), minus clone suffixes and compiler-made __ names
-        offp=$(nm -g --defined-only "$f" | awk 'NF==3 && $2 ~ /[TDBR]/ {print $3}' | sed 's/\..*//' |
-            grep -Ev '^(cpd_|cpdr_|cpdio_|cpdu_|__)' | sort -u | head)
-        [ -z "$offp" ] && ok "libcuriepend_$l.a exports only cpd_/cpdr_/cpdio_ names" ||
-            fail "libcuriepend_$l.a exports unprefixed: $(echo $offp)"
-    done
-else
-    echo "note: $lib or nm not found; symbol checks skipped"
+# headers of the upper layers: the public headers that declare io or render names
+upper=$(grep -El '\b(cpdio|cpdr)_[a-z]' "$src"/include/curiepend/*.h | xargs -rn1 basename | tr '\n' '|')
+upper=${upper%|}
+if [ -n "$upper" ]; then
+    bad=$(grep -EHn "#include *[<\"]curiepend/($upper)[\">]" $core_files 2>/dev/null | sed "s|$src/||" | tr '\n' ' ')
+    [ -z "$bad" ] && ok "core includes no io/render header (${upper//|/ })" || fail "core includes an upper layer: $bad"
+fi
+
+hdr=$(grep -EHn "$forbidden" "$src"/include/curiepend/*.h 2>/dev/null | sed "s|$src/||" | tr '\n' ' ')
+[ -z "$hdr" ] && ok "public headers include no GL/libpng/FreeType/libinih header" || fail "public headers: $hdr"
+osm=$(grep -El '#include *[<"]GL/osmesa.h' "$src"/src/*/*.c "$src"/src/*/*.h 2>/dev/null | xargs -rn1 basename | tr '\n' ' ')
+[ "$osm" = "glctx_osmesa.c " ] || [ -z "$osm" ] && ok "only glctx_osmesa.c includes <GL/osmesa.h> (${osm:-none})" ||
+    fail "osmesa.h included by: $osm"
+
+command -v nm >/dev/null || { fail "nm not found: the symbol checks cannot run"; finish cli_layering; exit; }
+# defined global symbols: T/D/B/R/C/G/S/V/W and i (GNU indirect functions); clone suffixes
+# (.avx2, .resolver, .cold) stripped; compiler-made __ names (sanitizer builds) are not exports
+exports() { nm -g --defined-only "$1" | awk 'NF==3 && $2 ~ /^[BCDGRSTVWi]$/ {print $3}' | sed 's/\..*//' |
+    grep -v '^__' | sort -u; }
+for pair in core:cpd_ io:cpdio_ render:cpdr_; do
+    l=${pair%%:*} p=${pair#*:}
+    f="$build/src/$l/libcuriepend_$l.a"
+    if [ ! -f "$f" ]; then
+        fail "libcuriepend_$l.a not found at ${f#$build/} (build tree of $exe)"
+        continue
+    fi
+    n=$(exports "$f" | wc -l)
+    off=$(exports "$f" | grep -v "^$p" | head -20 | tr '\n' ' ')
+    [ -z "$off" ] && ok "libcuriepend_$l.a: all $n exported names start with $p" ||
+        fail "libcuriepend_$l.a exports names outside $p*: $off"
+done
+f="$build/src/core/libcuriepend_core.a"
+if [ -f "$f" ]; then
+    undef=$(nm -u "$f" | awk '{print $NF}' | grep -E '^(gl[A-Z]|egl[A-Z]|OSMesa|png_|FT_|ini_parse|cpdio_|cpdr_)' |
+        sort -u | head | tr '\n' ' ')
+    [ -z "$undef" ] && ok "libcuriepend_core.a references no GL/EGL/OSMesa/libpng/FreeType/libinih/io/render symbol" ||
+        fail "core needs: $undef"
 fi
 finish cli_layering
