@@ -15,6 +15,10 @@ add_library(curiepend_core STATIC
   step.c
   scene.c
   sweep.c
+  classify.c
+  ledger.c
+  map_grid.c
+  map_point.c
   workers.c
 )
 target_include_directories(curiepend_core
