@@ -105,10 +105,16 @@ int cpd_scenario_key_index(const char *section, const char *key, char *why, size
 int cpd_scenario_key_is_mesh(int index);
 int cpd_scenario_key_apply(cpd_scenario *sc, int index, const char *value, char *why, size_t n);
 void cpd_scenario_key_text(const cpd_scenario *sc, int index, char *buf, size_t n);
+/* The extremes a numeric key accepts (closed: the values nearest an open bound); 0 for
+ * bool and enum keys. Every range keeps the model's solvers finite (tests/core
+ * test_scenario_ranges.c steps at each extreme). */
+int cpd_scenario_key_limits(int index, double *lo, double *hi);
 int cpd_scenario_mesh_ok(const cpd_scenario *sc, char *why, size_t n);
 void cpd_scenario_suggest_key(char *buf, size_t n, const char *section, const char *key);
 
-/* Apply one "section.key=value" override; `origin` names it in errors (e.g. "--set"). */
+/* Apply one "section.key=value" override; `origin` names it in errors (e.g. "--set").
+ * Checks the value alone (type, range); combinations are left to cpd_scenario_validate,
+ * to be called once after the last override. */
 cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char *origin);
 
 /* Check ranges and consistency (heater window order, fixed convection needs h,

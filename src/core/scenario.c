@@ -51,8 +51,11 @@ static const char *const layout_names[] = { "split", "temperature", "magnetizati
 static const char *const scheme_names[] = { "paper", "heun" };
 
 #define ABS_ZERO_C (-273.15)
+/* temperatures the model accepts (T0, Tc, ambient): 23 K .. 3273 K; radiation and the
+ * magnetization law stay finite and the thermal solve well conditioned there */
+#define T_MIN_C (-250.0)
+#define T_MAX_C 3000.0
 #define ANGLE_MAX_DEG 360.0
-#define BIG HUGE_VAL
 
 /* row builders keep the table readable */
 #define OFF(f) offsetof(cpd_scenario, f)
@@ -76,44 +79,39 @@ static const char *const scheme_names[] = { "paper", "heun" };
 
 static const key_def keys[] = {
     /* [pendulum] (docs/model.md §2) */
-    D("pendulum", "rod_length_m", rod_length_m, 0.1, 0, BIG, 0, "m",
+    D("pendulum", "rod_length_m", rod_length_m, 0.1, 0, 10, 0, "m",
       "rod length l, pivot to bob surface (L = l + R)"),
-    D("pendulum", "mass_kg", mass_kg, 0.124, 0, BIG, KF_MIN_OPEN, "kg", "mass m of the bob (Table 2)"),
-    D("pendulum", "damping_kg_m2_s", damping_kg_m2_s, 0.005, 0, BIG, 0, "kg m^2/s",
+    D("pendulum", "mass_kg", mass_kg, 0.124, 1e-2, 1e3, 0, "kg", "mass m of the bob (Table 2)"),
+    D("pendulum", "damping_kg_m2_s", damping_kg_m2_s, 0.005, 0, 1, 0, "kg m^2/s",
       "c, viscous damping at the pivot"),
-    D("pendulum", "inertia_kg_m2", inertia_kg_m2, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO, "kg m^2",
+    D("pendulum", "inertia_kg_m2", inertia_kg_m2, NAN, 1e-5, 1e3, KF_AUTO, "kg m^2",
       "I about the pivot; auto = m L^2 + 2/5 m R^2"),
-    D("pendulum", "gravity_m_s2", gravity_m_s2, 9.81, 0, BIG, 0, "m/s^2", "gravity g"),
+    D("pendulum", "gravity_m_s2", gravity_m_s2, 9.81, 0, 100, 0, "m/s^2", "gravity g"),
     D("pendulum", "theta0_deg", theta0_deg, 30, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "initial angle, counter-clockwise from the downward vertical"),
-    D("pendulum", "omega0_rad_s", omega0_rad_s, 0, -BIG, BIG, 0, "rad/s", "initial angular velocity"),
+    D("pendulum", "omega0_rad_s", omega0_rad_s, 0, -100, 100, 0, "rad/s", "initial angular velocity"),
     B("pendulum", "locked", locked, 0, "hold theta at theta0 (omega = 0): thermal and magnetic parts only"),
     /* [bob] (docs/model.md §3) */
-    D("bob", "radius_m", radius_m, 0.015, 0, BIG, KF_MIN_OPEN, "m", "bob radius R"),
-    D("bob", "density_kg_m3", density_kg_m3, 8765, 0, BIG, KF_MIN_OPEN, "kg/m^3", "bob density rho"),
-    D("bob", "heat_capacity_J_kgK", heat_capacity_J_kgK, 555, 0, BIG, KF_MIN_OPEN, "J/(kg K)",
-      "bob heat capacity Cp"),
-    D("bob", "conductivity_W_mK", conductivity_W_mK, 65, 0, BIG, KF_MIN_OPEN, "W/(m K)",
-      "bob conductivity k"),
+    D("bob", "radius_m", radius_m, 0.015, 1e-3, 0.1, 0, "m", "bob radius R"),
+    D("bob", "density_kg_m3", density_kg_m3, 8765, 100, 3e4, 0, "kg/m^3", "bob density rho"),
+    D("bob", "heat_capacity_J_kgK", heat_capacity_J_kgK, 555, 10, 1e5, 0, "J/(kg K)", "bob heat capacity Cp"),
+    D("bob", "conductivity_W_mK", conductivity_W_mK, 65, 1e-2, 5e3, 0, "W/(m K)", "bob conductivity k"),
     D("bob", "emissivity", emissivity, 0.8, 0, 1, 0, "", "emissivity epsilon (0 turns radiation off)"),
-    D("bob", "T0_C", T0_C, 357.8, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "initial uniform temperature"),
+    D("bob", "T0_C", T0_C, 357.8, T_MIN_C, T_MAX_C, 0, "degC", "initial uniform temperature"),
     /* [magnetization] (docs/model.md §4) */
-    D("magnetization", "Tc_C", Tc_C, 358, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC", "Curie temperature Tc"),
-    D("magnetization", "beta", beta, 0.36, 0, BIG, KF_MIN_OPEN, "",
+    D("magnetization", "Tc_C", Tc_C, 358, T_MIN_C, T_MAX_C, 0, "degC", "Curie temperature Tc"),
+    D("magnetization", "beta", beta, 0.36, 0.05, 1, 0, "",
       "critical exponent of Ms(T) = Ms0 (1 - T/Tc)^beta"),
-    D("magnetization", "Ms0_A_m", Ms0_A_m, 5.1e5, 0, BIG, 0, "A/m", "Ms0, saturation magnetization at 0 K"),
+    D("magnetization", "Ms0_A_m", Ms0_A_m, 5.1e5, 0, 1e7, 0, "A/m", "Ms0, saturation magnetization at 0 K"),
     D("magnetization", "demag_factor", demag_factor, 1.0 / 3.0, 0, 1, 0, "",
       "N in H_eff = H_ext - N M (sphere: 1/3)"),
-    D("magnetization", "tolerance", tolerance, 1e-12, 0, 1e-3, KF_MIN_OPEN, "",
+    D("magnetization", "tolerance", tolerance, 1e-12, 1e-15, 1e-3, 0, "",
       "relative tolerance of the self-consistent |M| solve"),
     /* [magnet] (docs/model.md §1) */
-    D("magnet", "size_x_m", size_x_m, 0.05, 0, BIG, KF_MIN_OPEN, "m",
-      "full side length along x, magnet frame"),
-    D("magnet", "size_y_m", size_y_m, 0.05, 0, BIG, KF_MIN_OPEN, "m",
-      "full side length along y, magnet frame"),
-    D("magnet", "size_z_m", size_z_m, 0.05, 0, BIG, KF_MIN_OPEN, "m",
-      "full side length along z, magnet frame"),
-    D("magnet", "remanence_T", remanence_T, 1.2, 0, BIG, 0, "T",
+    D("magnet", "size_x_m", size_x_m, 0.05, 1e-4, 1, 0, "m", "full side length along x, magnet frame"),
+    D("magnet", "size_y_m", size_y_m, 0.05, 1e-4, 1, 0, "m", "full side length along y, magnet frame"),
+    D("magnet", "size_z_m", size_z_m, 0.05, 1e-4, 1, 0, "m", "full side length along z, magnet frame"),
+    D("magnet", "remanence_T", remanence_T, 1.2, 0, 5, 0, "T",
       "remanence Br, |J| of the magnet (0 turns the magnet off)"),
     E("magnet", "direction", direction, 2, direction_names,
       "magnetization axis in the magnet frame: +x -x +y -y +z -z"),
@@ -121,10 +119,10 @@ static const key_def keys[] = {
       "theta_m, ray from the pivot through the magnet centre"),
     D("magnet", "tilt_deg", tilt_deg, 0, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "psi, rotation of the magnet body about z"),
-    D("magnet", "gap_m", gap_m, 0.01, 0, BIG, KF_MIN_OPEN, "m",
+    D("magnet", "gap_m", gap_m, 0.01, 1e-5, 10, 0, "m",
       "L_gap, closest bob-magnet surface distance at theta = theta_m"),
     /* [heater] (docs/model.md §3) */
-    D("heater", "power_W", power_W, 50, 0, BIG, 0, "W",
+    D("heater", "power_W", power_W, 50, 0, 1e4, 0, "W",
       "heating power P, uniform over the bob surface (0 turns heating off)"),
     D("heater", "theta_min_deg", theta_min_deg, 20, -ANGLE_MAX_DEG, ANGLE_MAX_DEG, 0, "deg",
       "heated window, lower end"),
@@ -133,22 +131,22 @@ static const key_def keys[] = {
     /* [convection] (docs/model.md §3) */
     E("convection", "model", conv_model, CPD_CONV_LOCAL, conv_names,
       "local (surface-point speed), center (bob-centre speed), fixed (h below)"),
-    D("convection", "h_W_m2K", h_W_m2K, NAN, 0, BIG, KF_UNSET, "W/(m^2 K)",
+    D("convection", "h_W_m2K", h_W_m2K, NAN, 0, 1e5, KF_UNSET, "W/(m^2 K)",
       "heat transfer coefficient h, used by model = fixed"),
     /* [ambient] */
-    D("ambient", "T_C", ambient_T_C, 25, ABS_ZERO_C, BIG, KF_MIN_OPEN, "degC",
+    D("ambient", "T_C", ambient_T_C, 25, T_MIN_C, T_MAX_C, 0, "degC",
       "T_inf of the air and the surroundings"),
     /* [air] (dry air at 300 K, docs/model.md §3) */
-    D("air", "density_kg_m3", air_density_kg_m3, 1.1614, 0, BIG, KF_MIN_OPEN, "kg/m^3", "air density rho_f"),
-    D("air", "viscosity_Pa_s", air_viscosity_Pa_s, 1.846e-5, 0, BIG, KF_MIN_OPEN, "Pa s",
+    D("air", "density_kg_m3", air_density_kg_m3, 1.1614, 1e-3, 10, 0, "kg/m^3", "air density rho_f"),
+    D("air", "viscosity_Pa_s", air_viscosity_Pa_s, 1.846e-5, 1e-6, 1e-2, 0, "Pa s",
       "air dynamic viscosity mu_f"),
-    D("air", "heat_capacity_J_kgK", air_heat_capacity_J_kgK, 1007, 0, BIG, KF_MIN_OPEN, "J/(kg K)",
+    D("air", "heat_capacity_J_kgK", air_heat_capacity_J_kgK, 1007, 100, 1e5, 0, "J/(kg K)",
       "air heat capacity Cp_f"),
-    D("air", "conductivity_W_mK", air_conductivity_W_mK, 0.0263, 0, BIG, KF_MIN_OPEN, "W/(m K)",
+    D("air", "conductivity_W_mK", air_conductivity_W_mK, 0.0263, 1e-3, 10, 0, "W/(m K)",
       "air conductivity k_inf"),
     /* [time] */
-    D("time", "dt_s", dt_s, 0.001, 0, BIG, KF_MIN_OPEN, "s", "time step"),
-    D("time", "t_end_s", t_end_s, 20, 0, BIG, KF_MIN_OPEN, "s", "duration"),
+    D("time", "dt_s", dt_s, 0.001, 1e-7, 0.1, 0, "s", "time step"),
+    D("time", "t_end_s", t_end_s, 20, 0, HUGE_VAL, KF_MIN_OPEN, "s", "duration"),
     E("time", "scheme", scheme, CPD_SCHEME_PAPER, scheme_names,
       "paper (torque at theta_n held, docs/model.md §5) or heun (stricter, see README)"),
     /* [mesh] (docs/model.md §3, grid.h); upper bounds come from the node count */
@@ -157,7 +155,7 @@ static const key_def keys[] = {
     I("mesh", "nphi", nphi, 24, 3, INT_MAX, KF_MESH, "", "azimuthal nodes"),
     /* [solver] */
     I("solver", "picard_max", picard_max, 1, 1, 50, 0, "", "radiation re-linearizations per step"),
-    D("solver", "picard_tol_K", picard_tol_K, 1e-6, 0, BIG, KF_MIN_OPEN, "K",
+    D("solver", "picard_tol_K", picard_tol_K, 1e-6, 1e-12, 1e3, 0, "K",
       "Picard stop when max |dT| falls below this"),
     D("solver", "cg_rtol", cg_rtol, 1e-11, 1e-16, 1e-6, 0, "",
       "relative residual tolerance of iterative solves"),
@@ -173,11 +171,11 @@ static const key_def keys[] = {
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
-    D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
+    D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, 1e5, KF_MIN_OPEN | KF_AUTO, "degC",
       "temperature colour range, low end; auto: see README"),
-    D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, BIG, KF_MIN_OPEN | KF_AUTO, "degC",
+    D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, 1e5, KF_MIN_OPEN | KF_AUTO, "degC",
       "temperature colour range, high end; auto: see README"),
-    D("output", "M_max_A_m", M_max_A_m, NAN, 0, BIG, KF_MIN_OPEN | KF_AUTO, "A/m",
+    D("output", "M_max_A_m", M_max_A_m, NAN, 0, 1e9, KF_MIN_OPEN | KF_AUTO, "A/m",
       "|M| colour range is [0, M_max]; auto = Ms at the low end of the T range"),
     /* [limits] (README "Limits") */
     I("limits", "memory_MiB", memory_MiB, 0, 0, INT_MAX, 0, "MiB",
@@ -744,6 +742,16 @@ int cpd_scenario_key_apply(cpd_scenario *sc, int index, const char *value, char 
     return 1;
 }
 
+int cpd_scenario_key_limits(int index, double *lo, double *hi)
+{
+    if (index < 0 || index >= NKEYS || keys[index].type == KT_BOOL || keys[index].type == KT_ENUM)
+        return 0;
+    const key_def *k = &keys[index];
+    *lo = (k->flags & KF_MIN_OPEN) ? nextafter(k->min, HUGE_VAL) : k->min;
+    *hi = (k->flags & KF_MAX_OPEN) ? nextafter(k->max, -HUGE_VAL) : k->max;
+    return 1;
+}
+
 void cpd_scenario_key_text(const cpd_scenario *sc, int index, char *buf, size_t n)
 {
     char value[64];
@@ -795,8 +803,10 @@ cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char
     if (i < 0)
         return cpd_error(CPD_ERR_INPUT, "%s %s.%s=%s: %s", who, section, key, value, why);
     cpd_scenario tmp = *sc;
-    if (!apply_value(&tmp, &keys[i], value, why, sizeof why) ||
-        ((keys[i].flags & KF_MESH) && !check_mesh(&tmp, why, sizeof why)))
+    /* the single value only: combinations (the mesh's node count, the heater window, ...)
+     * are checked by cpd_scenario_validate on the final scenario, so the order of the
+     * assignments does not matter */
+    if (!apply_value(&tmp, &keys[i], value, why, sizeof why))
         return cpd_error(CPD_ERR_INPUT, "%s %s.%s=%s: %s", who, section, key, value, why);
     *sc = tmp;
     return cpd_ok();
@@ -835,7 +845,8 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");
     if (!(sc->t_end_s / sc->dt_s <= MAX_STEPS)) {
-        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed (shorten t_end_s or raise dt_s)",
+        snprintf(why, sizeof why,
+                 "t_end_s / dt_s = %.3g steps; at most %.0e allowed (shorten t_end_s or raise dt_s)",
                  sc->t_end_s / sc->dt_s, MAX_STEPS);
         return key_error(sc, "time", "t_end_s", why);
     }
@@ -843,8 +854,9 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
         return key_error(sc, "mesh", "nr", why);
     /* frames at k / fps, one step at most each: a second frame in one step would repeat it */
     if (!(sc->fps * sc->dt_s <= 1.0 + 1e-12)) {
-        snprintf(why, sizeof why, "%g frames per simulated second is more than one per time step (1 / dt_s = %g)",
-                 sc->fps, 1.0 / sc->dt_s);
+        snprintf(why, sizeof why,
+                 "%g frames per simulated second is more than one per time step (1 / dt_s = %g)", sc->fps,
+                 1.0 / sc->dt_s);
         return key_error(sc, "output", "fps", why);
     }
     return cpd_ok();

@@ -265,14 +265,14 @@ static void test_round_trip(void)
     s = d;
     s.mass_kg = 0.1 + 0.2;
     s.rod_length_m = nextafter(0.1, 1.0);
-    s.damping_kg_m2_s = 5e-324; /* subnormal */
-    s.gravity_m_s2 = 1e300;
+    s.damping_kg_m2_s = 5e-324;             /* subnormal */
+    s.gravity_m_s2 = nextafter(100.0, 0.0); /* the largest accepted values */
     s.omega0_rad_s = -DBL_MIN;
     s.theta0_deg = -1.0 / 3.0;
     s.inertia_kg_m2 = nextafter(2.9e-3, 0.0);
     s.M_max_A_m = 123456789.123456789;
     s.h_W_m2K = 0.0;
-    s.Ms0_A_m = DBL_MAX;
+    s.Ms0_A_m = nextafter(1e7, 0.0);
     st = write_and_load(&s, &d, "awkward.ini", &got);
     CHECK(st.code == CPD_OK, "load awkward: %s", st.msg);
     CHECK(same(&s, &got), "awkward doubles round trip");
@@ -281,10 +281,15 @@ static void test_round_trip(void)
     int bad = 0;
     for (int rep = 0; rep < 200; rep++) {
         s = d;
-        double *f[] = { &s.rod_length_m,       &s.mass_kg, &s.radius_m, &s.density_kg_m3, &s.gap_m,
-                        &s.air_viscosity_Pa_s, &s.Ms0_A_m, &s.T0_C };
+        /* log-uniform over each key's range (scenario.c), every bit of the mantissa random */
+        struct {
+            double *f, lo, hi;
+        } f[] = { { &s.rod_length_m, 1e-6, 10 }, { &s.mass_kg, 1e-2, 1e3 },
+                  { &s.radius_m, 1e-3, 0.1 },    { &s.density_kg_m3, 100, 3e4 },
+                  { &s.gap_m, 1e-5, 10 },        { &s.air_viscosity_Pa_s, 1e-6, 1e-2 },
+                  { &s.Ms0_A_m, 1e-6, 1e7 },     { &s.T0_C, 1e-6, 3000 } };
         for (size_t i = 0; i < sizeof f / sizeof f[0]; i++)
-            *f[i] = ldexp(0.5 + lcg_unit(), (int)(lcg_unit() * 200.0) - 100);
+            *f[i].f = f[i].lo * pow(f[i].hi / f[i].lo, lcg_unit());
         s.emissivity = lcg_unit();
         s.demag_factor = lcg_unit();
         st = write_and_load(&s, &d, "random.ini", &got);
@@ -354,7 +359,7 @@ static void expect_file_error(const char *name, const char *text, int line, cons
 static void test_file_errors(void)
 {
     expect_file_error("range.ini", "[magnet]\nangle_deg = 20\n\n; a comment\ngap_m = -0.01\n", 5,
-                      "magnet.gap_m = -0.01", "-0.01", "must be > 0 (m)");
+                      "magnet.gap_m = -0.01", "-0.01", "must be in [1e-05, 10] (m)");
     expect_file_error("section.ini", "[pendulum]\nmass_kg = 0.1\n[magnit]\ngap_m = 0.02\n", 4, "magnit.gap_m",
                       "0.02", "did you mean [magnet]?");
     expect_file_error("key.ini", "[magnet]\ngapm = 0.02\n", 2, "magnet.gapm", "0.02",
@@ -401,10 +406,10 @@ static void test_file_errors(void)
     expect_file_error("enum2.ini", "[convection]\nmodel = global\n", 2, "convection.model", "global",
                       "local, center, fixed");
     expect_file_error("auto.ini", "[bob]\nradius_m = auto\n", 2, "bob.radius_m", "auto", NULL);
-    expect_file_error("T0.ini", "[bob]\nT0_C = -300\n", 2, "bob.T0_C", "-300", "-273.15");
+    expect_file_error("T0.ini", "[bob]\nT0_C = -300\n", 2, "bob.T0_C", "-300", "[-250, 3000]");
     expect_file_error("emis.ini", "[bob]\nemissivity = 1.5\n", 2, "bob.emissivity", "1.5", "[0, 1]");
     expect_file_error("tol.ini", "[magnetization]\ntolerance = 0\n", 2, "magnetization.tolerance", "0",
-                      "(0, 0.001]");
+                      "[1e-15, 0.001]");
     expect_file_error("cg.ini", "[solver]\ncg_rtol = 1e-17\n", 2, "solver.cg_rtol", "1e-17", NULL);
     expect_file_error("fps.ini", "[output]\nfps = 1001\n", 2, "output.fps", "1001", NULL);
     expect_file_error("px.ini", "[output]\nwidth_px = 63\n", 2, "output.width_px", "63", "[64, 8192]");
@@ -513,7 +518,7 @@ static void test_numbers(void)
         { "pendulum.omega0_rad_s=1/-3", -1.0 / 3.0 },
         { "pendulum.omega0_rad_s=.5", 0.5 },
         { "pendulum.omega0_rad_s=5.", 5.0 },
-        { "pendulum.omega0_rad_s=-2E+2", -200.0 },
+        { "pendulum.omega0_rad_s=-2E+1", -20.0 },
         { "pendulum.omega0_rad_s=  7  ", 7.0 },
         { "pendulum.inertia_kg_m2=AUTO", NAN },
         { "output.M_max_A_m=auto", NAN },
@@ -612,7 +617,7 @@ static void test_set(void)
     st = cpd_scenario_set(&s, "magnet.gap_m=0.025", "--set");
     CHECK(st.code == CPD_OK && s.gap_m == 0.025, "set over file");
 
-    expect_set_error("magnet.gap_m=-0.01", "--set magnet.gap_m=-0.01: ", "must be > 0 (m)");
+    expect_set_error("magnet.gap_m=-0.01", "--set magnet.gap_m=-0.01: ", "must be in [1e-05, 10] (m)");
     expect_set_error("magnet.gap_m", "--set magnet.gap_m: ", "section.key=value");
     expect_set_error("gap_m=0.01", "--set gap_m=0.01: ", "did you mean magnet.gap_m?");
     expect_set_error("", "--set : ", "section.key=value");
@@ -624,9 +629,8 @@ static void test_set(void)
     expect_set_error("magnet.gap_m=inf", "--set magnet.gap_m=inf: ", NULL);
     expect_set_error("magnet.gapm=0.01", "--set magnet.gapm=0.01: ", "did you mean magnet.gap_m?");
     expect_set_error("magnit.gap_m=0.01", "--set magnit.gap_m=0.01: ", "did you mean [magnet]?");
-    expect_set_error("mesh.nr=100000", "--set mesh.nr=100000: ", "2000000");
     expect_set_error("mesh.nr=100000000", "--set mesh.nr=100000000: ", NULL);
-    expect_set_error("heater.power_W=-5", "--set heater.power_W=-5: ", ">= 0 (W)");
+    expect_set_error("heater.power_W=-5", "--set heater.power_W=-5: ", "in [0, 10000] (W)");
     cpd_scenario_defaults(&s);
     st = cpd_scenario_set(&s, "magnet.gap_m=-1", "-s");
     CHECK(strncmp(st.msg, "-s magnet.gap_m=-1: ", 20) == 0, "origin named: %s", st.msg);
@@ -658,7 +662,7 @@ static void test_validate(void)
     expect_invalid(&s, "half-set colour range", "both ends");
     s = d, s.dt_s = 21;
     expect_invalid(&s, "dt > t_end", "time.dt_s = 21");
-    s = d, s.dt_s = 20, s.fps = 0.05;
+    s = d, s.dt_s = 0.1, s.t_end_s = 0.1, s.fps = 10;
     CHECK(cpd_scenario_validate(&s).code == CPD_OK, "dt == t_end is one step");
     s = d, s.dt_s = 0.01, s.fps = 1000;
     expect_invalid(&s, "two frames in one step", "output.fps = 1000");
