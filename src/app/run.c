@@ -246,7 +246,8 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     cpd_status ws = tc.code ? tc : write_scenario(c->m, c->out_dir, cpdio_run_folder_dir(c->folder));
     if (!st.code)
         st = ws;
-    const int complete = !st.code && !interrupted && c->s->step == c->m->nsteps;
+    /* every planned step done is complete, even when a stop signal came after the last one */
+    const int complete = !st.code && c->s->step == c->m->nsteps;
     cpd_status ri = write_run_info(c, complete, cpd_wall_s() - t0, st.code ? st.msg : NULL);
     if (!st.code)
         st = ri;
