@@ -8,12 +8,14 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/model.h"
+#include "curiepend/trace_read.h"
 
 static void field_usage(void)
 {
     printf("usage: curiepend field [SCENARIO.ini] [--set section.key=value ...] --points FILE\n\n"
            "Reads points, one 'x,y,z' per line in metres in the global frame (pivot at the origin,\n"
-           "x right, y up; an optional header line; blank lines and lines starting with '#' are\n"
+           "x right, y up; an optional first line 'x_m,y_m,z_m' (or 'x,y,z') as a header; blank lines\n"
+           "and lines starting with '#' are\n"
            "skipped; '-' reads standard input), and prints CSV x_m,y_m,z_m,Bx_T,By_T,Bz_T for the\n"
            "scenario's magnet (pose derived from magnet.angle_deg, tilt_deg and gap_m). Points\n"
            "inside the magnet are an error.\n");
@@ -51,6 +53,18 @@ static int is_blank_or_comment(const char *line)
     return *line == '\0' || *line == '\n' || *line == '\r' || *line == '#';
 }
 
+/* the documented header, exactly (spaces around the names allowed) */
+static int is_header(const char *line)
+{
+    char buf[64];
+    size_t o = 0;
+    for (const char *p = line; *p && *p != '\n' && *p != '\r' && o + 1 < sizeof buf; p++)
+        if (*p != ' ' && *p != '\t')
+            buf[o++] = *p;
+    buf[o] = '\0';
+    return strcmp(buf, "x_m,y_m,z_m") == 0 || strcmp(buf, "x,y,z") == 0;
+}
+
 /* read and check every point first, so a bad line prints no partial CSV */
 static cpd_status read_points(const cpd_model *m, FILE *in, const char *name, double **pts, long *npts)
 {
@@ -72,12 +86,17 @@ static cpd_status read_points(const cpd_model *m, FILE *in, const char *name, do
         }
         double *x = p + 3 * n;
         if (!parse_point(line, x)) {
-            if (n == 0 && lineno == 1)
-                continue; /* a header line */
+            if (n == 0 && lineno == 1 && is_header(line))
+                continue;
             line[strcspn(line, "\r\n")] = '\0';
+            char q[200];
+            cpdio_excerpt(q, sizeof q, line, strlen(line), 40);
             free(p);
-            return cpd_error(CPD_ERR_INPUT, "%s:%ld: '%s': expected x,y,z (three finite numbers in metres)",
-                             name, lineno, line);
+            return cpd_error(
+                CPD_ERR_INPUT,
+                "%s:%ld: '%s': expected x,y,z (three finite numbers in metres; the only header is "
+                "x_m,y_m,z_m)",
+                name, lineno, q);
         }
         if (cpd_magnet_field_contains(&m->magnet, x)) {
             const cpd_status st =

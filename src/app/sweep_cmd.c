@@ -20,7 +20,8 @@ static void sweep_usage(void)
            "  curiepend sweep force-temperature [SCENARIO.ini] [--set k=v ...] [--gaps LIST] [--theta DEG]\n"
            "                  [--from C] [--to C] [--step C] [--out FILE] [--plot FILE.png]\n"
            "      |F| versus a uniform bob temperature at a fixed angle (the paper's Fig. 2).\n"
-           "      Columns gap_m,T_C,F_x_N,F_y_N,F_z_N,F_abs_N. Defaults: gaps 0.01,0.015,0.02,\n"
+           "      Columns gap_m,T_C,F_x_N,F_y_N,F_z_N,F_abs_N. Defaults: gaps 0.01,0.015,0.02 (or the one\n"
+           "      --set magnet.gap_m names; with --gaps it is refused),\n"
            "      theta 30, 25 to 365 C by 1 C.\n"
            "  curiepend sweep torque-angle [SCENARIO.ini] [--set k=v ...] [--gaps LIST] [--T C]\n"
            "                  [--from DEG] [--to DEG] [--step DEG] [--out FILE] [--plot FILE.png]\n"
@@ -83,6 +84,18 @@ static cpd_status parse_args(int argc, char **argv, sweep_args *a, cpd_cli *cli)
     if (st.code || cli->help)
         return st;
     a->gaps[0] = 0.01, a->gaps[1] = 0.015, a->gaps[2] = 0.02, a->ngaps = 3;
+    /* --set magnet.gap_m without --gaps sweeps that one gap; with --gaps it is a conflict */
+    const char *set_gap = NULL;
+    for (int i = 0; i < cli->nsets; i++)
+        if (strncmp(cli->sets[i], "magnet.gap_m=", 13) == 0)
+            set_gap = cli->sets[i] + 13;
+    if (set_gap && gaps)
+        return cpd_error(CPD_ERR_INPUT, "--set magnet.gap_m and --gaps both name the gaps: use one");
+    if (set_gap) {
+        a->ngaps = 1;
+        if ((st = cpd_cli_double("--set magnet.gap_m", set_gap, &a->gaps[0])).code)
+            return st;
+    }
     if (gaps && (st = cpd_cli_double_list("--gaps", gaps, a->gaps, MAX_GAPS, &a->ngaps)).code)
         return st;
     for (int i = 0; i < a->ngaps; i++)

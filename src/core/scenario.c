@@ -381,7 +381,11 @@ static int is_plain_decimal(const char *s, size_t len)
 static int parse_decimal(const char *s, size_t len, double *out, char *msg, size_t n)
 {
     char tmp[128];
-    if (len == 0 || len >= sizeof tmp || !is_plain_decimal(s, len)) {
+    if (len >= sizeof tmp) {
+        snprintf(msg, n, "too long (%zu characters; at most %zu for a number)", len, sizeof tmp - 1);
+        return 0;
+    }
+    if (len == 0 || !is_plain_decimal(s, len)) {
         snprintf(msg, n, "not a number (expected a decimal like 0.01, 5.1e5 or a fraction 1/3)");
         return 0;
     }
@@ -893,7 +897,8 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");
     if (!(sc->t_end_s / sc->dt_s <= MAX_STEPS)) {
-        snprintf(why, sizeof why, "t_end_s / dt_s = %.3g steps; at most %.0e allowed (shorten t_end_s or raise dt_s)",
+        snprintf(why, sizeof why,
+                 "t_end_s / dt_s = %.3g steps; at most %.0e allowed (shorten t_end_s or raise dt_s)",
                  sc->t_end_s / sc->dt_s, MAX_STEPS);
         return key_error(sc, "time", "t_end_s", why);
     }
@@ -901,8 +906,9 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
         return key_error(sc, "mesh", "nr", why);
     /* frames at k / fps, one step at most each: a second frame in one step would repeat it */
     if (!(sc->fps * sc->dt_s <= 1.0 + 1e-12)) {
-        snprintf(why, sizeof why, "%g frames per simulated second is more than one per time step (1 / dt_s = %g)",
-                 sc->fps, 1.0 / sc->dt_s);
+        snprintf(why, sizeof why,
+                 "%g frames per simulated second is more than one per time step (1 / dt_s = %g)", sc->fps,
+                 1.0 / sc->dt_s);
         return key_error(sc, "output", "fps", why);
     }
     return cpd_ok();

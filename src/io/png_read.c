@@ -37,7 +37,7 @@ static cpd_status read_header(FILE *fp, const char *path, uint32_t *w, uint32_t 
     size_t got = fread(b, 1, sizeof b, fp);
     if (got < 8 || png_sig_cmp(b, 0, 8) != 0) {
         if (ferror(fp))
-            return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': read error", path);
+            return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': read error: %s", path, strerror(errno));
         return cpd_error(CPD_ERR_INPUT, "reading PNG '%s': not a PNG file (bad signature)", path);
     }
     if (got < sizeof b)
