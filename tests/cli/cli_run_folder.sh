@@ -68,7 +68,7 @@ start=$(date +%s.%N)
 "$exe" run "${B[@]}" --out "$tmp/timing" || fail "run B alone"
 b_ms=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN {printf "%d", (e - s) * 1000}')
 sigs=(KILL HUP TERM)
-trials=21
+trials=20
 old=0
 new=0
 mixed=0
@@ -122,7 +122,9 @@ X=(--quiet --set time.t_end_s=0.4 --set output.width_px=192 --set output.height_
 [ "$frames" = 0 ] && X+=(--no-frames)
 "$exe" run "${X[@]}" --out "$tmp/E" &
 xpid=$!
-for _ in $(seq 100); do ls -a "$tmp" | grep -q '^\.E\.run\.tmp\.' && break; sleep 0.02; done
+# X holds the lock once its staging folder exists (model and renderer come first: wait up to 30 s)
+for _ in $(seq 1500); do ls -a "$tmp" | grep -q '^\.E\.run\.tmp\.' && break; sleep 0.02; done
+ls -a "$tmp" | grep -q '^\.E\.run\.tmp\.' || fail "the first run did not start within 30 s"
 s0=$(date +%s%N)
 "$exe" run --quiet --no-frames --set time.t_end_s=0.01 --out "$tmp/E" 2>"$tmp/second.txt"
 rc=$?
