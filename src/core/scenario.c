@@ -379,7 +379,11 @@ static int is_plain_decimal(const char *s, size_t len)
 static int parse_decimal(const char *s, size_t len, double *out, char *msg, size_t n)
 {
     char tmp[128];
-    if (len == 0 || len >= sizeof tmp || !is_plain_decimal(s, len)) {
+    if (len >= sizeof tmp) {
+        snprintf(msg, n, "too long (%zu characters; at most %zu for a number)", len, sizeof tmp - 1);
+        return 0;
+    }
+    if (len == 0 || !is_plain_decimal(s, len)) {
         snprintf(msg, n, "not a number (expected a decimal like 0.01, 5.1e5 or a fraction 1/3)");
         return 0;
     }
