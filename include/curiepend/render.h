@@ -1,36 +1,46 @@
-/* The off-screen renderer: draws a cpd_scene into RGBA8 pixels through OpenGL
- * (core profile) in an OSMesa or EGL-surfaceless context. Reads only the scene.
- * Built as a stub that fails with a clear message when OSMesa is not available.
- */
+/* The off-screen renderer: draws a cpd_scene into RGBA8 pixels through OpenGL (core
+ * profile) in a context the program creates (curiepend/glctx.h) and passes in. Reads
+ * only the scene and its options: never the environment, never a compiled-in path.
+ * In a build without any GL header it is a stub whose creation fails with a clear
+ * message. */
 #ifndef CURIEPEND_RENDER_H
 #define CURIEPEND_RENDER_H
 
 #include <stdint.h>
 
+#include "curiepend/glctx.h"
 #include "curiepend/scene.h"
 #include "curiepend/status.h"
+#include "curiepend/text_ft.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-typedef struct cpdr_renderer cpdr_renderer;
+/* Frame sizes the renderer accepts (the scenario's output.width_px/height_px range). */
+#define CPDR_WIDTH_MIN_PX 64
+#define CPDR_HEIGHT_MIN_PX 36
+#define CPDR_SIZE_MAX_PX 8192
 
-typedef enum { CPDR_BACKEND_AUTO = 0, CPDR_BACKEND_OSMESA = 1, CPDR_BACKEND_EGL = 2 } cpdr_backend;
+typedef struct cpdr_renderer cpdr_renderer;
 
 typedef struct cpdr_options {
     int width_px, height_px; /* frame size */
-    int msaa_samples;        /* 4 by default; 0 or 1 = off */
+    int msaa_samples;        /* 4 is the program's default; 0 or 1 = off; < 0 = 4 */
     int layout;              /* cpd_layout from scenario.h */
     int cutaway;             /* draw the slice through the plane of motion */
-    cpdr_backend backend;    /* AUTO: env CURIEPEND_GL_BACKEND=osmesa|egl, else osmesa */
-    const char *font_path;   /* NULL = DejaVu Sans from fonts-dejavu-core */
+    const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */
+    const char *shader_dir;  /* NULL = the shaders embedded at build time */
 } cpdr_options;
 
-/* 1 if this build can render (OSMesa found at build time). */
+/* 1 if this build has a real (drawing) GL backend: OSMesa or EGL. */
 int cpdr_available(void);
 
-cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out);
+/* The option checks cpdr_create makes, without a context (for preflight). */
+cpd_status cpdr_check_options(const cpdr_options *opt);
+
+/* ctx: current context from cpdr_glctx_create, not owned; it must outlive the renderer. */
+cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out);
 
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */
 cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba);

@@ -12,7 +12,9 @@
 #include "commands.h"
 #include "curiepend/coupled.h"
 #include "curiepend/png_out.h"
+#include "curiepend/glctx.h"
 #include "curiepend/render.h"
+#include "curiepend/text_ft.h"
 #include "curiepend/trace_csv.h"
 #include "progress.h"
 
@@ -27,7 +29,7 @@ static void on_sigint(int sig)
 static void run_usage(void)
 {
     printf("usage: curiepend run [SCENARIO.ini] [--set section.key=value ...] [--out DIR] [--quiet] "
-           "[--no-frames]\n"
+           "[--no-frames] [--font FILE]\n"
            "\n"
            "Simulates the scenario (default: the paper's 20-second case) and writes\n"
            "  DIR/trace.csv          one row per output step (output.trace_every), SI units in the names\n"
@@ -38,10 +40,14 @@ static void run_usage(void)
            "  --out DIR      output folder (default: out)\n"
            "  --quiet        no progress bar (it is shown only when stderr is a terminal)\n"
            "  --no-frames    trace only, no rendering\n"
+           "  --font FILE    TrueType/OpenType font of the frames' text (default: " CPDIO_FONT_DEFAULT ")\n"
            "  --set k=v      override a scenario key, e.g. --set magnet.gap_m=0.015 (repeatable)\n"
            "\n"
            "Ctrl-C stops the run cleanly: the trace keeps the rows computed so far and\n"
-           "run_info.ini says complete = false. Files appear whole or not at all.\n");
+           "run_info.ini says complete = false. Files appear whole or not at all.\n"
+           "\n"
+           "Environment: CURIEPEND_GL_BACKEND=osmesa|egl|dummy (default osmesa; dummy draws\n"
+           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR.\n");
 }
 
 typedef struct run_ctx {
@@ -49,6 +55,8 @@ typedef struct run_ctx {
     cpd_state *s;
     const char *out_dir;
     int frames;
+    const char *font_path;
+    cpdr_glctx *glctx;
     cpdr_renderer *renderer;
     cpdio_png_queue *queue;
     cpd_scene scene;
@@ -89,19 +97,30 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     return cpdio_afile_commit(&a);
 }
 
+/* the program, not the renderer, reads the environment and decides the font */
 static cpd_status open_renderer(run_ctx *c)
 {
     const cpd_scenario *sc = &c->m->sc;
+    const char *shader_dir = getenv("CURIEPEND_SHADER_DIR");
     const cpdr_options o = {
         .width_px = sc->width_px,
         .height_px = sc->height_px,
         .msaa_samples = 4,
         .layout = (int)sc->layout,
         .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
+        .font_path = c->font_path,
+        .shader_dir = shader_dir && *shader_dir ? shader_dir : NULL,
     };
-    cpd_status st = cpdr_create(&o, &c->renderer);
+    cpdr_glctx_kind kind;
+    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    if (!st.code)
+        st = cpdr_check_options(&o);
+    if (!st.code)
+        st = cpdio_text_check(c->font_path);
+    if (!st.code)
+        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &c->glctx);
+    if (!st.code)
+        st = cpdr_create(&o, c->glctx, &c->renderer);
     if (st.code)
         return st;
     c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
@@ -190,15 +209,16 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int no_frames)
                         "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
         c->frames = 0;
     }
-    cpd_status st = cpdio_prepare_dir(out_dir);
+    /* the renderer (font, GL backend, context) is checked before anything is written */
+    cpd_status st = c->frames ? open_renderer(c) : cpd_ok();
+    if (!st.code)
+        st = cpdio_prepare_dir(out_dir);
     if (st.code)
         return st;
     if (c->frames) {
         char frames_dir[4096];
         snprintf(frames_dir, sizeof frames_dir, "%s/frames", out_dir);
         st = cpdio_prepare_dir(frames_dir);
-        if (!st.code)
-            st = open_renderer(c);
         if (st.code)
             return st;
     }
@@ -234,14 +254,16 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 int cpd_cmd_run(int argc, char **argv)
 {
     const char *out_dir = "out";
+    const char *font_path = CPDIO_FONT_DEFAULT;
     int quiet = 0, no_frames = 0;
     const cpd_opt opts[] = {
         { "--out", CPD_OPT_STRING, NULL, &out_dir },
         { "--quiet", CPD_OPT_FLAG, &quiet, NULL },
         { "--no-frames", CPD_OPT_FLAG, &no_frames, NULL },
+        { "--font", CPD_OPT_STRING, NULL, &font_path },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 4, &cli);
     if (st.code)
         return cpd_cli_fail("run", st);
     if (cli.help) {
@@ -262,6 +284,7 @@ int cpd_cmd_run(int argc, char **argv)
     memset(&c, 0, sizeof c);
     c.m = &m;
     c.s = &s;
+    c.font_path = font_path;
     const double t0 = cpd_wall_s();
     st = setup(&c, out_dir, no_frames);
     if (st.code) {
@@ -274,8 +297,8 @@ int cpd_cmd_run(int argc, char **argv)
         st = finish(&c, st, t0);
     }
     const long steps_done = s.step, frames_done = c.frames_written;
-    if (c.renderer)
-        cpdr_destroy(c.renderer);
+    cpdr_destroy(c.renderer);
+    cpdr_glctx_destroy(c.glctx); /* after the renderer that draws in it */
     free(c.rgba);
     cpd_scene_destroy(&c.scene);
     cpd_state_destroy(&s);

@@ -4,6 +4,8 @@ add_library(curiepend_io STATIC
   trace_csv.c
   atomic_file.c
   plot.c
+  text_ft.c
+  ticks.c
   scenario_ini.c
 )
 target_include_directories(curiepend_io

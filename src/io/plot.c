@@ -2,9 +2,6 @@
  * FreeType text. Everything lives in a per-call context; nothing global. */
 #include "plot.h"
 
-#include <ft2build.h>
-#include FT_FREETYPE_H
-
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -12,6 +9,8 @@
 #include <string.h>
 
 #include "curiepend/png_out.h"
+#include "curiepend/text_ft.h"
+#include "curiepend/ticks.h"
 
 /* ---- colours ---- */
 
@@ -64,63 +63,25 @@ static void fill_rect(const canvas *c, int x0, int y0, int x1, int y1, rgb8 col)
             blend(c, x, y, col, 255);
 }
 
-/* ---- text (FreeType) ---- */
+/* ---- text (FreeType through text_ft.h) ---- */
 
 typedef struct textctx {
-    FT_Library lib;
-    FT_Face face;
-    int size_px; /* the size last set on the face */
+    cpdio_text *ft;
 } textctx;
 
 static cpd_status text_open(textctx *t, const char *path)
 {
-    memset(t, 0, sizeof *t);
-    FILE *probe = fopen(path, "rb");
-    if (!probe)
-        return cpd_error(CPD_ERR_RUNTIME, "plot: font %s not found (install fonts-dejavu-core)", path);
-    fclose(probe);
-    if (FT_Init_FreeType(&t->lib))
-        return cpd_error(CPD_ERR_RUNTIME, "plot: FreeType initialisation failed");
-    if (FT_New_Face(t->lib, path, 0, &t->face)) {
-        FT_Done_FreeType(t->lib);
-        t->lib = NULL;
-        return cpd_error(CPD_ERR_RUNTIME, "plot: font %s: FreeType cannot read it", path);
-    }
+    t->ft = NULL;
+    cpd_status st = cpdio_text_open(path, &t->ft);
+    if (st.code)
+        return cpd_error(st.code, "plot: %s", st.msg);
     return cpd_ok();
 }
 
 static void text_close(textctx *t)
 {
-    if (t->face)
-        FT_Done_Face(t->face);
-    if (t->lib)
-        FT_Done_FreeType(t->lib);
-}
-
-static int set_size(textctx *t, int px)
-{
-    if (t->size_px == px)
-        return 0;
-    if (FT_Set_Pixel_Sizes(t->face, 0, (FT_UInt)px))
-        return -1;
-    t->size_px = px;
-    return 0;
-}
-
-/* next code point of a UTF-8 string (invalid bytes read as '?') */
-static uint32_t utf8_next(const char **sp)
-{
-    const unsigned char *s = (const unsigned char *)*sp;
-    uint32_t cp = '?';
-    int n = 1;
-    if (s[0] < 0x80)
-        cp = s[0];
-    else if ((s[0] & 0xE0) == 0xC0 && (s[1] & 0xC0) == 0x80)
-        cp = ((uint32_t)(s[0] & 0x1F) << 6) | (s[1] & 0x3F), n = 2;
-    else if ((s[0] & 0xF0) == 0xE0 && (s[1] & 0xC0) == 0x80 && (s[2] & 0xC0) == 0x80)
-        cp = ((uint32_t)(s[0] & 0x0F) << 12) | ((uint32_t)(s[1] & 0x3F) << 6) | (s[2] & 0x3F), n = 3;
-    *sp += n;
-    return cp;
+    cpdio_text_close(t->ft);
+    t->ft = NULL;
 }
 
 /* a line of text as an 8-bit coverage bitmap with its baseline row */
@@ -140,7 +101,7 @@ static int text_pass(textctx *t, const char *s, int size_px, textbm *bm)
     const int drop = (int)lround(0.22 * size_px);
     long pen = 0; /* 26.6 fixed point */
     int sub = 0;
-    FT_UInt prev = 0;
+    unsigned prev = 0;
     while (*s) {
         if (s[0] == '_' && s[1] == '{') {
             sub = 1, s += 2, prev = 0;
@@ -150,34 +111,29 @@ static int text_pass(textctx *t, const char *s, int size_px, textbm *bm)
             sub = 0, s += 1, prev = 0;
             continue;
         }
-        const uint32_t cp = utf8_next(&s);
-        if (set_size(t, sub ? sub_px(size_px) : size_px))
+        const uint32_t cp = cpdio_utf8_next(&s);
+        if (cpdio_text_set_size(t->ft, sub ? sub_px(size_px) : size_px).code)
             return -1;
-        const FT_UInt gi = FT_Get_Char_Index(t->face, cp);
-        if (prev && gi && FT_HAS_KERNING(t->face)) {
-            FT_Vector k;
-            if (!FT_Get_Kerning(t->face, prev, gi, FT_KERNING_DEFAULT, &k))
-                pen += k.x;
-        }
-        if (FT_Load_Glyph(t->face, gi, bm->a ? FT_LOAD_RENDER : FT_LOAD_DEFAULT))
+        cpdio_glyph g;
+        if (cpdio_text_glyph(t->ft, cp, bm->a != NULL, &g).code)
             return -1;
-        const FT_GlyphSlot g = t->face->glyph;
+        pen += cpdio_text_kerning(t->ft, prev, g.index);
         if (bm->a) {
-            const int ox = (int)(pen >> 6) + g->bitmap_left;
-            const int oy = bm->baseline + (sub ? drop : 0) - g->bitmap_top;
-            for (int r = 0; r < (int)g->bitmap.rows; r++)
-                for (int c = 0; c < (int)g->bitmap.width; c++) {
+            const int ox = (int)(pen >> 6) + g.left;
+            const int oy = bm->baseline + (sub ? drop : 0) - g.top;
+            for (int r = 0; r < g.rows; r++)
+                for (int c = 0; c < g.width; c++) {
                     const int x = ox + c, y = oy + r;
                     if (x < 0 || y < 0 || x >= bm->w || y >= bm->h)
                         continue;
-                    const int v = g->bitmap.buffer[(ptrdiff_t)r * g->bitmap.pitch + c];
+                    const int v = g.bitmap[(ptrdiff_t)r * g.pitch + c];
                     uint8_t *d = &bm->a[(size_t)y * (size_t)bm->w + (size_t)x];
                     if (v > *d)
                         *d = (uint8_t)v;
                 }
         }
-        pen += g->advance.x;
-        prev = gi;
+        pen += g.advance_26_6;
+        prev = g.index;
     }
     return (int)((pen + 63) >> 6);
 }
@@ -244,64 +200,11 @@ static cpd_status draw_text(const canvas *c, textctx *t, const char *s, int size
     return cpd_ok();
 }
 
-/* ---- ticks ---- */
+/* ---- ticks (ticks.h) ---- */
 
-/* the 1/2/5 x 10^k step whose interval count is nearest the target (ties: the larger step) */
-static double nice_step(double span, int target)
-{
-    const double want = (double)(target > 0 ? target : 1);
-    const double p = pow(10.0, floor(log10(span / want)));
-    static const double mult[5] = { 1.0, 2.0, 5.0, 10.0, 20.0 };
-    double best = p, best_err = INFINITY;
-    for (int k = 0; k < 5; k++) {
-        const double err = fabs(span / (mult[k] * p) - want);
-        if (err <= best_err + 1e-9)
-            best = mult[k] * p, best_err = err;
-    }
-    return best;
-}
-
-int cpdio_plot_ticks(double lo, double hi, int target, double *ticks, int cap, double *step)
-{
-    if (!(hi > lo) || !isfinite(lo) || !isfinite(hi)) {
-        *step = 0.0;
-        return 0;
-    }
-    const double s = nice_step(hi - lo, target);
-    *step = s;
-    int n = 0;
-    /* k * s, not a running sum, so tick values do not drift */
-    for (double k = ceil(lo / s - 1e-9); n < cap && k * s <= hi + 1e-9 * s; k += 1.0) {
-        const double v = k * s;
-        ticks[n++] = fabs(v) < 1e-9 * s ? 0.0 : v;
-    }
-    return n;
-}
-
-/* a tick label with as many decimals as the step needs and a real minus sign */
 static void format_tick(double v, double step, char *buf, size_t cap)
 {
-    char tmp[64];
-    if (step < 1e-4 || step >= 1e6) {
-        snprintf(tmp, sizeof tmp, "%.3g", v);
-    } else {
-        int dec = 0;
-        while (dec < 8 &&
-               fabs(step * pow(10.0, dec) - nearbyint(step * pow(10.0, dec))) > 1e-6 * step * pow(10.0, dec))
-            dec++;
-        snprintf(tmp, sizeof tmp, "%.*f", dec, v);
-    }
-    const char *src = tmp;
-    size_t o = 0;
-    for (; *src && o + 4 < cap; src++) {
-        if (*src == '-') {
-            memcpy(buf + o, "\xE2\x88\x92", 3); /* U+2212 minus */
-            o += 3;
-        } else {
-            buf[o++] = *src;
-        }
-    }
-    buf[o] = 0;
+    cpdio_tick_label(v, step, buf, cap);
 }
 
 /* ---- lines ---- */
@@ -498,7 +401,7 @@ typedef struct axis {
 static void make_axis(axis *a, double lo, double hi, int target)
 {
     a->lo = lo, a->hi = hi;
-    a->n = cpdio_plot_ticks(lo, hi, target, a->t, MAX_TICKS, &a->step);
+    a->n = cpdio_ticks(lo, hi, target, a->t, MAX_TICKS, &a->step);
 }
 
 static double map_x(const cpdio_plot_area *A, double x)

@@ -12,11 +12,12 @@
 #include <stdint.h>
 
 #include "curiepend/status.h"
+#include "curiepend/text_ft.h"
 
 #define CPDIO_PLOT_MAX_PANELS 6
 #define CPDIO_PLOT_MAX_SERIES 8
 #define CPDIO_PLOT_MAX_REFS 4
-#define CPDIO_PLOT_FONT_DEFAULT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+#define CPDIO_PLOT_FONT_DEFAULT CPDIO_FONT_DEFAULT
 
 typedef struct cpdio_plot_series {
     const double *x, *y; /* n points each, all finite */
@@ -78,8 +79,6 @@ cpd_status cpdio_plot_write_png(const char *path, const cpdio_plot_figure *fig);
  * orange, sky blue, black, yellow), cycling. */
 void cpdio_plot_color(int i, uint8_t rgb[3]);
 
-/* Tick values in [lo, hi] at a 1/2/5 x 10^k step giving about `target` intervals;
- * returns the count (at most cap) and the step. */
-int cpdio_plot_ticks(double lo, double hi, int target, double *ticks, int cap, double *step);
+/* Ticks: cpdio_ticks (curiepend/ticks.h), the rule the renderer uses too. */
 
 #endif

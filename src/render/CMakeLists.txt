@@ -1,5 +1,12 @@
 # curiepend_render: the only folder with GL headers (docs/style.md "Layers").
-if(CPD_HAVE_OSMESA)
+# Always built (GL-free): layout, colour maps, glyph atlas, CPU batching.
+# With a GL header (libgl-dev): the GL side and the recording dummy backend, so the
+# batching and the GL call sequence are tested even without OSMesa; with OSMesa (and
+# EGL when found): contexts that draw.
+include(CheckIncludeFile)
+check_include_file(GL/glcorearb.h CPD_HAVE_GL_HEADER)
+set(CPD_RENDER_CPU render_layout.c colormap.c render_text.c render_batch.c render_scene_batch.c render_overlay.c)
+if(CPD_HAVE_GL_HEADER)
   file(GLOB CPD_SHADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
   add_custom_command(
     OUTPUT ${PROJECT_BINARY_DIR}/generated/shaders_embedded.c
@@ -7,22 +14,28 @@ if(CPD_HAVE_OSMESA)
             -DSHADER_DIR=${PROJECT_SOURCE_DIR}/shaders -P ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
     DEPENDS ${CPD_SHADERS} ${PROJECT_SOURCE_DIR}/cmake/embed_shaders.cmake
     COMMENT "embedding shaders")
-  set(CPD_GL_SOURCES render.c render_text.c glctx_osmesa.c)
-  if(EGL_FOUND)
-    list(APPEND CPD_GL_SOURCES glctx_egl.c)
+  set(CPD_GL_SOURCES render.c render_gl.c glctx.c glctx_dummy.c ${PROJECT_BINARY_DIR}/generated/shaders_embedded.c)
+  if(CPD_HAVE_OSMESA)
+    list(APPEND CPD_GL_SOURCES glctx_osmesa.c)
+    if(EGL_FOUND)
+      list(APPEND CPD_GL_SOURCES glctx_egl.c)
+    endif()
+  else()
+    message(STATUS "curiepend: OSMesa not found or not wanted: frames only through the dummy GL backend")
   endif()
-  add_library(curiepend_render STATIC ${CPD_GL_SOURCES} glctx.c render_layout.c colormap.c
-    ${PROJECT_BINARY_DIR}/generated/shaders_embedded.c)
-  target_link_libraries(curiepend_render PUBLIC curiepend_io PRIVATE PkgConfig::OSMESA PkgConfig::FREETYPE)
+  add_library(curiepend_render STATIC ${CPD_GL_SOURCES} ${CPD_RENDER_CPU})
+else()
+  message(STATUS "curiepend: no GL/glcorearb.h (libgl-dev): building without frames")
+  add_library(curiepend_render STATIC render_none.c ${CPD_RENDER_CPU})
+endif()
+target_link_libraries(curiepend_render PUBLIC curiepend_io)
+if(CPD_HAVE_OSMESA)
+  target_link_libraries(curiepend_render PRIVATE PkgConfig::OSMESA)
+  target_compile_definitions(curiepend_render PRIVATE CPD_HAVE_OSMESA=1)
   if(EGL_FOUND)
     target_link_libraries(curiepend_render PRIVATE PkgConfig::EGL)
     target_compile_definitions(curiepend_render PRIVATE CPD_HAVE_EGL=1)
   endif()
-  target_compile_definitions(curiepend_render PRIVATE CPD_FONT_DEFAULT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
-else()
-  message(STATUS "curiepend: OSMesa not found or not wanted, building without frames")
-  add_library(curiepend_render STATIC render_none.c render_layout.c colormap.c)
-  target_link_libraries(curiepend_render PUBLIC curiepend_io)
 endif()
 target_include_directories(curiepend_render
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>

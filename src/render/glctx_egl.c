@@ -124,8 +124,9 @@ static cpd_status egl_create(int width_px, int height_px, void **impl)
     return cpd_ok();
 }
 
-static cpd_glproc egl_get_proc(const char *name)
+static cpd_glproc egl_get_proc(void *impl, const char *name)
 {
+    (void)impl;
     return (cpd_glproc)eglGetProcAddress(name);
 }
 

@@ -61,8 +61,9 @@ static cpd_status osmesa_create(int width_px, int height_px, void **impl)
     return cpd_ok();
 }
 
-static cpd_glproc osmesa_get_proc(const char *name)
+static cpd_glproc osmesa_get_proc(void *impl, const char *name)
 {
+    (void)impl;
     return (cpd_glproc)OSMesaGetProcAddress(name);
 }
 

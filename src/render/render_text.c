@@ -1,13 +1,13 @@
-/* FreeType glyph atlas and text layout (render_text.h). */
+/* Glyph atlas and text layout (render_text.h), rasterized through the io library's
+ * FreeType module (curiepend/text_ft.h). */
 #include "render_text.h"
-
-#include <ft2build.h>
-#include FT_FREETYPE_H
 
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "curiepend/text_ft.h"
 
 /* printable ASCII plus the few symbols the overlays use: ° θ − ′ · – µ */
 static const uint32_t extra_codepoints[] = { 0x00B0, 0x03B8, 0x2212, 0x2032, 0x00B7, 0x2013, 0x00B5 };
@@ -47,44 +47,21 @@ static int glyph_index(uint32_t cp)
     return '?' - 32;
 }
 
-/* next code point of a UTF-8 string (invalid bytes read as '?') */
-static uint32_t utf8_next(const char **sp)
-{
-    const unsigned char *s = (const unsigned char *)*sp;
-    uint32_t cp;
-    int n;
-    if (s[0] < 0x80) {
-        cp = s[0];
-        n = 1;
-    } else if ((s[0] & 0xE0) == 0xC0 && (s[1] & 0xC0) == 0x80) {
-        cp = ((uint32_t)(s[0] & 0x1F) << 6) | (s[1] & 0x3F);
-        n = 2;
-    } else if ((s[0] & 0xF0) == 0xE0 && (s[1] & 0xC0) == 0x80 && (s[2] & 0xC0) == 0x80) {
-        cp = ((uint32_t)(s[0] & 0x0F) << 12) | ((uint32_t)(s[1] & 0x3F) << 6) | (s[2] & 0x3F);
-        n = 3;
-    } else {
-        cp = '?';
-        n = 1;
-    }
-    *sp += n;
-    return cp;
-}
-
 /* pass 1 measures (atlas == NULL), pass 2 copies bitmaps; shelf packing with 1 px gaps */
-static cpd_status rasterize(FT_Face face, cpdr_font *f, uint8_t *atlas, int *height_out)
+static cpd_status rasterize(cpdio_text *face, cpdr_font *f, uint8_t *atlas, int *height_out)
 {
     int pen_x = 1, pen_y = 1, shelf_h = 0;
     for (int s = 0; s < f->nsizes; s++) {
-        if (FT_Set_Pixel_Sizes(face, 0, (FT_UInt)f->size_px[s]))
-            return cpd_error(CPD_ERR_RUNTIME, "FreeType: cannot set size %d px", f->size_px[s]);
-        f->ascent_px[s] = (int)((face->size->metrics.ascender + 63) >> 6);
-        f->line_px[s] = (int)((face->size->metrics.height + 63) >> 6);
+        cpd_status st = cpdio_text_set_size(face, f->size_px[s]);
+        if (st.code)
+            return st;
+        f->ascent_px[s] = cpdio_text_ascent_px(face);
+        f->line_px[s] = cpdio_text_line_px(face);
         for (int i = 0; i < N_GLYPHS; i++) {
-            if (FT_Load_Char(face, glyph_codepoint(i), FT_LOAD_RENDER))
-                return cpd_error(CPD_ERR_RUNTIME, "FreeType: cannot render U+%04X",
-                                 (unsigned)glyph_codepoint(i));
-            const FT_GlyphSlot gs = face->glyph;
-            const int w = (int)gs->bitmap.width, h = (int)gs->bitmap.rows;
+            cpdio_glyph gs;
+            if ((st = cpdio_text_glyph(face, glyph_codepoint(i), 1, &gs)).code)
+                return st;
+            const int w = gs.width, h = gs.rows;
             if (pen_x + w + 1 > ATLAS_W) {
                 pen_x = 1;
                 pen_y += shelf_h + 1;
@@ -95,13 +72,13 @@ static cpd_status rasterize(FT_Face face, cpdr_font *f, uint8_t *atlas, int *hei
             g->y = pen_y;
             g->w = w;
             g->h = h;
-            g->left = gs->bitmap_left;
-            g->top = gs->bitmap_top;
-            g->advance = (int)((gs->advance.x + 32) >> 6);
+            g->left = gs.left;
+            g->top = gs.top;
+            g->advance = (int)((gs.advance_26_6 + 32) >> 6);
             if (atlas)
                 for (int row = 0; row < h; row++)
                     memcpy(atlas + (size_t)(pen_y + row) * ATLAS_W + pen_x,
-                           gs->bitmap.buffer + (ptrdiff_t)row * gs->bitmap.pitch, (size_t)w);
+                           gs.bitmap + (ptrdiff_t)row * gs.pitch, (size_t)w);
             pen_x += w + 1;
             if (h > shelf_h)
                 shelf_h = h;
@@ -116,22 +93,10 @@ cpd_status cpdr_font_create(const char *path, const int *sizes_px, int nsizes, c
     *out = NULL;
     if (nsizes < 1 || nsizes > CPDR_FONT_MAX_SIZES)
         return cpd_error(CPD_ERR_INPUT, "font: %d sizes (allowed 1..%d)", nsizes, CPDR_FONT_MAX_SIZES);
-    FILE *probe = fopen(path, "rb");
-    if (!probe)
-        return cpd_error(CPD_ERR_RUNTIME, "font %s not found (install fonts-dejavu-core or pass a font path)",
-                         path);
-    fclose(probe);
-
-    FT_Library lib;
-    if (FT_Init_FreeType(&lib))
-        return cpd_error(CPD_ERR_RUNTIME, "FreeType initialisation failed");
-    FT_Face face;
-    if (FT_New_Face(lib, path, 0, &face)) {
-        FT_Done_FreeType(lib);
-        return cpd_error(CPD_ERR_RUNTIME, "font %s: FreeType cannot read it (not a TrueType/OpenType font?)",
-                         path);
-    }
-    cpd_status st = cpd_ok();
+    cpdio_text *face = NULL;
+    cpd_status st = cpdio_text_open(path, &face);
+    if (st.code)
+        return st;
     cpdr_font *f = calloc(1, sizeof *f);
     if (!f)
         st = cpd_error(CPD_ERR_RUNTIME, "out of memory (font)");
@@ -151,8 +116,7 @@ cpd_status cpdr_font_create(const char *path, const int *sizes_px, int nsizes, c
     }
     if (!st.code)
         st = rasterize(face, f, f->atlas, &h);
-    FT_Done_Face(face);
-    FT_Done_FreeType(lib);
+    cpdio_text_close(face);
     if (st.code) {
         cpdr_font_destroy(f);
         return st;
@@ -201,7 +165,7 @@ int cpdr_text_width_px(const cpdr_font *f, int size_idx, const char *utf8)
     const int s = clamp_size(f, size_idx);
     int w = 0;
     while (*utf8)
-        w += f->g[s][glyph_index(utf8_next(&utf8))].advance;
+        w += f->g[s][glyph_index(cpdio_utf8_next(&utf8))].advance;
     return w;
 }
 
@@ -212,7 +176,7 @@ int cpdr_text_layout(const cpdr_font *f, int size_idx, const char *utf8, int x_p
     const float iw = 1.0f / (float)f->atlas_w, ih = 1.0f / (float)f->atlas_h;
     int n = 0, pen = x_px;
     while (*utf8) {
-        const glyph *g = &f->g[s][glyph_index(utf8_next(&utf8))];
+        const glyph *g = &f->g[s][glyph_index(cpdio_utf8_next(&utf8))];
         if (g->w > 0 && g->h > 0 && n < cap) {
             cpdr_glyph_quad *q = &out[n++];
             q->x0 = (float)(pen + g->left);

@@ -11,6 +11,7 @@
 
 #include "check.h"
 #include "curiepend/png_out.h"
+#include "curiepend/ticks.h"
 #include "plot.h"
 
 #define W 1200
@@ -44,19 +45,19 @@ static double map_y(const cpdio_plot_area *A, double y)
 static void test_ticks(void)
 {
     double t[64], step;
-    int n = cpdio_plot_ticks(25.0, 365.0, 8, t, 64, &step);
+    int n = cpdio_ticks(25.0, 365.0, 8, t, 64, &step);
     CHECK(step == 50.0 && n == 7 && t[0] == 50.0 && t[6] == 350.0, "25..365: step %g, %d ticks %g..%g", step,
           n, t[0], t[n - 1]);
-    n = cpdio_plot_ticks(-10.0, 70.0, 8, t, 64, &step);
+    n = cpdio_ticks(-10.0, 70.0, 8, t, 64, &step);
     CHECK(step == 10.0 && n == 9 && t[0] == -10.0 && t[8] == 70.0, "-10..70: step %g, %d ticks", step, n);
-    n = cpdio_plot_ticks(-0.2, 0.26, 7, t, 64, &step);
+    n = cpdio_ticks(-0.2, 0.26, 7, t, 64, &step);
     CHECK(fabs(step - 0.05) < 1e-15 && n == 10 && t[4] == 0.0, "-0.2..0.26: step %g, %d ticks, t[4] %g", step,
           n, t[4]);
-    n = cpdio_plot_ticks(0.0, 7.3, 7, t, 64, &step);
+    n = cpdio_ticks(0.0, 7.3, 7, t, 64, &step);
     CHECK(step == 1.0 && n == 8 && t[7] == 7.0, "0..7.3: step %g, %d ticks", step, n);
-    n = cpdio_plot_ticks(0.0, 10.0, 4, t, 64, &step);
+    n = cpdio_ticks(0.0, 10.0, 4, t, 64, &step);
     CHECK(step == 2.0 && n == 6, "0..10 in about 4: step %g (2.5 is not a 1/2/5 step), %d ticks", step, n);
-    n = cpdio_plot_ticks(1.0, 1.0, 7, t, 64, &step);
+    n = cpdio_ticks(1.0, 1.0, 7, t, 64, &step);
     CHECK(n == 0, "zero range gives no ticks (%d)", n);
 }
 

@@ -56,13 +56,24 @@ static cpd_status demo_scene(cpd_scene *s)
     return cpd_ok();
 }
 
-static cpd_status render_demo(cpdr_backend backend, uint8_t *rgba, char *info, size_t ninfo)
+/* *no_ctx = 1 when the context itself could not be made (the probe); any later
+ * failure is the renderer's */
+static cpd_status render_demo(cpdr_glctx_kind kind, uint8_t *rgba, char *info, size_t ninfo, int *no_ctx)
 {
-    const cpdr_options o = { W, H, 4, 0, 0, backend, NULL };
+    const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL };
+    cpdr_glctx *ctx = NULL;
     cpdr_renderer *r = NULL;
-    cpd_status st = cpdr_create(&o, &r);
-    if (st.code)
+    *no_ctx = 0;
+    cpd_status st = cpdr_glctx_create(kind, W, H, &ctx);
+    if (st.code) {
+        *no_ctx = 1;
         return st;
+    }
+    st = cpdr_create(&o, ctx, &r);
+    if (st.code) {
+        cpdr_glctx_destroy(ctx);
+        return st;
+    }
     if (info)
         snprintf(info, ninfo, "%s", cpdr_info(r));
     cpd_scene s;
@@ -71,6 +82,7 @@ static cpd_status render_demo(cpdr_backend backend, uint8_t *rgba, char *info, s
         st = cpdr_draw(r, &s, rgba);
     cpd_scene_destroy(&s);
     cpdr_destroy(r);
+    cpdr_glctx_destroy(ctx);
     return st;
 }
 
@@ -78,11 +90,12 @@ static int child_main(const char *backend, const char *out)
 {
     static uint8_t rgba[NPIX];
     char info[400] = "";
-    cpd_status st = render_demo(strcmp(backend, "egl") == 0 ? CPDR_BACKEND_EGL : CPDR_BACKEND_OSMESA, rgba,
-                                info, sizeof info);
+    int no_ctx = 0;
+    cpd_status st = render_demo(strcmp(backend, "egl") == 0 ? CPDR_GLCTX_EGL : CPDR_GLCTX_OSMESA, rgba, info,
+                                sizeof info, &no_ctx);
     if (st.code) {
         fprintf(stderr, "child (%s): %s\n", backend, st.msg);
-        return EXIT_NO_CONTEXT;
+        return no_ctx ? EXIT_NO_CONTEXT : 1;
     }
     printf("child: %s, LP_NUM_THREADS=%s\n", info,
            getenv("LP_NUM_THREADS") ? getenv("LP_NUM_THREADS") : "(unset)");
@@ -145,22 +158,30 @@ int main(int argc, char **argv)
     }
     static uint8_t a[NPIX], b[NPIX], c[NPIX];
     char info[400] = "";
-    cpd_status st = render_demo(CPDR_BACKEND_OSMESA, a, info, sizeof info);
-    if (st.code) {
-        printf("skip: cannot render: %s\n", st.msg);
+    int no_ctx = 0;
+    cpd_status st = render_demo(CPDR_GLCTX_OSMESA, a, info, sizeof info, &no_ctx);
+    if (st.code && no_ctx) {
+        printf("skip: no OSMesa context on this machine: %s\n", st.msg);
         return 77;
     }
+    CHECK(st.code == CPD_OK, "rendering after a successful context probe: %s", st.msg);
+    if (st.code)
+        return check_exit("test_render_determinism");
     printf("renderer: %s\n", info);
 
     /* same process: a second renderer, and the same renderer twice */
-    st = render_demo(CPDR_BACKEND_OSMESA, b, NULL, 0);
+    st = render_demo(CPDR_GLCTX_OSMESA, b, NULL, 0, &no_ctx);
     CHECK(st.code == CPD_OK && count_diff(a, b) == 0,
           "second renderer in one process: %ld pixels differ (%s)", count_diff(a, b), st.msg);
     {
-        const cpdr_options o = { W, H, 4, 0, 0, CPDR_BACKEND_OSMESA, NULL };
+        const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL };
         cpdr_renderer *r = NULL;
+        cpdr_glctx *ctx = NULL;
         cpd_scene s;
-        st = cpdr_create(&o, &r);
+        st = cpdr_glctx_create(CPDR_GLCTX_OSMESA, W, H, &ctx);
+        if (!st.code)
+            st = cpdr_create(&o, ctx, &r);
+        CHECK(st.code == CPD_OK, "renderer for the draw-twice check: %s", st.msg);
         if (!st.code)
             st = demo_scene(&s);
         if (!st.code) {
@@ -170,6 +191,7 @@ int main(int argc, char **argv)
             cpd_scene_destroy(&s);
         }
         cpdr_destroy(r);
+        cpdr_glctx_destroy(ctx);
     }
 
     /* child processes with different llvmpipe thread counts */

@@ -2,11 +2,15 @@
  * bottom, the split layout with non-uniform fields and a theta(t) history, and the
  * cutaway. Compared with cpdio_diff on decoded pixels, exact by default.
  *
+ * Exact on the Mesa that made them (its GL_VERSION is in golden/RENDERER.txt); on any
+ * other Mesa the comparison is `curiepend diff --tolerant` (at most 0.01 % of pixels
+ * may differ by more than 2/255), and the test says so.
+ *
  * Regenerate (after an intended visual change, and look at the files!):
- *     CURIEPEND_REGEN_GOLDEN=1 ./tests/test_render_golden
- * writes tests/data/golden/<name>.png. On a mismatch the frame and a diff image are
- * written to the test's scratch directory. Goldens are tied to the rasterizer
- * (Mesa llvmpipe, Debian 12's Mesa 22.3); another Mesa may differ in edge pixels. */
+ *     CURIEPEND_REGEN_GOLDEN=1 build/tests/render/test_render_golden
+ * writes the new files into the test's scratch folder in the build tree and prints
+ * the command that copies them into tests/support/data/golden/: never silently into
+ * the source tree. On a mismatch the frame and a diff image are written there too. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -108,12 +112,50 @@ static void mkdir_p(const char *dir)
     mkdir(tmp, 0755);
 }
 
+/* the "Mesa x.y.z" part of a cpdr_info string (the whole string when absent) */
+static void mesa_version(const char *info, char *out, size_t n)
+{
+    const char *m = strstr(info, "Mesa ");
+    snprintf(out, n, "%s", m ? m : info);
+    for (char *p = out; *p; p++)
+        if (*p == ' ' && p > out + 5) {
+            *p = '\0';
+            break;
+        }
+}
+
+/* golden/RENDERER.txt: the cpdr_info line of the machine that made the goldens */
+static int read_golden_renderer(char *out, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/golden/RENDERER.txt", CPD_TEST_DATA);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    const int ok = fgets(out, (int)n, f) != NULL;
+    fclose(f);
+    out[strcspn(out, "\n")] = '\0';
+    return ok;
+}
+
 int main(void)
 {
     if (!cpdr_available()) {
         printf("skip: this curiepend was built without OSMesa\n");
         return 77;
     }
+    /* the probe: without an OSMesa context this machine cannot render (skip); with one,
+     * a renderer failure is a FAIL */
+    cpdr_glctx *ctx = NULL;
+    cpd_status pst = cpdr_glctx_create(CPDR_GLCTX_OSMESA, W, H, &ctx);
+    if (pst.code) {
+        printf("skip: no OSMesa context on this machine: %s\n", pst.msg);
+        return 77;
+    }
+    char made_by[400] = "", want_mesa[128] = "", have_mesa[128] = "";
+    CHECK(read_golden_renderer(made_by, sizeof made_by), "golden/RENDERER.txt is missing");
+    mesa_version(made_by, want_mesa, sizeof want_mesa);
+    int exact = 1;
     const golden_case cases[] = {
         { "cold_at_magnet", 1, 0 },
         { "hot_at_bottom", 1, 0 },
@@ -124,15 +166,26 @@ int main(void)
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDR_BACKEND_OSMESA, NULL };
+        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT, NULL };
         cpdr_renderer *r = NULL;
-        cpd_status st = cpdr_create(&o, &r);
-        if (st.code) {
-            printf("skip: cannot create the renderer: %s\n", st.msg);
-            return 77;
+        cpd_status st = cpdr_create(&o, ctx, &r);
+        CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);
+        if (st.code)
+            continue;
+        if (c == 0) {
+            mesa_version(cpdr_info(r), have_mesa, sizeof have_mesa);
+            exact = strcmp(want_mesa, have_mesa) == 0;
+            printf("renderer: %s\ngoldens made by: %s\ncomparison: %s\n", cpdr_info(r), made_by,
+                   exact ? "exact (same Mesa)" : "--tolerant (another Mesa)");
+            if (regen) {
+                char dir[512], path[600];
+                snprintf(dir, sizeof dir, "%s/golden", CPD_TEST_TMP);
+                mkdir_p(dir);
+                snprintf(path, sizeof path, "%s/RENDERER.txt", dir);
+                FILE *f = fopen(path, "w");
+                CHECK(f && fprintf(f, "%s\n", cpdr_info(r)) > 0 && fclose(f) == 0, "writing %s", path);
+            }
         }
-        if (c == 0)
-            printf("renderer: %s\n", cpdr_info(r));
         cpd_scene s;
         st = build_case(c < 2 ? (int)c : 2, &s);
         CHECK(st.code == CPD_OK, "%s: scene: %s", cases[c].name, st.msg);
@@ -148,24 +201,26 @@ int main(void)
         snprintf(actual, sizeof actual, "%s/%s.png", CPD_TEST_TMP, cases[c].name);
         snprintf(diffp, sizeof diffp, "%s/%s_diff.png", CPD_TEST_TMP, cases[c].name);
         if (regen) {
-            char dir[512];
-            snprintf(dir, sizeof dir, "%s/golden", CPD_TEST_DATA);
-            mkdir_p(dir);
+            char fresh[600];
+            snprintf(fresh, sizeof fresh, "%s/golden/%s.png", CPD_TEST_TMP, cases[c].name);
             const cpdio_png_opts po = { 9, 2 };
-            st = cpdio_png_write(golden, frame, W, H, &po);
-            CHECK(st.code == CPD_OK, "%s: writing the golden: %s", cases[c].name, st.msg);
-            printf("%s: regenerated %s\n", cases[c].name, golden);
+            st = cpdio_png_write(fresh, frame, W, H, &po);
+            CHECK(st.code == CPD_OK, "%s: writing the new golden: %s", cases[c].name, st.msg);
+            printf("%s: new golden %s\n", cases[c].name, fresh);
             continue;
         }
         uint8_t *ref = NULL;
         int rw = 0, rh = 0;
         st = cpdio_png_read(golden, &ref, &rw, &rh);
-        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1)", cases[c].name, st.msg);
+        CHECK(st.code == CPD_OK,
+              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
+              st.msg);
         if (st.code)
             continue;
         CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
         if (rw == W && rh == H) {
-            const cpdio_diff_opts dopt = { 0, 0.0 }; /* exact */
+            /* exact on the goldens' Mesa; curiepend diff --tolerant elsewhere */
+            const cpdio_diff_opts dopt = exact ? (cpdio_diff_opts){ 0, 0.0 } : (cpdio_diff_opts){ 2, 0.0001 };
             cpdio_diff_result res;
             st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
             CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
@@ -180,5 +235,9 @@ int main(void)
         }
         free(ref);
     }
+    if (regen)
+        printf("look at them, then: cp %s/golden/*.png %s/golden/RENDERER.txt %s/golden/\n", CPD_TEST_TMP,
+               CPD_TEST_TMP, CPD_TEST_DATA);
+    cpdr_glctx_destroy(ctx);
     return check_exit("test_render_golden");
 }

@@ -45,17 +45,18 @@ static int dist2(const uint8_t *p, const double rgb[3])
     return (int)d;
 }
 
-/* open a renderer or decide to skip; returns NULL on skip (message printed) */
+/* the OSMesa context of the whole test (made by the probe in main) */
+static cpdr_glctx *ctx;
+
+/* a renderer in ctx; after the probe succeeded, failing here is a FAIL (NULL returned) */
 static cpdr_renderer *open_renderer(int layout, int msaa, int cutaway)
 {
-    cpdr_options o = { W, H, msaa, layout, cutaway, CPDR_BACKEND_OSMESA, NULL };
+    cpdr_options o = { W, H, msaa, layout, cutaway, CPDIO_FONT_DEFAULT, NULL };
     cpdr_renderer *r = NULL;
-    cpd_status st = cpdr_create(&o, &r);
-    if (st.code) {
-        printf("skip: cannot create the renderer: %s\n", st.msg);
-        return NULL;
-    }
-    return r;
+    cpd_status st = cpdr_create(&o, ctx, &r);
+    CHECK(st.code == CPD_OK, "cpdr_create (layout %d, msaa %d, cutaway %d): %s", layout, msaa, cutaway,
+          st.msg);
+    return st.code ? NULL : r;
 }
 
 static int draw(cpdr_renderer *r, const cpd_scene *s)
@@ -543,10 +544,9 @@ static void test_shader_error(void)
     CHECK(ok, "copying the shaders to %s", dir);
     if (!ok)
         return;
-    setenv("CURIEPEND_SHADER_DIR", dir, 1);
-    cpdr_options o = { W, H, 0, 1, 0, CPDR_BACKEND_OSMESA, NULL };
+    cpdr_options o = { W, H, 0, 1, 0, CPDIO_FONT_DEFAULT, dir };
     cpdr_renderer *r = NULL;
-    cpd_status st = cpdr_create(&o, &r);
+    cpd_status st = cpdr_create(&o, ctx, &r);
     printf("broken shader: %s\n", st.msg);
     CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "bob.frag failed to compile") &&
               strstr(st.msg, "undeclared_thing"),
@@ -554,35 +554,38 @@ static void test_shader_error(void)
     cpdr_destroy(r);
     /* the same files unbroken render as the embedded ones do */
     ok = copy_shader(dir, "bob.frag", NULL);
-    st = cpdr_create(&o, &r);
-    CHECK(ok && st.code == CPD_OK, "shaders from CURIEPEND_SHADER_DIR: %s", st.msg);
+    st = cpdr_create(&o, ctx, &r);
+    CHECK(ok && st.code == CPD_OK, "shaders from the folder %s: %s", dir, st.msg);
     cpdr_destroy(r);
-    unsetenv("CURIEPEND_SHADER_DIR");
 }
 
 /* errors are values with messages that say what was wrong */
 static void test_errors(void)
 {
     cpdr_renderer *r = NULL;
-    cpdr_options o = { W, H, 4, 7, 0, CPDR_BACKEND_OSMESA, NULL };
-    cpd_status st = cpdr_create(&o, &r);
+    cpdr_options o = { W, H, 4, 7, 0, CPDIO_FONT_DEFAULT, NULL };
+    cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code,
           st.msg);
     o.layout = 0;
     o.font_path = "/nonexistent/font.ttf";
-    st = cpdr_create(&o, &r);
+    st = cpdr_create(&o, ctx, &r);
     CHECK(st.code != CPD_OK && strstr(st.msg, "/nonexistent/font.ttf"), "missing font: code %d msg '%s'",
           st.code, st.msg);
     o.font_path = NULL;
-    o.backend = CPDR_BACKEND_AUTO;
-    setenv("CURIEPEND_GL_BACKEND", "vulkan", 1);
-    st = cpdr_create(&o, &r);
-    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "vulkan"), "bad backend env: code %d msg '%s'", st.code,
+    st = cpdr_create(&o, ctx, &r);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "font"), "no font given: code %d msg '%s'", st.code,
           st.msg);
-    setenv("CURIEPEND_GL_BACKEND", "osmesa", 1);
-    st = cpdr_create(&o, &r);
-    CHECK(st.code == CPD_OK, "CURIEPEND_GL_BACKEND=osmesa: %s", st.msg);
-    unsetenv("CURIEPEND_GL_BACKEND");
+    o.font_path = CPDIO_FONT_DEFAULT;
+    st = cpdr_create(&o, NULL, &r);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "context"), "no context: code %d msg '%s'", st.code,
+          st.msg);
+    cpdr_glctx_kind kind;
+    st = cpdr_glctx_kind_parse("vulkan", "CURIEPEND_GL_BACKEND", &kind);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "vulkan") && strstr(st.msg, "CURIEPEND_GL_BACKEND"),
+          "bad backend name: code %d msg '%s'", st.code, st.msg);
+    st = cpdr_create(&o, ctx, &r);
+    CHECK(st.code == CPD_OK, "renderer in the OSMesa context: %s", st.msg);
     if (st.code)
         return;
     const char *info = cpdr_info(r);
@@ -609,10 +612,13 @@ int main(void)
         printf("skip: this curiepend was built without OSMesa\n");
         return 77;
     }
-    cpdr_renderer *probe = open_renderer(1, 0, 0);
-    if (!probe)
+    /* the probe: an OSMesa context; without one this machine cannot render (skip);
+     * with one, every renderer failure below is a FAIL */
+    cpd_status st = cpdr_glctx_create(CPDR_GLCTX_OSMESA, W, H, &ctx);
+    if (st.code) {
+        printf("skip: no OSMesa context on this machine: %s\n", st.msg);
         return 77;
-    cpdr_destroy(probe);
+    }
 
     test_uniform_bob();
     test_layouts();
@@ -624,5 +630,6 @@ int main(void)
     test_magnet();
     test_errors();
     test_shader_error();
+    cpdr_glctx_destroy(ctx);
     return check_exit("test_render_pixels");
 }

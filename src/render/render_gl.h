@@ -1,0 +1,38 @@
+/* The GL side of the renderer (private; this header has no GL include): the entry
+ * points loaded through the context's get_proc_address, the programs (embedded
+ * shaders, or files from a shader folder the program names), the FBOs (RGBA8 + depth24,
+ * optional MSAA resolved by glBlitFramebuffer), vertex buffers and textures, and the
+ * draw of one batched frame (render_batch.h) read back with glReadPixels. */
+#ifndef CURIEPEND_RENDER_GL_H
+#define CURIEPEND_RENDER_GL_H
+
+#include <stdint.h>
+
+#include "curiepend/glctx.h"
+#include "curiepend/scene.h"
+#include "curiepend/status.h"
+#include "render_batch.h"
+
+typedef struct cpdr_gl cpdr_gl;
+
+typedef struct cpdr_gl_opts {
+    int width_px, height_px;
+    int msaa_samples;       /* 0 = off; clamped to GL_MAX_SAMPLES */
+    const char *shader_dir; /* NULL = the embedded shaders */
+    const cpdr_font *font;  /* its atlas becomes a texture */
+    int flat_cap, text_cap; /* vertex buffer sizes */
+} cpdr_gl_opts;
+
+/* Load GL from the current context `ctx` (not owned) and create every resource. */
+cpd_status cpdr_gl_create(cpdr_glctx *ctx, const cpdr_gl_opts *o, cpdr_gl **out);
+
+/* Upload the fields the batch's bob draws sample, draw the batch, read back rgba
+ * (width*height*4 bytes, top row first). */
+cpd_status cpdr_gl_draw(cpdr_gl *g, const cpdr_batch *b, const cpd_scene *s, uint8_t *rgba);
+
+/* "GL_RENDERER | GL_VERSION | backend" */
+const char *cpdr_gl_info(const cpdr_gl *g);
+
+void cpdr_gl_destroy(cpdr_gl *g);
+
+#endif

@@ -1,0 +1,186 @@
+/* The overlays over the bobs, batched on the CPU (no GL header): the inset's outline
+ * and label, the colour bars with their ticks (curiepend/ticks.h, the rule the figures
+ * use), the view divider, the theta(t) strip chart and the heads-up line. */
+#include <math.h>
+#include <stdio.h>
+
+#include "colormap.h"
+#include "curiepend/ticks.h"
+#include "render_batch.h"
+
+/* the inset's outline ring (just outside the magnified bob) and its label:
+ * "bob, xN", or "slice, xN" when the inset shows the cutaway */
+static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v)
+{
+    const double w = v->inset_outline_px;
+    cpdr_push_ring(b, v->inset_c_px, v->inset_r_px + 0.5 * w, w, cpdr_col8(CPDR_RGB_DIM, 255));
+    char mag[32], buf[64];
+    snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
+    /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
+    snprintf(buf, sizeof buf, "%s, x%s", b->cutaway ? "slice" : "bob", mag);
+    cpdr_push_text(b, CPDR_FONT_LABEL, buf, v->inset_label_px[0],
+                   cpdr_centred_baseline(b, CPDR_FONT_LABEL, v->inset_label_px[1]), 1,
+                   cpdr_col8(CPDR_RGB_TEXT, 255));
+}
+
+static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
+{
+    const cpd_cmap map = v->field == CPDR_FIELD_MAGNETIZATION ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
+    float range[2];
+    cpdr_field_range(s, v->field, range);
+    const int x0 = v->cbar_x, y0 = v->cbar_y, bw = v->cbar_w, bh = v->cbar_h;
+    cpdr_push_rect(b, x0 - 1, y0 - 1, x0 + bw + 1, y0 + bh + 1, cpdr_col8(CPDR_RGB_DIM, 255));
+    /* one strip per pixel row, coloured by the same nearest-entry rule as the bob */
+    for (int j = 0; j < bh; j++) {
+        const float u = ((float)j + 0.5f) / (float)bh;
+        uint8_t rgb[3];
+        cpdr_colormap_rgb8(map, cpdr_colormap_index(range[0] + u * (range[1] - range[0]), range[0], range[1]),
+                           rgb);
+        cpdr_push_rect(b, x0, y0 + bh - j - 1, x0 + bw, y0 + bh - j, cpdr_col8(rgb[0], rgb[1], rgb[2], 255));
+    }
+    /* ticks in display units: deg C, or kA/m for |M| */
+    const double unit = v->field == CPDR_FIELD_MAGNETIZATION ? 1e-3 : 1.0;
+    const double lo = range[0] * unit, hi = range[1] * unit;
+    const cpdr_rgba8 tc = cpdr_col8(CPDR_RGB_TEXT, 255);
+    const int tick = cpdr_clampi(bw / 3, 3, 12);
+    double ticks[64], step;
+    const int nt = cpdio_ticks(lo, hi, 5, ticks, 64, &step);
+    for (int k = 0; k < nt; k++) {
+        const double t = ticks[k];
+        const double y = y0 + bh - (t - lo) / (hi - lo) * bh;
+        cpdr_push_rect(b, x0 + bw, y - 0.5 * fmax(1.0, b->h / 480.0), x0 + bw + tick,
+                       y + 0.5 * fmax(1.0, b->h / 480.0), tc);
+        char buf[64];
+        cpdio_tick_label(t, step, buf, sizeof buf);
+        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x0 + bw + tick + 2,
+                       cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 0, tc);
+    }
+    const char *title = v->field == CPDR_FIELD_MAGNETIZATION ? "|M| (kA/m)" : "T (" CPDR_U_DEG "C)";
+    cpdr_push_text(b, CPDR_FONT_LABEL, title, v->x + v->w - b->h * 0.012,
+                   y0 - 0.45 * cpdr_font_size_px(b->font, CPDR_FONT_LABEL), 2, tc);
+}
+
+void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s)
+{
+    const double x0 = lay->chart_x, y0 = lay->chart_y, cw = lay->chart_w, ch = lay->chart_h;
+    const double lo = CPDR_SWING_MIN_DEG, hi = CPDR_SWING_MAX_DEG;
+    const double t_end = s->t_end_s > 0.0 ? s->t_end_s : 1.0;
+    const cpdr_rgba8 grid = cpdr_col8(CPDR_RGB_DIM, 50), tc = cpdr_col8(CPDR_RGB_TEXT, 255);
+    const double lw = fmax(1.0, b->h / 480.0);
+    cpdr_push_rect(b, x0, y0, x0 + cw, y0 + ch, cpdr_col8(24, 26, 31, 255));
+
+    /* theta grid every 30 deg; labels at the multiples of the smallest step of 30, 60 or
+     * 90 deg whose labels do not crowd (0 is always labelled) */
+    const int lab = lay->font_label_px;
+    for (double th = lo; th <= hi + 1e-9; th += 30.0) {
+        const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
+        cpdr_push_rect(b, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw,
+                       th == 0.0 ? cpdr_col8(CPDR_RGB_DIM, 140) : grid);
+    }
+    double label_step = 30.0;
+    while (label_step < 90.0 && ch * label_step / (hi - lo) < 1.2 * lab)
+        label_step += 30.0;
+    for (double th = ceil(lo / label_step) * label_step; th <= hi + 1e-9; th += label_step) {
+        const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
+        char buf[64];
+        cpdio_format_fixed(th, 0, buf, sizeof buf);
+        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x0 - 0.5 * lay->margin_px,
+                       cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 2, tc);
+    }
+    /* time ticks */
+    const double tstep = cpdio_tick_step(t_end, cpdr_clampi((int)(cw / (4.0 * lab)), 2, 10));
+    double label_end = x0 + cw;
+    /* a running sum (not cpdio_ticks' k * step): "t (s)" is placed from the last tick
+     * and its rounding is kept as the frames had it */
+    for (double t = 0.0; t <= t_end + 1e-9 * tstep; t += tstep) {
+        const double x = x0 + t / t_end * cw;
+        cpdr_push_rect(b, x - 0.5 * lw, y0 + ch, x + 0.5 * lw, y0 + ch + 0.3 * lab, tc);
+        char buf[64];
+        cpdio_tick_label(t, tstep, buf, sizeof buf);
+        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x,
+                       y0 + ch + 0.3 * lab + cpdr_font_ascent_px(b->font, CPDR_FONT_LABEL), 1, tc);
+        label_end = x + 0.5 * cpdr_text_width_px(b->font, CPDR_FONT_LABEL, buf);
+    }
+    cpdr_push_text(b, CPDR_FONT_LABEL, "t (s)", fmax(label_end, x0 + cw) + 0.5 * lab,
+                   y0 + ch + 0.3 * lab + cpdr_font_ascent_px(b->font, CPDR_FONT_LABEL), 0, tc);
+    /* axis title in the right-hand column, clear of the curve and the tick labels */
+    cpdr_push_text(b, CPDR_FONT_LABEL, CPDR_U_THETA " (" CPDR_U_DEG ")", x0 + cw + 0.5 * lab,
+                   cpdr_centred_baseline(b, CPDR_FONT_LABEL, y0 + 0.5 * lab), 0, tc);
+
+    /* current time */
+    const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
+    cpdr_push_rect(b, tx - 0.5 * lw, y0, tx + 0.5 * lw, y0 + ch, cpdr_col8(CPDR_RGB_DIM, 110));
+
+    /* the curve: dense samples (several per pixel column) become one quad per column
+     * spanning its values, so the cost is bounded by the chart width, not by nhist;
+     * sparse samples (one per frame) are joined by straight segments */
+    if (!s->hist_t_s || !s->hist_theta_deg || s->nhist < 1)
+        return;
+    const cpdr_rgba8 cc = cpdr_col8(110, 205, 240, 255);
+    const double thick = fmax(1.5, b->h / 360.0);
+    const int ncol = (int)cw;
+    int cur = -1;
+    double ymin = 0, ymax = 0, xprev = 0, yprev = 0;
+    for (int i = 0; i <= s->nhist; i++) {
+        int col = ncol;
+        double x = 0.0, y = 0.0;
+        if (i < s->nhist) {
+            const double th = fmin(fmax((double)s->hist_theta_deg[i], lo), hi);
+            y = y0 + ch - (th - lo) / (hi - lo) * ch;
+            x = x0 + fmin(fmax(s->hist_t_s[i] / t_end, 0.0), 1.0) * cw;
+            col = cpdr_clampi((int)floor(x - x0), 0, ncol - 1);
+        }
+        if (col != cur) {
+            if (cur >= 0)
+                cpdr_push_rect(b, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick,
+                               x0 + cur + 1 + 0.5 * (thick - 1.0), ymax + 0.5 * thick, cc);
+            if (i == s->nhist)
+                break;
+            if (cur >= 0 && col > cur + 1) {
+                const double a[2] = { xprev, yprev }, e[2] = { x, y };
+                cpdr_push_line(b, a, e, thick, cc);
+                ymin = ymax = y;
+            } else
+                ymin = ymax = cur >= 0 ? yprev : y;
+            cur = col;
+        }
+        if (y < ymin)
+            ymin = y;
+        if (y > ymax)
+            ymax = y;
+        xprev = x;
+        yprev = y;
+    }
+}
+
+void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s)
+{
+    char th[64], om[64], tmin[64], tmax[64], buf[400];
+    cpdio_format_fixed(s->theta_rad / CPDR_DEG, 1, th, sizeof th);
+    cpdio_format_fixed(s->omega_rad_s, 2, om, sizeof om);
+    cpdio_format_fixed(s->T_min_C, 1, tmin, sizeof tmin);
+    cpdio_format_fixed(s->T_max_C, 1, tmax, sizeof tmax);
+    const char *heater = !s->heater_present ? "no heater" : s->heater_on ? "heater ON" : "heater OFF";
+    const char *magnet = s->magnet_on ? "" : "   magnet off";
+    snprintf(buf, sizeof buf,
+             "t = %.3f s    " CPDR_U_THETA " = %s" CPDR_U_DEG "    " CPDR_U_THETA CPDR_U_PRIME
+             " = %s rad/s    T min/max = %s / %s " CPDR_U_DEG "C    %s%s",
+             s->t_s, th, om, tmin, tmax, heater, magnet);
+    const int avail = lay->width_px - 2 * lay->margin_px;
+    if (cpdr_text_width_px(b->font, CPDR_FONT_HUD, buf) > avail)
+        snprintf(buf, sizeof buf,
+                 "t=%.3f s  " CPDR_U_THETA "=%s" CPDR_U_DEG "  " CPDR_U_THETA CPDR_U_PRIME
+                 "=%s rad/s  T %s/%s " CPDR_U_DEG "C  %s%s",
+                 s->t_s, th, om, tmin, tmax, heater, s->magnet_on ? "" : "  magnet off");
+    cpdr_push_text(b, CPDR_FONT_HUD, buf, lay->margin_px,
+                   0.5 * lay->margin_px + cpdr_font_ascent_px(b->font, CPDR_FONT_HUD), 0,
+                   cpdr_col8(CPDR_RGB_TEXT, 255));
+}
+
+void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s)
+{
+    draw_inset_frame(b, v);
+    draw_colorbar(b, v, s);
+    if (i > 0)
+        cpdr_push_rect(b, v->x - 0.5, v->y, v->x + 0.5, v->y + v->h, cpdr_col8(CPDR_RGB_DIM, 80));
+}
