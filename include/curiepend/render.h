@@ -17,11 +17,6 @@
 extern "C" {
 #endif
 
-/* Frame sizes the renderer accepts (the scenario's output.width_px/height_px range). */
-#define CPDR_WIDTH_MIN_PX 64
-#define CPDR_HEIGHT_MIN_PX 36
-#define CPDR_SIZE_MAX_PX 8192
-
 typedef struct cpdr_renderer cpdr_renderer;
 
 typedef struct cpdr_options {

@@ -49,9 +49,11 @@ cpd_status cpdr_check_options(const cpdr_options *opt)
     if (!opt)
         return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
     const int w = opt->width_px, h = opt->height_px;
-    if (w < CPDR_WIDTH_MIN_PX || h < CPDR_HEIGHT_MIN_PX || w > CPDR_SIZE_MAX_PX || h > CPDR_SIZE_MAX_PX)
+    if (w < CPD_FRAME_WIDTH_MIN_PX || h < CPD_FRAME_HEIGHT_MIN_PX || w > CPD_FRAME_SIDE_MAX_PX ||
+        h > CPD_FRAME_SIDE_MAX_PX)
         return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (%dx%d .. %dx%d)", w, h,
-                         CPDR_WIDTH_MIN_PX, CPDR_HEIGHT_MIN_PX, CPDR_SIZE_MAX_PX, CPDR_SIZE_MAX_PX);
+                         CPD_FRAME_WIDTH_MIN_PX, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX,
+                         CPD_FRAME_SIDE_MAX_PX);
     if (opt->layout < 0 || opt->layout > 2)
         return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
                          opt->layout);

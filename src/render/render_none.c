@@ -1,6 +1,6 @@
 /* The renderer stub linked when no GL header was found at build time (docs/style.md
- * habit 4): the simulator still builds and runs; frames fail fast. The CPU-side
- * batching and layout are still built and tested. */
+ * habit 4): the simulator still builds and runs; every frame call fails at once with the
+ * message below. The CPU-side batching and layout are still built and tested. */
 #include "curiepend/render.h"
 
 #include <stddef.h>
