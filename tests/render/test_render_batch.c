@@ -13,6 +13,7 @@
 #include "curiepend/glctx.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
+#include "scene_fixture.h"
 #include "glctx_dummy.h"
 #include "render_batch.h"
 
@@ -46,7 +47,7 @@ static void test_layout(cpdr_glctx *ctx, int layout, int cutaway)
     if (st.code)
         return;
     cpd_scene s;
-    st = cpd_scene_make_uniform(&s, 6, 13, 24, 20.0 * PI_D / 180.0, 300.0f, 2.0e5f);
+    st = cpd_test_scene_uniform(6, 13, 24, 20.0 * PI_D / 180.0, 300.0f, 2.0e5f, &s);
     CHECK(st.code == CPD_OK, "scene: %s", st.msg);
     cpdr_glctx_dummy_reset(ctx);
     memset(frame, 0xAB, sizeof frame);
