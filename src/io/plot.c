@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "curiepend/png_out.h"
+#include "curiepend/png_write.h"
 #include "curiepend/text_ft.h"
 #include "curiepend/ticks.h"
 

@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 
 #include "check.h"
-#include "curiepend/png_out.h"
+#include "curiepend/png_read.h"
 #include "curiepend/ticks.h"
 #include "plot.h"
 

@@ -19,7 +19,9 @@
 #include <sys/stat.h>
 
 #include "check.h"
-#include "curiepend/png_out.h"
+#include "curiepend/image_diff.h"
+#include "curiepend/png_read.h"
+#include "curiepend/png_write.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
 #include "scene_fixture.h"
@@ -221,7 +223,10 @@ int main(void)
         CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
         if (rw == W && rh == H) {
             /* exact on the goldens' Mesa; curiepend diff --tolerant elsewhere */
-            const cpdio_diff_opts dopt = exact ? (cpdio_diff_opts){ 0, 0.0 } : (cpdio_diff_opts){ 2, 0.0001 };
+            const cpdio_diff_opts dopt = exact
+                                             ? (cpdio_diff_opts){ .channel_tol = 0 }
+                                             : (cpdio_diff_opts){ .channel_tol = CPDIO_DIFF_TOLERANT_CHANNEL,
+                                                                  .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
             cpdio_diff_result res;
             st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
             CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
