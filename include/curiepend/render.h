@@ -31,11 +31,17 @@ typedef struct cpdr_options {
 /* 1 if this build has a real (drawing) GL backend: OSMesa or EGL. */
 int cpdr_available(void);
 
-/* The option checks cpdr_create makes, without a context (for preflight). */
+/* The option checks cpdr_create makes (size, layout, samples, a font path given). */
 cpd_status cpdr_check_options(const cpdr_options *opt);
 
 /* ctx: current context from cpdr_glctx_create, not owned; it must outlive the renderer. */
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out);
+
+/* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the
+ * options (cpdr_check_options), the frame size for the layout (exit 2), the font file
+ * (FreeType opens it). `geometry` needs only the fixed geometry of the scene (L, bob
+ * radius, magnet, heater window). The GL backend is the program's choice, checked there. */
+cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry);
 
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */
 cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba);

@@ -44,27 +44,6 @@ int cpdr_available(void)
     return cpdr_glctx_available(CPDR_GLCTX_OSMESA) || cpdr_glctx_available(CPDR_GLCTX_EGL);
 }
 
-cpd_status cpdr_check_options(const cpdr_options *opt)
-{
-    if (!opt)
-        return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
-    const int w = opt->width_px, h = opt->height_px;
-    if (w < CPD_FRAME_WIDTH_MIN_PX || h < CPD_FRAME_HEIGHT_MIN_PX || w > CPD_FRAME_SIDE_MAX_PX ||
-        h > CPD_FRAME_SIDE_MAX_PX)
-        return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (%dx%d .. %dx%d)", w, h,
-                         CPD_FRAME_WIDTH_MIN_PX, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX,
-                         CPD_FRAME_SIDE_MAX_PX);
-    if (opt->layout < 0 || opt->layout > 2)
-        return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
-                         opt->layout);
-    if (opt->msaa_samples > 16)
-        return cpd_error(CPD_ERR_INPUT, "render: msaa_samples %d out of range (0..16)", opt->msaa_samples);
-    if (!opt->font_path || !*opt->font_path)
-        return cpd_error(CPD_ERR_INPUT, "render: no font file given (the program passes one, e.g. %s)",
-                         CPDIO_FONT_DEFAULT);
-    return cpd_ok();
-}
-
 static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt, cpdr_glctx *ctx)
 {
     int hud_px, label_px;

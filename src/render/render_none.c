@@ -17,12 +17,6 @@ int cpdr_available(void)
     return 0;
 }
 
-cpd_status cpdr_check_options(const cpdr_options *opt)
-{
-    (void)opt;
-    return cpd_error(CPD_ERR_RUNTIME, CPDR_NONE_MSG);
-}
-
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out)
 {
     (void)opt;
