@@ -45,6 +45,11 @@ foreach(sh ${CPD_SH_TESTS})
   add_test(NAME ${name} COMMAND bash ${sh} $<TARGET_FILE:curiepend> ${CPD_TEST_SUPPORT} ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${CPD_CLI_TEST_TIMEOUT_S} LABELS cli)
 endforeach()
+# cli_no_osmesa configures and builds a second tree (libraries + two render tests): ~60 s
+# alone, several minutes on the shared two cores
+if(TEST cli_no_osmesa)
+  set_tests_properties(cli_no_osmesa PROPERTIES TIMEOUT 900)
+endif()
 
 # sanitizer builds (-DCPD_SANITIZE=...): the leaks inside libOSMesa/llvmpipe are suppressed by
 # the shipped list; every other report fails the test

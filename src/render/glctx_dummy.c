@@ -409,6 +409,14 @@ static void d_BufferSubData(GLenum target, GLintptr offset, GLsizeiptr size, con
         cur->log.buffer_bytes += (long)size;
 }
 
+static void d_Uniform3f(GLint location, GLfloat v0, GLfloat v1, GLfloat v2)
+{
+    (void)location;
+    (void)v0;
+    (void)v1;
+    (void)v2;
+}
+
 static void d_VertexAttribPointer(GLuint index, GLint size, GLenum type, GLboolean normalized, GLsizei stride,
                                   const void *pointer)
 {
@@ -489,6 +497,7 @@ static const struct {
     { "glUniform1i", (cpd_glproc)d_Uniform1i },
     { "glUniform1f", (cpd_glproc)d_Uniform1f },
     { "glUniform2f", (cpd_glproc)d_Uniform2f },
+    { "glUniform3f", (cpd_glproc)d_Uniform3f },
     { "glGenVertexArrays", (cpd_glproc)d_GenVertexArrays },
     { "glDeleteVertexArrays", (cpd_glproc)d_DeleteVertexArrays },
     { "glBindVertexArray", (cpd_glproc)d_BindVertexArray },

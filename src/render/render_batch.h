@@ -51,9 +51,10 @@ enum { CPDR_FONT_HUD = 0, CPDR_FONT_LABEL = 1 };
 /* one impostor quad (6 vertices at bob[6 * quad]) drawn with bob.frag */
 typedef struct cpdr_bob_draw {
     int quad;
-    int slot; /* CPDR_FIELD_* texture */
-    int cmap; /* cpd_cmap */
-    int mode; /* 0 surface, 1 slice */
+    int slot;  /* CPDR_FIELD_* texture */
+    int cmap;  /* cpd_cmap */
+    int mode;  /* 0 surface, 1 slice */
+    int shade; /* 1: the scene's small bob (hue-preserving shading); 0: the inset, exact colours */
     float theta_rad, radius_px;
     float range[2]; /* colour range (lo, hi) */
     float grid[2];  /* (nphi, rows) */

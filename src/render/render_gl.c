@@ -66,6 +66,7 @@
     X(PFNGLUNIFORM1IPROC, Uniform1i)                                           \
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                           \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                           \
+    X(PFNGLUNIFORM3FPROC, Uniform3f)                                           \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                               \
     X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                         \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                               \
@@ -93,7 +94,7 @@ extern const cpdr_shader_entry cpdr_shader_table[];
 extern const int cpdr_shader_count;
 
 typedef struct prog_bob_loc {
-    GLint viewport, mode, theta, radius, range, grid, field, cmap;
+    GLint viewport, mode, shade, theta, radius, range, grid, under, over, field, cmap;
 } prog_bob_loc;
 
 struct cpdr_gl {
@@ -376,6 +377,9 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     prog_bob_loc *b = &r->bob_loc;
     b->viewport = gl->GetUniformLocation(r->prog_bob, "u_viewport_px");
     b->mode = gl->GetUniformLocation(r->prog_bob, "u_mode");
+    b->shade = gl->GetUniformLocation(r->prog_bob, "u_shade");
+    b->under = gl->GetUniformLocation(r->prog_bob, "u_under");
+    b->over = gl->GetUniformLocation(r->prog_bob, "u_over");
     b->theta = gl->GetUniformLocation(r->prog_bob, "u_theta_rad");
     b->radius = gl->GetUniformLocation(r->prog_bob, "u_radius_px");
     b->range = gl->GetUniformLocation(r->prog_bob, "u_range");
@@ -392,6 +396,9 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     gl->Uniform2f(b->viewport, (float)r->w, (float)r->h);
     gl->Uniform1i(b->field, 0);
     gl->Uniform1i(b->cmap, 1);
+    static const int under[3] = { CPDR_RGB_UNDER }, over[3] = { CPDR_RGB_OVER };
+    gl->Uniform3f(b->under, under[0] / 255.0f, under[1] / 255.0f, under[2] / 255.0f);
+    gl->Uniform3f(b->over, over[0] / 255.0f, over[1] / 255.0f, over[2] / 255.0f);
     gl->UseProgram(0);
     return gl_check(r, "setting up the shaders");
 }
@@ -486,6 +493,7 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
     gl->BindTexture(GL_TEXTURE_2D, r->tex_cmap[d->cmap == CPD_CMAP_VIRIDIS ? 1 : 0]);
     gl->ActiveTexture(GL_TEXTURE0);
     gl->Uniform1i(r->bob_loc.mode, d->mode);
+    gl->Uniform1i(r->bob_loc.shade, d->shade);
     gl->Uniform1f(r->bob_loc.theta, d->theta_rad);
     gl->Uniform1f(r->bob_loc.radius, d->radius_px);
     gl->Uniform2f(r->bob_loc.range, d->range[0], d->range[1]);

@@ -280,7 +280,8 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     x.gap = fmax(3.0, margin);
     x.label_h = 1.35 * label_px;
     x.label_w = 5.5 * label_px;
-    const double title[4] = { v->x + v->w - 6.0 * label_px, v->y, v->x + v->w, v->cbar_y - 0.25 * margin };
+    const double title[4] = { v->x + v->w - 6.0 * label_px, v->y, v->x + v->w,
+                              v->cbar_y - v->cbar_ext_px - 0.25 * margin };
     memcpy(x.title, title, sizeof title);
     const double s_full = fmin(aw / (bb[1] - bb[0]), ah / (bb[3] - bb[2]));
     view_fit best;
@@ -369,8 +370,9 @@ cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cp
         const int labels_w = (int)lround(2.5 * lab);
         v->cbar_w = clampi((int)lround(0.022 * H), 6, 60);
         v->cbar_x = v->x + v->w - m - labels_w - m / 2 - v->cbar_w;
-        v->cbar_y = v->y + (int)lround(1.5 * lab) + m / 2;
-        v->cbar_h = v->y + v->h - m - v->cbar_y;
+        v->cbar_ext_px = clampi((int)lround(0.8 * v->cbar_w), 4, 48);
+        v->cbar_y = v->y + (int)lround(1.5 * lab) + m / 2 + v->cbar_ext_px;
+        v->cbar_h = v->y + v->h - m - v->cbar_ext_px - v->cbar_y;
         if (v->cbar_h < 8)
             v->cbar_h = 8;
         /* fit the world box into the rest, centred, aspect preserved */

@@ -23,6 +23,43 @@ static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v)
                    cpdr_col8(CPDR_RGB_TEXT, 255));
 }
 
+/* min and max of the values the view's bobs show (the surface, and the slice with the
+ * cutaway); NaN-free fields assumed (the scene's contract) */
+static void shown_span(const cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, double span[2])
+{
+    const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
+    const float *surf = mag ? s->surface_M_A_m : s->surface_T_C, *sl = mag ? s->slice_M_A_m : s->slice_T_C;
+    span[0] = INFINITY;
+    span[1] = -INFINITY;
+    const long ns = (long)s->ngamma * s->nphi, nsl = (long)s->nr * s->nphi;
+    for (long i = 0; surf && i < ns; i++) {
+        span[0] = fmin(span[0], surf[i]);
+        span[1] = fmax(span[1], surf[i]);
+    }
+    for (long i = 0; b->cutaway && sl && i < nsl; i++) {
+        span[0] = fmin(span[0], sl[i]);
+        span[1] = fmax(span[1], sl[i]);
+    }
+}
+
+/* matplotlib's "extend": a triangle in the under (over) colour below (above) the bar,
+ * exactly when some shown value lies below (above) the range */
+static void draw_extends(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, const float range[2])
+{
+    double span[2];
+    shown_span(b, v, s, span);
+    const double x0 = v->cbar_x, x1 = v->cbar_x + v->cbar_w, xm = 0.5 * (x0 + x1);
+    const double top = v->cbar_y, bot = v->cbar_y + v->cbar_h, e = v->cbar_ext_px;
+    if (span[0] < range[0]) {
+        const double p0[2] = { x0, bot }, p1[2] = { x1, bot }, p2[2] = { xm, bot + e };
+        cpdr_push_tri(b, p0, p1, p2, cpdr_col8(CPDR_RGB_UNDER, 255));
+    }
+    if (span[1] > range[1]) {
+        const double p0[2] = { x0, top }, p1[2] = { xm, top - e }, p2[2] = { x1, top };
+        cpdr_push_tri(b, p0, p1, p2, cpdr_col8(CPDR_RGB_OVER, 255));
+    }
+}
+
 static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
 {
     const cpd_cmap map = v->field == CPDR_FIELD_MAGNETIZATION ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
@@ -38,6 +75,7 @@ static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
                            rgb);
         cpdr_push_rect(b, x0, y0 + bh - j - 1, x0 + bw, y0 + bh - j, cpdr_col8(rgb[0], rgb[1], rgb[2], 255));
     }
+    draw_extends(b, v, s, range);
     /* ticks in display units: deg C, or kA/m for |M| */
     const double unit = v->field == CPDR_FIELD_MAGNETIZATION ? 1e-3 : 1.0;
     const double lo = range[0] * unit, hi = range[1] * unit;
@@ -57,7 +95,7 @@ static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
     }
     const char *title = v->field == CPDR_FIELD_MAGNETIZATION ? "|M| (kA/m)" : "T (" CPDR_U_DEG "C)";
     cpdr_push_text(b, CPDR_FONT_LABEL, title, v->x + v->w - b->h * 0.012,
-                   y0 - 0.45 * cpdr_font_size_px(b->font, CPDR_FONT_LABEL), 2, tc);
+                   y0 - v->cbar_ext_px - 0.45 * cpdr_font_size_px(b->font, CPDR_FONT_LABEL), 2, tc);
 }
 
 void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s)

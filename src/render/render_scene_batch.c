@@ -192,7 +192,7 @@ static void build_bob_quad(cpdr_batch *b, int q, const double c[2], double rad_p
 }
 
 /* quad q with the field of view v: the surface (slice = 0) or the slice (slice = 1) */
-static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_scene *s, int slice,
+static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_scene *s, int slice, int shade,
                          double rad_px)
 {
     if (b->nbob >= CPDR_BOB_DRAWS_MAX) {
@@ -206,6 +206,7 @@ static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_sce
                     : (mag ? CPDR_FIELD_SURF_M : CPDR_FIELD_SURF_T);
     d->cmap = mag ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
     d->mode = slice;
+    d->shade = shade;
     d->theta_rad = (float)s->theta_rad;
     d->radius_px = (float)rad_px;
     cpdr_field_range(s, v->field, d->range);
@@ -224,6 +225,6 @@ void cpdr_batch_scene_view(cpdr_batch *b, int i, const cpdr_view *v, const cpd_s
     cpdr_world_to_px(v, s->bob_center_m[0], s->bob_center_m[1], c);
     build_bob_quad(b, 2 * i, c, s->bob_radius_m * v->scale_px_m);
     build_bob_quad(b, 2 * i + 1, v->inset_c_px, v->inset_r_px);
-    add_bob_draw(b, 2 * i, v, s, 0, s->bob_radius_m * v->scale_px_m);
-    add_bob_draw(b, 2 * i + 1, v, s, b->cutaway, v->inset_r_px);
+    add_bob_draw(b, 2 * i, v, s, 0, 1, s->bob_radius_m * v->scale_px_m);
+    add_bob_draw(b, 2 * i + 1, v, s, b->cutaway, 0, v->inset_r_px);
 }

@@ -16,6 +16,7 @@ typedef struct cpdr_view {
     double scale_px_m;                  /* world metres -> pixels */
     double origin_px[2];                /* pixel position of the pivot (world origin), y down */
     int cbar_x, cbar_y, cbar_w, cbar_h; /* colour bar rectangle [px] */
+    int cbar_ext_px;                    /* room above and below it for the extend triangles */
     /* magnified close-up of the bob (the inset): a disc in a free corner of the view,
      * clear of the swing sector, heater window, magnet and colour-bar title; the bob
      * drawn there has radius inset_r_px = inset_mag * (bob radius in px), inset_mag a
@@ -42,6 +43,10 @@ typedef struct cpdr_frame_layout {
 #define CPDR_RGB_NORTH 214, 56, 56        /* magnet half on the +magnetization side */
 #define CPDR_RGB_SOUTH 56, 107, 219       /* the other half */
 #define CPDR_RGB_MAGNET_OFF 102, 105, 115 /* magnet with zero remanence */
+/* values below / above the colour range, on the bob and on the bar's extend triangles:
+ * colours neither inferno nor viridis contains */
+#define CPDR_RGB_UNDER 0, 190, 255 /* cyan */
+#define CPDR_RGB_OVER 255, 60, 220 /* magenta */
 
 /* Swing range the views are framed for (deg): the whole range stays in view. */
 #define CPDR_SWING_MIN_DEG (-60.0)

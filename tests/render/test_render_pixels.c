@@ -294,15 +294,15 @@ static void test_pole_row(void)
 
 /* the hot side of a disc (centre c_px, radius rad_px) faces material +x, i.e. screen
  * (cos theta, sin theta) with y up: compare 0.6 radius either way with the table's
- * end colours times the shading there (1 for the flat slice) */
-static void check_hot_side(const double c_px[2], double rad_px, double theta, int slice, const char *what)
+ * end colours times the shading there (flat = 1: the unlit inset, surface or slice) */
+static void check_hot_side(const double c_px[2], double rad_px, double theta, int flat, const char *what)
 {
     const float(*tab)[3] = cpdr_colormap_table(CPD_CMAP_INFERNO);
     const double ux = cos(theta), uy = sin(theta);
     const int hx = (int)floor(c_px[0] + 0.6 * rad_px * ux), hy = (int)floor(c_px[1] - 0.6 * rad_px * uy);
     const int cx = (int)floor(c_px[0] - 0.6 * rad_px * ux), cy = (int)floor(c_px[1] + 0.6 * rad_px * uy);
     /* shading dims both sides alike (no highlight there), so compare distances */
-    const double f = slice ? 1.0 : 0.75 + 0.25 * sqrt(1.0 - 0.36);
+    const double f = flat ? 1.0 : 0.75 + 0.25 * sqrt(1.0 - 0.36);
     double hot_rgb[3], cold_rgb[3];
     for (int c = 0; c < 3; c++) {
         hot_rgb[c] = 255.0 * tab[255][c] * f;
@@ -345,7 +345,7 @@ static void test_material_rotation(int cutaway)
             cpdr_world_to_px(&v, s.bob_center_m[0], s.bob_center_m[1], c);
             check_hot_side(c, s.bob_radius_m * v.scale_px_m, theta, 0,
                            cutaway ? "cutaway, scene bob (surface)" : "surface");
-            check_hot_side(v.inset_c_px, v.inset_r_px, theta, cutaway,
+            check_hot_side(v.inset_c_px, v.inset_r_px, theta, 1,
                            cutaway ? "cutaway, inset (slice)" : "surface, inset");
         }
         cpd_scene_destroy(&s);
