@@ -12,6 +12,7 @@ add_library(curiepend_io STATIC
   text_ft.c
   ticks.c
   scenario_ini.c
+  video_pipe.c
 )
 target_include_directories(curiepend_io
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
