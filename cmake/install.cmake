@@ -4,7 +4,7 @@
 # Included last by the top-level CMakeLists.txt, once every target exists.
 #
 # Shaders are embedded into curiepend_render at build time: nothing to install. The font
-# (DejaVu Sans) comes from Debian's fonts-dejavu-core at the path compiled into the renderer;
+# (DejaVu Sans) comes from Debian's fonts-dejavu-core; the program passes its path (run --font);
 # nothing of it is installed here.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -1,14 +1,17 @@
-/* The off-screen renderer: draws a cpd_scene into RGBA8 pixels through OpenGL
- * (core profile) in an OSMesa or EGL-surfaceless context. Reads only the scene.
- * Built as a stub that fails with a clear message when OSMesa is not available.
- */
+/* The off-screen renderer: draws a cpd_scene into RGBA8 pixels through OpenGL (core
+ * profile) in a context the program creates (curiepend/glctx.h) and passes in. Reads
+ * only the scene and its options: never the environment, never a compiled-in path.
+ * In a build without any GL header it is a stub whose creation fails with a clear
+ * message. */
 #ifndef CURIEPEND_RENDER_H
 #define CURIEPEND_RENDER_H
 
 #include <stdint.h>
 
+#include "curiepend/glctx.h"
 #include "curiepend/scene.h"
 #include "curiepend/status.h"
+#include "curiepend/text_ft.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -16,25 +19,28 @@ extern "C" {
 
 typedef struct cpdr_renderer cpdr_renderer;
 
-typedef enum { CPDR_BACKEND_AUTO = 0, CPDR_BACKEND_OSMESA = 1, CPDR_BACKEND_EGL = 2 } cpdr_backend;
-
 typedef struct cpdr_options {
     int width_px, height_px; /* frame size */
-    int msaa_samples;        /* 4 by default; 0 or 1 = off */
+    int msaa_samples;        /* 4 is the program's default; 0 or 1 = off; < 0 = 4 */
     int layout;              /* cpd_layout from scenario.h */
     int cutaway;             /* draw the slice through the plane of motion */
-    cpdr_backend backend;    /* AUTO: env CURIEPEND_GL_BACKEND=osmesa|egl, else osmesa */
-    const char *font_path;   /* NULL = DejaVu Sans from fonts-dejavu-core */
+    const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */
+    const char *shader_dir;  /* NULL = the shaders embedded at build time */
 } cpdr_options;
 
-/* 1 if this build can render (OSMesa found at build time). */
+/* 1 if this build has a real (drawing) GL backend: OSMesa or EGL. */
 int cpdr_available(void);
 
-cpd_status cpdr_create(const cpdr_options *opt, cpdr_renderer **out);
+/* The option checks cpdr_create makes (size, layout, samples, a font path given). */
+cpd_status cpdr_check_options(const cpdr_options *opt);
 
-/* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the frame
- * size for the layout (exit 2), CURIEPEND_GL_BACKEND, the font. `geometry` needs only
- * the fixed geometry of the scene (L, bob radius, magnet, heater window). */
+/* ctx: current context from cpdr_glctx_create, not owned; it must outlive the renderer. */
+cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out);
+
+/* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the
+ * options (cpdr_check_options), the frame size for the layout (exit 2), the font file
+ * (FreeType opens it). `geometry` needs only the fixed geometry of the scene (L, bob
+ * radius, magnet, heater window). The GL backend is the program's choice, checked there. */
 cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry);
 
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "curiepend/atomic_file.h"
+#include "curiepend/glctx.h"
 #include "curiepend/step.h"
 #include "curiepend/scenario_ini.h"
 #include "preflight.h"
@@ -19,8 +20,13 @@ cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw)
     if (!cpdr_available())
         return cpd_error(CPD_ERR_RUNTIME, "frames need OSMesa: this curiepend was built without it (install "
                                           "libosmesa6-dev and rebuild)");
-    const cpdr_options o = cpd_preflight_render_options(m);
-    cpd_status st = cpdr_create(&o, &fw->renderer);
+    const cpdr_options o = cpd_preflight_render_options(m, NULL);
+    cpdr_glctx_kind kind;
+    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    if (!st.code)
+        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &fw->glctx);
+    if (!st.code)
+        st = cpdr_create(&o, fw->glctx, &fw->renderer);
     if (st.code)
         return st;
     fw->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
@@ -45,6 +51,7 @@ cpd_status cpd_frame_writer_close(cpd_frame_writer *fw)
     cpd_status st = fw->queue ? cpdio_png_queue_finish(fw->queue) : cpd_ok();
     if (fw->renderer)
         cpdr_destroy(fw->renderer);
+    cpdr_glctx_destroy(fw->glctx); /* after the renderer that draws in it */
     free(fw->rgba);
     const long n = fw->written;
     memset(fw, 0, sizeof *fw);

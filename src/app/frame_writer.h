@@ -7,10 +7,12 @@
 
 #include "curiepend/archive.h"
 #include "curiepend/png_queue.h"
+#include "curiepend/glctx.h"
 #include "curiepend/render.h"
 #include "curiepend/scenario.h"
 
 typedef struct cpd_frame_writer {
+    cpdr_glctx *glctx; /* the program's GL context; the renderer draws in it */
     cpdr_renderer *renderer;
     cpdio_png_queue *queue;
     uint8_t *rgba;

@@ -21,19 +21,31 @@
 #define TRACE_ROW_BYTES 240.0
 #define PNG_BYTES_PER_PX 0.6
 
-cpdr_options cpd_preflight_render_options(const cpd_model *m)
+cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_path)
 {
     const cpd_scenario *sc = &m->sc;
+    const char *shader_dir = getenv("CURIEPEND_SHADER_DIR");
     const cpdr_options o = {
         .width_px = sc->width_px,
         .height_px = sc->height_px,
         .msaa_samples = 4,
         .layout = (int)sc->layout,
         .cutaway = sc->cutaway,
-        .backend = CPDR_BACKEND_AUTO,
-        .font_path = NULL,
+        .font_path = font_path && *font_path ? font_path : CPDIO_FONT_DEFAULT,
+        .shader_dir = shader_dir && *shader_dir ? shader_dir : NULL,
     };
     return o;
+}
+
+/* CURIEPEND_GL_BACKEND names a backend this build has */
+static cpd_status check_backend(void)
+{
+    cpdr_glctx_kind kind;
+    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    if (!st.code && !cpdr_glctx_available(kind))
+        st = cpd_error(CPD_ERR_INPUT, "CURIEPEND_GL_BACKEND=%s: this build has no such backend",
+                       getenv("CURIEPEND_GL_BACKEND"));
+    return st;
 }
 
 void cpd_preflight_geometry(const cpd_model *m, cpd_scene *g)
@@ -125,8 +137,10 @@ cpd_status cpd_preflight(const cpd_model *m, const cpd_preflight_opts *o)
     if (o->frames) {
         cpd_scene g;
         cpd_preflight_geometry(m, &g);
-        const cpdr_options ro = cpd_preflight_render_options(m);
-        cpd_status st = cpdr_check(&ro, &g);
+        const cpdr_options ro = cpd_preflight_render_options(m, o->font_path);
+        cpd_status st = check_backend();
+        if (!st.code)
+            st = cpdr_check(&ro, &g);
         if (st.code)
             return st;
     }

@@ -11,16 +11,18 @@
 #include "curiepend/status.h"
 
 typedef struct cpd_preflight_opts {
-    int frames;          /* the run renders frames */
-    const char *out_dir; /* where it writes (NULL: nothing written, e.g. config) */
-    const char *cmd;     /* for warnings: "run" */
+    int frames;            /* the run renders frames */
+    const char *out_dir;   /* where it writes (NULL: nothing written, e.g. config) */
+    const char *cmd;       /* for warnings: "run" */
+    const char *font_path; /* the frames' font (NULL: CPDIO_FONT_DEFAULT) */
 } cpd_preflight_opts;
 
 /* Every check; warnings (disk space) go to stderr. */
 cpd_status cpd_preflight(const cpd_model *m, const cpd_preflight_opts *o);
 
-/* The renderer options of a run of m (one place, shared with the run). */
-cpdr_options cpd_preflight_render_options(const cpd_model *m);
+/* The renderer options of a run of m (one place, shared with the run): the font the
+ * program chose (NULL: CPDIO_FONT_DEFAULT), CURIEPEND_SHADER_DIR read here. */
+cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_path);
 
 /* The fixed geometry of m's scene (no fields): what the layout depends on. */
 void cpd_preflight_geometry(const cpd_model *m, cpd_scene *geometry);

@@ -207,7 +207,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
             fprintf(stderr, "curiepend resume: %s/run.h5 has no snapshot yet: running from t = 0\n", j->dir);
         cpdio_run_folder_close(j->rs.folder); /* a new run from t = 0 opens the folder itself */
         j->rs.folder = NULL;
-        return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, frames, NULL);
+        return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, frames, NULL, NULL);
     }
     long K = 0;
     if (!st.code)
@@ -230,7 +230,7 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
     if (!j->quiet)
         fprintf(stderr, "curiepend resume: continuing %s from snapshot %ld (t = %.6g s, step %ld)\n", j->dir,
                 K, j->s.t_s, j->s.step);
-    return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, j->frames, &j->rs);
+    return cpd_run_execute(&j->m, &j->s, j->dir, j->quiet, j->frames, NULL, &j->rs);
 }
 
 int cpd_cmd_resume(int argc, char **argv)

@@ -11,9 +11,11 @@
 #include "commands.h"
 #include "curiepend/fault.h"
 #include "curiepend/step.h"
+#include "curiepend/glctx.h"
 #include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
+#include "curiepend/text_ft.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/video_pipe.h"
 #include "curiepend/version.h"
@@ -44,7 +46,7 @@ static void catch_stop_signals(void)
 static void run_usage(void)
 {
     printf("usage: curiepend run [SCENARIO.ini] [--set section.key=value ...] [--out DIR] [--quiet] "
-           "[--no-frames]\n"
+           "[--no-frames] [--font FILE]\n"
            "\n"
            "Simulates the scenario (default: the paper's 20-second case) and writes\n"
            "  DIR/trace.csv          one row per output step (output.trace_every), SI units in the names\n"
@@ -60,12 +62,16 @@ static void run_usage(void)
            "  --out DIR      output folder (default: out)\n"
            "  --quiet        no progress bar (it is shown only when stderr is a terminal)\n"
            "  --no-frames    trace only, no rendering (no PNGs, no video)\n"
+           "  --font FILE    TrueType/OpenType font of the frames' text (default: " CPDIO_FONT_DEFAULT ")\n"
            "  --set k=v      override a scenario key, e.g. --set magnet.gap_m=0.015 (repeatable)\n"
            "\n"
            "Ctrl-C (or SIGTERM, SIGHUP) stops the run cleanly: the trace keeps the rows computed so\n"
            "far, run_info.ini says complete = false, the exit status is 128 + the signal number.\n"
            "DIR is replaced as a whole when the run ends: until then it holds the previous run\n"
-           "unchanged, even after kill -9. One run at a time may use DIR.\n");
+           "unchanged, even after kill -9. One run at a time may use DIR.\n"
+           "\n"
+           "Environment: CURIEPEND_GL_BACKEND=osmesa|egl|dummy (default osmesa; dummy draws\n"
+           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR.\n");
 }
 
 typedef struct run_ctx {
@@ -74,6 +80,8 @@ typedef struct run_ctx {
     const char *out_dir; /* where the files go until commit: the run folder's staging folder */
     cpdio_run_folder *folder;
     int frames;
+    const char *font_path;
+    cpdr_glctx *glctx;
     cpdr_renderer *renderer;
     cpdio_png_queue *queue;
     cpd_scene scene;
@@ -127,11 +135,17 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     return cpdio_afile_commit(&a);
 }
 
+/* the program, not the renderer, reads the environment and decides the font */
 static cpd_status open_renderer(run_ctx *c)
 {
     const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = cpd_preflight_render_options(c->m);
-    cpd_status st = cpdr_create(&o, &c->renderer);
+    const cpdr_options o = cpd_preflight_render_options(c->m, c->font_path);
+    cpdr_glctx_kind kind;
+    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    if (!st.code)
+        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &c->glctx);
+    if (!st.code)
+        st = cpdr_create(&o, c->glctx, &c->renderer);
     if (st.code)
         return st;
     c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
@@ -307,14 +321,16 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 int cpd_cmd_run(int argc, char **argv)
 {
     const char *out_dir = "out";
+    const char *font_path = CPDIO_FONT_DEFAULT;
     int quiet = 0, no_frames = 0;
     const cpd_opt opts[] = {
         { "--out", CPD_OPT_STRING, NULL, &out_dir },
         { "--quiet", CPD_OPT_FLAG, &quiet, NULL },
         { "--no-frames", CPD_OPT_FLAG, &no_frames, NULL },
+        { "--font", CPD_OPT_STRING, NULL, &font_path },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 4, &cli);
     if (st.code)
         return cpd_cli_fail("run", st);
     if (cli.help) {
@@ -332,7 +348,9 @@ int cpd_cmd_run(int argc, char **argv)
                         "libosmesa6-dev and rebuild); writing the trace only (--no-frames silences this)\n");
         frames = 0;
     }
-    const cpd_preflight_opts pre = { .frames = frames, .out_dir = out_dir, .cmd = "run" };
+    const cpd_preflight_opts pre = {
+        .frames = frames, .out_dir = out_dir, .cmd = "run", .font_path = font_path
+    };
     st = cpd_preflight(&m, &pre);
     if (st.code) {
         cpd_model_destroy(&m);
@@ -344,20 +362,21 @@ int cpd_cmd_run(int argc, char **argv)
         cpd_model_destroy(&m);
         return cpd_cli_fail("run", st);
     }
-    const int rc = cpd_run_execute(&m, &s, out_dir, quiet, frames, NULL);
+    const int rc = cpd_run_execute(&m, &s, out_dir, quiet, frames, font_path, NULL);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);
     return rc;
 }
 
 int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int quiet, int frames,
-                    cpd_run_resume *resume)
+                    const char *font_path, cpd_run_resume *resume)
 {
     cpd_status st;
     run_ctx c;
     memset(&c, 0, sizeof c);
     c.m = m;
     c.s = s;
+    c.font_path = font_path ? font_path : CPDIO_FONT_DEFAULT;
     const double t0 = cpd_wall_s();
     st = setup(&c, out_dir, frames, resume);
     if (st.code) {
@@ -373,6 +392,7 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     const long steps_done = s->step, frames_done = c.frames_written;
     if (c.renderer)
         cpdr_destroy(c.renderer);
+    cpdr_glctx_destroy(c.glctx); /* after the renderer that draws in it */
     free(c.rgba);
     cpd_scene_destroy(&c.scene);
     cpdio_run_folder_close(c.folder);

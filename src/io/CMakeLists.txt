@@ -10,6 +10,8 @@ add_library(curiepend_io STATIC
   run_folder.c
   trace_read.c
   plot.c
+  text_ft.c
+  ticks.c
   scenario_ini.c
   archive.c
   fault.c

@@ -1,33 +1,41 @@
 /* What cpdr_create and the first cpdr_draw would refuse, found without GL (a run
- * calls it before its first file, `config` too): the frame size for the layout, the
- * backend named by CURIEPEND_GL_BACKEND, the font file. */
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
+ * calls it before its first file, `config` too): the options, the frame size for the
+ * layout, the font file. GL-free, built in every configuration. */
 #include "curiepend/render.h"
+#include "curiepend/text_ft.h"
 #include "render_view.h"
 
-#ifndef CPD_FONT_DEFAULT
-#define CPD_FONT_DEFAULT "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
-#endif
+cpd_status cpdr_check_options(const cpdr_options *opt)
+{
+    if (!opt)
+        return cpd_error(CPD_ERR_INPUT, "render: options are NULL");
+    const int w = opt->width_px, h = opt->height_px;
+    if (w < CPD_FRAME_WIDTH_MIN_PX || h < CPD_FRAME_HEIGHT_MIN_PX || w > CPD_FRAME_SIDE_MAX_PX ||
+        h > CPD_FRAME_SIDE_MAX_PX)
+        return cpd_error(CPD_ERR_INPUT, "render: frame size %dx%d out of range (%dx%d .. %dx%d)", w, h,
+                         CPD_FRAME_WIDTH_MIN_PX, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX,
+                         CPD_FRAME_SIDE_MAX_PX);
+    if (opt->layout < 0 || opt->layout > 2)
+        return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
+                         opt->layout);
+    if (opt->msaa_samples > 16)
+        return cpd_error(CPD_ERR_INPUT, "render: msaa_samples %d out of range (0..16)", opt->msaa_samples);
+    if (!opt->font_path || !*opt->font_path)
+        return cpd_error(CPD_ERR_INPUT, "render: no font file given (the program passes one, e.g. %s)",
+                         CPDIO_FONT_DEFAULT);
+    return cpd_ok();
+}
 
 cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry)
 {
+    cpd_status st = cpdr_check_options(opt);
+    if (st.code)
+        return st;
     cpdr_frame_layout lay;
-    cpd_status st = cpdr_layout_compute(opt->width_px, opt->height_px, opt->layout, geometry, &lay);
+    st = cpdr_layout_compute(opt->width_px, opt->height_px, opt->layout, geometry, &lay);
     if (st.code)
         return cpd_error(CPD_ERR_INPUT,
                          "%s (output.width_px x output.height_px; a larger frame or another output.layout)",
                          st.msg);
-    const char *env = getenv("CURIEPEND_GL_BACKEND");
-    if (opt->backend == CPDR_BACKEND_AUTO && env && *env && strcmp(env, "osmesa") != 0 &&
-        strcmp(env, "egl") != 0)
-        return cpd_error(CPD_ERR_INPUT, "CURIEPEND_GL_BACKEND=%s: allowed values are osmesa and egl", env);
-    const char *font = opt->font_path ? opt->font_path : CPD_FONT_DEFAULT;
-    FILE *f = fopen(font, "rb");
-    if (!f)
-        return cpd_error(CPD_ERR_RUNTIME, "render: font %s cannot be read (install fonts-dejavu-core)", font);
-    fclose(f);
-    return cpd_ok();
+    return cpdio_text_check(opt->font_path);
 }
