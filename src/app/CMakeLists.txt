@@ -10,6 +10,9 @@ add_executable(curiepend
   progress.c
   config_cmd.c
   diff_cmd.c
+  diff_folder.c
+  diff_report.c
+  diff_sheet.c
 )
 target_include_directories(curiepend PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(curiepend PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

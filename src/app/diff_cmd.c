@@ -1,6 +1,6 @@
-/* `curiepend diff A.png B.png`: decoded-pixel comparison of two PNG files
- * (curiepend/image_diff.h), printed as one summary line; exit 0 match, 1 differ,
- * 2 error. */
+/* `curiepend diff`: two PNG files (decoded pixels, curiepend/image_diff.h, one summary
+ * line) or two run folders (diff_folder.h: every file paired by relative path, reports
+ * in diff_report.h, contact sheet in diff_sheet.h); exit 0 same, 1 differ, 2 error. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -12,20 +12,39 @@
 #include "curiepend/image_diff.h"
 #include "curiepend/png_read.h"
 #include "curiepend/png_write.h"
+#include "curiepend/tolerance.h"
+#include "diff_folder.h"
+#include "diff_report.h"
+#include "diff_sheet.h"
 
 static void diff_usage(FILE *f)
 {
     fprintf(f,
             "usage: curiepend diff A.png B.png [options]\n"
-            "Compare the decoded pixels (RGBA8) of two PNG files, not their bytes.\n"
-            "A pixel differs when any channel differs by more than the tolerance.\n"
-            "Prints: differing_pixels=N (P%%) max_channel_diff=D psnr_db=X (\"inf\" when identical;\n"
-            "PSNR over the R, G, B, A channels with MAX=255).\n"
+            "       curiepend diff BASELINE_DIR CANDIDATE_DIR [options]\n"
+            "       curiepend diff --baseline DIR [--baseline DIR2 ...] CANDIDATE_DIR [options]\n"
             "\n"
-            "options:\n"
-            "  --out DIFF.png      write a diff image: matching pixels as dimmed gray of A,\n"
-            "                      differing pixels bright red, brighter for larger differences\n"
-            "                      (may not name an input)\n"
+            "Two PNG files: compare the decoded pixels (RGBA8), not the bytes. A pixel differs\n"
+            "when any channel differs by more than the tolerance. Prints: differing_pixels=N (P%%)\n"
+            "max_channel_diff=D psnr_db=X (\"inf\" when identical; PSNR over the R, G, B, A\n"
+            "channels with MAX=255).\n"
+            "\n"
+            "Two folders (e.g. run outputs): files are paired by relative path (hidden names\n"
+            "such as .curiepend.lock are skipped) and compared by kind, in parallel:\n"
+            "  *.png          decoded pixels, with the image options below\n"
+            "  *.csv          column by column (trace.csv): |a-b| <= atol + rtol*max(|a|,|b|);\n"
+            "                 reports the first row outside and the worst difference per column;\n"
+            "                 a changed header or row count is a difference\n"
+            "  scenario.ini   key by key after parsing (comments and order do not matter)\n"
+            "  run_info.ini   only `complete` (run ids, wall time, ... differ between runs)\n"
+            "  *.h5           bytes (the datasets are not compared in this build)\n"
+            "  anything else  bytes\n"
+            "A file on one side only is a difference. Prints one line per differing file (name,\n"
+            "kind, metric), then: N files compared, N differ, N missing. With --baseline given\n"
+            "more than once, a file passes when it matches any baseline (alternates per Mesa\n"
+            "version or platform, as VTK's _1, _2 images).\n"
+            "\n"
+            "image options:\n"
             "  --tolerance N       channel tolerance 0..255 (default 0: exact)\n"
             "  --max-fraction F    pass when at most this fraction 0..1 of pixels differ (default 0)\n"
             "  --tolerant          same as --tolerance 2 --max-fraction 0.0001: fail only when more\n"
@@ -37,11 +56,24 @@ static void diff_usage(FILE *f)
             "                      found among the 3x3 neighbours in the other (default 0)\n"
             "  --max-pixels N      refuse images of more than N pixels, checked from the PNG header\n"
             "                      before decoding (default %lld = %dx%d, the renderer's largest frame)\n"
+            "  --out DIFF.png      two files: write a diff image (matching pixels dimmed gray of A,\n"
+            "                      differing pixels red, brighter for larger differences); may not\n"
+            "                      name an input\n"
+            "folder options:\n"
+            "  --rtol R, --atol A  default tolerances of CSV columns (default 0, 0: exact)\n"
+            "  --tol NAME=R[:A]    tolerances of one column, e.g. --tol theta_deg=1e-9 (repeatable)\n"
+            "  --out DIR           diff images of the differing frames (same relative paths) and a\n"
+            "                      contact sheet DIR/index.png: baseline | candidate | diff of the\n"
+            "                      %d worst frames; DIR may not be inside an input folder\n"
+            "  --report FILE.json  every comparison with its numbers\n"
+            "  --junit FILE.xml    JUnit XML, one test case per file (for CI test reports)\n"
+            "  --threads N         files compared in parallel (default: one per CPU)\n"
+            "  --verbose           also list the files that match\n"
             "  --help              this text\n"
             "\n"
-            "exit status: 0 match, 1 differ, 2 error (unreadable file, not a PNG, sizes differ,\n"
-            "bad option)\n",
-            CPDIO_PNG_MAX_PIXELS_DEFAULT, CPDIO_PNG_MAX_SIDE_PX, CPDIO_PNG_MAX_SIDE_PX);
+            "exit status: 0 same, 1 differ (or files missing), 2 error (unreadable file, not a\n"
+            "PNG, two files of different sizes, bad option)\n",
+            CPDIO_PNG_MAX_PIXELS_DEFAULT, CPDIO_PNG_MAX_SIDE_PX, CPDIO_PNG_MAX_SIDE_PX, CPD_DIFF_SHEET_ROWS);
 }
 
 /* the value of `--name V` or `--name=V`; advances *i past a separate value */
@@ -61,10 +93,27 @@ static const char *opt_value(int argc, char **argv, int *i, const char *name)
 }
 
 typedef struct diff_args {
-    const char *a, *b, *out;
+    const char *a, *b, *out, *report, *junit;
     cpdio_diff_opts opts;
     long long max_pixels;
+    const char *baselines[CPD_DIFF_MAX_BASELINES];
+    int nbaselines, folder_opts, threads, verbose;
+    cpdio_tolerances tol;
 } diff_args;
+
+/* a finite number >= 0; 0 with a message on error */
+static int parse_nonneg(const char *opt, const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    double f = strtod(v, &end);
+    if (!*v || *end || errno || !isfinite(f) || f < 0) {
+        fprintf(stderr, "curiepend diff: %s '%s': want a finite number >= 0\n", opt, v);
+        return 0;
+    }
+    *out = f;
+    return 1;
+}
 
 /* an integer lo..hi; 0 with a message on error */
 static int parse_int(const char *opt, const char *v, long long lo, long long hi, long long *out)
@@ -109,6 +158,41 @@ static int parse_option(int argc, char **argv, int *i, diff_args *da)
         if (!parse_int("--max-pixels", v, 1, (long long)1 << 40, &t))
             return 2;
         da->max_pixels = t;
+    } else if ((v = opt_value(argc, argv, i, "--baseline"))) {
+        if (!*v || da->nbaselines == CPD_DIFF_MAX_BASELINES) {
+            fprintf(stderr, "curiepend diff: --baseline needs a folder (at most %d)\n",
+                    CPD_DIFF_MAX_BASELINES);
+            return 2;
+        }
+        da->baselines[da->nbaselines++] = v;
+    } else if ((v = opt_value(argc, argv, i, "--report")) || (v = opt_value(argc, argv, i, "--junit"))) {
+        if (!*v) {
+            fprintf(stderr, "curiepend diff: %s needs a file name\n", arg);
+            return 2;
+        }
+        *(strncmp(arg, "--report", 8) == 0 ? &da->report : &da->junit) = v;
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--rtol"))) {
+        if (!parse_nonneg("--rtol", v, &da->tol.rtol))
+            return 2;
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--atol"))) {
+        if (!parse_nonneg("--atol", v, &da->tol.atol))
+            return 2;
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--tol"))) {
+        cpd_status st = cpdio_tol_add_rule(&da->tol, v);
+        if (st.code) {
+            fprintf(stderr, "curiepend diff: --tol: %s\n", st.msg);
+            return 2;
+        }
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--threads"))) {
+        if (!parse_int("--threads", v, 1, 64, &t))
+            return 2;
+        da->threads = (int)t;
+    } else if (strcmp(arg, "--verbose") == 0) {
+        da->verbose = 1;
     } else if ((v = opt_value(argc, argv, i, "--max-fraction"))) {
         char *end;
         errno = 0;
@@ -142,12 +226,14 @@ static int parse_diff_args(int argc, char **argv, diff_args *da)
             else
                 da->b = argv[i];
         } else {
-            fprintf(stderr, "curiepend diff: unexpected argument '%s' (want two PNG files)\n", argv[i]);
+            fprintf(stderr, "curiepend diff: unexpected argument '%s' (want two files or folders)\n",
+                    argv[i]);
             return 2;
         }
     }
-    if (npos != 2) {
-        fprintf(stderr, "curiepend diff: want two PNG files (see curiepend diff --help)\n");
+    if (da->nbaselines ? npos != 1 : npos != 2) {
+        fprintf(stderr, "curiepend diff: want two PNG files, two folders, or --baseline DIR and one "
+                        "folder (see curiepend diff --help)\n");
         return 2;
     }
     return 0;
@@ -218,11 +304,139 @@ static int diff_pair(const diff_args *da)
     return rc;
 }
 
+static int is_dir(const char *p)
+{
+    struct stat sb;
+    return stat(p, &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
+/* path made absolute through its nearest existing ancestor (the rest need not exist) */
+static int resolve(const char *path, char *out, size_t n)
+{
+    char head[4096], tail[4096] = "", t[8192];
+    if (strlen(path) >= sizeof head)
+        return 0;
+    memcpy(head, path, strlen(path) + 1);
+    for (;;) {
+        char *r = realpath(head[0] ? head : ".", NULL);
+        if (r) {
+            int k = snprintf(out, n, "%s%s%s", r, tail[0] ? "/" : "", tail);
+            free(r);
+            return k > 0 && (size_t)k < n;
+        }
+        char *slash = strrchr(head, '/');
+        snprintf(t, sizeof t, "%s%s%s", slash ? slash + 1 : head, tail[0] ? "/" : "", tail);
+        if (strlen(t) >= sizeof tail)
+            return 0;
+        memcpy(tail, t, strlen(t) + 1);
+        if (!slash)
+            head[0] = '\0';
+        else if (slash == head)
+            head[1] = '\0';
+        else
+            *slash = '\0';
+    }
+}
+
+/* 1 when path is dir or lies inside it */
+static int inside(const char *path, const char *dir)
+{
+    char rp[8192], rd[8192];
+    if (!resolve(path, rp, sizeof rp) || !resolve(dir, rd, sizeof rd))
+        return 0;
+    size_t n = strlen(rd);
+    return strncmp(rp, rd, n) == 0 && (rp[n] == '/' || rp[n] == '\0');
+}
+
+static int check_folders(const diff_args *da, cpd_diff_config *cfg)
+{
+    for (int k = 0; k <= cfg->nbaselines; k++) {
+        const char *d = k < cfg->nbaselines ? cfg->baselines[k] : cfg->candidate;
+        if (!is_dir(d)) {
+            fprintf(stderr, "curiepend diff: '%s' is not a folder (compare two folders or two PNG files)\n",
+                    d);
+            return 2;
+        }
+        if (da->out && inside(da->out, d)) {
+            fprintf(stderr, "curiepend diff: --out '%s' is inside the input folder '%s'; choose another\n",
+                    da->out, d);
+            return 2;
+        }
+    }
+    return 0;
+}
+
+static int write_outputs(const diff_args *da, const cpd_diff_config *cfg, const cpd_diff_run *run)
+{
+    char sheet[4096];
+    int rows = 0, idx[CPD_DIFF_SHEET_ROWS];
+    cpd_status st = cpd_ok();
+    if (da->out) {
+        snprintf(sheet, sizeof sheet, "%s/index.png", da->out);
+        st = cpd_diff_sheet_write(sheet, cfg, run, &rows, idx);
+        if (st.code == CPD_OK && rows > 0) {
+            printf("contact sheet: %s (baseline | candidate | diff:", sheet);
+            for (int i = 0; i < rows; i++)
+                printf(" %s", run->items[idx[i]].rel);
+            printf(")\n");
+        }
+    }
+    if (st.code == CPD_OK && da->report)
+        st = cpd_diff_write_json(da->report, cfg, run, rows > 0 ? sheet : NULL);
+    if (st.code == CPD_OK && da->junit)
+        st = cpd_diff_write_junit(da->junit, cfg, run);
+    if (st.code) {
+        fprintf(stderr, "curiepend diff: %s\n", st.msg);
+        return 2;
+    }
+    return 0;
+}
+
+static int diff_folders(const diff_args *da)
+{
+    cpd_diff_config cfg = { .image = da->opts,
+                            .max_pixels = da->max_pixels,
+                            .tol = da->tol,
+                            .threads = da->threads,
+                            .out_dir = da->out };
+    if (da->nbaselines) {
+        memcpy(cfg.baselines, da->baselines, sizeof cfg.baselines);
+        cfg.nbaselines = da->nbaselines;
+        cfg.candidate = da->a;
+    } else {
+        cfg.baselines[0] = da->a;
+        cfg.nbaselines = 1;
+        cfg.candidate = da->b;
+    }
+    int rc = check_folders(da, &cfg);
+    if (rc)
+        return rc;
+    cpd_diff_run run;
+    cpd_status st = cpd_diff_folders(&cfg, &run);
+    if (st.code) {
+        fprintf(stderr, "curiepend diff: %s\n", st.msg);
+        cpd_diff_run_free(&run);
+        return 2;
+    }
+    cpd_diff_print(stdout, &cfg, &run, da->verbose);
+    rc = run.nerrors ? 2 : (run.ndiffer || run.nmissing) ? 1 : 0;
+    int orc = write_outputs(da, &cfg, &run);
+    cpd_diff_run_free(&run);
+    fflush(stdout);
+    return orc ? orc : rc;
+}
+
 int cpd_cmd_diff(int argc, char **argv)
 {
     diff_args da = { 0 };
     int rc = parse_diff_args(argc, argv, &da);
     if (rc)
         return rc == 1 ? 0 : 2;
+    if (da.nbaselines || is_dir(da.a) || (da.b && is_dir(da.b)))
+        return diff_folders(&da);
+    if (da.folder_opts) {
+        fprintf(stderr, "curiepend diff: --rtol/--atol/--tol/--report/--junit apply to folders only\n");
+        return 2;
+    }
     return diff_pair(&da);
 }

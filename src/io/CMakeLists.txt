@@ -5,6 +5,9 @@ add_library(curiepend_io STATIC
   png_read.c
   png_queue.c
   image_diff.c
+  tolerance.c
+  csv_compare.c
+  ini_compare.c
   trace_csv.c
   atomic_file.c
   run_folder.c
