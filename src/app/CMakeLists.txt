@@ -9,6 +9,7 @@ add_executable(curiepend
   bench.c
   progress.c
   config_cmd.c
+  preflight.c
   diff_cmd.c
   diff_folder.c
   diff_report.c
