@@ -1,6 +1,7 @@
 /* Golden images (320x180, 4x MSAA, OSMesa): a cold bob at the magnet, a hot bob at the
  * bottom, the split layout with non-uniform fields and a theta(t) history, and the
- * cutaway. Compared with cpdio_diff on decoded pixels, exact by default.
+ * cutaway. Compared with cpdio_diff_with_png (the comparison of `curiepend diff`) on
+ * decoded pixels, exact by default.
  *
  * Regenerate (after an intended visual change, and look at the files!):
  *     CURIEPEND_REGEN_GOLDEN=1 ./tests/test_render_golden
@@ -16,7 +17,6 @@
 
 #include "check.h"
 #include "curiepend/image_diff.h"
-#include "curiepend/png_read.h"
 #include "curiepend/png_write.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
@@ -160,28 +160,21 @@ int main(void)
             printf("%s: regenerated %s\n", cases[c].name, golden);
             continue;
         }
-        uint8_t *ref = NULL;
-        int rw = 0, rh = 0;
-        st = cpdio_png_read(golden, &ref, &rw, &rh);
+        /* the comparison `curiepend diff` makes (src/io/image_diff.c), exact */
+        const cpdio_diff_opts dopt = { .channel_tol = 0 };
+        cpdio_diff_result res;
+        st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
         CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1)", cases[c].name, st.msg);
         if (st.code)
             continue;
-        CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
-        if (rw == W && rh == H) {
-            const cpdio_diff_opts dopt = { .channel_tol = 0 }; /* exact */
-            cpdio_diff_result res;
-            st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
-            CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
-            printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
-                   res.differing, res.total, res.max_channel_diff, res.psnr_db);
-            CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual,
-                  diffp);
-            if (!res.match) {
-                cpdio_png_write(actual, frame, W, H, NULL);
-                cpdio_png_write(diffp, diff, W, H, NULL);
-            }
+        printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
+               res.differing, res.total, res.max_channel_diff, res.psnr_db);
+        CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual,
+              diffp);
+        if (!res.match) {
+            cpdio_png_write(actual, frame, W, H, NULL);
+            cpdio_png_write(diffp, diff, W, H, NULL);
         }
-        free(ref);
     }
     return check_exit("test_render_golden");
 }
