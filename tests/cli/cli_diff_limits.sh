@@ -38,9 +38,16 @@ open(path, "wb").write(png + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND",
 PY
 }
 
-# run_limited ARGS...: curiepend diff under ulimit -v 512 MB; sets rc, out
+# run_limited ARGS...: curiepend diff under ulimit -v 512 MB; sets rc, out. An ASan build
+# reserves terabytes of address space and cannot start under the limit: then no limit
+# (the refusal message still shows that nothing was decoded).
+limit="ulimit -v 524288"
+if ! (ulimit -v 524288 && "$exe" --version) >/dev/null 2>&1; then
+    limit=true
+    echo "note: '$exe' does not start under ulimit -v 512 MB (sanitizer build?); checks run without it"
+fi
 run_limited() {
-    out=$( (ulimit -v 524288 && "$exe" diff "$@") 2>&1)
+    out=$( ($limit && "$exe" diff "$@") 2>&1)
     rc=$?
 }
 
@@ -65,9 +72,11 @@ run_limited "$tmp/a.png" "$tmp/max.png"
 echo "$out" | grep -q "pixel limit" && fail "8192x8192 refused by the cap: $out" ||
     ok "8192x8192 passes the cap (then: $(echo "$out" | head -1))"
 # the cap is an option: raised, the 20000x20000 header passes it (and fails on the data)
-run_limited "$tmp/a.png" "$tmp/big.png" --max-pixels 400000000
-[ "$rc" = 2 ] && ! echo "$out" | grep -q "pixel limit" && ok "--max-pixels 4e8 lets 20000x20000 past the cap" ||
-    fail "--max-pixels 4e8: exit $rc: $out"
+if [ "$limit" != true ]; then # it would allocate 1.6 GB without the limit
+    run_limited "$tmp/a.png" "$tmp/big.png" --max-pixels 400000000
+    [ "$rc" = 2 ] && ! echo "$out" | grep -q "pixel limit" && ok "--max-pixels 4e8 lets 20000x20000 past the cap" ||
+        fail "--max-pixels 4e8: exit $rc: $out"
+fi
 run_limited "$tmp/a.png" "$tmp/b.png" --max-pixels 15
 [ "$rc" = 2 ] && echo "$out" | grep -q "pixel limit" && ok "--max-pixels 15 refuses a 4x4 image" ||
     fail "--max-pixels 15: exit $rc: $out"
