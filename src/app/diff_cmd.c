@@ -353,7 +353,9 @@ static int check_folders(const diff_args *da, cpd_diff_config *cfg)
     for (int k = 0; k <= cfg->nbaselines; k++) {
         const char *d = k < cfg->nbaselines ? cfg->baselines[k] : cfg->candidate;
         if (!is_dir(d)) {
-            fprintf(stderr, "curiepend diff: '%s' is not a folder (compare two folders or two PNG files)\n",
+            fprintf(stderr,
+                    "curiepend diff: '%s' is not a folder but the other argument is a folder (Is a "
+                    "directory): compare two folders or two PNG files\n",
                     d);
             return 2;
         }
