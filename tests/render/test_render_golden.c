@@ -1,6 +1,7 @@
 /* Golden images (320x180, 4x MSAA, OSMesa): a cold bob at the magnet, a hot bob at the
  * bottom, the split layout with non-uniform fields and a theta(t) history, and the
- * cutaway. Compared with cpdio_diff on decoded pixels, exact by default.
+ * cutaway. Compared with cpdio_diff_with_png (the comparison of `curiepend diff`) on
+ * decoded pixels, exact by default.
  *
  * Exact on the Mesa that made them (its GL_VERSION is in golden/RENDERER.txt); on any
  * other Mesa the comparison is `curiepend diff --tolerant` (at most 0.01 % of pixels
@@ -20,7 +21,6 @@
 
 #include "check.h"
 #include "curiepend/image_diff.h"
-#include "curiepend/png_read.h"
 #include "curiepend/png_write.h"
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
@@ -212,34 +212,25 @@ int main(void)
             printf("%s: new golden %s\n", cases[c].name, fresh);
             continue;
         }
-        uint8_t *ref = NULL;
-        int rw = 0, rh = 0;
-        st = cpdio_png_read(golden, &ref, &rw, &rh);
-        CHECK(st.code == CPD_OK,
-              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
-              st.msg);
+        /* the comparison `curiepend diff` makes (src/io/image_diff.c): exact on the
+         * goldens' Mesa, `curiepend diff --tolerant` elsewhere */
+        const cpdio_diff_opts dopt = exact ? (cpdio_diff_opts){ .channel_tol = 0 }
+                                           : (cpdio_diff_opts){ .channel_tol = CPDIO_DIFF_TOLERANT_CHANNEL,
+                                                                .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
+        cpdio_diff_result res;
+        st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
+        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)",
+              cases[c].name, st.msg);
         if (st.code)
             continue;
-        CHECK(rw == W && rh == H, "%s: golden is %dx%d, frame %dx%d", cases[c].name, rw, rh, W, H);
-        if (rw == W && rh == H) {
-            /* exact on the goldens' Mesa; curiepend diff --tolerant elsewhere */
-            const cpdio_diff_opts dopt = exact
-                                             ? (cpdio_diff_opts){ .channel_tol = 0 }
-                                             : (cpdio_diff_opts){ .channel_tol = CPDIO_DIFF_TOLERANT_CHANNEL,
-                                                                  .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
-            cpdio_diff_result res;
-            st = cpdio_diff(frame, ref, W, H, &dopt, &res, diff);
-            CHECK(st.code == CPD_OK, "%s: diff: %s", cases[c].name, st.msg);
-            printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
-                   res.differing, res.total, res.max_channel_diff, res.psnr_db);
-            CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual,
-                  diffp);
-            if (!res.match) {
-                cpdio_png_write(actual, frame, W, H, NULL);
-                cpdio_png_write(diffp, diff, W, H, NULL);
-            }
+        printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
+               res.differing, res.total, res.max_channel_diff, res.psnr_db);
+        CHECK(res.match, "%s: frame differs from %s (frame: %s, diff: %s)", cases[c].name, golden, actual,
+              diffp);
+        if (!res.match) {
+            cpdio_png_write(actual, frame, W, H, NULL);
+            cpdio_png_write(diffp, diff, W, H, NULL);
         }
-        free(ref);
     }
     if (regen)
         printf("look at them, then: cp %s/golden/*.png %s/golden/RENDERER.txt %s/golden/\n", CPD_TEST_TMP,
