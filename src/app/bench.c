@@ -19,7 +19,12 @@ typedef struct mesh3 {
 
 static void bench_usage(void)
 {
-    printf("usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--no-full-run]\n\n"
+    printf("usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
+           "[--no-full-run]\n\n"
+           "First runs today's path (the generic field kernel) and the new one (single-axis kernel; also\n"
+           "on solver.threads = 2) for --compare-steps steps (default 20000, the paper's run) in turns\n"
+           "of 250 steps in this process, and prints their times and the largest difference in the trace\n"
+           "columns. Then (unless --no-full-run):\n"
            "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
            "split into thermal solve (with convection), field + magnetization, force/torque and\n"
            "mechanics; compares the analytic field gradient with central differences and the\n"
@@ -139,6 +144,97 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
     return st;
 }
 
+/* ---- today's path against the new one, in this process ----
+ * "today" is the generic field kernel (all 13 sums, full J, rotations: the code of the
+ * morning of the speed work, selected by magnet.fast_axis = 0); "new" the single-axis
+ * kernel, on one thread and on solver.threads = 2.  The runs advance in turns of a
+ * chunk of steps each, so that the load of a shared machine falls on all of them
+ * alike, and after every chunk their trace columns are compared. */
+typedef struct path_run {
+    const char *name;
+    cpd_model m;
+    cpd_state s;
+    double wall_s;
+    int ok;
+} path_run;
+
+/* the largest |a - b| over the trace's state columns */
+static double trace_diff(const cpd_state *a, const cpd_state *b)
+{
+    const cpd_diag *x = &a->diag, *y = &b->diag;
+    const double va[] = { a->theta_rad,  a->omega_rad_s, x->tau_mag_Nm,   x->tau_gravity_Nm,   x->F_mag_N[0],
+                          x->F_mag_N[1], x->F_mag_N[2],  x->T_min_K,      x->T_mean_K,         x->T_max_K,
+                          x->T_center_K, x->M_mean_A_m,  x->h_mean_W_m2K, x->Re_max,           x->Q_in_J,
+                          x->Q_conv_J,   x->Q_rad_J,     x->E_stored_J,   x->energy_residual_J };
+    const double vb[] = { b->theta_rad,  b->omega_rad_s, y->tau_mag_Nm,   y->tau_gravity_Nm,   y->F_mag_N[0],
+                          y->F_mag_N[1], y->F_mag_N[2],  y->T_min_K,      y->T_mean_K,         y->T_max_K,
+                          y->T_center_K, y->M_mean_A_m,  y->h_mean_W_m2K, y->Re_max,           y->Q_in_J,
+                          y->Q_conv_J,   y->Q_rad_J,     y->E_stored_J,   y->energy_residual_J };
+    double d = 0.0;
+    for (size_t i = 0; i < sizeof va / sizeof va[0]; i++) {
+        const double e = fabs(va[i] - vb[i]);
+        if (e > d || e != e)
+            d = e;
+    }
+    return d;
+}
+
+static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
+{
+    path_run r[3] = { { .name = "today (generic field kernel), 1 thread" },
+                      { .name = "new (single-axis kernel), 1 thread" },
+                      { .name = "new, solver.threads = 2" } };
+    cpd_status st = cpd_ok();
+    for (int k = 0; k < 3 && !st.code; k++) {
+        cpd_scenario sc = *base;
+        sc.threads = k == 2 ? 2 : 1;
+        if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
+            if (k == 0)
+                r[k].m.magnet.fast_axis = 0;
+            st = cpd_state_create(&r[k].m, &r[k].s);
+            if (st.code)
+                cpd_model_destroy(&r[k].m);
+            else
+                r[k].ok = 1;
+        }
+    }
+    if (steps > r[0].m.nsteps && r[0].ok)
+        steps = r[0].m.nsteps;
+    double dmax = 0.0, dmax2 = 0.0;
+    long done = 0;
+    while (!st.code && done < steps) {
+        const long n = steps - done < chunk ? steps - done : chunk;
+        for (int k = 0; k < 3 && !st.code; k++) {
+            const double t0 = cpd_wall_s();
+            for (long i = 0; i < n && !st.code; i++)
+                st = cpd_step(&r[k].m, &r[k].s);
+            r[k].wall_s += cpd_wall_s() - t0;
+        }
+        done += n;
+        if (!st.code) {
+            const double d = trace_diff(&r[0].s, &r[1].s), d2 = trace_diff(&r[1].s, &r[2].s);
+            dmax = d > dmax || d != d ? d : dmax;
+            dmax2 = d2 > dmax2 || d2 != d2 ? d2 : dmax2;
+        }
+    }
+    if (!st.code) {
+        printf("today's path vs the new one, %ld steps of the scenario each, in turns of %ld steps:\n", steps,
+               chunk);
+        for (int k = 0; k < 3; k++)
+            printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
+                   r[0].wall_s / r[k].wall_s);
+        printf("  largest difference in the trace columns after a turn: today vs new %.3g, 1 vs 2 threads "
+               "%.3g\n",
+               dmax, dmax2);
+    }
+    for (int k = 0; k < 3; k++)
+        if (r[k].ok) {
+            cpd_state_destroy(&r[k].s);
+            cpd_model_destroy(&r[k].m);
+        }
+    return st;
+}
+
 static cpd_status full_run(const cpd_scenario *sc)
 {
     cpd_model m;
@@ -167,14 +263,15 @@ static cpd_status full_run(const cpd_scenario *sc)
 
 int cpd_cmd_bench(int argc, char **argv)
 {
-    const char *steps_text = NULL;
+    const char *steps_text = NULL, *compare_text = NULL;
     int no_full = 0;
     const cpd_opt opts[] = {
         { "--steps", CPD_OPT_STRING, NULL, &steps_text },
         { "--no-full-run", CPD_OPT_FLAG, &no_full, NULL },
+        { "--compare-steps", CPD_OPT_STRING, NULL, &compare_text },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 2, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
     if (st.code)
         return cpd_cli_fail("bench", st);
     if (cli.help) {
@@ -186,6 +283,13 @@ int cpd_cmd_bench(int argc, char **argv)
         return cpd_cli_fail("bench", st);
     if (!(steps >= 1 && steps <= 1e7))
         return cpd_cli_fail("bench", cpd_error(CPD_ERR_INPUT, "--steps %g: must be 1 .. 1e7", steps));
+    double compare = 20000;
+    if (compare_text && (st = cpd_cli_double("--compare-steps", compare_text, &compare)).code)
+        return cpd_cli_fail("bench", st);
+    if (!(compare >= 1 && compare <= 1e7))
+        return cpd_cli_fail("bench",
+                            cpd_error(CPD_ERR_INPUT, "--compare-steps %g: must be 1 .. 1e7", compare));
+    const long compare_steps = (long)compare;
     cpd_scenario sc;
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
@@ -196,7 +300,8 @@ int cpd_cmd_bench(int argc, char **argv)
         { 3 * sc.nr - 2, 3 * sc.ngamma - 2, 3 * sc.nphi },
     };
     printf("curiepend bench: %ld steps per mesh after 100 warm-up steps, one thread\n", (long)steps);
-    for (int i = 0; i < 3 && !st.code; i++) {
+    st = compare_paths(&sc, compare_steps, 250);
+    for (int i = 0; i < 3 && !st.code && !no_full; i++) {
         const long n = i == 0 ? (long)steps : (long)(steps / (i == 1 ? 4 : 10)) + 1;
         st = bench_mesh(&sc, meshes[i], n);
     }
