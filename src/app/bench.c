@@ -12,6 +12,7 @@
 #include "curiepend/step.h"
 #include "curiepend/thermal_direct.h"
 #include "progress.h"
+#include "work_precision.h"
 
 typedef struct mesh3 {
     int nr, ngamma, nphi;
@@ -19,17 +20,24 @@ typedef struct mesh3 {
 
 static void bench_usage(void)
 {
-    printf("usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
-           "[--no-full-run]\n\n"
-           "First runs today's path (the generic field kernel) and the new one (single-axis kernel; also\n"
-           "on solver.threads = 2) for --compare-steps steps (default 20000, the paper's run) in turns\n"
-           "of 250 steps in this process, and prints their times and the largest difference in the trace\n"
-           "columns. Then (unless --no-full-run):\n"
-           "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
-           "split into thermal solve (with convection), field + magnetization, force/torque and\n"
-           "mechanics; compares the analytic field gradient with central differences and the\n"
-           "thermal solver with a 3-D CHOLMOD factorization every step; then times the whole run\n"
-           "(default: the paper's 20 s) without frames.\n");
+    printf(
+        "usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
+        "[--no-full-run]\n"
+        "       curiepend bench --work-precision [SCENARIO.ini] [--set k=v ...] [--dts S,S,...] [--t-end S]\n"
+        "                       [--out FILE.png]\n\n"
+        "--work-precision: the scenario for each dt (default 4,2,1,0.5,0.25 ms; each must divide 4 ms)\n"
+        "with time.scheme = paper and heun to --t-end (default 2 s), the error of theta over [0, 2 s]\n"
+        "against a heun reference at min(dt)/4, the last swing's amplitude and period, CPU times;\n"
+        "CPU time against error (log-log) into --out (default media/work_precision.png).\n\n"
+        "First runs today's path (the generic field kernel) and the new one (single-axis kernel; also\n"
+        "on solver.threads = 2) for --compare-steps steps (default 20000, the paper's run) in turns\n"
+        "of 250 steps in this process, and prints their times and the largest difference in the trace\n"
+        "columns. Then (unless --no-full-run):\n"
+        "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
+        "split into thermal solve (with convection), field + magnetization, force/torque and\n"
+        "mechanics; compares the analytic field gradient with central differences and the\n"
+        "thermal solver with a 3-D CHOLMOD factorization every step; then times the whole run\n"
+        "(default: the paper's 20 s) without frames.\n");
 }
 
 /* central-difference gradient: 6 extra field evaluations per node (the alternative) */
@@ -263,15 +271,19 @@ static cpd_status full_run(const cpd_scenario *sc)
 
 int cpd_cmd_bench(int argc, char **argv)
 {
-    const char *steps_text = NULL, *compare_text = NULL;
-    int no_full = 0;
+    const char *steps_text = NULL, *compare_text = NULL, *wp_dts_text = NULL, *wp_out = NULL, *wp_tend = NULL;
+    int no_full = 0, wp = 0;
     const cpd_opt opts[] = {
         { "--steps", CPD_OPT_STRING, NULL, &steps_text },
         { "--no-full-run", CPD_OPT_FLAG, &no_full, NULL },
         { "--compare-steps", CPD_OPT_STRING, NULL, &compare_text },
+        { "--work-precision", CPD_OPT_FLAG, &wp, NULL },
+        { "--dts", CPD_OPT_STRING, NULL, &wp_dts_text },
+        { "--out", CPD_OPT_STRING, NULL, &wp_out },
+        { "--t-end", CPD_OPT_STRING, NULL, &wp_tend },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 3, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 7, &cli);
     if (st.code)
         return cpd_cli_fail("bench", st);
     if (cli.help) {
@@ -294,6 +306,16 @@ int cpd_cmd_bench(int argc, char **argv)
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
         return cpd_cli_fail("bench", st);
+    if (wp) {
+        double dts[16] = { 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4 }, tend = 2.0;
+        int ndt = 5;
+        if (wp_dts_text && (st = cpd_cli_double_list("--dts", wp_dts_text, dts, 16, &ndt)).code)
+            return cpd_cli_fail("bench", st);
+        if (wp_tend && (st = cpd_cli_double("--t-end", wp_tend, &tend)).code)
+            return cpd_cli_fail("bench", st);
+        st = cpd_bench_work_precision(&sc, dts, ndt, tend, wp_out ? wp_out : "media/work_precision.png");
+        return st.code ? cpd_cli_fail("bench", st) : 0;
+    }
     const mesh3 meshes[3] = {
         { sc.nr, sc.ngamma, sc.nphi },
         { 2 * sc.nr - 1, 2 * sc.ngamma - 1, 2 * sc.nphi },
