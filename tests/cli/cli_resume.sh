@@ -30,7 +30,9 @@ same_run() { # REF DIR WHAT
     [ -z "$d" ] && ok "$3: trace, frames, scenario and run.h5 byte-identical" || fail "$3: $(echo "$d" | head -3)"
 }
 
+t_ref0=$(date +%s%N)
 "$exe" run "${args[@]}" --out "$tmp/ref" || fail "reference run"
+ref_ms=$((($(date +%s%N) - t_ref0) / 1000000)) # the kills at random times below scale with it
 nsnap=$(ls "$tmp/ref/frames" 2>/dev/null | wc -l)
 [ "$frames" = 0 ] || [ "$nsnap" = 19 ] && ok "reference: 19 frames" || fail "reference: $nsnap frames"
 
@@ -91,21 +93,27 @@ kill_resume "archive_commit:1"
 
 # 3. kill -9 and SIGTERM at random times (what HDF5 was doing is unknown)
 for i in 1 2 3; do
-    rm -rf "$tmp/r"
-    "$exe" run "${args[@]}" --out "$tmp/r" 2>/dev/null &
-    pid=$!
-    # the run writes into its staging folder beside r (README "The output folder")
-    for w in $(seq 200); do ls "$tmp"/.r.run.tmp.*/run.h5 >/dev/null 2>&1 && break; sleep 0.02; done
-    sleep "0.$((RANDOM % 6))$((RANDOM % 10))"
-    sig=KILL
-    [ "$i" = 3 ] && sig=TERM
-    kill -s $sig $pid 2>/dev/null
-    wait $pid 2>/dev/null
+    # a random moment inside the run: a fraction of the reference run's wall time (an idle
+    # machine finishes in well under a second); if the run still got to its end first,
+    # try again earlier, so the kill always lands inside a run
+    frac=$((5 + RANDOM % 70))
+    for attempt in 1 2 3 4; do
+        rm -rf "$tmp/r" "$tmp"/.r.run.tmp.*
+        "$exe" run "${args[@]}" --out "$tmp/r" 2>/dev/null &
+        pid=$!
+        sleep "$(awk -v ms="$ref_ms" -v f="$frac" 'BEGIN {printf "%.3f", ms * f / 100000}')"
+        sig=KILL
+        [ "$i" = 3 ] && sig=TERM
+        kill -s $sig $pid 2>/dev/null
+        wait $pid 2>/dev/null
+        [ -f "$tmp/r/run_info.ini" ] && grep -q "complete = true" "$tmp/r/run_info.ini" || break
+        frac=$((frac / 2))
+    done
     if [ -f "$tmp/r/run_info.ini" ] && grep -q "complete = true" "$tmp/r/run_info.ini"; then
-        fail "SIG$sig $i came after the run had finished: not a test of resume"
+        fail "SIG$sig $i came after the run had finished in 4 tries: not a test of resume"
     elif ls -d "$tmp"/.r.run.tmp.*/run.h5 "$tmp/r/run.h5" 2>/dev/null | grep -q .; then
         "$exe" resume "$tmp/r" --quiet 2>"$tmp/err.txt" || fail "SIG$sig $i: resume: $(cat "$tmp/err.txt")"
-        same_run "$tmp/ref" "$tmp/r" "SIG$sig at a random time ($i)"
+        same_run "$tmp/ref" "$tmp/r" "SIG$sig at a random time ($i, $frac % of the run)"
     else
         ok "SIG$sig $i came before the archive existed"
     fi
