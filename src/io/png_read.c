@@ -55,6 +55,35 @@ static cpd_status read_header(FILE *fp, const char *path, uint32_t *w, uint32_t 
     return cpd_ok();
 }
 
+/* Walk the chunk headers from offset 8 to IEND without reading their data: a chunk
+ * that declares more bytes than the file holds is a truncated PNG, refused before
+ * libpng allocates its declared length (tests/fuzz/fuzz_png found an 83-byte file whose
+ * tEXt length made libpng ask for 1.38 GB). Leaves fp after the signature. */
+static cpd_status check_chunks(FILE *fp, const char *path)
+{
+    if (fseek(fp, 0, SEEK_END) != 0)
+        return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': seek failed: %s", path, strerror(errno));
+    const long size = ftell(fp);
+    long pos = 8;
+    while (size >= 0 && pos + 12 <= size) {
+        unsigned char b[8];
+        if (fseek(fp, pos, SEEK_SET) != 0 || fread(b, 1, 8, fp) != 8)
+            return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': read error", path);
+        const uint32_t len = be32(b);
+        if (len > 0x7fffffffu || (long)len > size - pos - 12)
+            return cpd_error(CPD_ERR_INPUT,
+                             "reading PNG '%s': chunk at byte %ld declares %lu bytes, the file holds %ld "
+                             "after it (truncated PNG)",
+                             path, pos, (unsigned long)len, size - pos - 12);
+        if (memcmp(b + 4, "IEND", 4) == 0)
+            break;
+        pos += 12 + (long)len;
+    }
+    if (fseek(fp, 8, SEEK_SET) != 0)
+        return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': seek failed", path);
+    return cpd_ok();
+}
+
 static cpd_status check_cap(const char *path, uint32_t w, uint32_t h, long long max_pixels)
 {
     if (max_pixels <= 0)
@@ -190,6 +219,8 @@ cpd_status cpdio_png_read_into(const char *path, long long max_pixels, uint8_t *
     st = read_header(fp, path, &uw, &uh);
     if (st.code == CPD_OK)
         st = check_cap(path, uw, uh, max_pixels);
+    if (st.code == CPD_OK)
+        st = check_chunks(fp, path);
     if (st.code) {
         fclose(fp);
         return st;
