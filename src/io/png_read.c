@@ -153,8 +153,6 @@ static void set_rgba8_transforms(png_structp png, png_infop info)
 
 /* Decode c->fp (positioned after the signature) as a w x h RGBA8 image (w, h from the
  * already checked IHDR) into out. Returns 0 on success. */
-#define CPDIO_PNG_CHUNK_MAX_BYTES (8L << 20) /* ancillary chunk limit (libpng's own default) */
-
 static int decode_png(cpdio_png_ctx *c, uint32_t w, uint32_t h, decode_buf *out)
 {
     png_structp png =
@@ -175,10 +173,6 @@ static int decode_png(cpdio_png_ctx *c, uint32_t w, uint32_t h, decode_buf *out)
     }
     png_set_read_fn(png, c, read_cb);
     png_set_sig_bytes(png, 8);
-    /* an ancillary chunk (tEXt, iCCP, ...) may declare a length of gigabytes; libpng
-     * would allocate it whole (found by tests/fuzz/fuzz_png: 1.38 GB for a 83-byte
-     * file). Our frames carry none, so cap what one chunk may ask for. */
-    png_set_chunk_malloc_max(png, CPDIO_PNG_CHUNK_MAX_BYTES);
     png_read_info(png, info);
     if (png_get_image_width(png, info) != w || png_get_image_height(png, info) != h)
         png_error(png, "image size changed after the header check");
