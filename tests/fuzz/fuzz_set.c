@@ -1,6 +1,9 @@
 /* libFuzzer target: the --set parser (cpd_scenario_set), one "section.key=value".
  * Invariants: a refused override leaves the scenario unchanged and says why in one
- * printable line; an accepted one writes and reads back to the same text. */
+ * printable line; an accepted one writes and reads back to the same text. --set checks
+ * the mesh-size product only in cpd_scenario_validate (the three counts may arrive in
+ * any order), while the loader checks it at each mesh line; so a scenario that fails
+ * validation may be refused on reading back, but if it reads back it must be the same. */
 #include "curiepend/scenario_ini.h"
 #include "fuzz_util.h"
 
@@ -21,14 +24,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_REQUIRE(st.msg[0] != '\0', "an error without a message");
         return 0;
     }
-    (void)cpd_scenario_validate(&sc);
+    const int valid = cpd_scenario_validate(&sc).code == 0;
     size_t n1 = 0, n2 = 0;
     char *t1 = fuzz_scenario_text(&sc, &n1);
     char path[256];
     cpd_scenario back;
     cpd_scenario_defaults(&back);
     st = cpdio_scenario_load(&back, fuzz_file("set_back", path, sizeof path, (const uint8_t *)t1, n1));
-    FUZZ_REQUIRE(!st.code, "the written scenario does not read back: %s", st.msg);
+    if (st.code) {
+        FUZZ_REQUIRE(!valid, "the written valid scenario does not read back: %s", st.msg);
+        free(t1);
+        return 0;
+    }
     char *t2 = fuzz_scenario_text(&back, &n2);
     FUZZ_REQUIRE(n1 == n2 && memcmp(t1, t2, n1) == 0, "written and read back differ");
     free(t1);
