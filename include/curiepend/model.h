@@ -58,6 +58,15 @@ typedef struct cpd_model {
     double magnet_distance_m; /* pivot to magnet centre along the theta_m ray */
     double min_clearance_m;   /* smallest bob-surface to magnet distance over a full turn */
     double min_clearance_theta_rad;
+    /* mirror symmetry about the plane of motion z = 0 (docs/model.md §5 "Mirror symmetry"):
+     * mirror = 1 when cpd_model_mirror_detect found it; then cpd_step solves the field,
+     * magnetization and force on the half z >= 0 and mirrors the rest */
+    int mirror;
+    double mirror_sign;   /* M at the mirror node = mirror_sign * diag(1, 1, -1) M */
+    int *mirror_of;       /* mirror node of each node (n) */
+    int *mirror_node;     /* the nodes of the half z >= 0, plane included, ascending (mirror_nhalf) */
+    double *mirror_wV_m3; /* their volumes, doubled off the plane (mirror_nhalf) */
+    int mirror_nhalf;     /* nodes in the half */
     /* time */
     double dt_s;
     long nsteps; /* round(t_end / dt) */
@@ -85,6 +94,15 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f);
 
 /* Node positions in the global frame at angle theta: c(theta) + Rz(theta) r0 (pos_m: 3n). */
 void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m);
+/* The same for the count nodes node[0..count) into pos_m (3 count), the same bits. */
+void cpd_model_node_positions_of(const cpd_model *m, double theta_rad, int count, const int *node,
+                                 double *pos_m);
+
+/* 1 if the model is mirror-symmetric about z = 0 (docs/model.md §5 "Mirror symmetry"): the
+ * magnet on, centred on the plane, J in the plane (sign +1) or normal to it (sign -1), and
+ * every node's mirror image a node of the grid to within 4 eps R. The thermal part has the
+ * symmetry in every scenario. Sets *sign. */
+int cpd_model_mirror_detect(const cpd_model *m, double *sign);
 
 /* 1 if the heater is on at theta (power > 0 and theta inside the heated window). */
 int cpd_model_heater_on(const cpd_model *m, double theta_rad);

@@ -27,6 +27,11 @@ typedef struct cpd_diag {
     double T_min_K, T_mean_K, T_max_K, T_center_K;
     double M_mean_A_m; /* volume-weighted mean |M| */
     int cg_iterations, mag_iterations_max;
+    /* mirror symmetry (docs/model.md §5 "Mirror symmetry"): the largest |T_i - T_mirror(i)|
+     * a step has seen, and the magnetic evaluations done on the whole bob because it
+     * exceeded CPD_MIRROR_T_TOL_K (the model being mirror-symmetric) */
+    double mirror_T_asym_K;
+    long mirror_full_evals;
 } cpd_diag;
 
 typedef struct cpd_state {
@@ -49,6 +54,9 @@ typedef struct cpd_state {
     double *pos_m;               /* node positions, global frame (3n) */
     double *B_T;                 /* (3n) */
     double *G_T_m;               /* (9n) */
+    double *half_T_K;            /* the half's T, |M| and M, compact (mirror_nhalf, 3 mirror_nhalf) */
+    double *half_Mabs_A_m;
+    double *half_M_A_m;
 } cpd_state;
 
 /* Allocate the state (thermal solver, workers, workspace) and cpd_state_init it. */

@@ -14,11 +14,17 @@
 extern "C" {
 #endif
 
+/* A mirror-symmetric model (cpd_model_mirror_detect) lets cpd_step solve the field, the
+ * magnetization and the force on the half z >= 0 and mirror the rest, when the step's T is
+ * mirror-symmetric to within this (the thermal solve keeps it so to rounding, ~1e-13 K;
+ * docs/model.md §5 "Mirror symmetry"); otherwise that step's magnetics is solved whole. */
+#define CPD_MIRROR_T_TOL_K 1e-10
+
 /* Advance the state by one time step. Fails (CPD_ERR_RUNTIME) on a solver failure or a
  * non-finite state; the state is then not to be stepped again. */
 cpd_status cpd_step(const cpd_model *m, cpd_state *s);
 
-/* Magnetization of every node at theta for the temperatures T (field, gradient and
+/* Magnetization of every node at theta (always the whole bob) for the temperatures T (field, gradient and
  * the self-consistent |M|; the previous |M| in s is the warm start, negative = none).
  * Leaves node positions, B and grad B in the state's workspace for
  * cpd_step_force_torque. */

@@ -29,9 +29,10 @@ static void bench_usage(void)
         "with time.scheme = paper and heun to --t-end (default 2 s), the error of theta over [0, 2 s]\n"
         "against a heun reference at min(dt)/4, the last swing's amplitude and period, CPU times;\n"
         "CPU time against error (log-log) into --out (default media/work_precision.png).\n\n"
-        "First runs today's path (the generic field kernel) and the new one (single-axis kernel; also\n"
-        "on solver.threads = 2) for --compare-steps steps (default 20000, the paper's run) in turns\n"
-        "of 250 steps in this process, and prints their times and the largest difference in the trace\n"
+        "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
+        "whole bob, and the new one (single-axis kernel on the mirror half; also on solver.threads = 2)\n"
+        "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
+        "process, and prints their times and the largest difference in the trace\n"
         "columns. Then (unless --no-full-run):\n"
         "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
         "split into thermal solve (with convection), field + magnetization, force/torque and\n"
@@ -189,16 +190,20 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    path_run r[3] = { { .name = "today (generic field kernel), 1 thread" },
-                      { .name = "new (single-axis kernel), 1 thread" },
-                      { .name = "new, solver.threads = 2" } };
+    enum { NRUN = 4 };
+    path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
+                         { .name = "single-axis kernel, whole bob, 1 thread" },
+                         { .name = "new (single-axis, mirror half), 1 thread" },
+                         { .name = "new, solver.threads = 2" } };
     cpd_status st = cpd_ok();
-    for (int k = 0; k < 3 && !st.code; k++) {
+    for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
-        sc.threads = k == 2 ? 2 : 1;
+        sc.threads = k == 3 ? 2 : 1;
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
                 r[k].m.magnet.fast_axis = 0;
+            if (k <= 1)
+                r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
                 cpd_model_destroy(&r[k].m);
@@ -208,11 +213,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax2 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
-        for (int k = 0; k < 3 && !st.code; k++) {
+        for (int k = 0; k < NRUN && !st.code; k++) {
             const double t0 = cpd_wall_s();
             for (long i = 0; i < n && !st.code; i++)
                 st = cpd_step(&r[k].m, &r[k].s);
@@ -220,22 +225,24 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         }
         done += n;
         if (!st.code) {
-            const double d = trace_diff(&r[0].s, &r[1].s), d2 = trace_diff(&r[1].s, &r[2].s);
+            const double d = trace_diff(&r[0].s, &r[2].s), d1 = trace_diff(&r[0].s, &r[1].s),
+                         d2 = trace_diff(&r[2].s, &r[3].s);
             dmax = d > dmax || d != d ? d : dmax;
+            dmax1 = d1 > dmax1 || d1 != d1 ? d1 : dmax1;
             dmax2 = d2 > dmax2 || d2 != d2 ? d2 : dmax2;
         }
     }
     if (!st.code) {
         printf("today's path vs the new one, %ld steps of the scenario each, in turns of %ld steps:\n", steps,
                chunk);
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < NRUN; k++)
             printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
                    r[0].wall_s / r[k].wall_s);
-        printf("  largest difference in the trace columns after a turn: today vs new %.3g, 1 vs 2 threads "
-               "%.3g\n",
-               dmax, dmax2);
+        printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
+               "single-axis path %.3g), 1 vs 2 threads %.3g; new: %ld steps solved whole\n",
+               dmax, dmax1, dmax2, r[2].s.diag.mirror_full_evals);
     }
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {
             cpd_state_destroy(&r[k].s);
             cpd_model_destroy(&r[k].m);

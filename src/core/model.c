@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
@@ -185,6 +186,75 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
     m->scene_M_max_A_m = Mmax > 0.0 ? Mmax : 1.0;
 }
 
+/* the node at gamma -> pi - gamma (grid.h numbering): ring j <-> ngamma-1-j, same k;
+ * north cap <-> south cap; the centre is its own */
+static void mirror_map(const cpd_grid *g, int *of)
+{
+    of[0] = 0;
+    for (int i = 1; i < g->nr; i++) {
+        of[cpd_grid_pole(g, i, 0)] = cpd_grid_pole(g, i, 1);
+        of[cpd_grid_pole(g, i, 1)] = cpd_grid_pole(g, i, 0);
+        for (int j = 1; j < g->ngamma - 1; j++)
+            for (int k = 0; k < g->nphi; k++)
+                of[cpd_grid_ring(g, i, j, k)] = cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
+    }
+}
+
+int cpd_model_mirror_detect(const cpd_model *m, double *sign)
+{
+    *sign = 0.0;
+    const double *J = m->magnet.J_T;
+    /* the magnet body is symmetric about its own centre and turns about z only
+     * (magnet_field.h), so its field has the mirror symmetry when its centre is on the
+     * plane and J is along or normal to it: B(Rp) = +-R B(p), R = diag(1, 1, -1) */
+    if (!m->magnet_on || m->magnet.center_m[2] != 0.0 || !m->mirror_of)
+        return 0;
+    if (J[2] == 0.0)
+        *sign = 1.0;
+    else if (J[0] == 0.0 && J[1] == 0.0)
+        *sign = -1.0;
+    else
+        return 0;
+    const double tol = 4.0 * 2.220446049250313e-16 * m->R_m, *p = m->grid.pos0_m;
+    for (int i = 0; i < m->grid.n; i++) {
+        const double *a = p + 3 * i, *b = p + 3 * m->mirror_of[i];
+        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol))
+            return *sign = 0.0, 0;
+    }
+    return 1;
+}
+
+/* the half z >= 0: the centre, then per shell its north cap and the rings
+ * j <= (ngamma - 1)/2 (the equator ring, if ngamma is odd, is its own mirror) */
+static cpd_status mirror_setup(cpd_model *m)
+{
+    const cpd_grid *g = &m->grid;
+    m->mirror_of = malloc(sizeof(int) * (size_t)g->n);
+    m->mirror_node = malloc(sizeof(int) * (size_t)g->n);
+    m->mirror_wV_m3 = malloc(sizeof(double) * (size_t)g->n);
+    if (!m->mirror_of || !m->mirror_node || !m->mirror_wV_m3) {
+        cpd_model_destroy(m);
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for the mirror map (%d nodes)", g->n);
+    }
+    mirror_map(g, m->mirror_of);
+    const int jh = (g->ngamma - 1) / 2;
+    int u = 0;
+    m->mirror_node[u++] = 0;
+    for (int i = 1; i < g->nr; i++) {
+        const int lo = cpd_grid_pole(g, i, 0), hi = lo + 1 + jh * g->nphi;
+        for (int k = lo; k < hi; k++)
+            m->mirror_node[u++] = k;
+    }
+    m->mirror_nhalf = u;
+    for (u = 0; u < m->mirror_nhalf; u++) {
+        const int i = m->mirror_node[u];
+        /* a node and its image carry the same force density up to R (docs/model.md §5) */
+        m->mirror_wV_m3[u] = (m->mirror_of[i] == i ? 1.0 : 2.0) * g->volume_m3[i];
+    }
+    m->mirror = cpd_model_mirror_detect(m, &m->mirror_sign);
+    return cpd_ok();
+}
+
 cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
 {
     memset(m, 0, sizeof *m);
@@ -224,12 +294,18 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (st.code)
         return st;
     m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
-    return cpd_ok();
+    return mirror_setup(m);
 }
 
 void cpd_model_destroy(cpd_model *m)
 {
     cpd_grid_destroy(&m->grid);
+    free(m->mirror_of);
+    free(m->mirror_node);
+    free(m->mirror_wV_m3);
+    m->mirror_of = m->mirror_node = NULL;
+    m->mirror_wV_m3 = NULL;
+    m->mirror = 0;
 }
 
 void cpd_model_write_derived(const cpd_model *m, FILE *f)
@@ -260,15 +336,22 @@ void cpd_model_write_derived(const cpd_model *m, FILE *f)
 
 void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m)
 {
+    cpd_model_node_positions_of(m, theta_rad, m->grid.n, NULL, pos_m);
+}
+
+void cpd_model_node_positions_of(const cpd_model *m, double theta_rad, int count, const int *node,
+                                 double *pos_m)
+{
     /* docs/model.md §1: a node at material offset r0 sits at c(theta) + Rz(theta) r0 */
     const double c = cos(theta_rad), s = sin(theta_rad);
     const double cx = m->L_m * s, cy = -m->L_m * c;
     const double *p0 = m->grid.pos0_m;
-    for (int i = 0; i < m->grid.n; i++) {
+    for (int u = 0; u < count; u++) {
+        const int i = node ? node[u] : u;
         const double x = p0[3 * i], y = p0[3 * i + 1];
-        pos_m[3 * i] = cx + c * x - s * y;
-        pos_m[3 * i + 1] = cy + s * x + c * y;
-        pos_m[3 * i + 2] = p0[3 * i + 2];
+        pos_m[3 * u] = cx + c * x - s * y;
+        pos_m[3 * u + 1] = cy + s * x + c * y;
+        pos_m[3 * u + 2] = p0[3 * i + 2];
     }
 }
 

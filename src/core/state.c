@@ -52,6 +52,9 @@ static int alloc_arrays(const cpd_model *m, cpd_state *s)
     s->pos_m = xcalloc(3 * n, sizeof(double), &fail);
     s->B_T = xcalloc(3 * n, sizeof(double), &fail);
     s->G_T_m = xcalloc(9 * n, sizeof(double), &fail);
+    s->half_T_K = xcalloc(n, sizeof(double), &fail);
+    s->half_Mabs_A_m = xcalloc(n, sizeof(double), &fail);
+    s->half_M_A_m = xcalloc(3 * n, sizeof(double), &fail);
     return !fail;
 }
 
@@ -143,5 +146,8 @@ void cpd_state_destroy(cpd_state *s)
     free(s->pos_m);
     free(s->B_T);
     free(s->G_T_m);
+    free(s->half_T_K);
+    free(s->half_Mabs_A_m);
+    free(s->half_M_A_m);
     memset(s, 0, sizeof *s);
 }

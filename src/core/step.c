@@ -9,11 +9,12 @@
 #include <string.h>
 #include <time.h>
 
-/* one node range of the magnetization update (field, gradient, |M|, M) */
+/* one node range of the magnetization update (field, gradient, |M|, M) over the arrays
+ * below: the whole bob in node order, or the half z >= 0 compacted (mirror) */
 typedef struct mag_job {
     const cpd_model *m;
-    cpd_state *s;
-    const double *T_K;
+    const double *pos_m, *T_K;
+    double *B_T, *G_T_m, *H_A_m, *Mabs_A_m, *M_A_m;
     int iters[CPD_THREADS_MAX]; /* per part */
 } mag_job;
 
@@ -21,27 +22,40 @@ static void magnetize_range(void *ctx, int part, int lo, int hi)
 {
     mag_job *j = ctx;
     const cpd_model *m = j->m;
-    cpd_state *s = j->s;
     const int n = hi - lo;
-    cpd_magnet_field_grad_n(&m->magnet, n, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
-                            s->G_T_m + 9 * (size_t)lo);
-    double *H = s->H_A_m;
+    cpd_magnet_field_grad_n(&m->magnet, n, j->pos_m + 3 * (size_t)lo, j->B_T + 3 * (size_t)lo,
+                            j->G_T_m + 9 * (size_t)lo);
+    double *H = j->H_A_m;
     for (int i = lo; i < hi; i++) {
-        const double *B = s->B_T + 3 * i;
+        const double *B = j->B_T + 3 * i;
         H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
     }
     /* eq:tanh_approx, self-consistent along H_ext (docs/model.md §4); the previous |M| is
      * the warm start */
-    cpd_magnetization_solve_n(&m->law, n, j->T_K + lo, H + lo, s->Mabs_A_m + lo, &j->iters[part]);
+    cpd_magnetization_solve_n(&m->law, n, j->T_K + lo, H + lo, j->Mabs_A_m + lo, &j->iters[part]);
     for (int i = lo; i < hi; i++) {
-        const double *B = s->B_T + 3 * i;
+        const double *B = j->B_T + 3 * i;
         const double Bmag = H[i] * CPD_MU0;
-        const double sc = Bmag > 0.0 ? s->Mabs_A_m[i] / Bmag : 0.0;
-        double *M = s->M_A_m + 3 * i;
+        const double sc = Bmag > 0.0 ? j->Mabs_A_m[i] / Bmag : 0.0;
+        double *M = j->M_A_m + 3 * i;
         M[0] = sc * B[0];
         M[1] = sc * B[1];
         M[2] = sc * B[2];
     }
+}
+
+/* every node depends on itself alone: the split over threads changes no bit */
+static void run_job(cpd_state *s, int n, mag_job *job)
+{
+    if (s->workers)
+        cpd_workers_run(s->workers, n, magnetize_range, job);
+    else
+        magnetize_range(job, 0, 0, n);
+    int itmax = 0;
+    for (int p = 0; p < cpd_workers_count(s->workers); p++)
+        if (job->iters[p] > itmax)
+            itmax = job->iters[p];
+    s->diag.mag_iterations_max = itmax;
 }
 
 void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
@@ -54,17 +68,96 @@ void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, cons
         return;
     }
     cpd_model_node_positions(m, theta_rad, s->pos_m);
-    mag_job job = { .m = m, .s = s, .T_K = T_K };
-    /* every node depends on itself alone: the split over threads changes no bit */
-    if (s->workers)
-        cpd_workers_run(s->workers, n, magnetize_range, &job);
-    else
-        magnetize_range(&job, 0, 0, n);
-    int itmax = 0;
-    for (int p = 0; p < cpd_workers_count(s->workers); p++)
-        if (job.iters[p] > itmax)
-            itmax = job.iters[p];
-    s->diag.mag_iterations_max = itmax;
+    mag_job job = { .m = m,
+                    .pos_m = s->pos_m,
+                    .T_K = T_K,
+                    .B_T = s->B_T,
+                    .G_T_m = s->G_T_m,
+                    .H_A_m = s->H_A_m,
+                    .Mabs_A_m = s->Mabs_A_m,
+                    .M_A_m = s->M_A_m };
+    run_job(s, n, &job);
+}
+
+/* gather the half's T and warm start; the largest |T_i - T_mirror(i)| */
+static double gather_half(const cpd_model *m, cpd_state *s, const double *T_K)
+{
+    double asym = 0.0;
+    for (int u = 0; u < m->mirror_nhalf; u++) {
+        const int i = m->mirror_node[u];
+        const double d = fabs(T_K[i] - T_K[m->mirror_of[i]]);
+        asym = d > asym || d != d ? d : asym;
+        s->half_T_K[u] = T_K[i];
+        s->half_Mabs_A_m[u] = s->Mabs_A_m[i];
+    }
+    return asym;
+}
+
+/* the half's |M| and M to its nodes and their images: M' = sign R M, R = diag(1, 1, -1) */
+static void scatter_half(const cpd_model *m, cpd_state *s)
+{
+    const double sg = m->mirror_sign;
+    for (int u = 0; u < m->mirror_nhalf; u++) {
+        const int i = m->mirror_node[u], k = m->mirror_of[i];
+        const double *hM = s->half_M_A_m + 3 * u;
+        double *Mi = s->M_A_m + 3 * i, *Mk = s->M_A_m + 3 * k;
+        s->Mabs_A_m[i] = s->Mabs_A_m[k] = s->half_Mabs_A_m[u];
+        Mi[0] = hM[0], Mi[1] = hM[1], Mi[2] = hM[2];
+        if (k != i)
+            Mk[0] = sg * hM[0], Mk[1] = sg * hM[1], Mk[2] = -sg * hM[2];
+    }
+}
+
+/* docs/model.md §5 "Mirror symmetry": the half z >= 0 alone, when T has the symmetry too;
+ * 0 (nothing done) when it does not */
+static int magnetics_half(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
+                          double F_N[3], double *tau_z_Nm)
+{
+    const double asym = gather_half(m, s, T_K);
+    if (asym > s->diag.mirror_T_asym_K || asym != asym)
+        s->diag.mirror_T_asym_K = asym;
+    if (!(asym <= CPD_MIRROR_T_TOL_K)) {
+        s->diag.mirror_full_evals++;
+        return 0;
+    }
+    const int nh = m->mirror_nhalf;
+    cpd_model_node_positions_of(m, theta_rad, nh, m->mirror_node, s->pos_m);
+    mag_job job = { .m = m,
+                    .pos_m = s->pos_m,
+                    .T_K = s->half_T_K,
+                    .B_T = s->B_T,
+                    .G_T_m = s->G_T_m,
+                    .H_A_m = s->H_A_m,
+                    .Mabs_A_m = s->half_Mabs_A_m,
+                    .M_A_m = s->half_M_A_m };
+    run_job(s, nh, &job);
+    scatter_half(m, s);
+    /* the image of a node off the plane carries f' = R f at the same (x, y): F_z and the
+     * in-plane torque cancel, F_x, F_y and tau_z double (the weights in mirror_wV_m3) */
+    double Fx = 0.0, Fy = 0.0, tz = 0.0;
+    for (int u = 0; u < nh; u++) {
+        const double *M = s->half_M_A_m + 3 * u, *G = s->G_T_m + 9 * u, *p = s->pos_m + 3 * u;
+        const double V = m->mirror_wV_m3[u];
+        const double fx = V * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
+        const double fy = V * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
+        Fx += fx;
+        Fy += fy;
+        tz += p[0] * fy - p[1] * fx;
+    }
+    F_N[0] = Fx;
+    F_N[1] = Fy;
+    F_N[2] = 0.0;
+    *tau_z_Nm = tz;
+    return 1;
+}
+
+/* the step's magnetics: on the half when the model and T are mirror-symmetric */
+static void step_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
+                           double F_N[3], double *tau_z_Nm)
+{
+    if (m->mirror && m->magnet_on && magnetics_half(m, s, theta_rad, T_K, F_N, tau_z_Nm))
+        return;
+    cpd_step_magnetics(m, s, theta_rad, T_K, F_N, tau_z_Nm);
 }
 
 void cpd_step_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
@@ -161,10 +254,8 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     d->cg_iterations = e.cg_iterations;
     const double t1 = now_s(s);
     /* 3. magnetization at theta_n with T^{n+1}, force and torque */
-    cpd_step_magnetize(m, s, th, s->T_K);
-    const double t2 = now_s(s);
-    cpd_step_force_torque(m, s, d->F_mag_N, &d->tau_mag_Nm);
-    const double t3 = now_s(s);
+    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm);
+    const double t2 = now_s(s), t3 = t2;
     /* 4. mechanical update with the torque held over the step */
     if (!m->locked) {
         cpd_pendulum_step(&m->pend, d->tau_mag_Nm, m->dt_s, &s->theta_rad, &s->omega_rad_s);
@@ -173,7 +264,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
             double F1[3], tau1;
-            cpd_step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1);
+            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1);
             d->tau_mag_Nm = 0.5 * (d->tau_mag_Nm + tau1);
             for (int i = 0; i < 3; i++)
                 d->F_mag_N[i] = 0.5 * (d->F_mag_N[i] + F1[i]);

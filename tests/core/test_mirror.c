@@ -1,0 +1,268 @@
+/* Mirror symmetry about the plane of motion (docs/model.md §5 "Mirror symmetry"):
+ * - detection: the paper's case, J normal to the plane, J along x, a tilted magnet are
+ *   symmetric; a magnet moved off the plane is not;
+ * - the closed-form field itself has the symmetry at the grid's nodes, B(Rp) = sign R B(p)
+ *   (an independent check of the claim the half solve rests on);
+ * - the coupled run on the half equals the run on the whole bob to rounding (paper and
+ *   heun schemes, J in and normal to the plane, an even ngamma without an equator ring);
+ * - a temperature field that breaks the symmetry is never mirrored: that step is solved
+ *   whole, bit for bit the whole-bob result;
+ * - the detection matters: with the magnet off the plane, forcing the half solve gives a
+ *   clearly wrong force (this test can fail). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "curiepend/step.h"
+
+static int make(const cpd_scenario *sc, cpd_model *m, cpd_state *s)
+{
+    cpd_status st = cpd_model_create(sc, m);
+    if (!st.code)
+        st = cpd_state_create(m, s);
+    CHECK(st.code == 0, "setup: %s", st.msg);
+    return st.code == 0;
+}
+
+static double rel(double a, double b, double scale)
+{
+    return fabs(a - b) / scale;
+}
+
+static void test_detect(void)
+{
+    struct {
+        const char *what;
+        int direction;
+        double tilt_deg;
+        double sign;
+    } cases[] = { { "paper's case (J along +y)", 2, 0.0, 1.0 },
+                  { "J along -z (normal to the plane)", 5, 0.0, -1.0 },
+                  { "J along +x, tilted 17 deg", 0, 17.0, 1.0 } };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        cpd_scenario sc;
+        cpd_scenario_defaults(&sc);
+        sc.direction = cases[c].direction;
+        sc.tilt_deg = cases[c].tilt_deg;
+        cpd_model m;
+        const cpd_status st = cpd_model_create(&sc, &m);
+        CHECK(st.code == 0, "%s: %s", cases[c].what, st.msg);
+        if (st.code)
+            continue;
+        CHECK(m.mirror == 1 && m.mirror_sign == cases[c].sign, "%s: mirror %d sign %g", cases[c].what,
+              m.mirror, m.mirror_sign);
+        /* the half holds the centre, and per shell the north cap and rings 1..6 */
+        CHECK(m.mirror_nhalf == 1 + (m.grid.nr - 1) * (1 + 6 * m.grid.nphi), "half of %d nodes: %d", m.grid.n,
+              m.mirror_nhalf);
+        double sign = 0.0;
+        m.magnet.center_m[2] = 1e-3; /* off the plane */
+        CHECK(cpd_model_mirror_detect(&m, &sign) == 0 && sign == 0.0, "%s, off the plane: detected",
+              cases[c].what);
+        m.magnet.center_m[2] = 0.0;
+        m.magnet.J_T[2] = 0.1; /* J oblique to the plane */
+        if (cases[c].sign > 0)
+            CHECK(cpd_model_mirror_detect(&m, &sign) == 0, "%s, oblique J: detected", cases[c].what);
+        cpd_model_destroy(&m);
+    }
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    sc.remanence_T = 0.0;
+    cpd_model m;
+    if (cpd_model_create(&sc, &m).code == 0) {
+        CHECK(m.mirror == 0, "no magnet: nothing to mirror");
+        cpd_model_destroy(&m);
+    }
+}
+
+/* B at the image of every node equals sign R B, from the closed form (no half solve) */
+static void test_field_symmetry(void)
+{
+    const int dirs[2] = { 2, 5 };
+    for (int d = 0; d < 2; d++) {
+        cpd_scenario sc;
+        cpd_scenario_defaults(&sc);
+        sc.direction = dirs[d];
+        cpd_model m;
+        cpd_state s;
+        if (!make(&sc, &m, &s))
+            return;
+        const int n = m.grid.n;
+        double *B = malloc(sizeof(double) * 3 * (size_t)n), *G = malloc(sizeof(double) * 9 * (size_t)n);
+        cpd_model_node_positions(&m, 0.4, s.pos_m);
+        cpd_magnet_field_grad_n(&m.magnet, n, s.pos_m, B, G);
+        double worst = 0.0, gworst = 0.0;
+        const double sg = m.mirror_sign, R[3] = { 1.0, 1.0, -1.0 };
+        for (int i = 0; i < n; i++) {
+            const int k = m.mirror_of[i];
+            const double Bs =
+                sqrt(B[3 * i] * B[3 * i] + B[3 * i + 1] * B[3 * i + 1] + B[3 * i + 2] * B[3 * i + 2]);
+            double Gs = 0.0;
+            for (int a = 0; a < 9; a++)
+                Gs = fmax(Gs, fabs(G[9 * i + a]));
+            for (int a = 0; a < 3; a++) {
+                worst = fmax(worst, rel(B[3 * k + a], sg * R[a] * B[3 * i + a], Bs));
+                /* dB'_a/dx_b = sign R_a R_b dB_a/dx_b */
+                for (int b = 0; b < 3; b++)
+                    gworst =
+                        fmax(gworst, rel(G[9 * k + 3 * a + b], sg * R[a] * R[b] * G[9 * i + 3 * a + b], Gs));
+            }
+        }
+        printf("field mirror symmetry (direction %d): max |B(Rp) - s R B(p)| / |B| = %.2e, gradient %.2e\n",
+               dirs[d], worst, gworst);
+        CHECK(worst < 1e-12 && gworst < 1e-12, "B %.3g, G %.3g", worst, gworst);
+        free(B), free(G);
+        cpd_state_destroy(&s);
+        cpd_model_destroy(&m);
+    }
+}
+
+/* the run on the half against the run on the whole bob, step by step */
+static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
+{
+    cpd_model mh, mf;
+    cpd_state sh, sf;
+    if (!make(sc, &mh, &sh))
+        return;
+    if (!make(sc, &mf, &sf)) {
+        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+        return;
+    }
+    CHECK(mh.mirror == 1, "%s: symmetric", what);
+    mf.mirror = 0; /* the whole bob */
+    cpd_status st = cpd_ok();
+    double dth = 0.0, dom = 0.0, dtau = 0.0, dF = 0.0, dM = 0.0, Fz_full = 0.0, Fz_half = 0.0, Fs = 0.0;
+    for (int i = 0; i < steps && !st.code; i++) {
+        st = cpd_step(&mh, &sh);
+        if (!st.code)
+            st = cpd_step(&mf, &sf);
+        const cpd_diag *a = &sh.diag, *b = &sf.diag;
+        const double F = hypot(b->F_mag_N[0], b->F_mag_N[1]);
+        Fs = fmax(Fs, F);
+        dth = fmax(dth, fabs(sh.theta_rad - sf.theta_rad));
+        dom = fmax(dom, fabs(sh.omega_rad_s - sf.omega_rad_s));
+        dtau = fmax(dtau, rel(a->tau_mag_Nm, b->tau_mag_Nm, fabs(b->tau_mag_Nm) + 1e-30));
+        dF = fmax(dF, hypot(a->F_mag_N[0] - b->F_mag_N[0], a->F_mag_N[1] - b->F_mag_N[1]) / (F + 1e-30));
+        dM = fmax(dM, rel(a->M_mean_A_m, b->M_mean_A_m, b->M_mean_A_m + 1e-30));
+        Fz_full = fmax(Fz_full, fabs(b->F_mag_N[2]) / (F + 1e-30));
+        Fz_half = fmax(Fz_half, fabs(a->F_mag_N[2]));
+    }
+    CHECK(st.code == 0, "%s: %s", what, st.msg);
+    /* |M| per node: the image of each node from the half against the whole bob's own */
+    double dnode = 0.0;
+    for (int i = 0; i < mf.grid.n; i++)
+        dnode = fmax(dnode, rel(sh.Mabs_A_m[i], sf.Mabs_A_m[i], mf.scene_M_max_A_m));
+    printf("%s, %d steps: half vs whole: theta %.2e rad, omega %.2e rad/s, tau %.2e, F %.2e, mean |M| %.2e, "
+           "|M| per node %.2e (rel.); whole's F_z/|F| %.2e; T asymmetry %.2e K, whole evaluations %ld\n",
+           what, steps, dth, dom, dtau, dF, dM, dnode, Fz_full, sh.diag.mirror_T_asym_K,
+           sh.diag.mirror_full_evals);
+    /* rounding: the sums run in another order; theta is integrated, so it gathers it */
+    CHECK(dth < 1e-12 && dom < 1e-12, "%s: theta %g omega %g", what, dth, dom);
+    CHECK(dtau < 1e-12 && dF < 1e-12 && dM < 1e-12 && dnode < 1e-12, "%s: tau %g F %g M %g node %g", what,
+          dtau, dF, dM, dnode);
+    CHECK(Fz_half == 0.0 && Fz_full < 1e-12, "%s: F_z half %g, whole %g of |F|", what, Fz_half, Fz_full);
+    CHECK(sh.diag.mirror_full_evals == 0 && sh.diag.mirror_T_asym_K < 1e-11, "%s: T asymmetry %g K, %ld",
+          what, sh.diag.mirror_T_asym_K, sh.diag.mirror_full_evals);
+    CHECK(Fs > 0.1, "%s: a real force (%g N)", what, Fs);
+    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+}
+
+static void test_runs(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    compare_runs("paper's case", &sc, 1500);
+    sc.scheme = CPD_SCHEME_HEUN;
+    compare_runs("heun", &sc, 500);
+    cpd_scenario_defaults(&sc);
+    sc.direction = 5;
+    sc.theta0_deg = 25.0;
+    compare_runs("J along -z", &sc, 500);
+    cpd_scenario_defaults(&sc);
+    sc.ngamma = 12; /* no equator ring: every ring has an image */
+    sc.nphi = 16;
+    compare_runs("ngamma = 12", &sc, 500);
+}
+
+/* an asymmetric T is solved whole, bit for bit */
+static void test_asymmetric_T(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model mh, mf;
+    cpd_state sh, sf;
+    if (!make(&sc, &mh, &sh))
+        return;
+    if (!make(&sc, &mf, &sf)) {
+        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+        return;
+    }
+    mf.mirror = 0;
+    /* warm a south-pole node of the surface by 1 mK in both */
+    const int k = cpd_grid_pole(&mh.grid, mh.grid.nr - 1, 1);
+    sh.T_K[k] += 1e-3;
+    sf.T_K[k] += 1e-3;
+    cpd_status st = cpd_ok();
+    for (int i = 0; i < 20 && !st.code; i++) {
+        st = cpd_step(&mh, &sh);
+        if (!st.code)
+            st = cpd_step(&mf, &sf);
+    }
+    CHECK(st.code == 0, "steps: %s", st.msg);
+    CHECK(sh.diag.mirror_full_evals == 20, "every step solved whole: %ld of 20", sh.diag.mirror_full_evals);
+    CHECK(sh.diag.mirror_T_asym_K > CPD_MIRROR_T_TOL_K, "asymmetry seen: %g K", sh.diag.mirror_T_asym_K);
+    CHECK(sh.theta_rad == sf.theta_rad && sh.omega_rad_s == sf.omega_rad_s &&
+              sh.diag.tau_mag_Nm == sf.diag.tau_mag_Nm && sh.diag.F_mag_N[2] == sf.diag.F_mag_N[2] &&
+              memcmp(sh.M_A_m, sf.M_A_m, sizeof(double) * 3 * (size_t)mh.grid.n) == 0,
+          "the whole-bob result, bit for bit (tau %.17g vs %.17g)", sh.diag.tau_mag_Nm, sf.diag.tau_mag_Nm);
+    printf("asymmetric T (1 mK at a south-pole node): %ld of 20 steps solved whole, asymmetry %.3g K\n",
+           sh.diag.mirror_full_evals, sh.diag.mirror_T_asym_K);
+    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+}
+
+/* the magnet off the plane: detection says no, and forcing the half solve would be wrong */
+static void test_broken_forced(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model m;
+    cpd_state s;
+    if (!make(&sc, &m, &s))
+        return;
+    m.magnet.center_m[2] = 5e-3;
+    double sign;
+    CHECK(cpd_model_mirror_detect(&m, &sign) == 0, "off the plane: not symmetric");
+    double F_full[3], tau_full;
+    m.mirror = 0;
+    cpd_state_init(&m, &s);
+    cpd_step_magnetics(&m, &s, m.theta0_rad, s.T_K, F_full, &tau_full);
+    /* the same step's magnetics forced onto the half: one cpd_step of each from init */
+    cpd_state s2;
+    cpd_state_create(&m, &s2);
+    m.mirror = 1, m.mirror_sign = 1.0;
+    cpd_step(&m, &s2);
+    m.mirror = 0;
+    cpd_state_init(&m, &s);
+    cpd_step(&m, &s);
+    printf("magnet 5 mm off the plane: whole-bob F_z = %.4g N; forced half: F_z = %.4g N, tau %.6g vs %.6g\n",
+           s.diag.F_mag_N[2], s2.diag.F_mag_N[2], s2.diag.tau_mag_Nm, s.diag.tau_mag_Nm);
+    CHECK(fabs(s.diag.F_mag_N[2]) > 1e-3 * hypot(s.diag.F_mag_N[0], s.diag.F_mag_N[1]),
+          "off the plane there is a real F_z: %g", s.diag.F_mag_N[2]);
+    CHECK(rel(s2.diag.tau_mag_Nm, s.diag.tau_mag_Nm, fabs(s.diag.tau_mag_Nm)) > 1e-6,
+          "a forced half solve is wrong off the plane (tau %g vs %g)", s2.diag.tau_mag_Nm, s.diag.tau_mag_Nm);
+    (void)tau_full;
+    cpd_state_destroy(&s2);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+}
+
+int main(void)
+{
+    test_detect();
+    test_field_symmetry();
+    test_runs();
+    test_asymmetric_T();
+    test_broken_forced();
+    return check_exit("test_mirror");
+}
