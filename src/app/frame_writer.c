@@ -32,7 +32,9 @@ cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw)
     fw->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
     if (!fw->rgba)
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
-    const cpdio_png_opts po = { .level = sc->png_level, .filter = 1 };
+    /* no PNG filter for frames: their flat regions compress as well unfiltered, and
+     * 1280 x 720 frames encode in 7.2 ms instead of 8.1 (UP), 5 % smaller (README "Speed") */
+    const cpdio_png_opts po = { .level = sc->png_level, .filter = 0 };
     return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &fw->queue);
 }
 

@@ -182,6 +182,28 @@ static void test_roundtrip(void)
     printf("round trip: %ld files (4 sizes x 5 levels x 3 filters x random/smooth), %ld inexact\n", files,
            mismatched);
 
+    /* an opaque image is stored as RGB, one with any alpha below 255 as RGBA (IHDR colour
+     * type, byte 25); both decode to the same RGBA (the round trips above) */
+    {
+        uint8_t *op = smooth_rgba(30, 20), *tr = smooth_rgba(30, 20);
+        tr[4 * 37 + 3] = 254;
+        size_t n1 = 0, n2 = 0;
+        CHECK(cpdio_png_write(tpath("opaque.png"), op, 30, 20, NULL).code == CPD_OK, "write opaque");
+        CHECK(cpdio_png_write(tpath("translucent.png"), tr, 30, 20, NULL).code == CPD_OK,
+              "write translucent");
+        uint8_t *a1 = slurp(tpath("opaque.png"), &n1), *a2 = slurp(tpath("translucent.png"), &n2);
+        CHECK(a1 && n1 > 25 && a1[25] == 2, "opaque image: colour type %d, want 2 (RGB)",
+              a1 && n1 > 25 ? a1[25] : -1);
+        CHECK(a2 && n2 > 25 && a2[25] == 6, "translucent image: colour type %d, want 6 (RGBA)",
+              a2 && n2 > 25 ? a2[25] : -1);
+        uint8_t *back = NULL;
+        int bw = 0, bh = 0;
+        CHECK(cpdio_png_read(tpath("translucent.png"), &back, &bw, &bh).code == CPD_OK && bw == 30 &&
+                  bh == 20 && memcmp(back, tr, 30 * 20 * 4) == 0,
+              "translucent round trip");
+        free(back), free(a1), free(a2), free(op), free(tr);
+    }
+
     /* NULL options = level 1, UP: same bytes as spelled out */
     uint8_t *img = smooth_rgba(50, 40);
     cpdio_png_opts def = { .level = 1, .filter = 1 };
@@ -202,6 +224,7 @@ static void test_bytes(void)
 {
     const int w = 160, h = 90;
     uint8_t *img = smooth_rgba(w, h);
+    img[3] = 254; /* one translucent pixel: stored as RGBA (an opaque image is RGB, test_roundtrip) */
     cpdio_png_opts o = { .level = 6, .filter = 2 };
     CHECK(cpdio_png_write(tpath("d1.png"), img, w, h, &o).code == CPD_OK, "write d1");
     CHECK(cpdio_png_write(tpath("d2.png"), img, w, h, &o).code == CPD_OK, "write d2");
