@@ -6,10 +6,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "commands.h"
+#include "curiepend/png_write.h"
 #include "curiepend/step.h"
+#include "frame_writer.h"
 #include "curiepend/thermal_direct.h"
 #include "progress.h"
 #include "work_precision.h"
@@ -23,12 +28,16 @@ static void bench_usage(void)
     printf(
         "usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
         "[--no-full-run]\n"
+        "       curiepend bench --frames N [SCENARIO.ini] [--set ...]   per-frame CPU of drawing and PNG\n"
         "       curiepend bench --work-precision [SCENARIO.ini] [--set k=v ...] [--dts S,S,...] [--t-end S]\n"
         "                       [--out FILE.png]\n\n"
         "--work-precision: the scenario for each dt (default 4,2,1,0.5,0.25 ms; each must divide 4 ms)\n"
         "with time.scheme = paper and heun to --t-end (default 2 s), the error of theta over [0, 2 s]\n"
         "against a heun reference at min(dt)/4, the last swing's amplitude and period, CPU times;\n"
         "CPU time against error (log-log) into --out (default media/work_precision.png).\n\n"
+        "--frames N: N frames of the run (one per 1/output.fps), at the scenario's size and at 1280x720\n"
+        "and 1920x1080: process CPU and wall time of drawing (llvmpipe, all its threads) and, apart,\n"
+        "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
         "whole bob, and the new one (single-axis kernel on the mirror half; also on solver.threads = 2)\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
@@ -276,9 +285,92 @@ static cpd_status full_run(const cpd_scenario *sc)
     return st;
 }
 
+static double cpu_s(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* one frame size: draw (process CPU, i.e. llvmpipe's threads too) and PNG (this thread) apart */
+static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int nframes, const char *dir)
+{
+    cpd_scenario sc = *base;
+    sc.width_px = w, sc.height_px = h;
+    cpd_model m;
+    cpd_state s;
+    cpd_frame_writer fw;
+    cpd_scene scn;
+    memset(&scn, 0, sizeof scn);
+    memset(&fw, 0, sizeof fw);
+    cpd_status st = cpd_model_create(&sc, &m);
+    if (st.code)
+        return st;
+    if ((st = cpd_state_create(&m, &s)).code) {
+        cpd_model_destroy(&m);
+        return st;
+    }
+    st = cpd_frame_writer_open(&m, &fw);
+    const long every = lround(1.0 / (sc.fps * m.dt_s)) > 0 ? lround(1.0 / (sc.fps * m.dt_s)) : 1;
+    double draw_cpu = 0.0, draw_wall = 0.0, png_cpu = 0.0, bytes = 0.0, first_cpu = 0.0;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/frame.png", dir);
+    for (int k = 0; k <= nframes && !st.code; k++) {
+        for (long i = 0; k > 0 && i < every && !st.code; i++)
+            st = cpd_step(&m, &s);
+        if (!st.code)
+            st = cpd_scene_update(&m, &s, &scn);
+        const double c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w0 = cpd_wall_s();
+        if (!st.code)
+            st = cpdr_draw(fw.renderer, &scn, fw.rgba);
+        const double c1 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w1 = cpd_wall_s();
+        const cpdio_png_opts po = { .level = sc.png_level, .filter = 0 }; /* as run.c */
+        const double p0 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
+        if (!st.code)
+            st = cpdio_png_write(path, fw.rgba, w, h, &po);
+        const double p1 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
+        struct stat sb;
+        if (k == 0) { /* the first frame compiles the shaders: reported apart */
+            first_cpu = c1 - c0;
+            continue;
+        }
+        draw_cpu += c1 - c0, draw_wall += w1 - w0, png_cpu += p1 - p0;
+        bytes += stat(path, &sb) == 0 ? (double)sb.st_size : 0.0;
+    }
+    if (!st.code)
+        printf("frames %4d x %4d: draw %6.2f ms CPU (%6.2f ms wall) + PNG %6.2f ms CPU = %6.2f ms CPU per "
+               "frame, "
+               "%.0f KB per PNG (%d frames; the first draw, with shader compilation, %.0f ms CPU)\n",
+               w, h, 1e3 * draw_cpu / nframes, 1e3 * draw_wall / nframes, 1e3 * png_cpu / nframes,
+               1e3 * (draw_cpu + png_cpu) / nframes, bytes / nframes / 1024.0, nframes, 1e3 * first_cpu);
+    remove(path);
+    const cpd_status fc = cpd_frame_writer_close(&fw);
+    if (!st.code)
+        st = fc;
+    cpd_scene_destroy(&scn);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+    return st;
+}
+
+static cpd_status bench_frames(const cpd_scenario *sc, int nframes)
+{
+    char dir[] = "/tmp/curiepend-bench-XXXXXX";
+    if (!mkdtemp(dir))
+        return cpd_error(CPD_ERR_RUNTIME, "bench --frames: cannot create a scratch folder in /tmp");
+    const int sizes[3][2] = { { sc->width_px, sc->height_px }, { 1280, 720 }, { 1920, 1080 } };
+    cpd_status st = cpd_ok();
+    for (int i = 0; i < 3 && !st.code; i++)
+        if (i == 0 || sizes[i][0] != sc->width_px || sizes[i][1] != sc->height_px)
+            st = bench_frames_size(sc, sizes[i][0], sizes[i][1], nframes, dir);
+    rmdir(dir);
+    return st;
+}
+
 int cpd_cmd_bench(int argc, char **argv)
 {
-    const char *steps_text = NULL, *compare_text = NULL, *wp_dts_text = NULL, *wp_out = NULL, *wp_tend = NULL;
+    const char *steps_text = NULL, *compare_text = NULL, *wp_dts_text = NULL, *wp_out = NULL, *wp_tend = NULL,
+               *frames_text = NULL;
     int no_full = 0, wp = 0;
     const cpd_opt opts[] = {
         { "--steps", CPD_OPT_STRING, NULL, &steps_text },
@@ -288,9 +380,10 @@ int cpd_cmd_bench(int argc, char **argv)
         { "--dts", CPD_OPT_STRING, NULL, &wp_dts_text },
         { "--out", CPD_OPT_STRING, NULL, &wp_out },
         { "--t-end", CPD_OPT_STRING, NULL, &wp_tend },
+        { "--frames", CPD_OPT_STRING, NULL, &frames_text },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 7, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 8, &cli);
     if (st.code)
         return cpd_cli_fail("bench", st);
     if (cli.help) {
@@ -313,6 +406,16 @@ int cpd_cmd_bench(int argc, char **argv)
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
         return cpd_cli_fail("bench", st);
+    if (frames_text) {
+        double nf = 0;
+        if ((st = cpd_cli_double("--frames", frames_text, &nf)).code)
+            return cpd_cli_fail("bench", st);
+        if (!(nf >= 1 && nf <= 100000 && nf == floor(nf)))
+            return cpd_cli_fail(
+                "bench", cpd_error(CPD_ERR_INPUT, "--frames %g: must be a whole number 1 .. 100000", nf));
+        st = bench_frames(&sc, (int)nf);
+        return st.code ? cpd_cli_fail("bench", st) : 0;
+    }
     if (wp) {
         double dts[16] = { 4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4 }, tend = 2.0;
         int ndt = 5;
