@@ -33,6 +33,11 @@ cpd_status cpdio_trace_read_mem(const char *data, size_t len, const char *name, 
 
 void cpdio_trace_columns_free(cpdio_trace_columns *c);
 
+/* Split line in place at commas (the trace never quotes), after cutting it at the
+ * first CR or LF; fields gets the first cap field starts. Returns the field count,
+ * which may exceed cap. */
+int cpdio_split_commas(char *line, char **fields, int cap);
+
 /* At most max_chars of s (len bytes) for a message: printable ASCII as is, any other
  * byte as \xNN, "..." when cut. out gets at most 4 * max_chars + 4 bytes. */
 void cpdio_excerpt(char *out, size_t n, const char *s, size_t len, size_t max_chars);

@@ -46,22 +46,6 @@ static const char *axis_label(const char *col)
     return col;
 }
 
-/* split the --columns list in place at commas; returns the field count */
-static int split(char *line, char **f, int cap)
-{
-    int n = 0;
-    for (char *p = line;; p++) {
-        if (n < cap)
-            f[n] = p;
-        n++;
-        p = strchr(p, ',');
-        if (!p)
-            break;
-        *p = 0;
-    }
-    return n;
-}
-
 int cpd_cmd_plot(int argc, char **argv)
 {
     const char *out = NULL, *columns = "theta_deg,omega_rad_s", *title = NULL;
@@ -92,7 +76,7 @@ int cpd_cmd_plot(int argc, char **argv)
         return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--columns: too long"));
     strcpy(list, columns);
     char *names[CPDIO_PLOT_MAX_PANELS + 1];
-    const int nn = split(list, names, CPDIO_PLOT_MAX_PANELS + 1);
+    const int nn = cpdio_split_commas(list, names, CPDIO_PLOT_MAX_PANELS + 1);
     if (nn > CPDIO_PLOT_MAX_PANELS)
         return cpd_cli_fail("plot", cpd_error(CPD_ERR_INPUT, "--columns: %d columns (at most %d)", nn,
                                               CPDIO_PLOT_MAX_PANELS));

@@ -127,9 +127,10 @@ static void remove_dead_temporaries(const char *dir)
     closedir(d);
 }
 
-/* staging folders of DIR in its parent: only the lock holder makes one, and we hold
- * the lock, so every one there is a dead run's (or a committed run's old content) */
-static void remove_dead_staging(const cpdio_run_folder *rf)
+/* staging folders of DIR in its parent, but keep (NULL: none): only the lock holder
+ * makes one, and we hold the lock, so every other one there is a dead run's (or a
+ * committed run's old content) */
+static void remove_dead_staging(const cpdio_run_folder *rf, const char *keep)
 {
     DIR *d = opendir(rf->parent);
     if (!d)
@@ -140,24 +141,7 @@ static void remove_dead_staging(const cpdio_run_folder *rf)
     while ((e = readdir(d)))
         if (strncmp(e->d_name, rf->prefix, np) == 0) {
             snprintf(path, sizeof path, "%s/%s", rf->parent, e->d_name);
-            cpdio_remove_tree(path);
-        }
-    closedir(d);
-}
-
-/* every staging folder of DIR but this run's own */
-static void remove_dead_staging_except(const cpdio_run_folder *rf)
-{
-    DIR *d = opendir(rf->parent);
-    if (!d)
-        return;
-    const size_t np = strlen(rf->prefix);
-    char path[4 * PATH_CAP];
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strncmp(e->d_name, rf->prefix, np) == 0) {
-            snprintf(path, sizeof path, "%s/%s", rf->parent, e->d_name);
-            if (strcmp(path, rf->work) != 0)
+            if (!keep || strcmp(path, keep) != 0)
                 cpdio_remove_tree(path);
         }
     closedir(d);
@@ -257,7 +241,7 @@ cpd_status cpdio_run_folder_open(const char *dir, cpdio_run_folder **out)
         cpdio_run_folder_close(rf);
         return st;
     }
-    remove_dead_staging(rf);
+    remove_dead_staging(rf, NULL);
     remove_dead_temporaries(rf->abs);
     char frames[4 * PATH_CAP];
     snprintf(frames, sizeof frames, "%s/frames", rf->abs);
@@ -434,7 +418,7 @@ static cpd_status adopt_staging(cpdio_run_folder *rf, const char *best)
                              strerror(errno));
     }
     snprintf(rf->source, sizeof rf->source, "%s", rf->work);
-    remove_dead_staging_except(rf);
+    remove_dead_staging(rf, rf->work);
     char frames[4 * PATH_CAP];
     remove_dead_temporaries(rf->work);
     snprintf(frames, sizeof frames, "%s/frames", rf->work);
@@ -464,7 +448,7 @@ cpd_status cpdio_run_folder_adopt(const char *dir, cpdio_run_folder **out)
     if (!st.code && t_stage > archive_mtime(rf->abs)) {
         st = adopt_staging(rf, best);
     } else if (!st.code) {
-        remove_dead_staging(rf);
+        remove_dead_staging(rf, NULL);
         remove_dead_temporaries(rf->abs);
         snprintf(rf->source, sizeof rf->source, "%s", rf->abs);
         st = make_staging(rf);

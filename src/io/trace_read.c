@@ -30,15 +30,13 @@ static void quote(char *out, size_t n, const char *s)
     cpdio_excerpt(out, n, s, strlen(s), EXCERPT);
 }
 
-/* split a line in place at commas (the trace never quotes); returns the field count */
-static int split(char *line, size_t len, char **f, int cap)
+int cpdio_split_commas(char *line, char **fields, int cap)
 {
     int n = 0;
     line[strcspn(line, "\r\n")] = 0;
-    (void)len;
     for (char *p = line;; p++) {
         if (n < cap)
-            f[n] = p;
+            fields[n] = p;
         n++;
         p = strchr(p, ',');
         if (!p)
@@ -129,7 +127,7 @@ static cpd_status read_stream(FILE *f, const char *path, const char *const *name
     if (got < 0) {
         st = cpd_error(CPD_ERR_INPUT, "%s: empty file (expected a header line)", path);
     } else {
-        const int nh = split(hline, (size_t)got, hdr, CPDIO_TRACE_READ_MAX_COLS);
+        const int nh = cpdio_split_commas(hline, hdr, CPDIO_TRACE_READ_MAX_COLS);
         if (nh > CPDIO_TRACE_READ_MAX_COLS)
             st = cpd_error(CPD_ERR_INPUT, "%s:1: %d columns (at most %d)", path, nh,
                            CPDIO_TRACE_READ_MAX_COLS);
@@ -138,7 +136,7 @@ static cpd_status read_stream(FILE *f, const char *path, const char *const *name
         for (long lineno = 2; !st.code && (got = getline(&line, &lcap, f)) >= 0; lineno++) {
             if (line[strspn(line, " \t\r\n")] == 0)
                 continue; /* blank lines (a trailing newline) */
-            const int nf = split(line, (size_t)got, fld, CPDIO_TRACE_READ_MAX_COLS);
+            const int nf = cpdio_split_commas(line, fld, CPDIO_TRACE_READ_MAX_COLS);
             st = add_row(path, lineno, fld, nf, nh, hdr, tc);
         }
         if (!st.code && ferror(f))
