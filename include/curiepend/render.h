@@ -23,9 +23,13 @@ typedef struct cpdr_options {
     int width_px, height_px; /* frame size */
     int msaa_samples;        /* 4 is the program's default; 0 or 1 = off; < 0 = 4 */
     int layout;              /* cpd_layout from scenario.h */
-    int cutaway;             /* draw the slice through the plane of motion */
+    int cutaway;             /* cpd_cutaway from scenario.h: the insets show the surface (0) or a slice */
     const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */
     const char *shader_dir;  /* NULL = the shaders embedded at build time */
+    /* isotherms on the temperature inset besides the Curie point's, which is drawn
+     * whenever Tc (cpd_scene.Tc_C) lies inside the colour range */
+    int n_isotherms;                       /* 0..CPD_ISOTHERMS_MAX */
+    double isotherms_C[CPD_ISOTHERMS_MAX]; /* [degC], finite */
 } cpdr_options;
 
 /* 1 if this build has a real (drawing) GL backend: OSMesa or EGL. */

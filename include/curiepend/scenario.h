@@ -11,6 +11,7 @@
 
 #include <stdio.h>
 
+#include "curiepend/scene.h"
 #include "curiepend/status.h"
 
 #ifdef __cplusplus
@@ -20,6 +21,16 @@ extern "C" {
 typedef enum { CPD_CONV_LOCAL = 0, CPD_CONV_CENTER = 1, CPD_CONV_FIXED = 2 } cpd_conv_model;
 typedef enum { CPD_SCHEME_PAPER = 0, CPD_SCHEME_HEUN = 1 } cpd_scheme;
 typedef enum { CPD_LAYOUT_SPLIT = 0, CPD_LAYOUT_TEMPERATURE = 1, CPD_LAYOUT_MAGNETIZATION = 2 } cpd_layout;
+/* output.cutaway: the inset shows the bob's surface or a slice through its centre, in
+ * the bob's material axes (docs/model.md §1; README "Slices"): xy the plane of motion,
+ * xz the plane across the rod, yz the plane along the rod */
+typedef enum { CPD_CUTAWAY_NONE = 0, CPD_CUTAWAY_XY = 1, CPD_CUTAWAY_XZ = 2, CPD_CUTAWAY_YZ = 3 } cpd_cutaway;
+
+/* a short list of temperatures (output.isotherms_C) [degC] */
+typedef struct cpd_levels {
+    int n;                       /* 0..CPD_ISOTHERMS_MAX */
+    double C[CPD_ISOTHERMS_MAX]; /* the levels, as given (distinct) */
+} cpd_levels;
 
 /* Room for a text value (output.video) and its terminating NUL; kept below the 64-byte
  * value buffers of the writer and the error messages. */
@@ -86,7 +97,8 @@ typedef struct cpd_scenario {
     int width_px, height_px;
     int png_level; /* zlib level 0..9 */
     cpd_layout layout;
-    int cutaway;                       /* show the slice through the plane of motion */
+    cpd_cutaway cutaway;               /* the inset shows the surface or a slice */
+    cpd_levels isotherms_C;            /* isotherms drawn besides Tc's [degC] */
     int archive;                       /* write DIR/run.h5 (curiepend/archive.h) */
     int frames;                        /* write the PNG frames */
     char video[CPD_SCENARIO_TEXT_MAX]; /* "" = none, else a file name in the run folder (.mp4/.webm) */
@@ -137,6 +149,7 @@ int cpd_scenario_write(const cpd_scenario *sc, FILE *f);
 const char *cpd_direction_name(int direction);
 const char *cpd_conv_model_name(cpd_conv_model m);
 const char *cpd_layout_name(cpd_layout l);
+const char *cpd_cutaway_name(cpd_cutaway c);
 
 #ifdef __cplusplus
 }

@@ -19,6 +19,8 @@ extern "C" {
 #define CPD_FRAME_WIDTH_MIN_PX 64
 #define CPD_FRAME_HEIGHT_MIN_PX 36
 #define CPD_FRAME_SIDE_MAX_PX 8192
+/* Isotherms a frame may draw besides the Curie point's (output.isotherms_C). */
+#define CPD_ISOTHERMS_MAX 8
 
 typedef struct cpd_scene {
     /* geometry [m, rad], global frame */
@@ -48,9 +50,18 @@ typedef struct cpd_scene {
     float *slice_T_C;   /* (nr*nphi) */
     float *slice_M_A_m; /* (nr*nphi) */
 
+    /* the whole nodal field, for the slices through any plane (output.cutaway):
+     * index (i*ngamma + j)*nphi + k, shell i (r_i as above, i = 0 the centre), row j
+     * and column k as for the surface; the centre and the pole rows are repeated over
+     * their columns (and the centre over its rows), so every (i, j, k) has a value */
+    float *volume_T_C;   /* (nr*ngamma*nphi) */
+    float *volume_M_A_m; /* (nr*ngamma*nphi) */
+
     /* colour ranges, fixed for the whole run */
     float T_range_C[2];
     float M_range_A_m[2];
+
+    double Tc_C; /* Curie temperature: the isotherm where the bob demagnetizes */
 
     /* heads-up values */
     double t_s, t_end_s;

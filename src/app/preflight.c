@@ -30,11 +30,15 @@ cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_p
         .height_px = sc->height_px,
         .msaa_samples = 4,
         .layout = (int)sc->layout,
-        .cutaway = sc->cutaway,
+        .cutaway = (int)sc->cutaway,
+        .n_isotherms = sc->isotherms_C.n,
         .font_path = font_path && *font_path ? font_path : CPDIO_FONT_DEFAULT,
         .shader_dir = shader_dir && *shader_dir ? shader_dir : NULL,
     };
-    return o;
+    cpdr_options out = o;
+    for (int i = 0; i < sc->isotherms_C.n && i < CPD_ISOTHERMS_MAX; i++)
+        out.isotherms_C[i] = sc->isotherms_C.C[i];
+    return out;
 }
 
 /* CURIEPEND_GL_BACKEND names a backend this build has */

@@ -21,15 +21,20 @@
 
 /* ---- the key table ---------------------------------------------------- */
 
-typedef enum { KT_DOUBLE, KT_INT, KT_BOOL, KT_ENUM, KT_STRING } key_type;
+typedef enum { KT_DOUBLE, KT_INT, KT_BOOL, KT_ENUM, KT_STRING, KT_LIST } key_type;
 
 enum {
     KF_MIN_OPEN = 1u << 0, /* value must be > min (else >= min) */
     KF_MAX_OPEN = 1u << 1, /* value must be < max (else <= max) */
     KF_AUTO = 1u << 2,     /* "auto" is accepted, stored as NAN */
     KF_UNSET = 1u << 3,    /* NAN means "not set"; written as a comment */
-    KF_MESH = 1u << 4      /* a grid count: also bounded by the node count */
+    KF_MESH = 1u << 4,     /* a grid count: also bounded by the node count */
+    KF_BOOLS = 1u << 5     /* KT_ENUM: false/true (and their spellings) mean names 0/1 */
 };
+
+/* a KT_LIST value as written (comma-separated) stays this short, so the written line
+ * reads back whatever the INI reader's line limit */
+#define LIST_TEXT_MAX 120
 
 typedef struct key_def {
     const char *section;
@@ -49,6 +54,7 @@ static const char *const direction_names[] = { "+x", "-x", "+y", "-y", "+z", "-z
 static const char *const conv_names[] = { "local", "center", "fixed" };
 static const char *const layout_names[] = { "split", "temperature", "magnetization" };
 static const char *const scheme_names[] = { "paper", "heun" };
+static const char *const cutaway_names[] = { "none", "xy", "xz", "yz" };
 
 #define ABS_ZERO_C (-273.15)
 /* temperatures the model accepts (T0, Tc, ambient): 23 K .. 3273 K; radiation and the
@@ -75,6 +81,11 @@ static const char *const scheme_names[] = { "paper", "heun" };
 #define S(sec, k, f, help)                                       \
     {                                                            \
         sec, k, KT_STRING, OFF(f), 0, 0, 0, 0, NULL, 0, "", help \
+    }
+/* a comma-separated list of up to CPD_ISOTHERMS_MAX distinct values in [lo, hi] (cpd_levels) */
+#define L(sec, k, f, lo, hi, unit, help)                           \
+    {                                                              \
+        sec, k, KT_LIST, OFF(f), 0, lo, hi, 0, NULL, 0, unit, help \
     }
 #define E(sec, k, f, d, names, help)                                                           \
     {                                                                                          \
@@ -175,7 +186,10 @@ static const key_def keys[] = {
       "frame height (the renderer's range)"),
     I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
-    B("output", "cutaway", cutaway, 0, "show the slice through the plane of motion"),
+    { "output", "cutaway", KT_ENUM, OFF(cutaway), CPD_CUTAWAY_NONE, 0, 3, KF_BOOLS, cutaway_names, 4, "",
+      "inset: none (the surface), or the slice xy (plane of motion), xz (across the rod), yz (along it)" },
+    L("output", "isotherms_C", isotherms_C, ABS_ZERO_C, 1e5, "degC",
+      "isotherms drawn on the temperature inset besides Tc's: none or up to 8 values, comma-separated"),
     B("output", "archive", archive, 1, "write DIR/run.h5 (every snapshot: resume, render, export)"),
     B("output", "frames", frames, 1, "write frames/frame_NNNNN.png (false: only the video, if any)"),
     S("output", "video", video,
@@ -198,6 +212,7 @@ static const key_def keys[] = {
 #undef B
 #undef E
 #undef S
+#undef L
 #undef OFF
 
 enum { NKEYS = (int)(sizeof keys / sizeof keys[0]) };
@@ -206,6 +221,7 @@ enum { NKEYS = (int)(sizeof keys / sizeof keys[0]) };
 _Static_assert(sizeof(cpd_conv_model) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_layout) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_scheme) == sizeof(int), "enum field size");
+_Static_assert(sizeof(cpd_cutaway) == sizeof(int), "enum field size");
 
 #define DERIVED_SECTION CPD_SCENARIO_DERIVED_SECTION
 #define MAX_STEPS 1e8
@@ -244,6 +260,11 @@ const char *cpd_layout_name(cpd_layout l)
     return (int)l >= 0 && (int)l < 3 ? layout_names[l] : "?";
 }
 
+const char *cpd_cutaway_name(cpd_cutaway c)
+{
+    return (int)c >= 0 && (int)c < 4 ? cutaway_names[c] : "?";
+}
+
 /* ---- defaults --------------------------------------------------------- */
 
 void cpd_scenario_defaults(cpd_scenario *sc)
@@ -254,7 +275,7 @@ void cpd_scenario_defaults(cpd_scenario *sc)
         const key_def *k = &keys[i];
         if (k->type == KT_DOUBLE)
             *dfield(sc, k) = k->def;
-        else if (k->type != KT_STRING) /* strings: "" from the memset */
+        else if (k->type != KT_STRING && k->type != KT_LIST) /* "" and n = 0 from the memset */
             *ifield(sc, k) = (int)k->def;
     }
 }
@@ -302,6 +323,19 @@ static void format_value(char *buf, size_t n, const cpd_scenario *sc, const key_
         snprintf(buf, n, "%s", t[0] ? t : "none");
         break;
     }
+    case KT_LIST: {
+        const cpd_levels *l = (const cpd_levels *)(const void *)((const char *)sc + k->offset);
+        size_t used = 0;
+        buf[0] = '\0';
+        if (l->n <= 0)
+            snprintf(buf, n, "none");
+        for (int i = 0; i < l->n && i < CPD_ISOTHERMS_MAX && used < n; i++) {
+            char one[32];
+            format_double(one, sizeof one, l->C[i]);
+            used += (size_t)snprintf(buf + used, n - used, "%s%s", i ? ", " : "", one);
+        }
+        break;
+    }
     }
 }
 
@@ -320,6 +354,15 @@ static void format_allowed(char *buf, size_t n, const key_def *k)
                  "must be none or a file name (letters, digits, . _ -; at most %d characters) "
                  "ending in .mp4 or .webm",
                  CPD_SCENARIO_TEXT_MAX - 1);
+        return;
+    }
+    if (k->type == KT_LIST) {
+        format_double(lo, sizeof lo, k->min);
+        format_double(hi, sizeof hi, k->max);
+        snprintf(buf, n,
+                 "must be none or up to %d distinct numbers in [%s, %s]%s, comma-separated "
+                 "(at most %d characters as written)",
+                 CPD_ISOTHERMS_MAX, lo, hi, unit, LIST_TEXT_MAX);
         return;
     }
     if (k->type == KT_ENUM) {
@@ -480,6 +523,9 @@ static int parse_bool(const char *s, int *out)
 
 static int parse_enum(const key_def *k, const char *s, int *out)
 {
+    /* an old boolean key that became an enum (output.cutaway: true was the xy slice) */
+    if ((k->flags & KF_BOOLS) && parse_bool(s, out))
+        return 1;
     for (int i = 0; i < k->nnames; i++) {
         /* a direction may omit its + sign */
         const char *name = k->names[i];
@@ -521,6 +567,73 @@ static int video_name_ok(const char *t)
             return 0;
     const char *dot = strrchr(t, '.');
     return dot && dot != t && (strcmp(dot, ".mp4") == 0 || strcmp(dot, ".webm") == 0);
+}
+
+/* a KT_LIST value: count, each value finite and in range, distinct, short when written */
+static int check_list(const cpd_scenario *sc, const key_def *k, char *msg, size_t n)
+{
+    const cpd_levels *l = (const cpd_levels *)(const void *)((const char *)sc + k->offset);
+    if (l->n < 0 || l->n > CPD_ISOTHERMS_MAX) {
+        format_allowed(msg, n, k);
+        return 0;
+    }
+    for (int i = 0; i < l->n; i++) {
+        char one[32], allowed[224];
+        format_double(one, sizeof one, l->C[i]);
+        if (!in_range(k, l->C[i])) {
+            format_allowed(allowed, sizeof allowed, k);
+            snprintf(msg, n, "value %d (%s) out of range; %s", i + 1, one, allowed);
+            return 0;
+        }
+        for (int j = 0; j < i; j++)
+            if (l->C[j] == l->C[i]) {
+                snprintf(msg, n, "value %s is given twice; %s", one, "the values must be distinct");
+                return 0;
+            }
+    }
+    char text[4 * LIST_TEXT_MAX];
+    format_value(text, sizeof text, sc, k);
+    if (strlen(text) > LIST_TEXT_MAX) {
+        format_allowed(msg, n, k);
+        return 0;
+    }
+    return 1;
+}
+
+/* Parse "none" or "a, b, c" into a cpd_levels; 0 with msg on a malformed item or too many */
+static int parse_list(const key_def *k, const char *s, cpd_levels *out, char *msg, size_t n)
+{
+    char allowed[224], why[160];
+    memset(out, 0, sizeof *out);
+    if (str_ieq(s, "none"))
+        return 1;
+    const char *p = s;
+    for (;;) {
+        const char *comma = strchr(p, ',');
+        const size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char item[128];
+        const char *a = skip_space(p);
+        const size_t alen = trimmed_len(a, len - (size_t)(a - p));
+        format_allowed(allowed, sizeof allowed, k);
+        if (out->n >= CPD_ISOTHERMS_MAX) {
+            snprintf(msg, n, "more than %d values; %s", CPD_ISOTHERMS_MAX, allowed);
+            return 0;
+        }
+        if (alen >= sizeof item || alen == 0) {
+            snprintf(msg, n, "value %d is %s; %s", out->n + 1, alen ? "too long" : "empty", allowed);
+            return 0;
+        }
+        memcpy(item, a, alen);
+        item[alen] = '\0';
+        if (!parse_double(item, &out->C[out->n], why, sizeof why)) {
+            snprintf(msg, n, "value %d (%s): %s; %s", out->n + 1, item, why, allowed);
+            return 0;
+        }
+        out->n++;
+        if (!comma)
+            return 1;
+        p = comma + 1;
+    }
 }
 
 /* Check a stored value of key k (after parsing, or in validate). msg gets the
@@ -576,6 +689,8 @@ static int check_value(const cpd_scenario *sc, const key_def *k, char *msg, size
             return 0;
         }
         return 1;
+    case KT_LIST:
+        return check_list(sc, k, msg, n);
     }
     return 0;
 }
@@ -635,6 +750,13 @@ static int apply_value(cpd_scenario *sc, const key_def *k, const char *s, char *
             t[0] = '\0';
         else
             memcpy(t, s, len + 1);
+        break;
+    }
+    case KT_LIST: {
+        cpd_levels l;
+        if (!parse_list(k, s, &l, msg, n))
+            return 0;
+        *(cpd_levels *)(void *)((char *)sc + k->offset) = l;
         break;
     }
     }
@@ -817,7 +939,7 @@ int cpd_scenario_key_limits(int index, double *lo, double *hi)
 
 void cpd_scenario_key_text(const cpd_scenario *sc, int index, char *buf, size_t n)
 {
-    char value[64];
+    char value[4 * LIST_TEXT_MAX];
     if (index < 0 || index >= NKEYS) {
         snprintf(buf, n, "?");
         return;
@@ -880,7 +1002,7 @@ cpd_status cpd_scenario_set(cpd_scenario *sc, const char *assignment, const char
 /* "scenario: section.key = value: why" */
 static cpd_status key_error(const cpd_scenario *sc, const char *section, const char *key, const char *why)
 {
-    char value[64] = "?";
+    char value[4 * LIST_TEXT_MAX] = "?";
     int i = find_key(section, key);
     if (i >= 0)
         format_value(value, sizeof value, sc, &keys[i]);
@@ -929,7 +1051,7 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
 
 int cpd_scenario_write(const cpd_scenario *sc, FILE *f)
 {
-    char value[64];
+    char value[4 * LIST_TEXT_MAX];
     fprintf(f, "; curiepend scenario (docs/model.md section 8): every key, units in the names\n");
     for (int i = 0; i < NKEYS; i++) {
         const key_def *k = &keys[i];

@@ -32,6 +32,10 @@ static cpd_status alloc_fields(const cpd_grid *g, cpd_scene *scn)
         st = ensure(&scn->slice_T_C, nsl);
     if (!st.code)
         st = ensure(&scn->slice_M_A_m, nsl);
+    if (!st.code)
+        st = ensure(&scn->volume_T_C, ns * (size_t)g->nr);
+    if (!st.code)
+        st = ensure(&scn->volume_M_A_m, ns * (size_t)g->nr);
     if (st.code)
         return st;
     scn->ngamma = g->ngamma;
@@ -77,6 +81,13 @@ static void fill_fields(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
             scn->slice_T_C[o] = (float)(slice_value(g, s->T_K, i, k) - KELVIN);
             scn->slice_M_A_m[o] = (float)slice_value(g, s->Mabs_A_m, i, k);
         }
+    for (int i = 0; i < g->nr; i++)
+        for (int j = 0; j < g->ngamma; j++)
+            for (int k = 0; k < g->nphi; k++) {
+                const size_t o = ((size_t)i * g->ngamma + j) * g->nphi + k;
+                scn->volume_T_C[o] = (float)(node_value(g, s->T_K, i, j, k) - KELVIN);
+                scn->volume_M_A_m[o] = (float)node_value(g, s->Mabs_A_m, i, j, k);
+            }
 }
 
 static cpd_status push_history(const cpd_state *s, cpd_scene *scn)
@@ -124,6 +135,7 @@ static void fill_ranges_and_hud(const cpd_model *m, const cpd_state *s, cpd_scen
     scn->T_range_C[1] = (float)m->scene_T_range_C[1];
     scn->M_range_A_m[0] = 0.0f;
     scn->M_range_A_m[1] = (float)m->scene_M_max_A_m;
+    scn->Tc_C = m->law.Tc_K - KELVIN;
     scn->t_s = s->t_s;
     scn->t_end_s = (double)m->nsteps * m->dt_s;
     scn->omega_rad_s = s->omega_rad_s;
@@ -152,6 +164,8 @@ void cpd_scene_destroy(cpd_scene *s)
     free(s->surface_M_A_m);
     free(s->slice_T_C);
     free(s->slice_M_A_m);
+    free(s->volume_T_C);
+    free(s->volume_M_A_m);
     free(s->hist_t_s);
     free(s->hist_theta_deg);
     memset(s, 0, sizeof *s);

@@ -10,9 +10,12 @@
  * magnified close-up (the inset), flat geometry over them (inset outline, colour bars,
  * strip chart) and one text batch. The inset uses the same shader, field texture,
  * colour map, range and theta as the scene's bob, so a value has the same colour in
- * both and features turn with the material frame alike. With cutaway on, the scene's
- * bob keeps the surface and the inset shows the slice through the plane of motion
- * (material z = 0). */
+ * both and features turn with the material frame alike. With a cutaway the scene's
+ * bob keeps the surface and the inset shows a slice through the bob's centre (xy, xz
+ * or yz in its material axes, README "Slices"), sampled from the whole nodal field.
+ * The temperature inset carries the isotherms (Tc's when Tc is inside the colour
+ * range, and output.isotherms_C) as contour lines of the interpolated field, and every
+ * inset has marks toward the magnet and along the motion. */
 #include "curiepend/render.h"
 
 #include <stdlib.h>
@@ -54,6 +57,9 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt, cpdr_
         return st;
     if ((st = cpdr_batch_init(&r->batch, r->w, r->h, r->cutaway, r->font)).code)
         return st;
+    r->batch.n_isotherms = opt->n_isotherms;
+    for (int i = 0; i < opt->n_isotherms; i++)
+        r->batch.isotherms_C[i] = (float)opt->isotherms_C[i];
     const cpdr_gl_opts go = { .width_px = r->w,
                               .height_px = r->h,
                               .msaa_samples = r->samples,
@@ -79,7 +85,7 @@ cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer *
     r->h = opt->height_px;
     r->samples = opt->msaa_samples < 0 ? 4 : opt->msaa_samples;
     r->layout = opt->layout;
-    r->cutaway = opt->cutaway != 0;
+    r->cutaway = opt->cutaway;
     st = renderer_init(r, opt, ctx);
     if (st.code) {
         cpdr_destroy(r);
@@ -104,8 +110,8 @@ static cpd_status check_scene(const cpdr_renderer *r, const cpd_scene *s)
     const int need_T = r->layout != 2, need_M = r->layout != 1;
     if ((need_T && !s->surface_T_C) || (need_M && !s->surface_M_A_m))
         return cpd_error(CPD_ERR_INPUT, "render: scene has no surface field to draw");
-    if (r->cutaway && ((need_T && !s->slice_T_C) || (need_M && !s->slice_M_A_m)))
-        return cpd_error(CPD_ERR_INPUT, "render: scene has no slice field for the cutaway view");
+    if (r->cutaway && ((need_T && !s->volume_T_C) || (need_M && !s->volume_M_A_m)))
+        return cpd_error(CPD_ERR_INPUT, "render: scene has no volume field for the cutaway view");
     if ((need_T && !(s->T_range_C[1] > s->T_range_C[0])) ||
         (need_M && !(s->M_range_A_m[1] > s->M_range_A_m[0])))
         return cpd_error(CPD_ERR_INPUT, "render: colour range T [%g, %g] C / |M| [%g, %g] A/m is empty",

@@ -41,9 +41,12 @@ typedef struct cpdr_rgba8 {
     uint8_t c[4];
 } cpdr_rgba8;
 
-/* field textures: which grid a bob draw samples */
-enum { CPDR_FIELD_SURF_T = 0, CPDR_FIELD_SURF_M = 1, CPDR_FIELD_SLICE_T = 2, CPDR_FIELD_SLICE_M = 3 };
+/* field textures: which grid a bob draw samples (the surface, or the whole volume for
+ * the slices: cpd_scene.volume_*) */
+enum { CPDR_FIELD_SURF_T = 0, CPDR_FIELD_SURF_M = 1, CPDR_FIELD_VOL_T = 2, CPDR_FIELD_VOL_M = 3 };
 #define CPDR_N_FIELD_TEX 4
+/* contour levels one bob draw can carry: Tc's and output.isotherms_C */
+#define CPDR_LEVELS_MAX (CPD_ISOTHERMS_MAX + 1)
 enum { CPDR_FONT_HUD = 0, CPDR_FONT_LABEL = 1 };
 #define CPDR_TEXT_GLYPH_CAP 4096
 #define CPDR_BOB_DRAWS_MAX 4
@@ -53,15 +56,23 @@ typedef struct cpdr_bob_draw {
     int quad;
     int slot;  /* CPDR_FIELD_* texture */
     int cmap;  /* cpd_cmap */
-    int mode;  /* 0 surface, 1 slice */
+    int mode;  /* 0 surface, 1..3 the slice xy, xz, yz (cpd_cutaway) */
     int shade; /* 1: the scene's small bob (hue-preserving shading); 0: the inset, exact colours */
     float theta_rad, radius_px;
     float range[2]; /* colour range (lo, hi) */
-    float grid[2];  /* (nphi, rows) */
+    float grid[3];  /* (nphi, ngamma or rows, nr) */
+    /* contour lines (isotherms) of the shown field: where its interpolated value
+     * crosses level l, a line line_px wide in colour level_rgb[l] */
+    int nlevels;
+    float levels[CPDR_LEVELS_MAX];
+    float level_rgb[CPDR_LEVELS_MAX][3]; /* 0..1 */
+    float line_px;
 } cpdr_bob_draw;
 
 typedef struct cpdr_batch {
-    int w, h, cutaway;
+    int w, h, cutaway; /* cutaway: cpd_cutaway */
+    int n_isotherms;   /* output.isotherms_C */
+    float isotherms_C[CPD_ISOTHERMS_MAX];
     const cpdr_font *font; /* not owned */
     cpdr_flat_vtx *flat;
     int flat_n, flat_cap, flat_under; /* [0, flat_under) is drawn under the bobs */
@@ -115,6 +126,23 @@ void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cp
 /* render_overlay.c: the theta(t) strip chart and the heads-up line */
 void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
 void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
+
+/* isotherm lines on the temperature inset: the Curie point's, and the others; neither
+ * colour is in inferno (test_render_colours checks) */
+#define CPDR_RGB_ISO_TC 255, 255, 255
+#define CPDR_RGB_ISO 120, 200, 120
+/* the inset's orientation marks: toward the magnet, and the direction of motion */
+#define CPDR_RGB_MARK_MAGNET CPDR_RGB_NORTH
+#define CPDR_RGB_MARK_MOTION 110, 205, 240
+
+/* Width of the isotherm lines for a frame height [px] (the same all over the frame). */
+double cpdr_isotherm_width_px(int height_px);
+
+/* Screen direction (x right, y up) of a direction d in the bob's material frame as
+ * the inset of the given cutaway shows it, and its component toward the viewer
+ * (docs: README "Slices"). */
+void cpdr_inset_direction(int cutaway, double theta_rad, const double d_material[3], double screen[2],
+                          double *toward_viewer);
 
 /* overlay text and dimmed lines (8-bit RGB) */
 #define CPDR_RGB_TEXT 228, 230, 235

@@ -1,6 +1,8 @@
 /* What cpdr_create and the first cpdr_draw would refuse, found without GL (a run
  * calls it before its first file, `config` too): the options, the frame size for the
  * layout, the font file. GL-free, built in every configuration. */
+#include <math.h>
+
 #include "curiepend/render.h"
 #include "curiepend/text_ft.h"
 #include "render_view.h"
@@ -18,6 +20,15 @@ cpd_status cpdr_check_options(const cpdr_options *opt)
     if (opt->layout < 0 || opt->layout > 2)
         return cpd_error(CPD_ERR_INPUT, "render: layout %d unknown (0 split, 1 temperature, 2 magnetization)",
                          opt->layout);
+    if (opt->cutaway < 0 || opt->cutaway > 3)
+        return cpd_error(CPD_ERR_INPUT, "render: cutaway %d unknown (0 none, 1 xy, 2 xz, 3 yz)",
+                         opt->cutaway);
+    if (opt->n_isotherms < 0 || opt->n_isotherms > CPD_ISOTHERMS_MAX)
+        return cpd_error(CPD_ERR_INPUT, "render: %d isotherms (at most %d)", opt->n_isotherms,
+                         CPD_ISOTHERMS_MAX);
+    for (int i = 0; i < opt->n_isotherms; i++)
+        if (!isfinite(opt->isotherms_C[i]))
+            return cpd_error(CPD_ERR_INPUT, "render: isotherm %d is not a finite temperature", i + 1);
     if (opt->msaa_samples > 16)
         return cpd_error(CPD_ERR_INPUT, "render: msaa_samples %d out of range (0..16)", opt->msaa_samples);
     if (!opt->font_path || !*opt->font_path)

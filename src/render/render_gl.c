@@ -67,6 +67,8 @@
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                           \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                           \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                           \
+    X(PFNGLUNIFORM1FVPROC, Uniform1fv)                                         \
+    X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                         \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                               \
     X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                         \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                               \
@@ -95,12 +97,14 @@ extern const int cpdr_shader_count;
 
 typedef struct prog_bob_loc {
     GLint viewport, mode, shade, theta, radius, range, grid, under, over, field, cmap;
+    GLint nlevels, levels, level_rgb, line_px;
 } prog_bob_loc;
 
 struct cpdr_gl {
     cpdr_glctx *ctx; /* not owned */
     gl_fns gl;
     int w, h, samples, flat_cap, text_cap;
+    GLint max_tex; /* GL_MAX_TEXTURE_SIZE: the field grids must fit */
     const char *shader_dir;
     char info[384];
     GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target (samples > 1) */
@@ -244,6 +248,7 @@ static cpd_status build_program(cpdr_gl *r, const char *vs_name, const char *fs_
 static cpd_status create_targets(cpdr_gl *r)
 {
     gl_fns *gl = &r->gl;
+    gl->GetIntegerv(GL_MAX_TEXTURE_SIZE, &r->max_tex);
     GLint max_samples = 0;
     gl->GetIntegerv(GL_MAX_SAMPLES, &max_samples);
     if (r->samples > max_samples)
@@ -386,6 +391,10 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     b->grid = gl->GetUniformLocation(r->prog_bob, "u_grid");
     b->field = gl->GetUniformLocation(r->prog_bob, "u_field");
     b->cmap = gl->GetUniformLocation(r->prog_bob, "u_cmap");
+    b->nlevels = gl->GetUniformLocation(r->prog_bob, "u_nlevels");
+    b->levels = gl->GetUniformLocation(r->prog_bob, "u_levels");
+    b->level_rgb = gl->GetUniformLocation(r->prog_bob, "u_level_rgb");
+    b->line_px = gl->GetUniformLocation(r->prog_bob, "u_line_px");
     /* constant uniforms: viewport, texture units */
     gl->UseProgram(r->prog_flat);
     gl->Uniform2f(r->flat_viewport, (float)r->w, (float)r->h);
@@ -466,7 +475,7 @@ const char *cpdr_gl_info(const cpdr_gl *g)
     return g ? g->info : "";
 }
 
-static void upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s)
+static cpd_status upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s)
 {
     int done[CPDR_N_FIELD_TEX] = { 0 };
     /* in slot order, as the bob draws of a layout need them */
@@ -475,13 +484,22 @@ static void upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s)
             if (b->bob_draw[i].slot != slot || done[slot])
                 continue;
             done[slot] = 1;
-            const int slice = slot == CPDR_FIELD_SLICE_T || slot == CPDR_FIELD_SLICE_M;
-            const float *data = slot == CPDR_FIELD_SURF_T    ? s->surface_T_C
-                                : slot == CPDR_FIELD_SURF_M  ? s->surface_M_A_m
-                                : slot == CPDR_FIELD_SLICE_T ? s->slice_T_C
-                                                             : s->slice_M_A_m;
-            upload_field(r, slot, data, s->nphi, slice ? s->nr : s->ngamma);
+            /* the volume: nr blocks of ngamma rows (render_batch.h, cpd_scene.volume_*) */
+            const int vol = slot == CPDR_FIELD_VOL_T || slot == CPDR_FIELD_VOL_M;
+            const float *data = slot == CPDR_FIELD_SURF_T   ? s->surface_T_C
+                                : slot == CPDR_FIELD_SURF_M ? s->surface_M_A_m
+                                : slot == CPDR_FIELD_VOL_T  ? s->volume_T_C
+                                                            : s->volume_M_A_m;
+            const long rows = vol ? (long)s->nr * s->ngamma : s->ngamma;
+            if (s->nphi > r->max_tex || rows > r->max_tex)
+                return cpd_error(CPD_ERR_INPUT,
+                                 "render: the %s field grid (%d x %ld: nphi x %s) is larger than this GL's "
+                                 "textures (%d); a smaller mesh%s",
+                                 vol ? "volume" : "surface", s->nphi, rows, vol ? "nr*ngamma" : "ngamma",
+                                 (int)r->max_tex, vol ? " or output.cutaway = none" : "");
+            upload_field(r, slot, data, s->nphi, (int)rows);
         }
+    return cpd_ok();
 }
 
 static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
@@ -497,7 +515,13 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
     gl->Uniform1f(r->bob_loc.theta, d->theta_rad);
     gl->Uniform1f(r->bob_loc.radius, d->radius_px);
     gl->Uniform2f(r->bob_loc.range, d->range[0], d->range[1]);
-    gl->Uniform2f(r->bob_loc.grid, d->grid[0], d->grid[1]);
+    gl->Uniform3f(r->bob_loc.grid, d->grid[0], d->grid[1], d->grid[2]);
+    gl->Uniform1i(r->bob_loc.nlevels, d->nlevels);
+    if (d->nlevels > 0) {
+        gl->Uniform1fv(r->bob_loc.levels, d->nlevels, d->levels);
+        gl->Uniform3fv(r->bob_loc.level_rgb, d->nlevels, &d->level_rgb[0][0]);
+    }
+    gl->Uniform1f(r->bob_loc.line_px, d->line_px);
     gl->DrawArrays(GL_TRIANGLES, 6 * d->quad, 6);
 }
 
@@ -553,7 +577,8 @@ cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uin
     cpd_status st = cpdr_glctx_make_current(r->ctx);
     if (st.code)
         return st;
-    upload_fields(r, b, s);
+    if ((st = upload_fields(r, b, s)).code)
+        return st;
     draw_passes(r, b);
     gl_fns *gl = &r->gl;
     if (r->samples) {

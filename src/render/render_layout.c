@@ -279,7 +279,7 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     x.outline = fmax(1.0, v->h / 360.0);
     x.gap = fmax(3.0, margin);
     x.label_h = 1.35 * label_px;
-    x.label_w = 5.5 * label_px;
+    x.label_w = 7.0 * label_px; /* "slice xz, x3.5" */
     const double title[4] = { v->x + v->w - 6.0 * label_px, v->y, v->x + v->w,
                               v->cbar_y - v->cbar_ext_px - 0.25 * margin };
     memcpy(x.title, title, sizeof title);
@@ -319,6 +319,7 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     v->inset_r_px = best.r_px;
     v->inset_mag = best.mag;
     v->inset_outline_px = x.outline;
+    v->inset_mark_px = 0.8 * x.gap;
     v->inset_label_px[0] = best.c[0];
     v->inset_label_px[1] = best.c[1] + best.r_px + x.outline + 0.5 * x.label_h;
 }

@@ -8,38 +8,155 @@
 #include "curiepend/ticks.h"
 #include "render_batch.h"
 
-/* the inset's outline ring (just outside the magnified bob) and its label:
- * "bob, xN", or "slice, xN" when the inset shows the cutaway */
-static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v)
+void cpdr_inset_direction(int cutaway, double theta_rad, const double d[3], double screen[2],
+                          double *toward_viewer)
 {
+    /* the material x and y axes as the scene shows them (rotated by theta); a slice xz
+     * (yz) is turned into the screen about its line in the plane of motion, +z taking
+     * the place of material +y (+x): the viewer then sits on the material -y (-x) side
+     * (shaders/bob.frag, README "Slices") */
+    const double c = cos(theta_rad), s = sin(theta_rad);
+    const double ex[2] = { c, s }, ey[2] = { -s, c };
+    double u, w;
+    if (cutaway == 2) {
+        u = d[0], w = d[2], *toward_viewer = -d[1];
+    } else if (cutaway == 3) {
+        u = d[2], w = d[1], *toward_viewer = -d[0];
+    } else {
+        u = d[0], w = d[1], *toward_viewer = d[2];
+    }
+    screen[0] = u * ex[0] + w * ey[0];
+    screen[1] = u * ex[1] + w * ey[1];
+}
+
+/* one orientation mark of the inset: a triangle on the outside of the ring pointing
+ * along the direction's screen projection (when it is not mostly out of the screen),
+ * and a dot (toward the viewer) or cross (away) in a small circle at the fixed angle
+ * sym_deg when it is mostly out of the screen */
+static void draw_mark(cpdr_batch *b, const cpdr_view *v, const double d_material[3], double theta_rad,
+                      double sym_deg, cpdr_rgba8 col)
+{
+    double sc[2], tow;
+    cpdr_inset_direction(b->cutaway, theta_rad, d_material, sc, &tow);
+    const double r0 = v->inset_r_px + v->inset_outline_px, hgt = v->inset_mark_px;
+    const double *c = v->inset_c_px, len = hypot(sc[0], sc[1]);
+    if (len >= 0.3) {
+        const double ux = sc[0] / len, uy = -sc[1] / len; /* pixels: y down */
+        const double tip[2] = { c[0] + (r0 + hgt) * ux, c[1] + (r0 + hgt) * uy };
+        const double b0[2] = { c[0] + r0 * ux - 0.6 * hgt * uy, c[1] + r0 * uy + 0.6 * hgt * ux };
+        const double b1[2] = { c[0] + r0 * ux + 0.6 * hgt * uy, c[1] + r0 * uy - 0.6 * hgt * ux };
+        cpdr_push_tri(b, b0, tip, b1, col);
+    }
+    if (fabs(tow) > 0.7) {
+        const double a = sym_deg * CPDR_DEG, rs = 0.5 * hgt, lw = fmax(1.0, 0.2 * hgt);
+        const double o[2] = { c[0] + (r0 + rs) * cos(a), c[1] - (r0 + rs) * sin(a) };
+        cpdr_push_ring(b, o, rs - 0.5 * lw, lw, col);
+        if (tow > 0)
+            cpdr_push_disc(b, o, 0.3 * rs, col);
+        else {
+            const double k = 0.5 * rs;
+            const double a0[2] = { o[0] - k, o[1] - k }, a1[2] = { o[0] + k, o[1] + k };
+            const double q0[2] = { o[0] - k, o[1] + k }, q1[2] = { o[0] + k, o[1] - k };
+            cpdr_push_line(b, a0, a1, lw, col);
+            cpdr_push_line(b, q0, q1, lw, col);
+        }
+    }
+}
+
+/* the marks of every inset: toward the magnet centre (the magnet's N colour) and along
+ * the motion (+theta direction times the sign of omega; dimmed at rest, omega = 0) */
+static void draw_orientation(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
+{
+    const double c = cos(s->theta_rad), sn = sin(s->theta_rad);
+    const double gx = s->magnet_center_m[0] - s->bob_center_m[0],
+                 gy = s->magnet_center_m[1] - s->bob_center_m[1];
+    const double gl = hypot(gx, gy);
+    if (gl > 0.0) {
+        /* global -> material: Rz(-theta) (docs/model.md §1) */
+        const double dm[3] = { (c * gx + sn * gy) / gl, (-sn * gx + c * gy) / gl, 0.0 };
+        draw_mark(b, v, dm, s->theta_rad, 135.0, cpdr_col8(CPDR_RGB_MARK_MAGNET, 255));
+    }
+    const double dv[3] = { s->omega_rad_s < 0.0 ? -1.0 : 1.0, 0.0, 0.0 };
+    draw_mark(b, v, dv, s->theta_rad, 45.0,
+              s->omega_rad_s != 0.0 ? cpdr_col8(CPDR_RGB_MARK_MOTION, 255) : cpdr_col8(CPDR_RGB_DIM, 255));
+}
+
+/* the inset's outline ring (just outside the magnified bob), its orientation marks and
+ * its label: "bob, xN", or "slice xz, xN" when the inset shows a cutaway */
+static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
+{
+    static const char *const planes[4] = { "", "xy", "xz", "yz" };
     const double w = v->inset_outline_px;
     cpdr_push_ring(b, v->inset_c_px, v->inset_r_px + 0.5 * w, w, cpdr_col8(CPDR_RGB_DIM, 255));
+    draw_orientation(b, v, s);
     char mag[32], buf[64];
     snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
     /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
-    snprintf(buf, sizeof buf, "%s, x%s", b->cutaway ? "slice" : "bob", mag);
+    if (b->cutaway >= 1 && b->cutaway <= 3)
+        snprintf(buf, sizeof buf, "slice %s, x%s", planes[b->cutaway], mag);
+    else
+        snprintf(buf, sizeof buf, "bob, x%s", mag);
     cpdr_push_text(b, CPDR_FONT_LABEL, buf, v->inset_label_px[0],
                    cpdr_centred_baseline(b, CPDR_FONT_LABEL, v->inset_label_px[1]), 1,
                    cpdr_col8(CPDR_RGB_TEXT, 255));
 }
 
-/* min and max of the values the view's bobs show (the surface, and the slice with the
- * cutaway); NaN-free fields assumed (the scene's contract) */
+static void span_add(double span[2], double x)
+{
+    span[0] = fmin(span[0], x);
+    span[1] = fmax(span[1], x);
+}
+
+/* the volume nodes of column k (every shell and row) */
+static void span_column(const float *vol, const cpd_scene *s, int k, double span[2])
+{
+    for (long ij = 0; ij < (long)s->nr * s->ngamma; ij++)
+        span_add(span, vol[ij * s->nphi + k]);
+}
+
+/* the columns the interpolation at column coordinate gx reads (one when gx is a node) */
+static void span_columns_at(const float *vol, const cpd_scene *s, double gx, double span[2])
+{
+    const double x0 = floor(gx);
+    const int k0 = (int)fmod(x0, (double)s->nphi);
+    span_column(vol, s, k0, span);
+    if (gx > x0)
+        span_column(vol, s, (k0 + 1) % s->nphi, span);
+}
+
+/* the nodes the slice of the cutaway interpolates from (shaders/bob.frag): xy the
+ * gamma = pi/2 row(s), xz the columns at phi = 0 and pi, yz those at phi = +-pi/2 */
+static void span_slice(const float *vol, const cpd_scene *s, int cutaway, double span[2])
+{
+    const int ng = s->ngamma, np = s->nphi;
+    if (cutaway == 1) {
+        for (int i = 0; i < s->nr; i++)
+            for (int j = (ng - 1) / 2; j <= ng / 2; j++)
+                for (int k = 0; k < np; k++)
+                    span_add(span, vol[((long)i * ng + j) * np + k]);
+    } else if (cutaway == 2) {
+        span_columns_at(vol, s, 0.0, span);
+        span_columns_at(vol, s, 0.5 * np, span);
+    } else if (cutaway == 3) {
+        span_columns_at(vol, s, 0.25 * np, span);
+        span_columns_at(vol, s, 0.75 * np, span);
+    }
+}
+
+/* min and max of the nodal values the view's bobs show (the surface, and with a
+ * cutaway the nodes its slice is interpolated from); NaN-free fields assumed (the
+ * scene's contract) */
 static void shown_span(const cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, double span[2])
 {
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
-    const float *surf = mag ? s->surface_M_A_m : s->surface_T_C, *sl = mag ? s->slice_M_A_m : s->slice_T_C;
+    const float *surf = mag ? s->surface_M_A_m : s->surface_T_C, *vol = mag ? s->volume_M_A_m : s->volume_T_C;
     span[0] = INFINITY;
     span[1] = -INFINITY;
-    const long ns = (long)s->ngamma * s->nphi, nsl = (long)s->nr * s->nphi;
-    for (long i = 0; surf && i < ns; i++) {
-        span[0] = fmin(span[0], surf[i]);
-        span[1] = fmax(span[1], surf[i]);
-    }
-    for (long i = 0; b->cutaway && sl && i < nsl; i++) {
-        span[0] = fmin(span[0], sl[i]);
-        span[1] = fmax(span[1], sl[i]);
-    }
+    const long ns = (long)s->ngamma * s->nphi;
+    for (long i = 0; surf && i < ns; i++)
+        span_add(span, surf[i]);
+    if (b->cutaway && vol)
+        span_slice(vol, s, b->cutaway, span);
 }
 
 /* matplotlib's "extend": a triangle in the under (over) colour below (above) the bar,
@@ -217,7 +334,7 @@ void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene
 
 void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s)
 {
-    draw_inset_frame(b, v);
+    draw_inset_frame(b, v, s);
     draw_colorbar(b, v, s);
     if (i > 0)
         cpdr_push_rect(b, v->x - 0.5, v->y, v->x + 0.5, v->y + v->h, cpdr_col8(CPDR_RGB_DIM, 80));

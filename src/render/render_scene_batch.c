@@ -3,6 +3,7 @@
  * bob and its magnified inset with their draw parameters. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "colormap.h"
 #include "render_batch.h"
@@ -191,7 +192,44 @@ static void build_bob_quad(cpdr_batch *b, int q, const double c[2], double rad_p
     }
 }
 
-/* quad q with the field of view v: the surface (slice = 0) or the slice (slice = 1) */
+_Static_assert(CPDR_LEVELS_MAX == 9, "shaders/bob.frag declares u_levels[9] and u_level_rgb[9]");
+
+double cpdr_isotherm_width_px(int height_px)
+{
+    /* 2 px at 720p and below (a crossing between two pixel centres always lies within
+     * half a pixel of one of them, so a 2-px line covers it), 3 at 1080p */
+    return fmax(2.0, height_px / 360.0);
+}
+
+/* the contour levels of an inset of view v: Tc's when Tc lies inside the colour range
+ * (README "Isotherms"), then output.isotherms_C; temperature views only */
+static void set_levels(const cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, cpdr_bob_draw *d)
+{
+    static const int tc_rgb[3] = { CPDR_RGB_ISO_TC }, iso_rgb[3] = { CPDR_RGB_ISO };
+    d->nlevels = 0;
+    d->line_px = (float)cpdr_isotherm_width_px(b->h);
+    if (v->field != CPDR_FIELD_TEMPERATURE)
+        return;
+    const float tc = (float)s->Tc_C;
+    const int has_tc = isfinite(s->Tc_C) && tc >= d->range[0] && tc <= d->range[1];
+    if (has_tc) {
+        d->levels[d->nlevels] = tc;
+        for (int c = 0; c < 3; c++)
+            d->level_rgb[d->nlevels][c] = (float)tc_rgb[c] / 255.0f;
+        d->nlevels++;
+    }
+    for (int i = 0; i < b->n_isotherms && d->nlevels < CPDR_LEVELS_MAX; i++) {
+        if (has_tc && b->isotherms_C[i] == tc)
+            continue; /* Tc given again: drawn once, as Tc's */
+        d->levels[d->nlevels] = b->isotherms_C[i];
+        for (int c = 0; c < 3; c++)
+            d->level_rgb[d->nlevels][c] = (float)iso_rgb[c] / 255.0f;
+        d->nlevels++;
+    }
+}
+
+/* quad q with the field of view v: the surface (slice = 0) or a slice (1..3, cpd_cutaway);
+ * the inset (shade = 0) carries the isotherms */
 static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_scene *s, int slice, int shade,
                          double rad_px)
 {
@@ -201,9 +239,10 @@ static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_sce
     }
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
     cpdr_bob_draw *d = &b->bob_draw[b->nbob++];
+    memset(d, 0, sizeof *d);
     d->quad = q;
-    d->slot = slice ? (mag ? CPDR_FIELD_SLICE_M : CPDR_FIELD_SLICE_T)
-                    : (mag ? CPDR_FIELD_SURF_M : CPDR_FIELD_SURF_T);
+    d->slot =
+        slice ? (mag ? CPDR_FIELD_VOL_M : CPDR_FIELD_VOL_T) : (mag ? CPDR_FIELD_SURF_M : CPDR_FIELD_SURF_T);
     d->cmap = mag ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
     d->mode = slice;
     d->shade = shade;
@@ -211,7 +250,10 @@ static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_sce
     d->radius_px = (float)rad_px;
     cpdr_field_range(s, v->field, d->range);
     d->grid[0] = (float)s->nphi;
-    d->grid[1] = (float)(slice ? s->nr : s->ngamma);
+    d->grid[1] = (float)s->ngamma;
+    d->grid[2] = (float)s->nr;
+    if (!shade)
+        set_levels(b, v, s, d);
 }
 
 /* the bob of view i (quad 2 i) and its inset (quad 2 i + 1) */

@@ -25,6 +25,7 @@ typedef struct cpdr_view {
     double inset_r_px;        /* radius of the magnified bob [px] */
     double inset_mag;         /* magnification */
     double inset_outline_px;  /* outline ring width, drawn just outside inset_r_px */
+    double inset_mark_px;     /* orientation marks: this far outside the ring, inside the clear gap */
     double inset_label_px[2]; /* centre of the label line under the disc */
 } cpdr_view;
 

@@ -40,7 +40,7 @@ static void test_layout(cpdr_glctx *ctx, int layout, int cutaway)
 {
     char what[64];
     snprintf(what, sizeof what, "layout %d cutaway %d", layout, cutaway);
-    const cpdr_options o = { W, H, 4, layout, cutaway, CPDIO_FONT_DEFAULT, NULL };
+    const cpdr_options o = { W, H, 4, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK, "%s: cpdr_create on the dummy backend: %s", what, st.msg);
@@ -79,7 +79,7 @@ static void test_layout(cpdr_glctx *ctx, int layout, int cutaway)
           "%s: one read-back into the caller's buffer", what);
     for (int i = 0; i < b->nbob; i++) {
         const cpdr_bob_draw *d = &b->bob_draw[i];
-        const int mag = d->slot == CPDR_FIELD_SURF_M || d->slot == CPDR_FIELD_SLICE_M;
+        const int mag = d->slot == CPDR_FIELD_SURF_M || d->slot == CPDR_FIELD_VOL_M;
         const float *rg = mag ? s.M_range_A_m : s.T_range_C;
         CHECK(d->range[0] == rg[0] && d->range[1] == rg[1] && d->theta_rad == (float)s.theta_rad,
               "%s: bob draw %d has the scene's range and theta", what, i);
@@ -104,7 +104,7 @@ int main(void)
     for (int layout = 0; layout < 3; layout++)
         for (int cutaway = 0; cutaway < 2; cutaway++)
             test_layout(ctx, layout, cutaway);
-    const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL };
+    const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
     cpdr_renderer *r = NULL;
     st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK && strstr(cpdr_info(r), "| dummy"), "info '%s'", cpdr_info(r));

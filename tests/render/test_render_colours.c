@@ -40,7 +40,7 @@ static int same(const uint8_t *p, const uint8_t rgb[3])
 
 static int render(int layout, int cutaway, const cpd_scene *s, cpdr_frame_layout *lay)
 {
-    const cpdr_options o = { W, H, 0, layout, cutaway, CPDIO_FONT_DEFAULT, NULL };
+    const cpdr_options o = { W, H, 0, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK, "cpdr_create: %s", st.msg);

@@ -169,7 +169,8 @@ int main(void)
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT, NULL };
+        const cpdr_options o = { W,    H, 4,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
+                                 NULL, 0, { 0 } };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
         CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);
@@ -219,8 +220,9 @@ int main(void)
                                                                 .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
         cpdio_diff_result res;
         st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
-        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)",
-              cases[c].name, st.msg);
+        CHECK(st.code == CPD_OK,
+              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
+              st.msg);
         if (st.code)
             continue;
         printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,

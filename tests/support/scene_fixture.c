@@ -61,7 +61,10 @@ cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad
     s->surface_M_A_m = filled(ngamma * nphi, M_A_m);
     s->slice_T_C = filled(nr * nphi, T_C);
     s->slice_M_A_m = filled(nr * nphi, M_A_m);
-    if (!s->surface_T_C || !s->surface_M_A_m || !s->slice_T_C || !s->slice_M_A_m) {
+    s->volume_T_C = filled(nr * ngamma * nphi, T_C);
+    s->volume_M_A_m = filled(nr * ngamma * nphi, M_A_m);
+    if (!s->surface_T_C || !s->surface_M_A_m || !s->slice_T_C || !s->slice_M_A_m || !s->volume_T_C ||
+        !s->volume_M_A_m) {
         cpd_scene_destroy(s);
         return cpd_error(CPD_ERR_RUNTIME, "cpd_test_scene_uniform: out of memory");
     }
@@ -71,6 +74,7 @@ cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad
     s->T_range_C[1] = 380.0f;
     s->M_range_A_m[0] = 0.0f;
     s->M_range_A_m[1] = 5.1e5f;
+    s->Tc_C = sc.Tc_C;
 
     s->t_s = 0.0;
     s->t_end_s = 20.0;
