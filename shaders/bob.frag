@@ -13,8 +13,8 @@
 // and a light rim that keeps a black bob visible; u_shade 0 (the quantitative inset):
 // no lighting at all, a point's colour is the map's colour of its value, except on the
 // contour lines (isotherms): where the interpolated value is within u_line_px / 2 pixels
-// of a level (its distance |v - level| / |grad v| in pixels, from the screen derivatives),
-// the line colour, blended over the last half pixel.
+// of a level (its distance |v - level| / |grad v| in pixels, the gradient by central
+// differences one pixel either way), the line colour, blended over the last half pixel.
 in vec2 v_local;
 uniform int u_mode;
 uniform int u_shade;
@@ -97,42 +97,56 @@ float volume_at(float gx, float gy, float gr)
     return mix(shell_at(i0, k0, k1, fx, jy), shell_at(i0 + 1, k0, k1, fx, jy), ir.y);
 }
 
+// the field value at local disc coordinates q (|q| <= 1 on the disc; outside, the rim's);
+// nz = the surface normal's z (the shading)
+float value_at(vec2 q, out float nz)
+{
+    float rr = length(q);
+    vec2 p = q / max(rr, 1.0);
+    float c = cos(u_theta_rad), s = sin(u_theta_rad);
+    nz = 1.0;
+    if (u_mode == 0) {
+        vec3 n = vec3(p, sqrt(max(1.0 - dot(p, p), 0.0)));
+        vec3 m = vec3(c * n.x + s * n.y, -s * n.x + c * n.y, n.z);
+        // atan, not acos: accurate near the poles
+        float gamma = atan(length(m.xy), m.z);
+        float phi = atan(m.y, m.x);
+        nz = n.z;
+        return surface_at(phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0));
+    }
+    // screen point -> material: (a, b) are its components along the material x and y
+    // axes as the scene shows them (rotated by theta); the xz and yz slices are turned
+    // into the screen about their line in the plane of motion, +z taking the place of
+    // the material +y (xz) or +x (yz) axis
+    float a = c * p.x + s * p.y, b = -s * p.x + c * p.y;
+    vec3 m = u_mode == 1 ? vec3(a, b, 0.0) : (u_mode == 2 ? vec3(a, 0.0, b) : vec3(0.0, b, a));
+    float r = min(length(m), 1.0);
+    float gy = u_mode == 1 ? 0.5 * (u_grid.y - 1.0) : atan(length(m.xy), m.z) / PI * (u_grid.y - 1.0);
+    float phi = r > 0.0 ? atan(m.y, m.x) : 0.0; // atan(0, 0) is undefined; the centre is one value
+    return volume_at(phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
+}
+
 void main()
 {
     float rr = length(v_local);
     // analytic coverage of the rim (one pixel wide), so the edge is smooth with or without MSAA
     float alpha = clamp((1.0 - rr) * u_radius_px + 0.5, 0.0, 1.0);
-    vec2 p = v_local / max(rr, 1.0);
-    float c = cos(u_theta_rad), s = sin(u_theta_rad);
-    float v;
-    float nz = 1.0;
-    if (u_mode == 0) {
-        vec3 n = vec3(p, sqrt(max(1.0 - dot(p, p), 0.0)));
-        vec3 m = vec3(c * n.x + s * n.y, -s * n.x + c * n.y, n.z);
-        float gamma = acos(clamp(m.z, -1.0, 1.0));
-        float phi = atan(m.y, m.x);
-        v = surface_at(phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0));
-        nz = n.z;
-    } else {
-        // screen point -> material: (a, b) are its components along the material x and y
-        // axes as the scene shows them (rotated by theta); the xz and yz slices are turned
-        // into the screen about their line in the plane of motion, +z taking the place of
-        // the material +y (xz) or +x (yz) axis
-        float a = c * p.x + s * p.y, b = -s * p.x + c * p.y;
-        vec3 m = u_mode == 1 ? vec3(a, b, 0.0) : (u_mode == 2 ? vec3(a, 0.0, b) : vec3(0.0, b, a));
-        float r = min(length(m), 1.0);
-        float gy = u_mode == 1 ? 0.5 * (u_grid.y - 1.0)
-                               : acos(clamp(m.z / max(r, 1e-30), -1.0, 1.0)) / PI * (u_grid.y - 1.0);
-        float phi = r > 0.0 ? atan(m.y, m.x) : 0.0; // atan(0, 0) is undefined; the centre is one value
-        v = volume_at(phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
-    }
+    if (alpha <= 0.0) discard;
+    float nz;
+    float v = value_at(v_local, nz);
     vec3 col = cmap(v);
-    // screen derivatives in uniform control flow (before any discard)
-    float g = length(vec2(dFdx(v), dFdy(v)));
-    for (int l = 0; l < u_nlevels; l++) {
-        if (g > 0.0) {
-            float d = abs(v - u_levels[l]) / g;
-            col = mix(col, u_level_rgb[l], clamp(0.5 * u_line_px - d + 0.5, 0.0, 1.0));
+    if (u_nlevels > 0) {
+        // |grad v| per pixel by central differences one pixel either way (second order,
+        // and the same everywhere: the screen derivatives of a 2x2 quad are one-sided)
+        float h = 1.0 / u_radius_px, dummy;
+        float gx = value_at(v_local + vec2(h, 0.0), dummy) - value_at(v_local - vec2(h, 0.0), dummy);
+        float gy = value_at(v_local + vec2(0.0, h), dummy) - value_at(v_local - vec2(0.0, h), dummy);
+        float g = 0.5 * length(vec2(gx, gy));
+        for (int l = 0; l < u_nlevels; l++) {
+            if (g > 0.0) {
+                float d = abs(v - u_levels[l]) / g;
+                col = mix(col, u_level_rgb[l], clamp(0.5 * u_line_px - d + 0.5, 0.0, 1.0));
+            }
         }
     }
     if (u_shade != 0) {
@@ -142,6 +156,5 @@ void main()
         float rim = smoothstep(1.0 - 1.5 / u_radius_px, 1.0 - 0.5 / u_radius_px, rr);
         col = mix(col, vec3(0.62, 0.64, 0.70), 0.85 * rim);
     }
-    if (alpha <= 0.0) discard;
     o_color = vec4(col, alpha);
 }

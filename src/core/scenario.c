@@ -587,7 +587,8 @@ static int check_list(const cpd_scenario *sc, const key_def *k, char *msg, size_
         }
         for (int j = 0; j < i; j++)
             if (l->C[j] == l->C[i]) {
-                snprintf(msg, n, "value %s is given twice; %s", one, "the values must be distinct");
+                format_allowed(allowed, sizeof allowed, k);
+                snprintf(msg, n, "value %s is given twice; %s", one, allowed);
                 return 0;
             }
     }

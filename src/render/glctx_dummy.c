@@ -35,7 +35,12 @@ static GLenum d_GetError(void)
 
 static void d_GetIntegerv(GLenum pname, GLint *data)
 {
-    *data = pname == GL_MAJOR_VERSION ? 3 : pname == GL_MINOR_VERSION ? 3 : pname == GL_MAX_SAMPLES ? 4 : 0;
+    /* GL_MAX_TEXTURE_SIZE: llvmpipe's */
+    *data = pname == GL_MAJOR_VERSION        ? 3
+            : pname == GL_MINOR_VERSION      ? 3
+            : pname == GL_MAX_SAMPLES        ? 4
+            : pname == GL_MAX_TEXTURE_SIZE ? 16384
+                                             : 0;
 }
 
 static void d_Viewport(GLint x, GLint y, GLsizei width, GLsizei height)
@@ -417,6 +422,20 @@ static void d_Uniform3f(GLint location, GLfloat v0, GLfloat v1, GLfloat v2)
     (void)v2;
 }
 
+static void d_Uniform1fv(GLint location, GLsizei count, const GLfloat *value)
+{
+    (void)location;
+    (void)count;
+    (void)value;
+}
+
+static void d_Uniform3fv(GLint location, GLsizei count, const GLfloat *value)
+{
+    (void)location;
+    (void)count;
+    (void)value;
+}
+
 static void d_VertexAttribPointer(GLuint index, GLint size, GLenum type, GLboolean normalized, GLsizei stride,
                                   const void *pointer)
 {
@@ -498,6 +517,8 @@ static const struct {
     { "glUniform1f", (cpd_glproc)d_Uniform1f },
     { "glUniform2f", (cpd_glproc)d_Uniform2f },
     { "glUniform3f", (cpd_glproc)d_Uniform3f },
+    { "glUniform1fv", (cpd_glproc)d_Uniform1fv },
+    { "glUniform3fv", (cpd_glproc)d_Uniform3fv },
     { "glGenVertexArrays", (cpd_glproc)d_GenVertexArrays },
     { "glDeleteVertexArrays", (cpd_glproc)d_DeleteVertexArrays },
     { "glBindVertexArray", (cpd_glproc)d_BindVertexArray },

@@ -196,9 +196,10 @@ _Static_assert(CPDR_LEVELS_MAX == 9, "shaders/bob.frag declares u_levels[9] and 
 
 double cpdr_isotherm_width_px(int height_px)
 {
-    /* 2 px at 720p and below (a crossing between two pixel centres always lies within
-     * half a pixel of one of them, so a 2-px line covers it), 3 at 1080p */
-    return fmax(2.0, height_px / 360.0);
+    /* 2.5 px up to 720p, 3.75 at 1080p: a crossing between two pixel centres lies within
+     * half a pixel of one of them, and a line 2.5 px wide covers that pixel fully with
+     * a quarter pixel to spare for the screen-derivative estimate of the distance */
+    return fmax(2.5, height_px / 288.0);
 }
 
 /* the contour levels of an inset of view v: Tc's when Tc lies inside the colour range

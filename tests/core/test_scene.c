@@ -91,8 +91,25 @@ static void check_fields(int ngamma)
             worst_sl = fmax(worst_sl, fabs(scn.slice_T_C[i * 10 + k] - T));
             worst_m = fmax(worst_m, fabs(scn.slice_M_A_m[i * 10 + k] - M) / M);
         }
-    printf("ngamma %d: surface T off by %.2e K, slice T by %.2e K, |M| by %.2e relative (float storage)\n",
-           ngamma, worst_s, worst_sl, worst_m);
+    /* the volume: shell i, row j, column k at (r_i, gamma_j, phi_k); the centre and the
+     * pole nodes repeated over their columns (and the centre over its rows) */
+    double worst_v = 0.0;
+    for (int i = 0; i < 4 && !st.code; i++)
+        for (int j = 0; j < ngamma; j++)
+            for (int k = 0; k < 10; k++) {
+                const double r = i * R / 3.0, g = j * M_PI / (ngamma - 1), ph = 2.0 * M_PI * k / 10;
+                const int axis = i == 0 || j == 0 || j == ngamma - 1;
+                const double x = axis ? 0.0 : r * sin(g) * cos(ph), y = axis ? 0.0 : r * sin(g) * sin(ph);
+                const double z = i == 0 ? 0.0 : r * cos(g);
+                const size_t o = ((size_t)i * ngamma + j) * 10 + k;
+                worst_v = fmax(worst_v, fabs(scn.volume_T_C[o] - (T_at(x, y, z, R) - KELVIN)));
+                worst_m = fmax(worst_m, fabs(scn.volume_M_A_m[o] - M_at(x, y, z, R)) / M_at(x, y, z, R));
+            }
+    CHECK(worst_v < 1e-4, "volume T at (r_i, gamma_j, phi_k): %g K", worst_v);
+    CHECK(scn.Tc_C == sc.Tc_C, "Tc %.17g C (scenario %.17g)", scn.Tc_C, sc.Tc_C);
+    printf("ngamma %d: surface T off by %.2e K, slice T by %.2e K, volume T by %.2e K, |M| by %.2e relative "
+           "(float storage)\n",
+           ngamma, worst_s, worst_sl, worst_v, worst_m);
     CHECK(worst_s < 1e-4, "surface T at (gamma_j, phi_k): %g K", worst_s);
     CHECK(worst_sl < 1e-4, "slice T at (r_i, phi_k): %g K", worst_sl);
     CHECK(worst_m < 1e-6, "|M| on surface and slice: %g", worst_m);

@@ -159,7 +159,7 @@ static const key_case every_key[] = {
     KI("output.height_px=480", height_px, 480),
     KI("output.png_level=9", png_level, 9),
     KI("output.layout=temperature", layout, CPD_LAYOUT_TEMPERATURE),
-    KI("output.cutaway=on", cutaway, 1),
+    KI("output.cutaway=xz", cutaway, CPD_CUTAWAY_XZ),
     KD("output.T_min_C=100", T_min_C, 100),
     KD("output.T_max_C=400", T_max_C, 400),
     KD("output.M_max_A_m=3e5", M_max_A_m, 3e5),
@@ -334,7 +334,7 @@ static void test_round_trip(void)
         fclose(f2);
     text[n] = '\0';
     CHECK(contains(text, "\nh_W_m2K = 12.5\n") && contains(text, "\nmodel = fixed\n"), "h written when set");
-    CHECK(contains(text, "\nlocked = true\n") && contains(text, "\ncutaway = true\n"), "bools");
+    CHECK(contains(text, "\nlocked = true\n") && contains(text, "\ncutaway = xz\n"), "bools");
 }
 
 /* ---- error classes: code, file, line, key, value in the message ---- */
@@ -707,6 +707,66 @@ static void test_validate(void)
 }
 
 /* ---- example scenarios ---- */
+/* output.isotherms_C: a list of up to CPD_ISOTHERMS_MAX distinct finite temperatures
+ * [degC], comma-separated; round-trips exactly; every bad list is refused with the key
+ * and the reason, and leaves the scenario unchanged */
+static void test_isotherms(void)
+{
+    cpd_scenario d, s, got;
+    cpd_scenario_defaults(&d);
+    CHECK(d.isotherms_C.n == 0, "default: none");
+    s = d;
+    cpd_status st = cpd_scenario_set(&s, "output.isotherms_C= 357.9 ,1/3,-12.5e1", "--set");
+    CHECK(st.code == CPD_OK && s.isotherms_C.n == 3 && s.isotherms_C.C[0] == 357.9 &&
+              s.isotherms_C.C[1] == 1.0 / 3.0 && s.isotherms_C.C[2] == -125.0,
+          "three values: %s (n = %d)", st.msg, s.isotherms_C.n);
+    char text[256];
+    cpd_scenario_key_text(&s, cpd_scenario_key_index("output", "isotherms_C", text, sizeof text), text,
+                          sizeof text);
+    CHECK(strcmp(text, "output.isotherms_C = 357.9, 0.3333333333333333, -125") == 0, "written as '%s'", text);
+    st = write_and_load(&s, &d, "isotherms.ini", &got);
+    CHECK(st.code == CPD_OK && same(&s, &got), "round trip: %s", st.msg);
+    st = cpd_scenario_set(&s, "output.isotherms_C=none", "--set");
+    CHECK(st.code == CPD_OK && same(&s, &d), "none clears the list");
+    st = cpd_scenario_set(&s, "output.isotherms_C=1,2,3,4,5,6,7,8", "--set");
+    CHECK(st.code == CPD_OK && s.isotherms_C.n == CPD_ISOTHERMS_MAX, "eight values: %s", st.msg);
+    const char *bad[] = { "1,2,3,4,5,6,7,8,9", "300,", ",300", "300,,310", "nan", "300, inf", "0x10",
+                          "-300",              "1e6", "300, 300", "abc",  "300 310", "" };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char a[128];
+        cpd_scenario before = s;
+        snprintf(a, sizeof a, "output.isotherms_C=%s", bad[i]);
+        st = cpd_scenario_set(&s, a, "--set");
+        CHECK(st.code == CPD_ERR_INPUT && same(&s, &before) && strstr(st.msg, "output.isotherms_C") &&
+                  strstr(st.msg, "degC"),
+              "%s: code %d, message '%s'", a, st.code, st.msg);
+    }
+    /* a list too long to write back on one short line is refused, not truncated */
+    st = cpd_scenario_set(&s,
+                          "output.isotherms_C=1.0000000000000002,2.0000000000000004,3.0000000000000004,"
+                          "4.000000000000001,5.000000000000001,6.000000000000001,7.000000000000001",
+                          "--set");
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "characters"), "over-long list: %s", st.msg);
+    /* validate catches a list built in code */
+    s = d;
+    s.isotherms_C.n = 2;
+    s.isotherms_C.C[0] = 300.0;
+    s.isotherms_C.C[1] = NAN;
+    st = cpd_scenario_validate(&s);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "isotherms_C"), "validate: %s", st.msg);
+    /* output.cutaway: the four planes by name, the old booleans */
+    const char *cut[] = { "none", "xy", "xz", "yz", "false", "true" };
+    const int want[] = { 0, 1, 2, 3, 0, 1 };
+    for (int i = 0; i < 6; i++) {
+        char a[64];
+        snprintf(a, sizeof a, "output.cutaway=%s", cut[i]);
+        st = cpd_scenario_set(&s, a, "--set");
+        CHECK(st.code == CPD_OK && (int)s.cutaway == want[i], "%s -> %d", a, (int)s.cutaway);
+    }
+    st = cpd_scenario_set(&s, "output.cutaway=zx", "--set");
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "none, xy, xz, yz"), "cutaway=zx: %s", st.msg);
+}
+
 static void test_examples(void)
 {
     const char *names[] = { "paper.ini",   "wide_gap.ini",     "mid_gap.ini", "locked_conduction.ini",
@@ -750,6 +810,7 @@ int main(void)
     test_numbers();
     test_set();
     test_validate();
+    test_isotherms();
     test_examples();
     return check_exit("test_scenario");
 }

@@ -50,6 +50,18 @@ static cpd_status demo_scene(cpd_scene *s)
             s->slice_T_C[i * s->nphi + k] = (float)(250.0 + 120.0 * w);
             s->slice_M_A_m[i * s->nphi + k] = (float)(4.0e5 * (1.0 - w));
         }
+    /* the volume: the slice's field at the equator, warmer toward +z (the xz golden) */
+    for (int i = 0; i < s->nr; i++)
+        for (int j = 0; j < s->ngamma; j++)
+            for (int k = 0; k < s->nphi; k++) {
+                const double r = (double)i / (s->nr - 1), gamma = PI_D * j / (s->ngamma - 1),
+                             phi = 2.0 * PI_D * k / s->nphi;
+                const double w =
+                    i == 0 ? 0.5 : 0.5 + 0.5 * r * cos(phi) * sin(gamma) + 0.25 * r * cos(gamma);
+                const size_t o = ((size_t)i * s->ngamma + j) * s->nphi + k;
+                s->volume_T_C[o] = (float)(250.0 + 120.0 * w);
+                s->volume_M_A_m[o] = (float)(4.0e5 * (1.0 - fmin(w, 1.0)));
+            }
     s->t_s = 8.5;
     s->omega_rad_s = -1.23;
     s->T_min_C = 250.0;
@@ -164,6 +176,7 @@ int main(void)
         { "hot_at_bottom", 1, 0 },
         { "split", 0, 0 },
         { "split_cutaway", 0, 1 },
+        { "split_xz", 0, 2 },
     };
     const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
     mkdir_p(CPD_TEST_TMP);

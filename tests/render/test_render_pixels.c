@@ -338,6 +338,7 @@ static void test_material_rotation(int cutaway)
             for (int i = 0; i < s.nr; i++)
                 s.slice_T_C[i * s.nphi + k] = i == 0 ? 0.5f * (hot + cold) : v;
         }
+        cpd_test_scene_volume_from_slice(&s);
         if (draw(r, &s)) {
             cpdr_view v;
             view_of(&s, 1, 0, &v);
@@ -367,6 +368,7 @@ static void test_cutaway_centre(void)
     for (int i = 0; i < s.nr; i++)
         for (int k = 0; k < s.nphi; k++)
             s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
+    cpd_test_scene_volume_from_slice(&s);
     for (int i = 0; i < s.ngamma * s.nphi; i++)
         s.surface_T_C[i] = Ts;
     if (draw(r, &s)) {

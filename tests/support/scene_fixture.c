@@ -83,3 +83,14 @@ cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad
     s->tau_mag_Nm = 0.0;
     return cpd_ok();
 }
+
+void cpd_test_scene_volume_from_slice(cpd_scene *s)
+{
+    for (int i = 0; i < s->nr; i++)
+        for (int j = 0; j < s->ngamma; j++)
+            for (int k = 0; k < s->nphi; k++) {
+                const size_t o = ((size_t)i * s->ngamma + j) * s->nphi + k;
+                s->volume_T_C[o] = s->slice_T_C[i * s->nphi + k];
+                s->volume_M_A_m[o] = s->slice_M_A_m[i * s->nphi + k];
+            }
+}

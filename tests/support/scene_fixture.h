@@ -11,4 +11,8 @@
 cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad, float T_C, float M_A_m,
                                   cpd_scene *s);
 
+/* Copy the xy slice (slice_T_C, slice_M_A_m over (r, phi)) into every gamma row of the
+ * volume fields, so a test that sets the slice sees it in the cutaway insets. */
+void cpd_test_scene_volume_from_slice(cpd_scene *s);
+
 #endif
