@@ -467,6 +467,57 @@ static void test_planes(void)
         }
 }
 
+/* some pixel within rad px of (x, y) is exactly rgb */
+static int colour_near(double x, double y, double rad, const uint8_t rgb[3])
+{
+    for (int j = (int)floor(y - rad); j <= (int)floor(y + rad); j++)
+        for (int i = (int)floor(x - rad); i <= (int)floor(x + rad); i++)
+            if (i >= 0 && j >= 0 && i < W && j < H && hypot(i + 0.5 - x, j + 0.5 - y) <= rad &&
+                same(px(i, j), rgb))
+                return 1;
+    return 0;
+}
+
+/* The orientation marks: on every inset a triangle just outside the ring in the magnet's
+ * colour where the direction to the magnet centre points, and one in the motion colour
+ * along the velocity (sign of omega times the +theta direction), never on the opposite
+ * side. Predicted from the global geometry for the surface and the xy slice (seen from
+ * +z), and for the motion on the xz slice (the motion lies in it: material +x shows
+ * where the scene shows it). */
+static void test_marks(void)
+{
+    static const uint8_t MAGNET[3] = { CPDR_RGB_MARK_MAGNET }, MOTION[3] = { CPDR_RGB_MARK_MOTION };
+    const double thetas[2] = { 0.4, -0.7 }, omegas[2] = { 1.5, -0.8 };
+    for (int cutaway = 0; cutaway < 3; cutaway++)
+        for (int t = 0; t < 2; t++) {
+            cpd_scene s;
+            cpd_status st = cpd_test_scene_uniform(6, 9, 16, thetas[t], 200.0f, 1e5f, &s);
+            CHECK(st.code == CPD_OK, "scene: %s", st.msg);
+            s.omega_rad_s = omegas[t];
+            cpdr_frame_layout lay;
+            if (render(0, cutaway, &s, &lay))
+                for (int i = 0; i < lay.nviews; i++) {
+                    const cpdr_view *v = &lay.view[i];
+                    const double r0 = v->inset_r_px + v->inset_outline_px, at = r0 + 0.3 * v->inset_mark_px;
+                    const double sg = omegas[t] > 0 ? 1.0 : -1.0;
+                    double dirs[2][2] = { { s.magnet_center_m[0] - s.bob_center_m[0],
+                                            s.magnet_center_m[1] - s.bob_center_m[1] },
+                                          { sg * cos(thetas[t]), sg * sin(thetas[t]) } };
+                    for (int k = cutaway == 2 ? 1 : 0; k < 2; k++) {
+                        const double l = hypot(dirs[k][0], dirs[k][1]), ux = dirs[k][0] / l, uy = -dirs[k][1] / l;
+                        const uint8_t *rgb = k ? MOTION : MAGNET;
+                        const int here = colour_near(v->inset_c_px[0] + at * ux, v->inset_c_px[1] + at * uy, 1.5, rgb);
+                        const int there =
+                            colour_near(v->inset_c_px[0] - at * ux, v->inset_c_px[1] - at * uy, 2.0, rgb);
+                        CHECK(here && !there, "%s inset %d, theta %g: %s mark %s at the predicted side, %s opposite",
+                              cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface", i, thetas[t],
+                              k ? "motion" : "magnet", here ? "present" : "missing", there ? "also" : "not");
+                    }
+                }
+            cpd_scene_destroy(&s);
+        }
+}
+
 /* the extend triangles: the pixel just below (above) the bar's middle is the under (over)
  * colour exactly when a shown value is below (above) the range, else background */
 static void test_extends(void)
@@ -534,6 +585,7 @@ int main(void)
     test_fields();
     test_isotherms();
     test_planes();
+    test_marks();
     test_extends();
     cpdr_glctx_destroy(ctx);
     return check_exit("test_render_colours");
