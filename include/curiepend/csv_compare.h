@@ -4,6 +4,8 @@
 #ifndef CURIEPEND_CSV_COMPARE_H
 #define CURIEPEND_CSV_COMPARE_H
 
+#include <stddef.h>
+
 #include "curiepend/status.h"
 #include "curiepend/tolerance.h"
 
@@ -34,6 +36,10 @@ typedef struct cpdio_csv_result {
 /* Compare baseline a with candidate b. Errors: unreadable file (RUNTIME), no header or
  * more than 512 columns (INPUT), each naming the file. Free r with cpdio_csv_result_free. */
 cpd_status cpdio_csv_compare(const char *a, const char *b, const cpdio_tolerances *t, cpdio_csv_result *r);
+/* The same for two texts in memory (len bytes each, need not be NUL-terminated);
+ * name_a/name_b stand for them in messages. */
+cpd_status cpdio_csv_compare_mem(const char *name_a, const char *a, size_t len_a, const char *name_b,
+                                 const char *b, size_t len_b, const cpdio_tolerances *t, cpdio_csv_result *r);
 void cpdio_csv_result_free(cpdio_csv_result *r);
 
 #ifdef __cplusplus

@@ -332,6 +332,91 @@ static void compare_run_info(const char *pa, const char *pb, cpd_diff_item *it)
              it->result == CPD_DR_SAME ? "" : (it->complete_a[0] ? it->complete_a : "(absent)"));
 }
 
+/* "(snapshot 3, node 17, component 0)" for the archive's per-snapshot fields, "row 3"
+ * for the archived trace, "[i, j]" elsewhere */
+static void index_text(char *buf, size_t n, const cpdio_ac_entry *e, const long long *idx)
+{
+    static const char *snap_axes[] = { "snapshot", "node", "component" };
+    static const char *grid_axes[] = { "node", "component" };
+    const int rank = e->rank_a < CPDIO_AC_MAX_RANK ? e->rank_a : CPDIO_AC_MAX_RANK;
+    const char *const *axes = strncmp(e->name, "snapshots/", 10) == 0 && rank <= 3 ? snap_axes
+                              : strncmp(e->name, "grid/", 5) == 0 && rank <= 2     ? grid_axes
+                                                                                   : NULL;
+    if (strcmp(e->name, "trace/csv") == 0) {
+        snprintf(buf, n, "row %lld", idx[0]);
+        return;
+    }
+    if (strcmp(e->name, "trace/end") == 0)
+        axes = snap_axes;
+    int k = snprintf(buf, n, "%s", axes ? "(" : "[");
+    for (int r = 0; r < rank && k < (int)n; r++)
+        k += axes ? snprintf(buf + k, n - (size_t)k, "%s%s %lld", r ? ", " : "", axes[r], idx[r])
+                  : snprintf(buf + k, n - (size_t)k, "%s%lld", r ? ", " : "", idx[r]);
+    if (k < (int)n)
+        snprintf(buf + k, n - (size_t)k, "%s", axes ? ")" : "]");
+}
+
+/* one differing entry of an archive comparison, appended to p (left bytes) */
+static int archive_entry_text(char *p, size_t left, const cpdio_ac_entry *e)
+{
+    if (e->where)
+        return snprintf(p, left, "; %s only in the %s", e->name, e->where == 1 ? "baseline" : "candidate");
+    if (e->kind == CPDIO_AC_TRACE && strcmp(e->name, "trace/csv") == 0)
+        return snprintf(p, left, "; %s: %s", e->name, e->note);
+    if (!e->differing)
+        return snprintf(p, left, "; %s: %s", e->name, e->note);
+    if (e->kind != CPDIO_AC_NUMBERS && e->kind != CPDIO_AC_TRACE)
+        return snprintf(p, left, "; %s: %s", e->name, e->note);
+    char first[96], worst[96], w1[32], w2[32];
+    index_text(first, sizeof first, e, e->first);
+    index_text(worst, sizeof worst, e, e->worst);
+    return snprintf(p, left, "; %s: %lld of %lld values differ, first at %s, worst |d| %s (rel %s) at %s%s%s",
+                    e->name, e->differing, e->values, first, num(w1, sizeof w1, e->worst_abs),
+                    num(w2, sizeof w2, e->worst_rel), worst, e->shape_same ? "" : "; ",
+                    e->shape_same              ? ""
+                    : strstr(e->note, "shape") ? strstr(e->note, "shape")
+                                               : "shape differs");
+}
+
+static void archive_summary(cpd_diff_item *it)
+{
+    const cpdio_archive_diff *r = it->h5;
+    char *p = it->summary;
+    const size_t left = sizeof it->summary;
+    int ndata = 0;
+    for (int i = 0; i < r->n; i++)
+        ndata += r->e[i].kind != CPDIO_AC_ATTRIBUTE && r->e[i].kind != CPDIO_AC_GROUP;
+    int k = snprintf(p, left, "%d of %d datasets and attributes differ", r->ndiffer, r->n);
+    if (r->match)
+        k = snprintf(p, left, "%d datasets and %d attributes within tolerance", ndata, r->n - ndata);
+    int shown = 0;
+    for (int i = 0; i < r->n && (size_t)k < left - 1; i++) {
+        if (!r->e[i].differ || shown >= 3)
+            continue;
+        shown++;
+        k += archive_entry_text(p + k, left - (size_t)k, &r->e[i]);
+    }
+    if (r->ndiffer > shown && (size_t)k < left - 1)
+        k += snprintf(p + k, left - (size_t)k, "; %d more differ", r->ndiffer - shown);
+    if (strcmp(r->program_a, r->program_b) != 0 && (size_t)k < left - 1)
+        snprintf(p + k, left - (size_t)k, "; written by %s, baseline by %s (not compared)", r->program_b,
+                 r->program_a);
+}
+
+static void compare_archive(const cpd_diff_config *cfg, const char *pa, const char *pb, cpd_diff_item *it)
+{
+    if (!it->h5 && !(it->h5 = calloc(1, sizeof *it->h5)))
+        return set_error(it, cpd_error(CPD_ERR_RUNTIME, "out of memory"));
+    cpdio_archive_diff_free(it->h5);
+    cpd_status st = cpdio_archive_compare(pa, pb, &cfg->tol, it->h5);
+    if (st.code) {
+        cpdio_archive_diff_free(it->h5);
+        return set_error(it, st);
+    }
+    it->result = it->h5->match ? CPD_DR_SAME : CPD_DR_DIFFER;
+    archive_summary(it);
+}
+
 static void compare_bytes(const char *pa, const char *pb, cpd_diff_item *it, const char *note)
 {
     cpd_status st = cpd_ok();
@@ -361,7 +446,7 @@ static void compare_one(const cpd_diff_config *cfg, scratch *s, const char *pa, 
     case CPD_DK_RUN_INFO:
         return compare_run_info(pa, pb, it);
     case CPD_DK_ARCHIVE:
-        return compare_bytes(pa, pb, it, "; HDF5 datasets not compared in this build");
+        return compare_archive(cfg, pa, pb, it);
     case CPD_DK_BYTES:
         return compare_bytes(pa, pb, it, "");
     }
@@ -379,6 +464,13 @@ typedef struct pool {
     int tty;
     pthread_mutex_t mu;
 } pool;
+
+static void free_h5(cpdio_archive_diff *d)
+{
+    if (d)
+        cpdio_archive_diff_free(d);
+    free(d);
+}
 
 /* compare item i against each baseline that has it; the first match wins (VTK's
  * alternate baselines), else the first baseline's result is kept */
@@ -403,16 +495,19 @@ static void compare_item(pool *p, scratch *s, cpd_diff_item *it)
             first = *it;
             it->csv = (cpdio_csv_result){ 0 };
             it->ini = NULL;
+            it->h5 = NULL;
             have_first = 1;
         }
     }
     if (it->result != CPD_DR_SAME && have_first) {
         cpdio_csv_result_free(&it->csv);
         free(it->ini);
+        free_h5(it->h5);
         *it = first;
     } else if (have_first) {
         cpdio_csv_result_free(&first.csv);
         free(first.ini);
+        free_h5(first.h5);
     }
     it->seconds = cpd_wall_s() - t0;
 }
@@ -579,6 +674,7 @@ void cpd_diff_run_free(cpd_diff_run *run)
     for (int i = 0; i < run->n; i++) {
         cpdio_csv_result_free(&run->items[i].csv);
         free(run->items[i].ini);
+        free_h5(run->items[i].h5);
     }
     free(run->items);
     memset(run, 0, sizeof *run);

@@ -1,10 +1,11 @@
 /* `curiepend diff` on run folders: files paired by relative path between one or more
  * baselines and a candidate, each compared by kind (PNG frames by decoded pixels,
- * CSV column by column, scenario.ini key by key, run_info.ini `complete`, other files
- * by bytes), in parallel over files, results in sorted path order. */
+ * CSV column by column, run.h5 dataset by dataset, scenario.ini key by key,
+ * run_info.ini `complete`, other files by bytes), in parallel over files, results in sorted path order. */
 #ifndef CPD_DIFF_FOLDER_H
 #define CPD_DIFF_FOLDER_H
 
+#include "curiepend/archive_compare.h"
 #include "curiepend/csv_compare.h"
 #include "curiepend/image_diff.h"
 #include "curiepend/ini_compare.h"
@@ -49,6 +50,8 @@ typedef struct cpd_diff_item {
     cpdio_csv_result csv;
     /* scenario.ini (heap; NULL otherwise) */
     cpdio_ini_scenario_diff *ini;
+    /* *.h5 (heap; NULL otherwise) */
+    cpdio_archive_diff *h5;
     /* run_info.ini */
     char complete_a[32], complete_b[32];
 } cpd_diff_item;

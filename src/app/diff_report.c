@@ -106,6 +106,67 @@ static void json_scenario(FILE *f, const cpd_diff_item *it)
     fputs("]", f);
 }
 
+static void json_index(FILE *f, int rank, const long long *idx)
+{
+    fputc('[', f);
+    for (int r = 0; r < rank && r < CPDIO_AC_MAX_RANK; r++)
+        fprintf(f, "%s%lld", r ? ", " : "", idx[r]);
+    fputc(']', f);
+}
+
+static void json_archive(FILE *f, const cpd_diff_item *it)
+{
+    static const char *kinds[] = { "numbers", "text", "trace", "group", "attribute", "other" };
+    static const char *where[] = { "both", "baseline", "candidate" };
+    const cpdio_archive_diff *r = it->h5;
+    if (!r)
+        return;
+    fputs(", \"program_baseline\": ", f);
+    json_str(f, r->program_a);
+    fputs(", \"program_candidate\": ", f);
+    json_str(f, r->program_b);
+    fprintf(f, ", \"entries_differ\": %d, \"entries\": [", r->ndiffer);
+    for (int i = 0; i < r->n; i++) {
+        const cpdio_ac_entry *e = &r->e[i];
+        fprintf(f, "%s\n      {\"name\": ", i ? "," : "");
+        json_str(f, e->name);
+        fprintf(f, ", \"kind\": \"%s\", \"in\": \"%s\", \"differ\": %s", kinds[e->kind], where[e->where],
+                e->differ ? "true" : "false");
+        if (e->kind != CPDIO_AC_ATTRIBUTE && e->kind != CPDIO_AC_GROUP && e->where == 0) {
+            fputs(", \"shape_baseline\": ", f);
+            json_index(f, e->rank_a, e->dims_a);
+            fputs(", \"shape_candidate\": ", f);
+            json_index(f, e->rank_b, e->dims_b);
+            fputs(", \"rtol\": ", f);
+            json_num(f, e->rtol);
+            fputs(", \"atol\": ", f);
+            json_num(f, e->atol);
+            fprintf(f, ", \"values\": %lld, \"differing\": %lld, \"first_index\": ", e->values, e->differing);
+            if (e->differing)
+                json_index(f, e->kind == CPDIO_AC_TRACE ? 1 : e->rank_a, e->first);
+            else
+                fputs("null", f);
+            fputs(", \"worst_index\": ", f);
+            if (e->worst_abs > 0)
+                json_index(f, e->kind == CPDIO_AC_TRACE ? 1 : e->rank_a, e->worst);
+            else
+                fputs("null", f);
+            fputs(", \"worst_abs\": ", f);
+            json_num(f, e->worst_abs);
+            fputs(", \"worst_rel\": ", f);
+            json_num(f, e->worst_rel);
+            fputs(", \"worst_baseline\": ", f);
+            json_num(f, e->worst_a);
+            fputs(", \"worst_candidate\": ", f);
+            json_num(f, e->worst_b);
+        }
+        fputs(", \"note\": ", f);
+        json_str(f, e->note);
+        fputc('}', f);
+    }
+    fputs("]", f);
+}
+
 static void json_item(FILE *f, const cpd_diff_config *cfg, const cpd_diff_item *it)
 {
     fputs("    {\"file\": ", f);
@@ -127,6 +188,8 @@ static void json_item(FILE *f, const cpd_diff_config *cfg, const cpd_diff_item *
         json_csv(f, it);
     else if (it->result != CPD_DR_ERROR && it->kind == CPD_DK_SCENARIO)
         json_scenario(f, it);
+    else if (it->result != CPD_DR_ERROR && it->kind == CPD_DK_ARCHIVE)
+        json_archive(f, it);
     else if (it->result != CPD_DR_ERROR && it->kind == CPD_DK_RUN_INFO) {
         fputs(", \"complete_baseline\": ", f);
         json_str(f, it->complete_a);

@@ -43,11 +43,12 @@ static int next_row(csv_file *c)
     return 1;
 }
 
-static cpd_status open_csv(csv_file *c, const char *path)
+/* f: an open stream (a file, or fmemopen'ed text) or NULL to open path */
+static cpd_status open_csv(csv_file *c, const char *path, FILE *f)
 {
     memset(c, 0, sizeof *c);
     c->path = path;
-    c->f = fopen(path, "r");
+    c->f = f ? f : fopen(path, "r");
     if (!c->f)
         return cpd_error(CPD_ERR_RUNTIME, "reading CSV '%s': %s", path, strerror(errno));
     int rc = next_row(c);
@@ -168,20 +169,23 @@ static cpd_status compare_rows(csv_file *a, csv_file *b, cpdio_csv_result *r, co
     return cpd_ok();
 }
 
-cpd_status cpdio_csv_compare(const char *pa, const char *pb, const cpdio_tolerances *t, cpdio_csv_result *r)
+static cpd_status compare_streams(const char *pa, FILE *fa, const char *pb, FILE *fb,
+                                  const cpdio_tolerances *t, cpdio_csv_result *r)
 {
     memset(r, 0, sizeof *r);
     csv_file a, b;
     int map_a[2 * MAX_COLS], map_b[2 * MAX_COLS];
-    cpd_status st = open_csv(&a, pa);
+    cpd_status st = open_csv(&a, pa, fa);
     if (st.code == CPD_OK) {
-        st = open_csv(&b, pb);
+        st = open_csv(&b, pb, fb);
         if (st.code == CPD_OK) {
             st = build_columns(&a, &b, t, r, map_a, map_b);
             if (st.code == CPD_OK)
                 st = compare_rows(&a, &b, r, map_a, map_b);
         }
         close_csv(&b);
+    } else if (fb) {
+        fclose(fb);
     }
     close_csv(&a);
     if (st.code) {
@@ -193,6 +197,27 @@ cpd_status cpdio_csv_compare(const char *pa, const char *pb, const cpdio_toleran
         if (r->cols[k].differing || r->cols[k].where)
             r->match = 0;
     return cpd_ok();
+}
+
+cpd_status cpdio_csv_compare(const char *pa, const char *pb, const cpdio_tolerances *t, cpdio_csv_result *r)
+{
+    return compare_streams(pa, NULL, pb, NULL, t, r);
+}
+
+cpd_status cpdio_csv_compare_mem(const char *name_a, const char *a, size_t len_a, const char *name_b,
+                                 const char *b, size_t len_b, const cpdio_tolerances *t, cpdio_csv_result *r)
+{
+    memset(r, 0, sizeof *r);
+    /* fmemopen refuses a zero-length buffer: an empty text reads as "no header" */
+    static const char empty[1] = "";
+    FILE *fa = fmemopen((void *)(len_a ? a : empty), len_a ? len_a : 1, "r");
+    FILE *fb = fa ? fmemopen((void *)(len_b ? b : empty), len_b ? len_b : 1, "r") : NULL;
+    if (!fa || !fb) {
+        if (fa)
+            fclose(fa);
+        return cpd_error(CPD_ERR_RUNTIME, "comparing CSV '%s': %s", name_a, strerror(errno));
+    }
+    return compare_streams(name_a, fa, name_b, fb, t, r);
 }
 
 void cpdio_csv_result_free(cpdio_csv_result *r)
