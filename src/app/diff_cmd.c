@@ -37,7 +37,13 @@ static void diff_usage(FILE *f)
             "                 a changed header or row count is a difference\n"
             "  scenario.ini   key by key after parsing (comments and order do not matter)\n"
             "  run_info.ini   only `complete` (run ids, wall time, ... differ between runs)\n"
-            "  *.h5           bytes (the datasets are not compared in this build)\n"
+            "  *.h5           (run.h5) dataset by dataset: the fields (T_K, M_A_m, theta_rad, ...)\n"
+            "                 and the grid value by value with the same tolerances (a --tol rule\n"
+            "                 names the dataset, T_K, or its path, snapshots/T_K), reporting the\n"
+            "                 first and the worst (snapshot, node) per dataset; the scenario text\n"
+            "                 and every attribute exactly (the writing program's version is shown,\n"
+            "                 not compared); the archived trace as CSV; a different shape or a\n"
+            "                 dataset on one side only is a difference\n"
             "  anything else  bytes\n"
             "A file on one side only is a difference. Prints one line per differing file (name,\n"
             "kind, metric), then: N files compared, N differ, N missing. With --baseline given\n"
@@ -60,8 +66,10 @@ static void diff_usage(FILE *f)
             "                      differing pixels red, brighter for larger differences); may not\n"
             "                      name an input\n"
             "folder options:\n"
-            "  --rtol R, --atol A  default tolerances of CSV columns (default 0, 0: exact)\n"
-            "  --tol NAME=R[:A]    tolerances of one column, e.g. --tol theta_deg=1e-9 (repeatable)\n"
+            "  --rtol R, --atol A  default tolerances of CSV columns and HDF5 datasets (default 0, 0:\n"
+            "                      exact)\n"
+            "  --tol NAME=R[:A]    tolerances of one column or dataset, e.g. --tol theta_deg=1e-9,\n"
+            "                      --tol T_K=0:1e-9 (repeatable)\n"
             "  --out DIR           diff images of the differing frames (same relative paths) and a\n"
             "                      contact sheet DIR/index.png: baseline | candidate | diff of the\n"
             "                      %d worst frames; DIR may not be inside an input folder\n"
@@ -71,8 +79,8 @@ static void diff_usage(FILE *f)
             "  --verbose           also list the files that match\n"
             "  --help              this text\n"
             "\n"
-            "exit status: 0 same, 1 differ (or files missing), 2 error (unreadable file, not a\n"
-            "PNG, two files of different sizes, bad option)\n",
+            "exit status: 0 same, 1 differ (or files missing), 2 error (unreadable or corrupted\n"
+            "file, not a PNG, two files of different sizes, bad option)\n",
             CPDIO_PNG_MAX_PIXELS_DEFAULT, CPDIO_PNG_MAX_SIDE_PX, CPDIO_PNG_MAX_SIDE_PX, CPD_DIFF_SHEET_ROWS);
 }
 

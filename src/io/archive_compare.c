@@ -353,7 +353,8 @@ static cpd_status read_text(const h5file *h, const char *name, const dinfo *di, 
     char *s = NULL, *v = NULL;
     const hid_t mt = H5Tcopy(H5T_C_S1);
     int ok = mt >= 0 && H5Tset_size(mt, vlen ? H5T_VARIABLE : di->tsize) >= 0 &&
-             H5Tset_cset(mt, H5Tget_cset(di->type)) >= 0; /* HDF5 does not convert ASCII <-> UTF-8 */
+             H5Tset_cset(mt, H5Tget_cset(di->type)) >= 0 &&   /* HDF5 does not convert ASCII <-> UTF-8 */
+             H5Tset_strpad(mt, H5Tget_strpad(di->type)) >= 0; /* a null-padded text fills its size */
     if (ok && vlen) {
         ok = H5Dread(di->d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v) >= 0 && v;
         ok = ok && (s = strdup(v)) != NULL;
@@ -686,7 +687,7 @@ static cpd_status attr_text(const h5file *h, hid_t obj, const char *obj_name, co
         char *s = calloc(sz + 1, 1);
         const hid_t mt = H5Tcopy(H5T_C_S1);
         ok = s && mt >= 0 && H5Tset_size(mt, sz) >= 0 && H5Tset_cset(mt, H5Tget_cset(t)) >= 0 &&
-             H5Aread(at, mt, s) >= 0;
+             H5Tset_strpad(mt, H5Tget_strpad(t)) >= 0 && H5Aread(at, mt, s) >= 0;
         if (ok)
             snprintf(buf, n, "%s", s);
         free(s);

@@ -91,9 +91,23 @@ static void test_csv(void)
                   strcmp(r.cols[4].name, "z") == 0,
               "paired by name; z only in the candidate");
     cpdio_csv_result_free(&r);
+    cpd_status st;
+
+    /* from memory (the archived trace), not NUL-terminated: same numbers as the files */
+    const char ma[] = "t_s,x,y,label\n0,1,2,on\n1,1.5,2.5,off\n2,2,3,on\nGARBAGE";
+    const char mb[] = "t_s,x,y,label\n0,1,2,on\n1,1.501,2.5,off\n2,2,3,off\n";
+    CHECK(cpdio_csv_compare_mem("ma", ma, sizeof ma - 1 - 7, "mb", mb, sizeof mb - 1, NULL, &r).code ==
+                  CPD_OK &&
+              !r.match && r.rows_a == 3 && r.rows_b == 3 && r.ncols == 4,
+          "mem: match %d rows %ld %ld", r.match, r.rows_a, r.rows_b);
+    if (r.ncols == 4)
+        CHECK(r.cols[1].differing == 1 && r.cols[1].first_row == 2 && r.cols[3].first_row == 3, "mem rows");
+    cpdio_csv_result_free(&r);
+    st = cpdio_csv_compare_mem("ma", ma, 0, "mb", mb, sizeof mb - 1, NULL, &r);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "'ma'"), "mem empty: %d %s", st.code, st.msg);
 
     spit(tpath("empty.csv"), "");
-    cpd_status st = cpdio_csv_compare(tpath("a.csv"), tpath("empty.csv"), NULL, &r);
+    st = cpdio_csv_compare(tpath("a.csv"), tpath("empty.csv"), NULL, &r);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "empty.csv"), "empty: %d %s", st.code, st.msg);
     st = cpdio_csv_compare(tpath("a.csv"), tpath("nope.csv"), NULL, &r);
     CHECK(st.code == CPD_ERR_RUNTIME && strstr(st.msg, "nope.csv"), "missing: %d %s", st.code, st.msg);
