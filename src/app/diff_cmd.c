@@ -12,6 +12,7 @@
 #include "curiepend/image_diff.h"
 #include "curiepend/png_read.h"
 #include "curiepend/png_write.h"
+#include "curiepend/text_ft.h"
 #include "curiepend/tolerance.h"
 #include "diff_folder.h"
 #include "diff_report.h"
@@ -72,7 +73,9 @@ static void diff_usage(FILE *f)
             "                      --tol T_K=0:1e-9 (repeatable)\n"
             "  --out DIR           diff images of the differing frames (same relative paths) and a\n"
             "                      contact sheet DIR/index.png: baseline | candidate | diff of the\n"
-            "                      %d worst frames; DIR may not be inside an input folder\n"
+            "                      %d worst frames, each labelled with its name and metric; DIR\n"
+            "                      may not be inside an input folder\n"
+            "  --font FILE         font of the contact sheet's labels (default " CPDIO_FONT_DEFAULT ")\n"
             "  --report FILE.json  every comparison with its numbers\n"
             "  --junit FILE.xml    JUnit XML, one test case per file (for CI test reports)\n"
             "  --threads N         files compared in parallel (default: one per CPU)\n"
@@ -101,7 +104,7 @@ static const char *opt_value(int argc, char **argv, int *i, const char *name)
 }
 
 typedef struct diff_args {
-    const char *a, *b, *out, *report, *junit;
+    const char *a, *b, *out, *report, *junit, *font;
     cpdio_diff_opts opts;
     long long max_pixels;
     const char *baselines[CPD_DIFF_MAX_BASELINES];
@@ -195,6 +198,12 @@ static int parse_option(int argc, char **argv, int *i, diff_args *da)
             return 2;
         }
         da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--font"))) {
+        if (!*v) {
+            fprintf(stderr, "curiepend diff: --font needs a file name\n");
+            return 2;
+        }
+        da->font = v;
     } else if ((v = opt_value(argc, argv, i, "--threads"))) {
         if (!parse_int("--threads", v, 1, 64, &t))
             return 2;
@@ -383,7 +392,7 @@ static int write_outputs(const diff_args *da, const cpd_diff_config *cfg, const 
     cpd_status st = cpd_ok();
     if (da->out) {
         snprintf(sheet, sizeof sheet, "%s/index.png", da->out);
-        st = cpd_diff_sheet_write(sheet, cfg, run, &rows, idx);
+        st = cpd_diff_sheet_write(sheet, cfg, run, da->font, &rows, idx);
         if (st.code == CPD_OK && rows > 0) {
             printf("contact sheet: %s (baseline | candidate | diff:", sheet);
             for (int i = 0; i < rows; i++)
@@ -421,6 +430,13 @@ static int diff_folders(const diff_args *da)
     int rc = check_folders(da, &cfg);
     if (rc)
         return rc;
+    if (da->out) { /* the contact sheet's font, before any comparison or output */
+        cpd_status fst = cpdio_text_check(da->font);
+        if (fst.code) {
+            fprintf(stderr, "curiepend diff: %s\n", fst.msg);
+            return 2;
+        }
+    }
     cpd_diff_run run;
     cpd_status st = cpd_diff_folders(&cfg, &run);
     if (st.code) {
@@ -438,7 +454,7 @@ static int diff_folders(const diff_args *da)
 
 int cpd_cmd_diff(int argc, char **argv)
 {
-    diff_args da = { 0 };
+    diff_args da = { .font = CPDIO_FONT_DEFAULT };
     int rc = parse_diff_args(argc, argv, &da);
     if (rc)
         return rc == 1 ? 0 : 2;

@@ -378,6 +378,19 @@ static int archive_entry_text(char *p, size_t left, const cpdio_ac_entry *e)
                                                : "shape differs");
 }
 
+/* the order differences are shown in: the fields a person looks at first, the other
+ * snapshot datasets, the rest, attributes last */
+static int archive_rank(const cpdio_ac_entry *e)
+{
+    static const char *fields[] = { "snapshots/T_K", "snapshots/M_A_m", "snapshots/theta_rad", "trace/csv" };
+    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++)
+        if (strcmp(e->name, fields[i]) == 0)
+            return 0;
+    if (e->kind == CPDIO_AC_ATTRIBUTE)
+        return 3;
+    return strncmp(e->name, "snapshots/", 10) == 0 ? 1 : 2;
+}
+
 static void archive_summary(cpd_diff_item *it)
 {
     const cpdio_archive_diff *r = it->h5;
@@ -390,12 +403,13 @@ static void archive_summary(cpd_diff_item *it)
     if (r->match)
         k = snprintf(p, left, "%d datasets and %d attributes within tolerance", ndata, r->n - ndata);
     int shown = 0;
-    for (int i = 0; i < r->n && (size_t)k < left - 1; i++) {
-        if (!r->e[i].differ || shown >= 3)
-            continue;
-        shown++;
-        k += archive_entry_text(p + k, left - (size_t)k, &r->e[i]);
-    }
+    for (int rank = 0; rank < 4; rank++)
+        for (int i = 0; i < r->n && (size_t)k < left - 1; i++) {
+            if (!r->e[i].differ || shown >= 3 || archive_rank(&r->e[i]) != rank)
+                continue;
+            shown++;
+            k += archive_entry_text(p + k, left - (size_t)k, &r->e[i]);
+        }
     if (r->ndiffer > shown && (size_t)k < left - 1)
         k += snprintf(p + k, left - (size_t)k, "; %d more differ", r->ndiffer - shown);
     if (strcmp(r->program_a, r->program_b) != 0 && (size_t)k < left - 1)
