@@ -78,6 +78,8 @@ static void diff_usage(FILE *f)
             "  --font FILE         font of the contact sheet's labels (default " CPDIO_FONT_DEFAULT ")\n"
             "  --report FILE.json  every comparison with its numbers\n"
             "  --junit FILE.xml    JUnit XML, one test case per file (for CI test reports)\n"
+            "  --exclude PATTERN   leave out files whose relative path or name matches (fnmatch:\n"
+            "                      --exclude run.h5, --exclude '*.txt'; repeatable)\n"
             "  --threads N         files compared in parallel (default: one per CPU)\n"
             "  --verbose           also list the files that match\n"
             "  --help              this text\n"
@@ -108,7 +110,8 @@ typedef struct diff_args {
     cpdio_diff_opts opts;
     long long max_pixels;
     const char *baselines[CPD_DIFF_MAX_BASELINES];
-    int nbaselines, folder_opts, threads, verbose;
+    const char *excludes[CPD_DIFF_MAX_EXCLUDES];
+    int nbaselines, nexcludes, folder_opts, threads, verbose;
     cpdio_tolerances tol;
 } diff_args;
 
@@ -197,6 +200,14 @@ static int parse_option(int argc, char **argv, int *i, diff_args *da)
             fprintf(stderr, "curiepend diff: --tol: %s\n", st.msg);
             return 2;
         }
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--exclude"))) {
+        if (!*v || da->nexcludes == CPD_DIFF_MAX_EXCLUDES) {
+            fprintf(stderr, "curiepend diff: --exclude needs a pattern (at most %d)\n",
+                    CPD_DIFF_MAX_EXCLUDES);
+            return 2;
+        }
+        da->excludes[da->nexcludes++] = v;
         da->folder_opts = 1;
     } else if ((v = opt_value(argc, argv, i, "--font"))) {
         if (!*v) {
@@ -417,7 +428,9 @@ static int diff_folders(const diff_args *da)
                             .max_pixels = da->max_pixels,
                             .tol = da->tol,
                             .threads = da->threads,
-                            .out_dir = da->out };
+                            .out_dir = da->out,
+                            .nexcludes = da->nexcludes };
+    memcpy(cfg.excludes, da->excludes, sizeof cfg.excludes);
     if (da->nbaselines) {
         memcpy(cfg.baselines, da->baselines, sizeof cfg.baselines);
         cfg.nbaselines = da->nbaselines;
@@ -461,7 +474,8 @@ int cpd_cmd_diff(int argc, char **argv)
     if (da.nbaselines || is_dir(da.a) || (da.b && is_dir(da.b)))
         return diff_folders(&da);
     if (da.folder_opts) {
-        fprintf(stderr, "curiepend diff: --rtol/--atol/--tol/--report/--junit apply to folders only\n");
+        fprintf(stderr,
+                "curiepend diff: --rtol/--atol/--tol/--report/--junit/--exclude apply to folders only\n");
         return 2;
     }
     return diff_pair(&da);

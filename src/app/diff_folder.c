@@ -3,6 +3,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fnmatch.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -88,9 +89,29 @@ static cpd_status scan(const char *root, const char *rel, name_list *out, int de
     return st;
 }
 
-static cpd_status scan_sorted(const char *root, name_list *out)
+/* 1 when --exclude names rel: the pattern matches the whole relative path or its last
+ * component (fnmatch, so "*.h5" and "frames/frame_0000?.png" both work) */
+static int excluded(const cpd_diff_config *cfg, const char *rel)
+{
+    const char *base = strrchr(rel, '/');
+    base = base ? base + 1 : rel;
+    for (int i = 0; i < cfg->nexcludes; i++)
+        if (fnmatch(cfg->excludes[i], rel, FNM_PATHNAME) == 0 || fnmatch(cfg->excludes[i], base, 0) == 0)
+            return 1;
+    return 0;
+}
+
+static cpd_status scan_sorted(const cpd_diff_config *cfg, const char *root, name_list *out)
 {
     cpd_status st = scan(root, "", out, 0);
+    int kept = 0;
+    for (int i = 0; i < out->n; i++) {
+        if (excluded(cfg, out->v[i]))
+            free(out->v[i]);
+        else
+            out->v[kept++] = out->v[i];
+    }
+    out->n = kept;
     if (st.code == CPD_OK)
         qsort(out->v, (size_t)out->n, sizeof *out->v, cmp_str);
     return st;
@@ -661,9 +682,9 @@ cpd_status cpd_diff_folders(const cpd_diff_config *cfg, cpd_diff_run *run)
     memset(run, 0, sizeof *run);
     const double t0 = cpd_wall_s();
     name_list base[CPD_DIFF_MAX_BASELINES] = { { 0 } }, cand = { 0 };
-    cpd_status st = scan_sorted(cfg->candidate, &cand);
+    cpd_status st = scan_sorted(cfg, cfg->candidate, &cand);
     for (int k = 0; st.code == CPD_OK && k < cfg->nbaselines; k++)
-        st = scan_sorted(cfg->baselines[k], &base[k]);
+        st = scan_sorted(cfg, cfg->baselines[k], &base[k]);
     if (st.code == CPD_OK)
         st = build_items(cfg, base, &cand, run);
     if (st.code == CPD_OK && cfg->out_dir)

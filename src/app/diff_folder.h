@@ -13,6 +13,7 @@
 #include "curiepend/tolerance.h"
 
 #define CPD_DIFF_MAX_BASELINES 8
+#define CPD_DIFF_MAX_EXCLUDES 16
 
 typedef enum {
     CPD_DK_FRAME,
@@ -28,11 +29,13 @@ typedef struct cpd_diff_config {
     const char *baselines[CPD_DIFF_MAX_BASELINES];
     int nbaselines;
     const char *candidate;
-    cpdio_diff_opts image; /* frames */
-    long long max_pixels;  /* decoded-image cap (0 = default) */
-    cpdio_tolerances tol;  /* CSV columns (and archive datasets) */
-    int threads;           /* 0 = one per online CPU */
-    const char *out_dir;   /* diff images and index.png, or NULL */
+    cpdio_diff_opts image;                       /* frames */
+    long long max_pixels;                        /* decoded-image cap (0 = default) */
+    cpdio_tolerances tol;                        /* CSV columns (and archive datasets) */
+    int threads;                                 /* 0 = one per online CPU */
+    const char *out_dir;                         /* diff images and index.png, or NULL */
+    const char *excludes[CPD_DIFF_MAX_EXCLUDES]; /* --exclude patterns (fnmatch) */
+    int nexcludes;
 } cpd_diff_config;
 
 typedef struct cpd_diff_item {

@@ -185,6 +185,42 @@ expect 1 "contact sheet: $tmp/diffs/index.png" "--out DIR"
 [ -s "$tmp/diffs/frames/frame_00003.png" ] && [ ! -e "$tmp/diffs/frames/frame_00002.png" ] &&
     ok "diff image for the differing frame only" || fail "diff images: $(ls -R "$tmp/diffs")"
 "$exe" diff "$tmp/diffs/index.png" "$tmp/diffs/index.png" >/dev/null 2>&1 && ok "index.png is a PNG" || fail "index.png"
+# the labels: light text (FreeType) in the headings band and in the row's label band,
+# none in the thumbnails' margin between them; a missing font is refused before anything
+"$py" - "$tmp/diffs/index.png" <<'PY' && ok "index.png has column headings and a row label" || fail "contact sheet labels"
+import struct, sys, zlib
+b = open(sys.argv[1], "rb").read()
+w, h, depth, ctype = struct.unpack(">IIBB", b[16:26])
+assert depth == 8 and ctype == 6, (depth, ctype)
+data, i = b"", 8
+while i < len(b):
+    n, t = struct.unpack(">I4s", b[i:i + 8])
+    data += b[i + 8:i + 8 + n] if t == b"IDAT" else b""
+    i += 12 + n
+raw = zlib.decompress(data); stride = 4 * w + 1
+prev, rows = bytearray(stride - 1), []
+for y in range(h):  # undo the PNG filters
+    f, line = raw[y * stride], bytearray(raw[y * stride + 1:(y + 1) * stride])
+    for x in range(len(line)):
+        a = line[x - 4] if x >= 4 else 0; up = prev[x]; c = prev[x - 4] if x >= 4 else 0
+        p = a + up - c; pa, pb, pc = abs(p - a), abs(p - up), abs(p - c)
+        pred = [0, a, up, (a + up) // 2, a if pa <= pb and pa <= pc else up if pb <= pc else c][f]
+        line[x] = (line[x] + pred) & 255
+    rows.append(line); prev = line
+bright = lambda y0, y1: sum(1 for y in range(y0, y1) for x in range(0, 4 * w, 4) if rows[y][x] > 150)
+assert w >= 3 * 160 and bright(0, 24) > 50 and bright(24, 42) > 50, (w, h, bright(0, 24), bright(24, 42))
+print("index.png %dx%d: %d light px in the headings, %d in the label" % (w, h, bright(0, 24), bright(24, 42)))
+PY
+d "$base" "$tmp/pixel" --out "$tmp/diffs2" --font "$tmp/no_such_font.ttf"
+expect 2 "no_such_font.ttf" "--out with a missing font"
+[ ! -e "$tmp/diffs2" ] && ok "nothing written before the font is found" || fail "diffs2 written"
+
+# --exclude: a path pattern or a name
+d "$base" "$tmp/pixel" --exclude frame_00003.png
+expect 0 "^$((nfiles - 1)) files compared, 0 differ" "--exclude a name"
+d "$base" "$tmp/pixel" --exclude 'frames/*' --exclude '*.h5'
+expect 0 "^$((nfiles - 7)) files compared, 0 differ" "--exclude 'frames/*' --exclude '*.h5'"
+
 d "$base" "$tmp/pixel" --out "$tmp/pixel/diffs"
 expect 2 "inside the input folder" "--out inside the candidate"
 d "$base" "$base/frames/frame_00000.png"

@@ -11,13 +11,20 @@
  *     CURIEPEND_REGEN_GOLDEN=1 build/tests/render/test_render_golden
  * writes the new files into the test's scratch folder in the build tree and prints
  * the command that copies them into tests/support/data/golden/: never silently into
- * the source tree. On a mismatch the frame and a diff image are written there too. */
+ * the source tree. On a mismatch the frame and a diff image are written there too.
+ *
+ * The frames are also compared the way a project's CI compares a run with its baseline
+ * (README "Regression tests in CI"): written into a folder and checked with the program,
+ *     curiepend diff [--tolerant] tests/support/data/golden CANDIDATE --exclude RENDERER.txt
+ * whose exit status must be 0 (JUnit report and diff images beside it). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "check.h"
 #include "curiepend/image_diff.h"
@@ -141,6 +148,59 @@ static int read_golden_renderer(char *out, size_t n)
     return ok;
 }
 
+/* run CPD_EXE with args (NULL-terminated, args[0] = the program), stdout and stderr to
+ * log; its exit status, -1 when it did not exit */
+static int run_program(const char *const *args, const char *log)
+{
+    fflush(stdout);
+    fflush(stderr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        FILE *f = freopen(log, "w", stdout);
+        if (f)
+            dup2(fileno(f), 2);
+        execv(CPD_EXE, (char *const *)args);
+        _exit(127);
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status))
+        return -1;
+    return WEXITSTATUS(status);
+}
+
+/* `curiepend diff` over the golden folder and the frames just drawn (candidate/) */
+static void diff_folder(int exact)
+{
+    char golden[512], cand[512], junit[512], out[512], log[512], excl[] = "RENDERER.txt";
+    snprintf(golden, sizeof golden, "%s/golden", CPD_TEST_DATA);
+    snprintf(cand, sizeof cand, "%s/candidate", CPD_TEST_TMP);
+    snprintf(junit, sizeof junit, "%s/golden_junit.xml", CPD_TEST_TMP);
+    snprintf(out, sizeof out, "%s/golden_diff", CPD_TEST_TMP);
+    snprintf(log, sizeof log, "%s/golden_diff.txt", CPD_TEST_TMP);
+    const char *args[] = { CPD_EXE,
+                           "diff",
+                           golden,
+                           cand,
+                           "--exclude",
+                           excl,
+                           "--junit",
+                           junit,
+                           "--out",
+                           out,
+                           exact ? "--verbose" : "--tolerant",
+                           NULL };
+    const int rc = run_program(args, log);
+    char line[512] = "";
+    FILE *f = fopen(log, "r");
+    while (f && fgets(line, sizeof line, f)) /* the last line: the summary */
+        ;
+    if (f)
+        fclose(f);
+    printf("curiepend diff%s golden candidate: %s", exact ? "" : " --tolerant", line);
+    CHECK(rc == 0, "curiepend diff over the golden folder: exit %d (see %s, %s)", rc, log, out);
+    CHECK(strstr(line, "4 files compared, 0 differ, 0 missing") != NULL, "summary: %s", line);
+}
+
 int main(void)
 {
     if (!cpdr_available()) {
@@ -217,10 +277,17 @@ int main(void)
         const cpdio_diff_opts dopt = exact ? (cpdio_diff_opts){ .channel_tol = 0 }
                                            : (cpdio_diff_opts){ .channel_tol = CPDIO_DIFF_TOLERANT_CHANNEL,
                                                                 .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
+        char cand[600];
+        snprintf(cand, sizeof cand, "%s/candidate", CPD_TEST_TMP);
+        mkdir_p(cand);
+        snprintf(cand, sizeof cand, "%s/candidate/%s.png", CPD_TEST_TMP, cases[c].name);
+        st = cpdio_png_write(cand, frame, W, H, NULL);
+        CHECK(st.code == CPD_OK, "%s: writing %s: %s", cases[c].name, cand, st.msg);
         cpdio_diff_result res;
         st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
-        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)",
-              cases[c].name, st.msg);
+        CHECK(st.code == CPD_OK,
+              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
+              st.msg);
         if (st.code)
             continue;
         printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
@@ -235,6 +302,8 @@ int main(void)
     if (regen)
         printf("look at them, then: cp %s/golden/*.png %s/golden/RENDERER.txt %s/golden/\n", CPD_TEST_TMP,
                CPD_TEST_TMP, CPD_TEST_DATA);
+    else
+        diff_folder(exact);
     cpdr_glctx_destroy(ctx);
     return check_exit("test_render_golden");
 }
