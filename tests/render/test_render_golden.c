@@ -57,6 +57,17 @@ static cpd_status demo_scene(cpd_scene *s)
             s->slice_T_C[i * s->nphi + k] = (float)(250.0 + 120.0 * w);
             s->slice_M_A_m[i * s->nphi + k] = (float)(4.0e5 * (1.0 - w));
         }
+    /* the volume: the slice's field at the equator, warmer toward +z (the xz golden) */
+    for (int i = 0; i < s->nr; i++)
+        for (int j = 0; j < s->ngamma; j++)
+            for (int k = 0; k < s->nphi; k++) {
+                const double r = (double)i / (s->nr - 1), gamma = PI_D * j / (s->ngamma - 1),
+                             phi = 2.0 * PI_D * k / s->nphi;
+                const double w = i == 0 ? 0.5 : 0.5 + 0.5 * r * cos(phi) * sin(gamma) + 0.25 * r * cos(gamma);
+                const size_t o = ((size_t)i * s->ngamma + j) * s->nphi + k;
+                s->volume_T_C[o] = (float)(250.0 + 120.0 * w);
+                s->volume_M_A_m[o] = (float)(4.0e5 * (1.0 - fmin(w, 1.0)));
+            }
     s->t_s = 8.5;
     s->omega_rad_s = -1.23;
     s->T_min_C = 250.0;
@@ -169,7 +180,7 @@ static int run_program(const char *const *args, const char *log)
 }
 
 /* `curiepend diff` over the golden folder and the frames just drawn (candidate/) */
-static void diff_folder(int exact)
+static void diff_folder(int exact, int nframes)
 {
     char golden[512], cand[512], junit[512], out[512], log[512], excl[] = "RENDERER.txt";
     snprintf(golden, sizeof golden, "%s/golden", CPD_TEST_DATA);
@@ -198,7 +209,9 @@ static void diff_folder(int exact)
         fclose(f);
     printf("curiepend diff%s golden candidate: %s", exact ? "" : " --tolerant", line);
     CHECK(rc == 0, "curiepend diff over the golden folder: exit %d (see %s, %s)", rc, log, out);
-    CHECK(strstr(line, "4 files compared, 0 differ, 0 missing") != NULL, "summary: %s", line);
+    char want[64];
+    snprintf(want, sizeof want, "%d files compared, 0 differ, 0 missing", nframes);
+    CHECK(strstr(line, want) != NULL, "summary: %s (want %s)", line, want);
 }
 
 int main(void)
@@ -220,16 +233,15 @@ int main(void)
     mesa_version(made_by, want_mesa, sizeof want_mesa);
     int exact = 1;
     const golden_case cases[] = {
-        { "cold_at_magnet", 1, 0 },
-        { "hot_at_bottom", 1, 0 },
-        { "split", 0, 0 },
-        { "split_cutaway", 0, 1 },
+        { "cold_at_magnet", 1, 0 }, { "hot_at_bottom", 1, 0 }, { "split", 0, 0 },
+        { "split_cutaway", 0, 1 },  { "split_xz", 0, 2 },
     };
     const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT, NULL };
+        const cpdr_options o = { W,    H, 4,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
+                                 NULL, 0, { 0 } };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
         CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);
@@ -303,7 +315,7 @@ int main(void)
         printf("look at them, then: cp %s/golden/*.png %s/golden/RENDERER.txt %s/golden/\n", CPD_TEST_TMP,
                CPD_TEST_TMP, CPD_TEST_DATA);
     else
-        diff_folder(exact);
+        diff_folder(exact, (int)(sizeof cases / sizeof cases[0]));
     cpdr_glctx_destroy(ctx);
     return check_exit("test_render_golden");
 }

@@ -52,7 +52,7 @@ static cpdr_glctx *ctx;
 /* a renderer in ctx; after the probe succeeded, failing here is a FAIL (NULL returned) */
 static cpdr_renderer *open_renderer(int layout, int msaa, int cutaway)
 {
-    cpdr_options o = { W, H, msaa, layout, cutaway, CPDIO_FONT_DEFAULT, NULL };
+    cpdr_options o = { W, H, msaa, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK, "cpdr_create (layout %d, msaa %d, cutaway %d): %s", layout, msaa, cutaway,
@@ -338,6 +338,7 @@ static void test_material_rotation(int cutaway)
             for (int i = 0; i < s.nr; i++)
                 s.slice_T_C[i * s.nphi + k] = i == 0 ? 0.5f * (hot + cold) : v;
         }
+        cpd_test_scene_volume_from_slice(&s);
         if (draw(r, &s)) {
             cpdr_view v;
             view_of(&s, 1, 0, &v);
@@ -367,6 +368,7 @@ static void test_cutaway_centre(void)
     for (int i = 0; i < s.nr; i++)
         for (int k = 0; k < s.nphi; k++)
             s.slice_T_C[i * s.nphi + k] = i <= 1 ? Tc : To;
+    cpd_test_scene_volume_from_slice(&s);
     for (int i = 0; i < s.ngamma * s.nphi; i++)
         s.surface_T_C[i] = Ts;
     if (draw(r, &s)) {
@@ -545,7 +547,7 @@ static void test_shader_error(void)
     CHECK(ok, "copying the shaders to %s", dir);
     if (!ok)
         return;
-    cpdr_options o = { W, H, 0, 1, 0, CPDIO_FONT_DEFAULT, dir };
+    cpdr_options o = { W, H, 0, 1, 0, CPDIO_FONT_DEFAULT, dir, 0, { 0 } };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     printf("broken shader: %s\n", st.msg);
@@ -564,7 +566,7 @@ static void test_shader_error(void)
 static void test_errors(void)
 {
     cpdr_renderer *r = NULL;
-    cpdr_options o = { W, H, 4, 7, 0, CPDIO_FONT_DEFAULT, NULL };
+    cpdr_options o = { W, H, 4, 7, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code,
           st.msg);
