@@ -15,16 +15,26 @@ typedef struct mag_job {
     const cpd_model *m;
     const double *pos_m, *T_K;
     double *B_T, *G_T_m, *H_A_m, *Mabs_A_m, *M_A_m;
+    int field_done;             /* B and grad B are already in B_T, G_T_m (computed early) */
     int iters[CPD_THREADS_MAX]; /* per part */
 } mag_job;
+
+/* the field and its gradient alone (it depends on theta only, not on T) */
+static void field_range(void *ctx, int part, int lo, int hi)
+{
+    const mag_job *j = ctx;
+    (void)part;
+    cpd_magnet_field_grad_n(&j->m->magnet, hi - lo, j->pos_m + 3 * (size_t)lo, j->B_T + 3 * (size_t)lo,
+                            j->G_T_m + 9 * (size_t)lo);
+}
 
 static void magnetize_range(void *ctx, int part, int lo, int hi)
 {
     mag_job *j = ctx;
     const cpd_model *m = j->m;
     const int n = hi - lo;
-    cpd_magnet_field_grad_n(&m->magnet, n, j->pos_m + 3 * (size_t)lo, j->B_T + 3 * (size_t)lo,
-                            j->G_T_m + 9 * (size_t)lo);
+    if (!j->field_done)
+        field_range(ctx, part, lo, hi);
     double *H = j->H_A_m;
     for (int i = lo; i < hi; i++) {
         const double *B = j->B_T + 3 * i;
@@ -58,7 +68,12 @@ static void run_job(cpd_state *s, int n, mag_job *job)
     s->diag.mag_iterations_max = itmax;
 }
 
-void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
+/* what the step has computed before the thermal solve (solver.threads > 1): nothing,
+ * the field on the mirror half, or the field on the whole bob */
+enum { FIELD_NONE, FIELD_HALF, FIELD_ALL };
+
+static void magnetize_all(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
+                          int field_done)
 {
     const int n = m->grid.n;
     if (!m->magnet_on) {
@@ -67,8 +82,10 @@ void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, cons
         s->diag.mag_iterations_max = 0;
         return;
     }
-    cpd_model_node_positions(m, theta_rad, s->pos_m);
+    if (!field_done)
+        cpd_model_node_positions(m, theta_rad, s->pos_m);
     mag_job job = { .m = m,
+                    .field_done = field_done,
                     .pos_m = s->pos_m,
                     .T_K = T_K,
                     .B_T = s->B_T,
@@ -77,6 +94,11 @@ void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, cons
                     .Mabs_A_m = s->Mabs_A_m,
                     .M_A_m = s->M_A_m };
     run_job(s, n, &job);
+}
+
+void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
+{
+    magnetize_all(m, s, theta_rad, T_K, 0);
 }
 
 /* gather the half's T and warm start; the largest |T_i - T_mirror(i)| */
@@ -111,7 +133,7 @@ static void scatter_half(const cpd_model *m, cpd_state *s)
 /* docs/model.md §5 "Mirror symmetry": the half z >= 0 alone, when T has the symmetry too;
  * 0 (nothing done) when it does not */
 static int magnetics_half(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                          double F_N[3], double *tau_z_Nm)
+                          double F_N[3], double *tau_z_Nm, int field_done)
 {
     const double asym = gather_half(m, s, T_K);
     if (asym > s->diag.mirror_T_asym_K || asym != asym)
@@ -121,8 +143,10 @@ static int magnetics_half(const cpd_model *m, cpd_state *s, double theta_rad, co
         return 0;
     }
     const int nh = m->mirror_nhalf;
-    cpd_model_node_positions_of(m, theta_rad, nh, m->mirror_node, s->pos_m);
+    if (!field_done)
+        cpd_model_node_positions_of(m, theta_rad, nh, m->mirror_node, s->pos_m);
     mag_job job = { .m = m,
+                    .field_done = field_done,
                     .pos_m = s->pos_m,
                     .T_K = s->half_T_K,
                     .B_T = s->B_T,
@@ -153,11 +177,27 @@ static int magnetics_half(const cpd_model *m, cpd_state *s, double theta_rad, co
 
 /* the step's magnetics: on the half when the model and T are mirror-symmetric */
 static void step_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                           double F_N[3], double *tau_z_Nm)
+                           double F_N[3], double *tau_z_Nm, int field)
 {
-    if (m->mirror && m->magnet_on && magnetics_half(m, s, theta_rad, T_K, F_N, tau_z_Nm))
+    if (m->mirror && m->magnet_on && magnetics_half(m, s, theta_rad, T_K, F_N, tau_z_Nm, field == FIELD_HALF))
         return;
-    cpd_step_magnetics(m, s, theta_rad, T_K, F_N, tau_z_Nm);
+    /* (a field computed early on the half is of no use here: recomputed whole) */
+    magnetize_all(m, s, theta_rad, T_K, field == FIELD_ALL);
+    cpd_step_force_torque(m, s, F_N, tau_z_Nm);
+}
+
+/* With workers, the field at theta_n (it depends on theta alone, docs/model.md §5 step 3)
+ * runs on them while this thread does the thermal solve: the same values in the same
+ * arrays as when computed after it. Returns what was started; cpd_workers_wait before use. */
+static int start_field(const cpd_model *m, cpd_state *s, double theta_rad, mag_job *job)
+{
+    if (!s->workers || !m->magnet_on)
+        return FIELD_NONE;
+    const int half = m->mirror != 0, n = half ? m->mirror_nhalf : m->grid.n;
+    cpd_model_node_positions_of(m, theta_rad, n, half ? m->mirror_node : NULL, s->pos_m);
+    *job = (mag_job){ .m = m, .pos_m = s->pos_m, .B_T = s->B_T, .G_T_m = s->G_T_m };
+    cpd_workers_start(s->workers, n, field_range, job);
+    return half ? FIELD_HALF : FIELD_ALL;
 }
 
 void cpd_step_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
@@ -219,17 +259,10 @@ static double now_s(const cpd_state *s)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-cpd_status cpd_step(const cpd_model *m, cpd_state *s)
+/* the implicit thermal solve: T^{n+1} (docs/model.md §3) and its heat balance */
+static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
 {
-    const double t0 = now_s(s);
-    const double th = s->theta_rad, om = s->omega_rad_s;
     cpd_diag *d = &s->diag;
-    /* 1. heater and convection from (theta_n, omega_n) */
-    d->heater_on = cpd_model_heater_on(m, th);
-    cpd_status st = cpd_convection_update(m, th, om, s->h_W_m2K, &d->h_mean_W_m2K, &d->Re_max);
-    if (st.code)
-        return st;
-    /* 2. implicit thermal solve: T^{n+1} */
     const cpd_thermal_bc bc = {
         .h_W_m2K = s->h_W_m2K,
         .q_in_W_m2 = d->heater_on ? m->q_heater_W_m2 : 0.0,
@@ -239,7 +272,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
         .picard_tol_K = m->picard_tol_K,
     };
     cpd_thermal_energy e;
-    st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
+    cpd_status st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
     if (st.code)
         return st;
     double *tmp = s->T_K;
@@ -252,9 +285,29 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     d->step_residual_J = e.residual_J;
     d->energy_residual_J = d->E_stored_J - (d->Q_in_J - d->Q_conv_J - d->Q_rad_J);
     d->cg_iterations = e.cg_iterations;
+    return cpd_ok();
+}
+
+cpd_status cpd_step(const cpd_model *m, cpd_state *s)
+{
+    const double t0 = now_s(s);
+    const double th = s->theta_rad, om = s->omega_rad_s;
+    cpd_diag *d = &s->diag;
+    mag_job fjob;
+    const int field = start_field(m, s, th, &fjob);
+    /* 1. heater and convection from (theta_n, omega_n) */
+    d->heater_on = cpd_model_heater_on(m, th);
+    cpd_status st = cpd_convection_update(m, th, om, s->h_W_m2K, &d->h_mean_W_m2K, &d->Re_max);
+    /* 2. implicit thermal solve: T^{n+1} */
+    if (!st.code)
+        st = thermal_part(m, s);
+    if (field != FIELD_NONE)
+        cpd_workers_wait(s->workers); /* also on failure: the workers write the state */
+    if (st.code)
+        return st;
     const double t1 = now_s(s);
     /* 3. magnetization at theta_n with T^{n+1}, force and torque */
-    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm);
+    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm, field);
     const double t2 = now_s(s), t3 = t2;
     /* 4. mechanical update with the torque held over the step */
     if (!m->locked) {
@@ -264,7 +317,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
             double F1[3], tau1;
-            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1);
+            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1, FIELD_NONE);
             d->tau_mag_Nm = 0.5 * (d->tau_mag_Nm + tau1);
             for (int i = 0; i < 3; i++)
                 d->F_mag_N[i] = 0.5 * (d->F_mag_N[i] + F1[i]);

@@ -32,6 +32,7 @@ struct cpd_workers {
     cpd_range_fn fn;
     void *ctx;
     int n;
+    int first; /* 0: the caller takes part 0 (run); 1: the workers alone (start) */
 };
 
 static double now_s(void)
@@ -50,10 +51,9 @@ static void relax(void)
 
 static void range_of(const struct cpd_workers *w, int part, int *lo, int *hi)
 {
-    /* equal parts rounded to blocks of 4 nodes */
-    const int blocks = (w->n + 3) / 4;
-    const int b0 = (int)((long)blocks * part / w->nthreads),
-              b1 = (int)((long)blocks * (part + 1) / w->nthreads);
+    /* equal parts rounded to blocks of 4 nodes, over parts first .. nthreads-1 */
+    const int blocks = (w->n + 3) / 4, np = w->nthreads - w->first, q = part - w->first;
+    const int b0 = (int)((long)blocks * q / np), b1 = (int)((long)blocks * (q + 1) / np);
     *lo = 4 * b0 < w->n ? 4 * b0 : w->n;
     *hi = 4 * b1 < w->n ? 4 * b1 : w->n;
 }
@@ -129,20 +129,36 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out)
     return cpd_ok();
 }
 
-void cpd_workers_run(cpd_workers *w, int n, cpd_range_fn fn, void *ctx)
+static void post(cpd_workers *w, int n, cpd_range_fn fn, void *ctx, int first)
 {
     w->fn = fn;
     w->ctx = ctx;
     w->n = n;
+    w->first = first;
     atomic_store_explicit(&w->pending, w->nthreads - 1, memory_order_relaxed);
     pthread_mutex_lock(&w->mu); /* so that a sleeping worker cannot miss the bump */
     atomic_fetch_add_explicit(&w->generation, 1, memory_order_release);
     pthread_cond_broadcast(&w->go);
     pthread_mutex_unlock(&w->mu);
+}
+
+void cpd_workers_run(cpd_workers *w, int n, cpd_range_fn fn, void *ctx)
+{
+    post(w, n, fn, ctx, 0);
     int lo, hi;
     range_of(w, 0, &lo, &hi);
     if (hi > lo)
         fn(ctx, 0, lo, hi);
+    cpd_workers_wait(w);
+}
+
+void cpd_workers_start(cpd_workers *w, int n, cpd_range_fn fn, void *ctx)
+{
+    post(w, n, fn, ctx, 1);
+}
+
+void cpd_workers_wait(cpd_workers *w)
+{
     const double t0 = now_s();
     for (int k = 0; atomic_load_explicit(&w->pending, memory_order_acquire) > 0; k++) {
         relax();

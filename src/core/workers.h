@@ -17,6 +17,13 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out);
  * field kernel's block); part 0 runs on the caller. Returns when all parts are done. */
 void cpd_workers_run(cpd_workers *w, int n, cpd_range_fn fn, void *ctx);
 
+/* Start fn over [0, n) split into nthreads - 1 parts (parts 1 .. nthreads-1) on the
+ * workers alone and return at once, so the caller can do other work meanwhile; then
+ * cpd_workers_wait. No other call on w in between. */
+void cpd_workers_start(cpd_workers *w, int n, cpd_range_fn fn, void *ctx);
+/* Return when the parts of the last start (or run) are done. */
+void cpd_workers_wait(cpd_workers *w);
+
 int cpd_workers_count(const cpd_workers *w);
 
 void cpd_workers_destroy(cpd_workers *w);

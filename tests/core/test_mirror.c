@@ -8,7 +8,10 @@
  * - a temperature field that breaks the symmetry is never mirrored: that step is solved
  *   whole, bit for bit the whole-bob result;
  * - the detection matters: with the magnet off the plane, forcing the half solve gives a
- *   clearly wrong force (this test can fail). */
+ *   clearly wrong force (this test can fail);
+ * - with solver.threads = 2 the field, computed on the workers during the thermal solve, gives
+ *   the one-thread states bit for bit: on the half, on the whole bob, and when an asymmetric T
+ *   sends a step whose field was computed on the half to the whole-bob path. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -257,6 +260,49 @@ static void test_broken_forced(void)
     cpd_model_destroy(&m);
 }
 
+/* threads = 1 against 2 for n steps; perturb: 1 mK at a south-pole node in both */
+static void compare_threads(const char *what, int mirror, int perturb)
+{
+    cpd_scenario sc, sc2;
+    cpd_scenario_defaults(&sc);
+    sc.nr = 6, sc.ngamma = 9, sc.nphi = 16;
+    sc2 = sc;
+    sc2.threads = 2;
+    cpd_model m1, m2;
+    cpd_state s1, s2;
+    if (!make(&sc, &m1, &s1))
+        return;
+    if (!make(&sc2, &m2, &s2)) {
+        cpd_state_destroy(&s1), cpd_model_destroy(&m1);
+        return;
+    }
+    m1.mirror = m2.mirror = mirror ? m1.mirror : 0;
+    if (perturb) {
+        const int k = cpd_grid_pole(&m1.grid, m1.grid.nr - 1, 1);
+        s1.T_K[k] += 1e-3;
+        s2.T_K[k] += 1e-3;
+    }
+    cpd_status st = cpd_ok();
+    for (int i = 0; i < 200 && !st.code; i++) {
+        st = cpd_step(&m1, &s1);
+        if (!st.code)
+            st = cpd_step(&m2, &s2);
+    }
+    CHECK(st.code == 0, "%s: %s", what, st.msg);
+    const size_t n = (size_t)m1.grid.n;
+    CHECK(s1.theta_rad == s2.theta_rad && s1.omega_rad_s == s2.omega_rad_s &&
+              memcmp(&s1.diag, &s2.diag, sizeof s1.diag) == 0 &&
+              memcmp(s1.T_K, s2.T_K, sizeof(double) * n) == 0 &&
+              memcmp(s1.M_A_m, s2.M_A_m, sizeof(double) * 3 * n) == 0,
+          "%s: 1 and 2 threads differ (theta %.17g vs %.17g)", what, s1.theta_rad, s2.theta_rad);
+    CHECK(!perturb || s2.diag.mirror_full_evals == 200, "%s: %ld steps solved whole", what,
+          s2.diag.mirror_full_evals);
+    printf("%s: 1 vs 2 threads bit-identical after 200 steps (whole-bob steps %ld)\n", what,
+           s2.diag.mirror_full_evals);
+    cpd_state_destroy(&s1), cpd_model_destroy(&m1);
+    cpd_state_destroy(&s2), cpd_model_destroy(&m2);
+}
+
 int main(void)
 {
     test_detect();
@@ -264,5 +310,8 @@ int main(void)
     test_runs();
     test_asymmetric_T();
     test_broken_forced();
+    compare_threads("threads, mirror half", 1, 0);
+    compare_threads("threads, whole bob", 0, 0);
+    compare_threads("threads, asymmetric T", 1, 1);
     return check_exit("test_mirror");
 }
