@@ -191,23 +191,24 @@ expect 1 "contact sheet: $tmp/diffs/index.png" "--out DIR"
 import struct, sys, zlib
 b = open(sys.argv[1], "rb").read()
 w, h, depth, ctype = struct.unpack(">IIBB", b[16:26])
-assert depth == 8 and ctype == 6, (depth, ctype)
+assert depth == 8 and ctype in (2, 6), (depth, ctype)  # RGB when opaque (png_write.c)
+bpp = 4 if ctype == 6 else 3
 data, i = b"", 8
 while i < len(b):
     n, t = struct.unpack(">I4s", b[i:i + 8])
     data += b[i + 8:i + 8 + n] if t == b"IDAT" else b""
     i += 12 + n
-raw = zlib.decompress(data); stride = 4 * w + 1
+raw = zlib.decompress(data); stride = bpp * w + 1
 prev, rows = bytearray(stride - 1), []
 for y in range(h):  # undo the PNG filters
     f, line = raw[y * stride], bytearray(raw[y * stride + 1:(y + 1) * stride])
     for x in range(len(line)):
-        a = line[x - 4] if x >= 4 else 0; up = prev[x]; c = prev[x - 4] if x >= 4 else 0
+        a = line[x - bpp] if x >= bpp else 0; up = prev[x]; c = prev[x - bpp] if x >= bpp else 0
         p = a + up - c; pa, pb, pc = abs(p - a), abs(p - up), abs(p - c)
         pred = [0, a, up, (a + up) // 2, a if pa <= pb and pa <= pc else up if pb <= pc else c][f]
         line[x] = (line[x] + pred) & 255
     rows.append(line); prev = line
-bright = lambda y0, y1: sum(1 for y in range(y0, y1) for x in range(0, 4 * w, 4) if rows[y][x] > 150)
+bright = lambda y0, y1: sum(1 for y in range(y0, y1) for x in range(0, bpp * w, bpp) if rows[y][x] > 150)
 assert w >= 3 * 160 and bright(0, 24) > 50 and bright(24, 42) > 50, (w, h, bright(0, 24), bright(24, 42))
 print("index.png %dx%d: %d light px in the headings, %d in the label" % (w, h, bright(0, 24), bright(24, 42)))
 PY
