@@ -64,10 +64,10 @@ typedef struct cpd_model {
     /* grid */
     cpd_grid grid;
     double bob_volume_m3;
-    /* the scene's colour ranges, fixed for the whole run (output.T_min_C .. M_max_A_m,
-     * auto resolved here) */
+    /* the scene's colour ranges of output.T_range/M_range = span or fixed (resolved
+     * here; run and frame ranges come from the data, cpd_scene_update) */
     double scene_T_range_C[2];
-    double scene_M_max_A_m;
+    double scene_M_range_A_m[2];
 } cpd_model;
 
 /* Derive the model; fails (CPD_ERR_INPUT) for impossible geometry, e.g. a magnet

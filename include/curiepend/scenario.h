@@ -20,6 +20,12 @@ extern "C" {
 typedef enum { CPD_CONV_LOCAL = 0, CPD_CONV_CENTER = 1, CPD_CONV_FIXED = 2 } cpd_conv_model;
 typedef enum { CPD_SCHEME_PAPER = 0, CPD_SCHEME_HEUN = 1 } cpd_scheme;
 typedef enum { CPD_LAYOUT_SPLIT = 0, CPD_LAYOUT_TEMPERATURE = 1, CPD_LAYOUT_MAGNETIZATION = 2 } cpd_layout;
+/* How a colour range is chosen (output.T_range, output.M_range; README "Frames"):
+ * run = the extremes over every snapshot of the run (frames drawn from the archive
+ * after the simulation), frame = each frame's own extremes, span = from the scenario
+ * (T0 and Tc; |M| up to Ms at the low end), fixed = output.T_min_C/T_max_C,
+ * output.M_min_A_m/M_max_A_m. */
+typedef enum { CPD_RANGE_RUN = 0, CPD_RANGE_FRAME = 1, CPD_RANGE_SPAN = 2, CPD_RANGE_FIXED = 3 } cpd_range_mode;
 
 /* Room for a text value (output.video) and its terminating NUL; kept below the 64-byte
  * value buffers of the writer and the error messages. */
@@ -91,8 +97,10 @@ typedef struct cpd_scenario {
     int frames;                        /* write the PNG frames */
     char video[CPD_SCENARIO_TEXT_MAX]; /* "" = none, else a file name in the run folder (.mp4/.webm) */
     int video_crf;                     /* constant rate factor of the video encoder */
-    double T_min_C, T_max_C;           /* colour range of temperature */
-    double M_max_A_m;                  /* colour range of |M| is [0, M_max]; NAN = Ms(T_min) */
+    cpd_range_mode T_range;            /* how the temperature colour range is chosen */
+    double T_min_C, T_max_C;           /* T_range = fixed: the temperature colour range */
+    cpd_range_mode M_range;            /* how the |M| colour range is chosen */
+    double M_min_A_m, M_max_A_m;       /* M_range = fixed: the |M| range; M_min NAN = 0 */
     /* [limits] */
     int memory_MiB; /* refuse a run whose memory estimate is above this; 0 = auto (half the RAM) */
 } cpd_scenario;
@@ -137,6 +145,7 @@ int cpd_scenario_write(const cpd_scenario *sc, FILE *f);
 const char *cpd_direction_name(int direction);
 const char *cpd_conv_model_name(cpd_conv_model m);
 const char *cpd_layout_name(cpd_layout l);
+const char *cpd_range_mode_name(cpd_range_mode r);
 
 #ifdef __cplusplus
 }

@@ -48,9 +48,16 @@ typedef struct cpd_scene {
     float *slice_T_C;   /* (nr*nphi) */
     float *slice_M_A_m; /* (nr*nphi) */
 
-    /* colour ranges, fixed for the whole run */
+    /* colour ranges of this frame (output.T_range, M_range: cpd_scene_update) */
     float T_range_C[2];
     float M_range_A_m[2];
+    /* the strip chart's theta axis before padding [deg]: the run's extremes (given with
+     * cpd_scene_set_run_ranges), else the extremes of the history so far */
+    float theta_range_deg[2];
+    /* the run's extremes for the ranges = run, set by the caller before the first update
+     * (run_set = 0: not known; the ranges fall back to span) */
+    int run_set;
+    double run_T_C[2], run_M_A_m[2], run_theta_deg[2];
 
     /* heads-up values */
     double t_s, t_end_s;
@@ -64,6 +71,11 @@ typedef struct cpd_scene {
     float *hist_theta_deg;
 } cpd_scene;
 
+/* Colour-range floors [K], [A/m]: a range narrower than this (a uniform bob) is widened
+ * about its middle to this width (an |M| range not below 0), so a range is never empty. */
+#define CPD_SCENE_T_SPAN_MIN_K 0.1
+#define CPD_SCENE_M_SPAN_MIN_A_M 1.0
+
 /* Free the arrays (safe on a zeroed scene). */
 void cpd_scene_destroy(cpd_scene *s);
 
@@ -72,6 +84,16 @@ void cpd_scene_destroy(cpd_scene *s);
 struct cpd_model;
 struct cpd_state;
 cpd_status cpd_scene_update(const struct cpd_model *m, const struct cpd_state *s, cpd_scene *scn);
+
+/* The run's extremes of T [K] and |M| [A/m] over every node of every snapshot, and of
+ * theta [rad] over the snapshots (curiepend/archive.h cpdio_archive_ranges), for the
+ * ranges = run; call before the first cpd_scene_update of the frames. */
+void cpd_scene_set_run_ranges(cpd_scene *scn, const double T_K[2], const double Mabs_A_m[2],
+                              const double theta_rad[2]);
+
+/* [lo, hi] widened about its middle to at least min_span (not below 0 when nonneg),
+ * as float: the colour-range rule of cpd_scene_update, exposed for the tests. */
+void cpd_scene_fit_range(double lo, double hi, double min_span, int nonneg, float out[2]);
 
 #ifdef __cplusplus
 }

@@ -2,6 +2,7 @@
  * fill and PNG settings as `run`, so a frame drawn again is the same file. */
 #include "frame_writer.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -72,6 +73,31 @@ cpd_status cpd_replay(cpdio_archive *a, long last, const cpd_model *m, cpd_state
             return st;
     }
     return cpd_ok();
+}
+
+int cpd_frames_after_run(const cpd_scenario *sc)
+{
+    return sc->T_range == CPD_RANGE_RUN || sc->M_range == CPD_RANGE_RUN;
+}
+
+cpd_status cpd_archive_run_ranges(cpdio_archive *a, cpd_scene *scn)
+{
+    const long n = cpdio_archive_count(a);
+    if (n < 1)
+        return cpd_error(CPD_ERR_INPUT, "the archive holds no snapshot: no range to fit the colours to");
+    double T_K[2], M[2], th[2] = { INFINITY, -INFINITY };
+    cpd_status st = cpdio_archive_ranges(a, 0, n - 1, T_K, M);
+    double *theta = malloc(sizeof(double) * (size_t)n);
+    if (!st.code && !theta)
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    if (!st.code)
+        st = cpdio_archive_column(a, "theta_rad", theta);
+    for (long k = 0; !st.code && k < n; k++)
+        th[0] = fmin(th[0], theta[k]), th[1] = fmax(th[1], theta[k]);
+    free(theta);
+    if (!st.code && scn)
+        cpd_scene_set_run_ranges(scn, T_K, M, th);
+    return st;
 }
 
 /* canonical path of p, which may not exist yet (its parent must) */

@@ -34,6 +34,14 @@ typedef cpd_status (*cpd_replay_visit)(void *ctx, long k, cpd_state *s, const cp
 cpd_status cpd_replay(cpdio_archive *a, long last, const cpd_model *m, cpd_state *s, cpd_scene *scn,
                       cpd_replay_visit visit, void *ctx);
 
+/* 1 if output.T_range or output.M_range is run: the frames need the whole run's
+ * extremes, so they are drawn from the archive after the simulation. */
+int cpd_frames_after_run(const cpd_scenario *sc);
+
+/* The extremes of T, |M| and theta over every snapshot of a into scn (before its first
+ * update), for the ranges = run; NULL scn only checks that they can be read. */
+cpd_status cpd_archive_run_ranges(cpdio_archive *a, cpd_scene *scn);
+
 /* Archive of a run folder, opened and checked against the model that this program
  * builds from its scenario with the --set overrides (only keys with one of the allowed
  * prefixes, e.g. "output." or "time.t_end_s", may be overridden; others are refused). */

@@ -1,5 +1,7 @@
 #include "preflight.h"
 
+#include "frame_writer.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -132,9 +134,25 @@ static void warn_disk(const cpd_model *m, const cpd_preflight_opts *o)
                 o->cmd ? o->cmd : "run", need / 1048576.0, rows, nframes, o->out_dir, have / 1048576.0);
 }
 
+/* ranges = run fit the colours to the whole run, which only the archive holds before
+ * the first frame is drawn: without it the run is refused, never silently re-ranged */
+static cpd_status check_run_ranges(const cpd_scenario *sc)
+{
+    if (!cpd_frames_after_run(sc) || sc->archive || (!sc->frames && !sc->video[0]))
+        return cpd_ok();
+    return cpd_error(CPD_ERR_INPUT,
+                     "scenario: output.%s = run fits the colours to the whole run, which needs the run "
+                     "archive (output.archive = true): set output.archive = true, or output.T_range and "
+                     "output.M_range to frame, span or fixed",
+                     sc->T_range == CPD_RANGE_RUN ? "T_range" : "M_range");
+}
+
 cpd_status cpd_preflight(const cpd_model *m, const cpd_preflight_opts *o)
 {
     if (o->frames) {
+        cpd_status rr = check_run_ranges(&m->sc);
+        if (rr.code)
+            return rr;
         cpd_scene g;
         cpd_preflight_geometry(m, &g);
         const cpdr_options ro = cpd_preflight_render_options(m, o->font_path);

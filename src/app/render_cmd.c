@@ -22,8 +22,9 @@ static void render_usage(void)
            "                        [--every N] [--quiet]\n"
            "\n"
            "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png.\n"
-           "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, T_min_C, T_max_C,\n"
-           "                      M_max_A_m, png_level (other keys are refused: the run is fixed)\n"
+           "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, T_range (run, frame,\n"
+           "                      span, fixed with T_min_C, T_max_C), M_range (M_min_A_m, M_max_A_m),\n"
+           "                      png_level (other keys are refused: the run is fixed)\n"
            "  --from, --to        the simulated time range [s] (default: the whole run)\n"
            "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
            "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
@@ -100,11 +101,20 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
         last--;
     cpd_scene scn;
     memset(&scn, 0, sizeof scn);
+    /* ranges = run: the whole run's extremes, whatever --from/--to select, so split jobs
+     * and the run itself draw the same frames */
+    if (!st.code && cpd_frames_after_run(&m.sc))
+        st = cpd_archive_run_ranges(a, &scn);
     if (!st.code)
         st = cpd_replay(a, last, &m, &s, &scn, visit, j);
     cpd_status fc = cpd_frame_writer_close(&j->fw);
     if (!st.code)
         st = fc;
+    const cpd_range_mode Tr = m.sc.T_range, Mr = m.sc.M_range;
+    char used[200];
+    snprintf(used, sizeof used, "T %s [%.6g, %.6g] C, |M| %s [%.6g, %.6g] A/m", cpd_range_mode_name(Tr),
+             scn.T_range_C[0], scn.T_range_C[1], cpd_range_mode_name(Mr), scn.M_range_A_m[0],
+             scn.M_range_A_m[1]);
     cpd_scene_destroy(&scn);
     cpd_state_destroy(&s);
     free(t);
@@ -113,7 +123,8 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
     if (st.code)
         return cpd_cli_fail("render", st);
     if (!quiet)
-        fprintf(stderr, "curiepend render: %ld frames -> %s/\n", j->fw.written, j->out);
+        fprintf(stderr, "curiepend render: %ld frames -> %s/ (colour ranges: %s%s)\n", j->fw.written, j->out,
+                used, Tr == CPD_RANGE_FRAME || Mr == CPD_RANGE_FRAME ? "; frame ranges: the last frame's" : "");
     return 0;
 }
 

@@ -38,6 +38,7 @@ typedef struct resume_ctx {
     const char *trace; /* rows up to the snapshot */
     const double *ends;
     int frames, redraw_all;
+    int draw; /* draw missing frames now (not with ranges = run: the run draws them all at its end) */
     cpd_frame_writer fw;
 } resume_ctx;
 
@@ -46,7 +47,7 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
     resume_ctx *r = ctx;
     const size_t from = k ? (size_t)r->ends[k - 1] : 0, to = (size_t)r->ends[k];
     cpd_status st = cpdio_archive_append(r->out, r->m, s, r->trace + from, to - from);
-    if (st.code || !r->frames)
+    if (st.code || !r->draw)
         return st;
     char path[4200];
     snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", r->work, k);
@@ -135,6 +136,7 @@ static cpd_status rebuild(resume_job *j, long K)
     const char *work = cpdio_run_folder_work(j->rs.folder);
     resume_ctx r = { .m = &j->m, .work = work, .frames = j->frames };
     r.redraw_all = j->m.nsteps != j->m0.nsteps;
+    r.draw = r.frames && !cpd_frames_after_run(&j->m.sc);
     char *text = NULL;
     size_t len = 0;
     cpd_status st = cpdio_archive_trace(j->in, K, &text, &len);
@@ -150,7 +152,7 @@ static cpd_status rebuild(resume_job *j, long K)
     if (!st.code)
         st = cpdio_archive_create(j->tmp, &j->m, stext, CPD_PROGRAM, r.frames, &j->rs.archive);
     free(stext);
-    if (!st.code && r.frames)
+    if (!st.code && r.draw)
         st = cpd_frame_writer_open(&j->m, &r.fw);
     r.out = j->rs.archive;
     r.trace = text;

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "commands.h"
@@ -19,6 +20,7 @@
 #include "curiepend/trace_csv.h"
 #include "curiepend/video_pipe.h"
 #include "curiepend/version.h"
+#include "frame_writer.h"
 #include "preflight.h"
 #include "progress.h"
 #include "run.h"
@@ -92,6 +94,9 @@ typedef struct run_ctx {
     cpdio_archive *archive; /* DIR/run.h5, NULL when output.archive = false */
     long frame_k;           /* frame times passed: one snapshot (and frame) each */
     int resumed;
+    int after;              /* ranges = run: the frames are drawn from the archive after the loop */
+    int ranges_known;       /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
+    float range_T_C[2], range_M_A_m[2];
 } run_ctx;
 
 /* into dir (the staging folder); the comment names where it will be: final_dir */
@@ -108,6 +113,25 @@ static cpd_status write_scenario(const cpd_model *m, const char *dir, const char
     cpd_scenario_write(&m->sc, a.f);
     cpd_model_write_derived(m, a.f);
     return cpdio_afile_commit(&a);
+}
+
+/* the colour ranges the frames used (output.T_range, M_range; README "Frames") */
+static void write_ranges(const run_ctx *c, FILE *f)
+{
+    const cpd_scenario *sc = &c->m->sc;
+    const char *what[2] = { "T", "M" };
+    const cpd_range_mode mode[2] = { sc->T_range, sc->M_range };
+    const float *r[2] = { c->range_T_C, c->range_M_A_m };
+    const char *unit[2] = { "C", "A_m" };
+    for (int i = 0; i < 2; i++) {
+        fprintf(f, "%s_range = %s\n", what[i], cpd_range_mode_name(mode[i]));
+        if (mode[i] == CPD_RANGE_FRAME)
+            fprintf(f, "%s_range_%s = per frame (each frame's own min and max)\n", what[i], unit[i]);
+        else if (c->ranges_known)
+            fprintf(f, "%s_range_%s = %.9g, %.9g\n", what[i], unit[i], r[i][0], r[i][1]);
+        else
+            fprintf(f, "%s_range_%s = none (no frame drawn)\n", what[i], unit[i]);
+    }
 }
 
 static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, const char *error)
@@ -130,6 +154,7 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     if (c->m->sc.video[0])
         fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);
     fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
+    write_ranges(c, a.f);
     if (error)
         fprintf(a.f, "error = %s\n", error);
     return cpdio_afile_commit(&a);
@@ -155,18 +180,17 @@ static cpd_status open_renderer(run_ctx *c)
     return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &c->queue);
 }
 
-static cpd_status draw_frame(run_ctx *c)
+/* draw scn as frame k: its PNG (output.frames) and its video frame */
+static cpd_status draw_scene(run_ctx *c, const cpd_scene *scn, long k)
 {
     char path[4096];
-    if (!c->frames)
-        return cpd_ok();
-    cpd_status st = cpd_scene_update(c->m, c->s, &c->scene);
+    cpd_status st = cpdr_draw(c->renderer, scn, c->rgba);
     if (st.code)
         return st;
-    st = cpdr_draw(c->renderer, &c->scene, c->rgba);
-    if (st.code)
-        return st;
-    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, c->frame_k);
+    memcpy(c->range_T_C, scn->T_range_C, sizeof c->range_T_C);
+    memcpy(c->range_M_A_m, scn->M_range_A_m, sizeof c->range_M_A_m);
+    c->ranges_known = 1;
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
     st = c->m->sc.frames ? cpdio_png_queue_submit(c->queue, path, c->rgba) : cpd_ok();
     if (!st.code && c->video)
         st = cpdio_video_frame(c->video, c->rgba);
@@ -174,6 +198,49 @@ static cpd_status draw_frame(run_ctx *c)
         return st;
     c->frames_written++;
     return cpd_ok();
+}
+
+/* a frame as the run goes (ranges span, fixed or frame) */
+static cpd_status draw_frame(run_ctx *c)
+{
+    if (!c->frames || c->after)
+        return cpd_ok();
+    cpd_status st = cpd_scene_update(c->m, c->s, &c->scene);
+    return st.code ? st : draw_scene(c, &c->scene, c->frame_k);
+}
+
+static cpd_status draw_visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
+{
+    (void)s;
+    run_ctx *c = ctx;
+    if (interrupted) /* stop drawing; the run is then incomplete (run_info.ini) */
+        return cpd_error(CPD_ERR_RUNTIME, "stopped by signal %d while drawing frames", (int)interrupted);
+    return draw_scene(c, scn, k);
+}
+
+/* ranges = run: with every snapshot in the archive, the whole run's extremes are known;
+ * every frame (a resumed run's too) is drawn from the snapshots, as `curiepend render`
+ * draws them, so the three give the same bytes. After a solver error the frames up to
+ * it are drawn (with the extremes so far); after a stop signal none. */
+static cpd_status draw_after(run_ctx *c, cpd_status loop_st)
+{
+    if (!c->frames || !c->after || !c->archive || c->frame_k == 0 || interrupted)
+        return loop_st;
+    cpd_state s2;
+    cpd_scene scn;
+    memset(&scn, 0, sizeof scn);
+    c->frames_written = 0;
+    cpd_status st = cpd_state_create_static(c->m, &s2);
+    if (!st.code) {
+        st = cpd_archive_run_ranges(c->archive, &scn);
+        if (!st.code)
+            st = cpd_replay(c->archive, cpdio_archive_count(c->archive) - 1, c->m, &s2, &scn, draw_visit, c);
+        cpd_state_destroy(&s2);
+    }
+    cpd_scene_destroy(&scn);
+    if (interrupted)
+        return loop_st; /* the signal is reported as such */
+    return loop_st.code ? loop_st : st;
 }
 
 /* frame k shows t = k / fps: due at the first step within half a step of it, never
@@ -223,12 +290,25 @@ static cpd_status loop(run_ctx *c, int quiet)
     return st;
 }
 
+/* frames/frame_NNNNN.png present for k < n */
+static long count_frames(const char *dir, long n)
+{
+    long have = 0;
+    char path[4200];
+    for (long k = 0; k < n; k++) {
+        snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", dir, k);
+        have += access(path, F_OK) == 0;
+    }
+    return have;
+}
+
 /* the renderer first (GL context, font: no file yet), then the run folder */
 static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_resume *resume)
 {
     c->out_dir = out_dir;
     c->frames = frames;
     const cpd_scenario *sc = &c->m->sc;
+    c->after = cpd_frames_after_run(sc);
     if (c->frames && !sc->frames && !sc->video[0])
         c->frames = 0; /* output.frames = false and no video: nothing to draw */
     cpdio_video_opts vo = { .path = sc->video,
@@ -270,6 +350,8 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     c->archive = resume->archive, resume->archive = NULL;
     c->scene = resume->scene, memset(&resume->scene, 0, sizeof resume->scene);
     c->frame_k = c->frames_written = resume->frame_k;
+    if (c->frames && c->after) /* resume drew none: count what an earlier process left */
+        c->frames_written = count_frames(c->out_dir, c->frame_k);
     st = cpdio_trace_open_with(&c->trace, path, resume->trace_rows, resume->trace_len);
     free(resume->trace_rows), resume->trace_rows = NULL;
     return st;
@@ -301,7 +383,8 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     if (!st.code)
         st = ws;
     /* every planned step done is complete, even when a stop signal came after the last one */
-    const int complete = !st.code && c->s->step == c->m->nsteps;
+    const int complete =
+        !st.code && c->s->step == c->m->nsteps && (!c->frames || c->frames_written == c->frame_k);
     cpd_status ri = write_run_info(c, complete, cpd_wall_s() - t0, st.code ? st.msg : NULL);
     if (!st.code)
         st = ri;
@@ -386,6 +469,7 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
         cpdio_archive_close(c.archive);
     } else {
         st = loop(&c, quiet);
+        st = draw_after(&c, st);
         st = finish(&c, st, t0);
     }
     cpdio_video_abort(c.video); /* only when setup or finish did not close it */

@@ -164,15 +164,15 @@ static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)
     m->magnet_on = sc->remanence_T > 0.0;
 }
 
-/* The colour ranges are fixed for the whole run. auto (docs/model.md leaves it open): the
- * span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K, so a run
- * that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C) shows
- * tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. |M| never
- * exceeds Ms, which is largest at the coldest temperature shown. */
+/* The colour ranges of output.T_range/M_range = span or fixed. span (docs/model.md leaves
+ * it open): the span of T0 and Tc widened by 5 % of their distance and by at least 0.5 K,
+ * so a run that lives near the Curie point (the paper's case: 357.8 C start, Tc = 358 C)
+ * shows tenths of a kelvin, and a heat-up from ambient shows the whole climb to Tc. |M|
+ * never exceeds Ms, which is largest at the coldest temperature shown. */
 static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
 {
     double lo = sc->T_min_C, hi = sc->T_max_C;
-    if (isnan(lo)) {
+    if (sc->T_range != CPD_RANGE_FIXED) {
         const double a = sc->T0_C < sc->Tc_C ? sc->T0_C : sc->Tc_C,
                      b = sc->T0_C < sc->Tc_C ? sc->Tc_C : sc->T0_C;
         const double pad = fmax(0.5, 0.05 * (b - a));
@@ -181,8 +181,14 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
     }
     m->scene_T_range_C[0] = lo;
     m->scene_T_range_C[1] = hi;
-    const double Mmax = isnan(sc->M_max_A_m) ? cpd_magnetization_Ms(&m->law, lo + KELVIN) : sc->M_max_A_m;
-    m->scene_M_max_A_m = Mmax > 0.0 ? Mmax : 1.0;
+    if (sc->M_range == CPD_RANGE_FIXED) {
+        m->scene_M_range_A_m[0] = isnan(sc->M_min_A_m) ? 0.0 : sc->M_min_A_m;
+        m->scene_M_range_A_m[1] = sc->M_max_A_m;
+        return;
+    }
+    const double Mmax = cpd_magnetization_Ms(&m->law, lo + KELVIN);
+    m->scene_M_range_A_m[0] = 0.0;
+    m->scene_M_range_A_m[1] = Mmax > 0.0 ? Mmax : 1.0;
 }
 
 cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)

@@ -49,6 +49,7 @@ static const char *const direction_names[] = { "+x", "-x", "+y", "-y", "+z", "-z
 static const char *const conv_names[] = { "local", "center", "fixed" };
 static const char *const layout_names[] = { "split", "temperature", "magnetization" };
 static const char *const scheme_names[] = { "paper", "heun" };
+static const char *const range_names[] = { "run", "frame", "span", "fixed" };
 
 #define ABS_ZERO_C (-273.15)
 /* temperatures the model accepts (T0, Tc, ambient): 23 K .. 3273 K; radiation and the
@@ -182,12 +183,18 @@ static const key_def keys[] = {
       "none, or a file name in the --out folder ending in .mp4 (H.264) or .webm (VP9), encoded by ffmpeg"),
     I("output", "video_crf", video_crf, 18, 0, 51, 0, "",
       "video quality: constant rate factor (lower = better)"),
+    E("output", "T_range", T_range, CPD_RANGE_RUN, range_names,
+      "temperature colour range: run (whole run, needs the archive), frame, span (T0..Tc) or fixed"),
     D("output", "T_min_C", T_min_C, NAN, ABS_ZERO_C, 1e5, KF_MIN_OPEN | KF_AUTO, "degC",
-      "temperature colour range, low end; auto: see README"),
+      "T_range = fixed: temperature colour range, low end"),
     D("output", "T_max_C", T_max_C, NAN, ABS_ZERO_C, 1e5, KF_MIN_OPEN | KF_AUTO, "degC",
-      "temperature colour range, high end; auto: see README"),
+      "T_range = fixed: temperature colour range, high end"),
+    E("output", "M_range", M_range, CPD_RANGE_RUN, range_names,
+      "|M| colour range: run, frame, span ([0, Ms at the low T end]) or fixed (M_min..M_max)"),
+    D("output", "M_min_A_m", M_min_A_m, NAN, 0, 1e9, KF_AUTO, "A/m",
+      "M_range = fixed: |M| colour range, low end; auto = 0"),
     D("output", "M_max_A_m", M_max_A_m, NAN, 0, 1e9, KF_MIN_OPEN | KF_AUTO, "A/m",
-      "|M| colour range is [0, M_max]; auto = Ms at the low end of the T range"),
+      "M_range = fixed: |M| colour range, high end"),
     /* [limits] (README "Limits") */
     I("limits", "memory_MiB", memory_MiB, 0, 0, INT_MAX, 0, "MiB",
       "refuse a run whose memory estimate is above this; 0 = auto, half the machine's RAM"),
@@ -206,6 +213,7 @@ enum { NKEYS = (int)(sizeof keys / sizeof keys[0]) };
 _Static_assert(sizeof(cpd_conv_model) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_layout) == sizeof(int), "enum field size");
 _Static_assert(sizeof(cpd_scheme) == sizeof(int), "enum field size");
+_Static_assert(sizeof(cpd_range_mode) == sizeof(int), "enum field size");
 
 #define DERIVED_SECTION CPD_SCENARIO_DERIVED_SECTION
 #define MAX_STEPS 1e8
@@ -242,6 +250,11 @@ const char *cpd_conv_model_name(cpd_conv_model m)
 const char *cpd_layout_name(cpd_layout l)
 {
     return (int)l >= 0 && (int)l < 3 ? layout_names[l] : "?";
+}
+
+const char *cpd_range_mode_name(cpd_range_mode r)
+{
+    return (int)r >= 0 && (int)r < 4 ? range_names[r] : "?";
 }
 
 /* ---- defaults --------------------------------------------------------- */
@@ -905,6 +918,19 @@ cpd_status cpd_scenario_validate(const cpd_scenario *sc)
                          "set both ends of the colour range, or neither (auto)");
     if (!isnan(sc->T_min_C) && !(sc->T_min_C < sc->T_max_C))
         return key_error(sc, "output", "T_max_C", "the colour range needs T_min_C < T_max_C");
+    /* the ends of a range are used only by a fixed range: never silently ignored */
+    if ((sc->T_range == CPD_RANGE_FIXED) == isnan(sc->T_min_C))
+        return key_error(sc, "output", "T_range",
+                         sc->T_range == CPD_RANGE_FIXED
+                             ? "a fixed colour range needs output.T_min_C and output.T_max_C"
+                             : "output.T_min_C/T_max_C set a colour range only with output.T_range = fixed");
+    if (sc->M_range == CPD_RANGE_FIXED && isnan(sc->M_max_A_m))
+        return key_error(sc, "output", "M_range", "a fixed |M| colour range needs output.M_max_A_m");
+    if (sc->M_range != CPD_RANGE_FIXED && (!isnan(sc->M_max_A_m) || !isnan(sc->M_min_A_m)))
+        return key_error(sc, "output", "M_range",
+                         "output.M_min_A_m/M_max_A_m set a colour range only with output.M_range = fixed");
+    if (!isnan(sc->M_min_A_m) && !(sc->M_min_A_m < sc->M_max_A_m))
+        return key_error(sc, "output", "M_max_A_m", "the |M| colour range needs M_min_A_m < M_max_A_m");
     if (!(sc->dt_s <= sc->t_end_s))
         return key_error(sc, "time", "dt_s", "the time step must not exceed time.t_end_s");
     if (!(sc->t_end_s / sc->dt_s <= MAX_STEPS)) {

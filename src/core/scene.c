@@ -118,12 +118,72 @@ static void fill_geometry(const cpd_model *m, const cpd_state *s, cpd_scene *scn
     scn->heater_present = m->heater_present;
 }
 
-static void fill_ranges_and_hud(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+void cpd_scene_fit_range(double lo, double hi, double min_span, int nonneg, float out[2])
 {
-    scn->T_range_C[0] = (float)m->scene_T_range_C[0];
-    scn->T_range_C[1] = (float)m->scene_T_range_C[1];
-    scn->M_range_A_m[0] = 0.0f;
-    scn->M_range_A_m[1] = (float)m->scene_M_max_A_m;
+    if (!(hi - lo >= min_span)) {
+        double a = 0.5 * (lo + hi) - 0.5 * min_span;
+        if (nonneg && a < 0.0)
+            a = 0.0;
+        lo = a;
+        hi = a + min_span;
+    }
+    out[0] = (float)lo;
+    out[1] = (float)hi;
+}
+
+void cpd_scene_set_run_ranges(cpd_scene *scn, const double T_K[2], const double Mabs_A_m[2],
+                              const double theta_rad[2])
+{
+    /* kelvin -> Celsius exactly as the fields are converted (fill_fields), so the extreme
+     * node's float value equals the range's end */
+    scn->run_T_C[0] = T_K[0] - KELVIN;
+    scn->run_T_C[1] = T_K[1] - KELVIN;
+    scn->run_M_A_m[0] = Mabs_A_m[0];
+    scn->run_M_A_m[1] = Mabs_A_m[1];
+    scn->run_theta_deg[0] = theta_rad[0] * 180.0 / M_PI;
+    scn->run_theta_deg[1] = theta_rad[1] * 180.0 / M_PI;
+    scn->run_set = 1;
+}
+
+/* output.T_range / M_range (README "Frames"): span and fixed from the model; frame from
+ * this state's nodes; run from the caller's extremes over the whole run */
+static void fill_ranges(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
+    const cpd_scenario *sc = &m->sc;
+    double T[2] = { m->scene_T_range_C[0], m->scene_T_range_C[1] };
+    double M[2] = { m->scene_M_range_A_m[0], m->scene_M_range_A_m[1] };
+    if (sc->T_range == CPD_RANGE_FRAME)
+        T[0] = s->diag.T_min_K - KELVIN, T[1] = s->diag.T_max_K - KELVIN;
+    else if (sc->T_range == CPD_RANGE_RUN && scn->run_set)
+        T[0] = scn->run_T_C[0], T[1] = scn->run_T_C[1];
+    if (sc->M_range == CPD_RANGE_FRAME) {
+        M[0] = INFINITY, M[1] = -INFINITY;
+        for (int i = 0; i < m->grid.n; i++)
+            M[0] = fmin(M[0], s->Mabs_A_m[i]), M[1] = fmax(M[1], s->Mabs_A_m[i]);
+    } else if (sc->M_range == CPD_RANGE_RUN && scn->run_set)
+        M[0] = scn->run_M_A_m[0], M[1] = scn->run_M_A_m[1];
+    cpd_scene_fit_range(T[0], T[1], CPD_SCENE_T_SPAN_MIN_K, 0, scn->T_range_C);
+    cpd_scene_fit_range(M[0], M[1], CPD_SCENE_M_SPAN_MIN_A_M, 1, scn->M_range_A_m);
+}
+
+/* the strip chart's axis: the run's theta extremes when known, else the history's
+ * (kept up to date with each new row: a long run's history is not scanned per frame) */
+static void fill_theta_range(cpd_scene *scn)
+{
+    if (scn->run_set) {
+        scn->theta_range_deg[0] = (float)scn->run_theta_deg[0];
+        scn->theta_range_deg[1] = (float)scn->run_theta_deg[1];
+        return;
+    }
+    const float th = scn->hist_theta_deg[scn->nhist - 1];
+    if (scn->nhist == 1 || th < scn->theta_range_deg[0])
+        scn->theta_range_deg[0] = th;
+    if (scn->nhist == 1 || th > scn->theta_range_deg[1])
+        scn->theta_range_deg[1] = th;
+}
+
+static void fill_hud(const cpd_model *m, const cpd_state *s, cpd_scene *scn)
+{
     scn->t_s = s->t_s;
     scn->t_end_s = (double)m->nsteps * m->dt_s;
     scn->omega_rad_s = s->omega_rad_s;
@@ -140,8 +200,12 @@ cpd_status cpd_scene_update(const cpd_model *m, const cpd_state *s, cpd_scene *s
         return st;
     fill_geometry(m, s, scn);
     fill_fields(m, s, scn);
-    fill_ranges_and_hud(m, s, scn);
-    return push_history(s, scn);
+    fill_ranges(m, s, scn);
+    fill_hud(m, s, scn);
+    st = push_history(s, scn);
+    if (!st.code)
+        fill_theta_range(scn);
+    return st;
 }
 
 void cpd_scene_destroy(cpd_scene *s)

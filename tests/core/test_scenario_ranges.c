@@ -84,7 +84,8 @@ static const char *expected_refusal(const char *name, int hi_end)
         return "theta_min_deg < theta_max_deg";
     if (!strcmp(name, "time.t_end_s") && !hi_end)
         return "time step must not exceed";
-    if (!strcmp(name, "output.T_min_C") || !strcmp(name, "output.T_max_C"))
+    if (!strcmp(name, "output.T_min_C") || !strcmp(name, "output.T_max_C") || !strcmp(name, "output.M_min_A_m") ||
+        !strcmp(name, "output.M_max_A_m"))
         return "colour range";
     if (!strcmp(name, "time.dt_s") && hi_end)
         return "more than one per time step"; /* output.fps = 30 > 1/dt */

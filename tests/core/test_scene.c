@@ -120,6 +120,8 @@ static void check_ranges(double Tmin_C, double Tmax_C, double Mmax, double want_
     cpd_scenario_defaults(&sc);
     sc.nr = 3, sc.ngamma = 5, sc.nphi = 6;
     sc.T_min_C = Tmin_C, sc.T_max_C = Tmax_C, sc.M_max_A_m = Mmax;
+    sc.T_range = isnan(Tmin_C) ? CPD_RANGE_SPAN : CPD_RANGE_FIXED;
+    sc.M_range = isnan(Mmax) ? CPD_RANGE_SPAN : CPD_RANGE_FIXED;
     sc.power_W = 0.0;
     cpd_model m;
     cpd_state s;
@@ -153,8 +155,78 @@ static void test_ranges(void)
     check_ranges(360.0, 400.0, NAN, 360.0, 400.0, 1.0, "above Tc");
 }
 
+/* output.T_range/M_range = frame and run: the ends are exactly the extreme nodes' values
+ * (as the scene converts them), so no shown value lies outside and the extremes map to
+ * the first and last colour; a uniform bob gets the documented minimum width */
+static void test_range_modes(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    sc.nr = 4, sc.ngamma = 7, sc.nphi = 10;
+    sc.T_range = CPD_RANGE_FRAME, sc.M_range = CPD_RANGE_FRAME;
+    cpd_model m;
+    cpd_state s;
+    if (!make(&sc, &m, &s))
+        return;
+    set_fields(&m, &s);
+    cpd_state_summarize(&m, &s);
+    double T[2] = { INFINITY, -INFINITY }, M[2] = { INFINITY, -INFINITY };
+    for (int i = 0; i < m.grid.n; i++) {
+        T[0] = fmin(T[0], s.T_K[i]), T[1] = fmax(T[1], s.T_K[i]);
+        M[0] = fmin(M[0], s.Mabs_A_m[i]), M[1] = fmax(M[1], s.Mabs_A_m[i]);
+    }
+    cpd_scene scn;
+    memset(&scn, 0, sizeof scn);
+    cpd_status st = cpd_scene_update(&m, &s, &scn);
+    CHECK(st.code == 0, "update: %s", st.msg);
+    CHECK(scn.T_range_C[0] == (float)(T[0] - KELVIN) && scn.T_range_C[1] == (float)(T[1] - KELVIN),
+          "frame: T range [%.9g, %.9g], want the node extremes [%.9g, %.9g]", scn.T_range_C[0],
+          scn.T_range_C[1], T[0] - KELVIN, T[1] - KELVIN);
+    CHECK(scn.M_range_A_m[0] == (float)M[0] && scn.M_range_A_m[1] == (float)M[1],
+          "frame: |M| range [%.9g, %.9g], want [%.9g, %.9g]", scn.M_range_A_m[0], scn.M_range_A_m[1], M[0], M[1]);
+    int inside = 1;
+    for (int i = 0; i < scn.ngamma * scn.nphi; i++)
+        inside &= scn.surface_T_C[i] >= scn.T_range_C[0] && scn.surface_T_C[i] <= scn.T_range_C[1];
+    CHECK(inside, "frame: every surface value inside the range");
+    /* run: the caller's extremes, whatever this state holds */
+    m.sc.T_range = m.sc.M_range = CPD_RANGE_RUN;
+    const double rT[2] = { 290.0, 420.0 }, rM[2] = { 0.0, 4e5 }, rth[2] = { -0.1, 0.5 };
+    cpd_scene_set_run_ranges(&scn, rT, rM, rth);
+    st = cpd_scene_update(&m, &s, &scn);
+    CHECK(scn.T_range_C[0] == (float)(290.0 - KELVIN) && scn.T_range_C[1] == (float)(420.0 - KELVIN) &&
+              scn.M_range_A_m[0] == 0.0f && scn.M_range_A_m[1] == 4e5f,
+          "run: ranges [%g, %g] C, [%g, %g] A/m", scn.T_range_C[0], scn.T_range_C[1], scn.M_range_A_m[0],
+          scn.M_range_A_m[1]);
+    CHECK(fabs(scn.theta_range_deg[0] + 0.1 * 180.0 / M_PI) < 1e-5 &&
+              fabs(scn.theta_range_deg[1] - 0.5 * 180.0 / M_PI) < 1e-5,
+          "run: theta axis [%g, %g] deg", scn.theta_range_deg[0], scn.theta_range_deg[1]);
+    cpd_scene_destroy(&scn);
+    /* uniform: widened about the value; |M| = 0 stays at 0 and up */
+    float r[2];
+    cpd_scene_fit_range(357.8, 357.8, CPD_SCENE_T_SPAN_MIN_K, 0, r);
+    CHECK(fabs(r[0] - 357.75) < 1e-4 && fabs(r[1] - 357.85) < 1e-4, "uniform T: [%.6g, %.6g]", r[0], r[1]);
+    cpd_scene_fit_range(0.0, 0.0, CPD_SCENE_M_SPAN_MIN_A_M, 1, r);
+    CHECK(r[0] == 0.0f && r[1] == (float)CPD_SCENE_M_SPAN_MIN_A_M, "|M| = 0: [%g, %g]", r[0], r[1]);
+    cpd_scene_fit_range(1.0, 5.0, CPD_SCENE_T_SPAN_MIN_K, 0, r);
+    CHECK(r[0] == 1.0f && r[1] == 5.0f, "a wide range is kept: [%g, %g]", r[0], r[1]);
+    /* the history's theta extremes without a run range */
+    cpd_scene h;
+    memset(&h, 0, sizeof h);
+    const double th[3] = { 0.2, -0.3, 0.1 };
+    for (int k = 0; k < 3; k++) {
+        s.theta_rad = th[k];
+        cpd_scene_update(&m, &s, &h);
+    }
+    CHECK(h.theta_range_deg[0] == (float)(-0.3 * 180.0 / M_PI) && h.theta_range_deg[1] == (float)(0.2 * 180.0 / M_PI),
+          "history theta axis [%g, %g]", h.theta_range_deg[0], h.theta_range_deg[1]);
+    cpd_scene_destroy(&h);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+}
+
 int main(void)
 {
+    test_range_modes();
     check_fields(13); /* odd: the slice is the equator ring */
     check_fields(8);  /* even: the mean of the two rings beside the plane */
     test_ranges();

@@ -160,8 +160,11 @@ static const key_case every_key[] = {
     KI("output.png_level=9", png_level, 9),
     KI("output.layout=temperature", layout, CPD_LAYOUT_TEMPERATURE),
     KI("output.cutaway=on", cutaway, 1),
+    KI("output.T_range=fixed", T_range, CPD_RANGE_FIXED),
     KD("output.T_min_C=100", T_min_C, 100),
     KD("output.T_max_C=400", T_max_C, 400),
+    KI("output.M_range=fixed", M_range, CPD_RANGE_FIXED),
+    KD("output.M_min_A_m=1e3", M_min_A_m, 1e3),
     KD("output.M_max_A_m=3e5", M_max_A_m, 3e5),
 };
 enum { NEVERY = (int)(sizeof every_key / sizeof every_key[0]) };
@@ -660,6 +663,20 @@ static void test_validate(void)
     expect_invalid(&s, "colour range", "T_min_C < T_max_C");
     s = d, s.T_min_C = 360;
     expect_invalid(&s, "half-set colour range", "both ends");
+    s = d, s.T_min_C = 300, s.T_max_C = 360;
+    expect_invalid(&s, "T_min/T_max with T_range = run", "only with output.T_range = fixed");
+    s.T_range = CPD_RANGE_FIXED;
+    CHECK(cpd_scenario_validate(&s).code == CPD_OK, "T_range = fixed with both ends validates");
+    s = d, s.T_range = CPD_RANGE_FIXED;
+    expect_invalid(&s, "fixed T range without ends", "needs output.T_min_C");
+    s = d, s.M_max_A_m = 1e5;
+    expect_invalid(&s, "M_max with M_range = run", "only with output.M_range = fixed");
+    s = d, s.M_range = CPD_RANGE_FIXED;
+    expect_invalid(&s, "fixed |M| range without M_max", "needs output.M_max_A_m");
+    s.M_max_A_m = 1e5, s.M_min_A_m = 2e5;
+    expect_invalid(&s, "inverted |M| range", "M_min_A_m < M_max_A_m");
+    s.M_min_A_m = 1e4;
+    CHECK(cpd_scenario_validate(&s).code == CPD_OK, "M_range = fixed with both ends validates");
     s = d, s.dt_s = 21;
     expect_invalid(&s, "dt > t_end", "time.dt_s = 21");
     s = d, s.dt_s = 0.1, s.t_end_s = 0.1, s.fps = 10;
