@@ -151,6 +151,9 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     fprintf(a.f, "t_end_s = %.10g\nt_reached_s = %.10g\n", c->m->sc.t_end_s, c->s->t_s);
     fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows,
             c->m->sc.frames ? c->frames_written : 0, wall_s);
+    if (c->frames && c->frames_written < c->frame_k)
+        fprintf(a.f, "; stopped while drawing the frames: 'curiepend resume' draws them\nframes_missing = %ld\n",
+                c->frame_k - c->frames_written);
     if (c->m->sc.video[0])
         fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);
     fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
@@ -383,8 +386,9 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     if (!st.code)
         st = ws;
     /* every planned step done is complete, even when a stop signal came after the last one */
-    const int complete =
-        !st.code && c->s->step == c->m->nsteps && (!c->frames || c->frames_written == c->frame_k);
+    /* complete = every step simulated; a stop while the frames are drawn after the run
+     * (ranges = run) leaves fewer frames, counted as such, which resume draws */
+    const int complete = !st.code && c->s->step == c->m->nsteps;
     cpd_status ri = write_run_info(c, complete, cpd_wall_s() - t0, st.code ? st.msg : NULL);
     if (!st.code)
         st = ri;

@@ -114,6 +114,14 @@ void cpdr_batch_scene_view(cpdr_batch *b, int i, const cpdr_view *v, const cpd_s
 void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s);
 /* render_overlay.c: the theta(t) strip chart and the heads-up line */
 void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
+/* Tick values (display units: deg C, kA/m) of a colour bar over range (render_overlay.c). */
+int cpdr_cbar_ticks(const float range[2], cpdr_field f, double *ticks, int cap, double *step);
+/* The strip chart's theta ticks over axis [deg] in a plot ch_px high, and its time ticks
+ * over [0, t_end_s] in a plot cw_px wide (labels: cpdio_tick_label with *step). */
+int cpdr_chart_theta_ticks(const double axis[2], double ch_px, int label_px, double *ticks, int cap, double *step);
+int cpdr_chart_time_ticks(double t_end_s, double cw_px, int label_px, double *ticks, int cap, double *step);
+/* The chart's theta axis [lo, hi] in deg for this scene (render_overlay.c). */
+void cpdr_chart_theta_axis(const cpd_scene *s, double out[2]);
 void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
 
 /* overlay text and dimmed lines (8-bit RGB) */

@@ -33,9 +33,17 @@ cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry)
         return st;
     cpdr_frame_layout lay;
     st = cpdr_layout_compute(opt->width_px, opt->height_px, opt->layout, geometry, &lay);
-    if (st.code)
+    if (st.code) {
+        int w, h;
+        if (cpdr_layout_min_size(opt->width_px, opt->height_px, opt->layout, geometry, &w, &h))
+            return cpd_error(CPD_ERR_INPUT,
+                             "%s; the smallest frame of this shape it lays out is %dx%d (output.width_px x "
+                             "output.height_px; or another output.layout)",
+                             st.msg, w, h);
         return cpd_error(CPD_ERR_INPUT,
-                         "%s (output.width_px x output.height_px; a larger frame or another output.layout)",
-                         st.msg);
+                         "%s, nor any larger frame of this shape up to %d px (output.width_px x "
+                         "output.height_px: another shape, or another output.layout)",
+                         st.msg, CPD_FRAME_SIDE_MAX_PX);
+    }
     return cpdio_text_check(opt->font_path);
 }

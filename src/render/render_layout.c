@@ -3,6 +3,7 @@
 #include "render_view.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #define PI_D 3.14159265358979323846 /* M_PI is not in strict C11 */
@@ -227,14 +228,20 @@ static void inset_at_corner(int k, double ax, double ay, double aw, double ah, d
 {
     c[0] = (k & 1) ? ax + aw - rad : ax + rad;
     c[1] = (k & 2) ? ay + ah - label_h - rad : ay + rad;
-    label[0] = c[0] - 0.5 * label_w;
-    label[2] = c[0] + 0.5 * label_w;
+    /* a label wider than the disc slides inward, so it stays in the area */
+    double lx = c[0];
+    if (lx - 0.5 * label_w < ax)
+        lx = ax + 0.5 * label_w;
+    if (lx + 0.5 * label_w > ax + aw)
+        lx = ax + aw - 0.5 * label_w;
+    label[0] = lx - 0.5 * label_w;
+    label[2] = lx + 0.5 * label_w;
     label[1] = c[1] + rad;
     label[3] = c[1] + rad + label_h;
 }
 
 typedef struct view_fit {
-    double scale_px_m, origin_px[2], c[2], r_px, mag;
+    double scale_px_m, origin_px[2], c[2], r_px, mag, label_x;
 } view_fit;
 
 typedef struct fit_ctx {
@@ -255,62 +262,57 @@ static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double
     const double rad = mag * s->bob_radius_m * sc;
     double c[2], label[4];
     inset_at_corner(k, x->ax, x->ay, x->aw, x->ah, rad + x->outline, x->label_w, x->label_h, c, label);
+    /* the disc and its label inside the scene area (a narrow portrait view) */
+    if (2.0 * (rad + x->outline) > x->aw || 2.0 * (rad + x->outline) + x->label_h > x->ah ||
+        label[0] < x->ax || label[2] > x->ax + x->aw)
+        return 0;
     if (!inset_clear(&t, &x->ow, x->title, c, rad + x->outline, label, x->gap))
         return 0;
-    *out = (view_fit){ sc, { t.origin_px[0], t.origin_px[1] }, { c[0], c[1] }, rad, mag };
+    *out = (view_fit){ sc, { t.origin_px[0], t.origin_px[1] }, { c[0], c[1] }, rad, mag, 0.5 * (label[0] + label[2]) };
     return 1;
 }
 
 /* Choose the main scene's scale and placement and the inset's corner and size
  * together: the largest scale (steps of 2 %, down to half the plain framing) at which
- * an inset of radius >= CPDR_INSET_FRAC_MIN of the view height fits; at that scale
- * the largest inset up to CPDR_INSET_FRAC_MAX; ties keep the earlier (more centred)
- * placement. The magnification is a multiple of 0.5 so its label is exact. */
-static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], double ax, double ay, double aw,
-                     double ah, int margin, int label_px)
+ * an inset of radius >= CPDR_INSET_FRAC_MIN of the scene area's smaller side fits; at
+ * that scale the largest inset up to CPDR_INSET_FRAC_MAX; ties keep the earlier (more
+ * centred) placement. The magnification is a multiple of 0.5 so its label is exact.
+ * Returns 0 when no inset fits (the frame is refused). */
+static int fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], int margin, int label_px)
 {
     fit_ctx x;
     obstacles_world(s, &x.ow);
     memcpy(x.bb, bb, sizeof x.bb);
-    x.ax = ax;
-    x.ay = ay;
-    x.aw = aw;
-    x.ah = ah;
+    x.ax = v->area[0];
+    x.ay = v->area[1];
+    x.aw = v->area[2] - v->area[0];
+    x.ah = v->area[3] - v->area[1];
     x.outline = fmax(1.0, v->h / 360.0);
     x.gap = fmax(3.0, margin);
-    x.label_h = 1.35 * label_px;
-    x.label_w = 5.5 * label_px;
-    const double title[4] = { v->x + v->w - 6.0 * label_px, v->y, v->x + v->w,
-                              v->cbar_y - v->cbar_ext_px - 0.25 * margin };
-    memcpy(x.title, title, sizeof title);
-    const double s_full = fmin(aw / (bb[1] - bb[0]), ah / (bb[3] - bb[2]));
+    x.label_h = CPDR_EM_LINE * label_px;
+    x.label_w = CPDR_EM_INSET_LABEL * label_px;
+    memcpy(x.title, v->cbar_title, sizeof x.title);
+    const double side = fmin(x.aw, x.ah);
+    const double s_full = fmin(x.aw / (bb[1] - bb[0]), x.ah / (bb[3] - bb[2]));
     view_fit best;
     memset(&best, 0, sizeof best);
     int found = 0;
     for (int step = 0; step <= 25 && !found; step++) {
         const double sc = (1.0 - 0.02 * step) * s_full, bob_px = s->bob_radius_m * sc;
-        const double mag0 = fmax(1.5, ceil(2.0 * CPDR_INSET_FRAC_MIN * v->h / bob_px) / 2.0);
+        const double mag0 = fmax(1.5, ceil(2.0 * CPDR_INSET_FRAC_MIN * side / bob_px) / 2.0);
         for (int pl = 0; pl < 9; pl++)
             for (int k = 0; k < 4; k++) {
                 view_fit f;
                 double mag = found ? best.mag + 0.5 : mag0;
-                while (mag * bob_px <= CPDR_INSET_FRAC_MAX * v->h && fits(v, s, &x, sc, pl, k, mag, &f)) {
+                while (mag * bob_px <= CPDR_INSET_FRAC_MAX * side && fits(v, s, &x, sc, pl, k, mag, &f)) {
                     best = f;
                     found = 1;
                     mag += 0.5;
                 }
             }
     }
-    if (!found) {
-        /* nothing fits (an odd geometry): centred scene, a small inset top-left */
-        best.scale_px_m = s_full;
-        best.origin_px[0] = ax + 0.5 * aw - s_full * 0.5 * (bb[0] + bb[1]);
-        best.origin_px[1] = ay + 0.5 * ah + s_full * 0.5 * (bb[2] + bb[3]);
-        best.mag = 1.5;
-        best.r_px = 1.5 * s->bob_radius_m * s_full;
-        double label[4];
-        inset_at_corner(0, ax, ay, aw, ah, best.r_px + x.outline, x.label_w, x.label_h, best.c, label);
-    }
+    if (!found)
+        return 0;
     v->scale_px_m = best.scale_px_m;
     v->origin_px[0] = best.origin_px[0];
     v->origin_px[1] = best.origin_px[1];
@@ -319,8 +321,76 @@ static void fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], doubl
     v->inset_r_px = best.r_px;
     v->inset_mag = best.mag;
     v->inset_outline_px = x.outline;
-    v->inset_label_px[0] = best.c[0];
+    v->inset_label_px[0] = best.label_x;
     v->inset_label_px[1] = best.c[1] + best.r_px + x.outline + 0.5 * x.label_h;
+    return 1;
+}
+
+static void box4(double b[4], double x0, double y0, double x1, double y1)
+{
+    b[0] = x0, b[1] = y0, b[2] = x1, b[3] = y1;
+}
+
+static const char *const layout_label[3] = { "split", "temperature", "magnetization" };
+
+static cpd_status too_small(int W, int H, int layout, const char *why)
+{
+    return cpd_error(CPD_ERR_INPUT, "render: frame %dx%d is too small for layout %s: %s", W, H,
+                     layout_label[layout >= 0 && layout < 3 ? layout : 0], why);
+}
+
+/* the strip chart at the bottom: plot area, theta labels left (right-aligned), time
+ * labels under it, the axis titles in a column on the right */
+static cpd_status chart_layout(cpdr_frame_layout *o, int layout, int *panel_y0)
+{
+    const int W = o->width_px, H = o->height_px, m = o->margin_px, lab = o->font_label_px;
+    const double line = CPDR_EM_LINE * lab, tick = 0.3 * lab;
+    /* 22 % of the height, and in a short frame at least room for a plot two labels high */
+    const int need = (int)ceil(1.5 * m + 0.5 * line + 2.0 * lab + tick + line) + 1;
+    const int total = (int)lround(0.22 * H);
+    *panel_y0 = H - (total > need ? total : need);
+    const double ylab_w = CPDR_EM_CHART_YLABEL * lab, title_w = 0.5 * lab + CPDR_EM_CHART_TITLE * lab;
+    o->chart_x = (int)ceil(m + ylab_w + 0.5 * m);
+    o->chart_y = (int)ceil(*panel_y0 + m + 0.5 * line);
+    o->chart_w = (int)floor(W - m - title_w) - o->chart_x;
+    o->chart_h = (int)floor(H - 0.5 * m - tick - line) - o->chart_y;
+    if (o->chart_w < 6 * lab || o->chart_h < 2 * lab)
+        return too_small(W, H, layout, "no room for the strip chart and its labels");
+    const double x0 = o->chart_x, y0 = o->chart_y, x1 = x0 + o->chart_w, y1 = y0 + o->chart_h;
+    box4(o->chart_ylabels, x0 - 0.5 * m - ylab_w, y0 - 0.5 * line, x0 - 0.5 * m, y1 + 0.5 * line);
+    box4(o->chart_xlabels, x0, y1, x1, y1 + tick + line);
+    box4(o->chart_theta_title, x1 + 0.5 * lab, y0, x1 + title_w, y0 + line);
+    box4(o->chart_t_title, x1 + 0.5 * lab, y1 + tick, x1 + title_w, y1 + tick + line);
+    return cpd_ok();
+}
+
+/* a view's colour-bar column on the right (title line, bar with its extend triangles,
+ * tick labels) and the scene area left of it */
+static cpd_status view_columns(cpdr_view *v, const cpdr_frame_layout *o, int layout)
+{
+    const int m = o->margin_px, lab = o->font_label_px, H = o->height_px;
+    const double line = CPDR_EM_LINE * lab;
+    const double col_x1 = v->x + v->w - m;
+    const double title_w =
+        (v->field == CPDR_FIELD_MAGNETIZATION ? CPDR_EM_CBAR_TITLE_M : CPDR_EM_CBAR_TITLE_T) * lab;
+    v->cbar_w = clampi((int)lround(0.022 * H), 6, 60);
+    const int tick = clampi(v->cbar_w / 3, 3, 12);
+    v->cbar_x = (int)floor(col_x1 - CPDR_EM_CBAR_LABEL * lab - 2 - tick) - v->cbar_w;
+    v->cbar_ext_px = clampi((int)lround(0.8 * v->cbar_w), 4, 48);
+    box4(v->cbar_title, col_x1 - title_w, v->y + 0.5 * m, col_x1, v->y + 0.5 * m + line);
+    /* the bar's ends leave room for the extend triangles and the end labels' halves */
+    const double end = fmax(v->cbar_ext_px + 1, 0.5 * line);
+    v->cbar_y = (int)ceil(v->cbar_title[3] + 0.25 * m + end);
+    v->cbar_h = (int)floor(v->y + v->h - 0.5 * m - end) - v->cbar_y;
+    box4(v->cbar_labels, v->cbar_x + v->cbar_w + 1, v->cbar_y - 0.5 * line, col_x1,
+         v->cbar_y + v->cbar_h + 0.5 * line);
+    const double col_x0 = fmin(v->cbar_x - 1, v->cbar_title[0]);
+    box4(v->area, v->x + m, v->y + 0.5 * m, col_x0 - m, v->y + v->h - m);
+    if (v->cbar_h < 2 * lab || v->cbar_x - 1 < v->x + m)
+        return too_small(o->width_px, H, layout, "no room for a colour bar and its labels");
+    if (v->area[2] - v->area[0] < 8 || v->area[3] - v->area[1] < 8)
+        return too_small(o->width_px, H, layout, "no room for the scene beside the colour bar");
+    return cpd_ok();
 }
 
 cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cpd_scene *s,
@@ -338,16 +408,14 @@ cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cp
     const int lab = out->font_label_px;
     out->margin_px = m;
     out->hud_h_px = (int)lround(1.45 * out->font_hud_px) + m;
-
-    /* strip chart at the bottom: plot area inside a panel, labels left and below */
-    const int chart_total = (int)lround(0.22 * H);
-    const int panel_y0 = H - chart_total;
-    out->chart_x = m + (int)lround(2.6 * lab) + m;
-    out->chart_y = panel_y0 + m + lab / 2;
-    out->chart_w = W - out->chart_x - m - (int)lround(3.8 * lab);
-    out->chart_h = H - m / 2 - (int)lround(1.35 * lab) - out->chart_y;
-    if (out->chart_h < 4)
-        out->chart_h = 4;
+    box4(out->hud, m, 0.5 * m, m + CPDR_EM_HUD_MIN * out->font_hud_px,
+         0.5 * m + CPDR_EM_LINE * out->font_hud_px);
+    if (out->hud[2] > W - m)
+        return too_small(W, H, layout, "the heads-up line does not fit its width");
+    int panel_y0;
+    cpd_status st = chart_layout(out, layout, &panel_y0);
+    if (st.code)
+        return st;
 
     /* views between the HUD band and the chart */
     out->nviews = layout == 0 ? 2 : 1;
@@ -359,28 +427,94 @@ cpd_status cpdr_layout_compute(int width_px, int height_px, int layout, const cp
     bb[1] += pad;
     bb[2] -= pad;
     bb[3] += pad;
+    /* split: side by side in a landscape frame, stacked in a portrait one */
+    const int stack = out->nviews == 2 && H > W;
     for (int i = 0; i < out->nviews; i++) {
         cpdr_view *v = &out->view[i];
-        v->x = i * W / out->nviews;
-        v->w = (i + 1) * W / out->nviews - v->x;
-        v->y = vy0;
-        v->h = vy1 - vy0;
+        if (stack) {
+            v->x = 0;
+            v->w = W;
+            v->y = vy0 + i * (vy1 - vy0) / 2;
+            v->h = vy0 + (i + 1) * (vy1 - vy0) / 2 - v->y;
+        } else {
+            v->x = i * W / out->nviews;
+            v->w = (i + 1) * W / out->nviews - v->x;
+            v->y = vy0;
+            v->h = vy1 - vy0;
+        }
         v->field = layout == 2 || (layout == 0 && i == 1) ? CPDR_FIELD_MAGNETIZATION : CPDR_FIELD_TEMPERATURE;
-        /* colour bar on the right: title line above, tick labels to its right */
-        const int labels_w = (int)lround(2.5 * lab);
-        v->cbar_w = clampi((int)lround(0.022 * H), 6, 60);
-        v->cbar_x = v->x + v->w - m - labels_w - m / 2 - v->cbar_w;
-        v->cbar_ext_px = clampi((int)lround(0.8 * v->cbar_w), 4, 48);
-        v->cbar_y = v->y + (int)lround(1.5 * lab) + m / 2 + v->cbar_ext_px;
-        v->cbar_h = v->y + v->h - m - v->cbar_ext_px - v->cbar_y;
-        if (v->cbar_h < 8)
-            v->cbar_h = 8;
-        /* fit the world box into the rest, centred, aspect preserved */
-        const double ax = v->x + m, aw = (v->cbar_x - m) - ax;
-        const double ay = v->y + m * 0.5, ah = v->h - 1.5 * m;
-        if (aw < 8 || ah < 8)
-            return cpd_error(CPD_ERR_INPUT, "render: frame %dx%d is too small for layout %d", W, H, layout);
-        fit_view(v, s, bb, ax, ay, aw, ah, m, lab);
+        if (v->h < 4 * lab)
+            return too_small(W, H, layout, "no room for the views between the heads-up line and the chart");
+        st = view_columns(v, out, layout);
+        if (st.code)
+            return st;
+        if (!fit_view(v, s, bb, m, lab))
+            return too_small(W, H, layout, "the close-up of the bob does not fit beside the swing");
     }
+    (void)lab;
     return cpd_ok();
+}
+
+static int add_box(cpdr_box *out, int n, int cap, const double r[4], const char *name, int view, int inside)
+{
+    if (n >= cap)
+        return n;
+    memcpy(out[n].r, r, sizeof out[n].r);
+    if (view >= 0)
+        snprintf(out[n].name, sizeof out[n].name, "view %d %s", view, name);
+    else
+        snprintf(out[n].name, sizeof out[n].name, "%s", name);
+    out[n].inside = inside;
+    return n + 1;
+}
+
+int cpdr_layout_boxes(const cpdr_frame_layout *lay, cpdr_box *out, int cap)
+{
+    int n = 0;
+    n = add_box(out, n, cap, lay->hud, "heads-up line", -1, -1);
+    const double plot[4] = { lay->chart_x, lay->chart_y, lay->chart_x + lay->chart_w,
+                             lay->chart_y + lay->chart_h };
+    n = add_box(out, n, cap, plot, "chart", -1, -1);
+    n = add_box(out, n, cap, lay->chart_ylabels, "chart theta labels", -1, -1);
+    n = add_box(out, n, cap, lay->chart_xlabels, "chart time labels", -1, -1);
+    n = add_box(out, n, cap, lay->chart_theta_title, "chart theta title", -1, -1);
+    n = add_box(out, n, cap, lay->chart_t_title, "chart time title", -1, -1);
+    for (int i = 0; i < lay->nviews; i++) {
+        const cpdr_view *v = &lay->view[i];
+        const int area = n;
+        n = add_box(out, n, cap, v->area, "scene area", i, -1);
+        const double bar[4] = { v->cbar_x - 1, v->cbar_y - v->cbar_ext_px - 1, v->cbar_x + v->cbar_w + 1,
+                                v->cbar_y + v->cbar_h + v->cbar_ext_px + 1 };
+        n = add_box(out, n, cap, bar, "colour bar", i, -1);
+        n = add_box(out, n, cap, v->cbar_labels, "colour-bar labels", i, -1);
+        n = add_box(out, n, cap, v->cbar_title, "colour-bar title", i, -1);
+        const double rr = v->inset_r_px + v->inset_outline_px;
+        const double disc[4] = { v->inset_c_px[0] - rr, v->inset_c_px[1] - rr, v->inset_c_px[0] + rr,
+                                 v->inset_c_px[1] + rr };
+        n = add_box(out, n, cap, disc, "inset", i, area);
+        const double lw = 0.5 * CPDR_EM_INSET_LABEL * lay->font_label_px,
+                     lh = 0.5 * CPDR_EM_LINE * lay->font_label_px;
+        const double label[4] = { v->inset_label_px[0] - lw, v->inset_label_px[1] - lh, v->inset_label_px[0] + lw,
+                                  v->inset_label_px[1] + lh };
+        n = add_box(out, n, cap, label, "inset label", i, area);
+    }
+    return n;
+}
+
+int cpdr_layout_min_size(int width_px, int height_px, int layout, const cpd_scene *s, int *w, int *h)
+{
+    cpdr_frame_layout lay;
+    for (int k = 1; k <= 8 * 8; k++) {
+        const double f = pow(2.0, k / 8.0);
+        const int tw = (int)ceil(width_px * f), th = (int)ceil(height_px * f);
+        if (tw > CPD_FRAME_SIDE_MAX_PX || th > CPD_FRAME_SIDE_MAX_PX)
+            break;
+        if (cpdr_layout_compute(tw, th, layout, s, &lay).code == CPD_OK) {
+            *w = tw;
+            *h = th;
+            return 1;
+        }
+    }
+    *w = *h = 0;
+    return 0;
 }

@@ -60,6 +60,38 @@ static void draw_extends(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, 
     }
 }
 
+int cpdr_cbar_ticks(const float range[2], cpdr_field f, double *ticks, int cap, double *step)
+{
+    const double unit = f == CPDR_FIELD_MAGNETIZATION ? 1e-3 : 1.0;
+    return cpdio_ticks(range[0] * unit, range[1] * unit, 5, ticks, cap, step);
+}
+
+int cpdr_chart_theta_ticks(const double axis[2], double ch_px, int label_px, double *ticks, int cap, double *step)
+{
+    const double lo = axis[0], hi = axis[1];
+    const int target = cpdr_clampi((int)(ch_px / (1.6 * label_px)), 1, 8);
+    int nt = cpdio_ticks(lo, hi, target, ticks, cap, step);
+    if (*step >= 1.0)
+        return nt;
+    /* whole degrees at least (the label column is sized for them: render_layout.c) */
+    nt = 0;
+    *step = 1.0;
+    for (double k = ceil(lo); nt < cap && k <= hi; k += 1.0)
+        ticks[nt++] = k == 0.0 ? 0.0 : k;
+    return nt;
+}
+
+int cpdr_chart_time_ticks(double t_end_s, double cw_px, int label_px, double *ticks, int cap, double *step)
+{
+    const double tstep = cpdio_tick_step(t_end_s, cpdr_clampi((int)(cw_px / (4.0 * label_px)), 2, 10));
+    *step = tstep;
+    int n = 0;
+    /* a running sum (not cpdio_ticks' k * step), as the frames had it */
+    for (double t = 0.0; n < cap && t <= t_end_s + 1e-9 * tstep; t += tstep)
+        ticks[n++] = t;
+    return n;
+}
+
 static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
 {
     const cpd_cmap map = v->field == CPDR_FIELD_MAGNETIZATION ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
@@ -82,7 +114,8 @@ static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
     const cpdr_rgba8 tc = cpdr_col8(CPDR_RGB_TEXT, 255);
     const int tick = cpdr_clampi(bw / 3, 3, 12);
     double ticks[64], step;
-    const int nt = cpdio_ticks(lo, hi, 5, ticks, 64, &step);
+    const int nt = cpdr_cbar_ticks(range, v->field, ticks, 64, &step);
+    const double lx = x0 + bw + tick + 2, lw_max = v->cbar_labels[2] - lx;
     for (int k = 0; k < nt; k++) {
         const double t = ticks[k];
         const double y = y0 + bh - (t - lo) / (hi - lo) * bh;
@@ -90,60 +123,104 @@ static void draw_colorbar(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
                        y + 0.5 * fmax(1.0, b->h / 480.0), tc);
         char buf[64];
         cpdio_tick_label(t, step, buf, sizeof buf);
-        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x0 + bw + tick + 2,
-                       cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 0, tc);
+        if (cpdr_text_width_px(b->font, CPDR_FONT_LABEL, buf) <= lw_max) /* its box: render_view.h */
+            cpdr_push_text(b, CPDR_FONT_LABEL, buf, lx, cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 0, tc);
     }
     const char *title = v->field == CPDR_FIELD_MAGNETIZATION ? "|M| (kA/m)" : "T (" CPDR_U_DEG "C)";
-    cpdr_push_text(b, CPDR_FONT_LABEL, title, v->x + v->w - b->h * 0.012,
-                   y0 - v->cbar_ext_px - 0.45 * cpdr_font_size_px(b->font, CPDR_FONT_LABEL), 2, tc);
+    if (cpdr_text_width_px(b->font, CPDR_FONT_LABEL, title) <= v->cbar_title[2] - v->cbar_title[0])
+        cpdr_push_text(b, CPDR_FONT_LABEL, title, v->cbar_title[2],
+                       cpdr_centred_baseline(b, CPDR_FONT_LABEL, 0.5 * (v->cbar_title[1] + v->cbar_title[3])), 2,
+                       tc);
+}
+
+/* The strip chart's theta axis [deg]: the run's theta extremes (the whole run's when the
+ * frames are drawn after it, else the history's so far), padded by 8 % of their span and
+ * at least 2 deg wide, so a 5 deg swing fills the chart; the fixed swing range when the
+ * scene has no history. */
+void cpdr_chart_theta_axis(const cpd_scene *s, double out[2])
+{
+    double lo = s->theta_range_deg[0], hi = s->theta_range_deg[1];
+    if (s->nhist < 1 || !isfinite(lo) || !isfinite(hi) || hi < lo) {
+        lo = CPDR_SWING_MIN_DEG;
+        hi = CPDR_SWING_MAX_DEG;
+    }
+    const double pad = fmax(0.08 * (hi - lo), 0.5 * fmax(0.0, 2.0 - (hi - lo)));
+    out[0] = lo - pad;
+    out[1] = hi + pad;
+}
+
+/* the heated window on the chart's theta axis: a faint band with its edges marked,
+ * clipped to the axis */
+static void chart_heater(cpdr_batch *b, const cpd_scene *s, double x0, double y0, double cw, double ch,
+                         double lo, double hi, double lw)
+{
+    if (!s->heater_present)
+        return;
+    const double e[2] = { s->heater_min_rad / CPDR_DEG, s->heater_max_rad / CPDR_DEG };
+    const double a = fmax(e[0], lo), z = fmin(e[1], hi);
+    if (z > a)
+        cpdr_push_rect(b, x0, y0 + ch - (z - lo) / (hi - lo) * ch, x0 + cw, y0 + ch - (a - lo) / (hi - lo) * ch,
+                       cpdr_col8(245, 140, 40, 28));
+    for (int i = 0; i < 2; i++)
+        if (e[i] >= lo && e[i] <= hi) {
+            const double y = y0 + ch - (e[i] - lo) / (hi - lo) * ch;
+            cpdr_push_rect(b, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw, cpdr_col8(245, 140, 40, 170));
+        }
 }
 
 void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s)
 {
     const double x0 = lay->chart_x, y0 = lay->chart_y, cw = lay->chart_w, ch = lay->chart_h;
-    const double lo = CPDR_SWING_MIN_DEG, hi = CPDR_SWING_MAX_DEG;
+    double axis[2];
+    cpdr_chart_theta_axis(s, axis);
+    const double lo = axis[0], hi = axis[1];
     const double t_end = s->t_end_s > 0.0 ? s->t_end_s : 1.0;
     const cpdr_rgba8 grid = cpdr_col8(CPDR_RGB_DIM, 50), tc = cpdr_col8(CPDR_RGB_TEXT, 255);
     const double lw = fmax(1.0, b->h / 480.0);
     cpdr_push_rect(b, x0, y0, x0 + cw, y0 + ch, cpdr_col8(24, 26, 31, 255));
+    chart_heater(b, s, x0, y0, cw, ch, lo, hi, lw);
 
-    /* theta grid every 30 deg; labels at the multiples of the smallest step of 30, 60 or
-     * 90 deg whose labels do not crowd (0 is always labelled) */
+    /* theta grid and labels at nice ticks (curiepend/ticks.h), as many as fit one label
+     * height and a half apart */
     const int lab = lay->font_label_px;
-    for (double th = lo; th <= hi + 1e-9; th += 30.0) {
-        const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
+    double ticks[64], tstep_deg;
+    const int nt = cpdr_chart_theta_ticks(axis, ch, lab, ticks, 64, &tstep_deg);
+    for (int k = 0; k < nt; k++) {
+        const double y = y0 + ch - (ticks[k] - lo) / (hi - lo) * ch;
         cpdr_push_rect(b, x0, y - 0.5 * lw, x0 + cw, y + 0.5 * lw,
-                       th == 0.0 ? cpdr_col8(CPDR_RGB_DIM, 140) : grid);
-    }
-    double label_step = 30.0;
-    while (label_step < 90.0 && ch * label_step / (hi - lo) < 1.2 * lab)
-        label_step += 30.0;
-    for (double th = ceil(lo / label_step) * label_step; th <= hi + 1e-9; th += label_step) {
-        const double y = y0 + ch - (th - lo) / (hi - lo) * ch;
+                       ticks[k] == 0.0 ? cpdr_col8(CPDR_RGB_DIM, 140) : grid);
         char buf[64];
-        cpdio_format_fixed(th, 0, buf, sizeof buf);
-        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x0 - 0.5 * lay->margin_px,
-                       cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 2, tc);
+        cpdio_tick_label(ticks[k], tstep_deg, buf, sizeof buf);
+        if (cpdr_text_width_px(b->font, CPDR_FONT_LABEL, buf) <= lay->chart_ylabels[2] - lay->chart_ylabels[0])
+            cpdr_push_text(b, CPDR_FONT_LABEL, buf, lay->chart_ylabels[2],
+                           cpdr_centred_baseline(b, CPDR_FONT_LABEL, y), 2, tc);
     }
-    /* time ticks */
-    const double tstep = cpdio_tick_step(t_end, cpdr_clampi((int)(cw / (4.0 * lab)), 2, 10));
-    double label_end = x0 + cw;
-    /* a running sum (not cpdio_ticks' k * step): "t (s)" is placed from the last tick
-     * and its rounding is kept as the frames had it */
-    for (double t = 0.0; t <= t_end + 1e-9 * tstep; t += tstep) {
-        const double x = x0 + t / t_end * cw;
+    /* time ticks; labels inside the plot's width (the first left-aligned, one that would
+     * pass the right end right-aligned, one that would touch its neighbour dropped) */
+    double tt[256], tstep;
+    const int ntt = cpdr_chart_time_ticks(t_end, cw, lab, tt, 256, &tstep);
+    const double base = lay->chart_xlabels[1] + 0.3 * lab + cpdr_font_ascent_px(b->font, CPDR_FONT_LABEL);
+    double prev_end = -INFINITY;
+    for (int k = 0; k < ntt; k++) {
+        const double t = tt[k], x = x0 + t / t_end * cw;
         cpdr_push_rect(b, x - 0.5 * lw, y0 + ch, x + 0.5 * lw, y0 + ch + 0.3 * lab, tc);
         char buf[64];
         cpdio_tick_label(t, tstep, buf, sizeof buf);
-        cpdr_push_text(b, CPDR_FONT_LABEL, buf, x,
-                       y0 + ch + 0.3 * lab + cpdr_font_ascent_px(b->font, CPDR_FONT_LABEL), 1, tc);
-        label_end = x + 0.5 * cpdr_text_width_px(b->font, CPDR_FONT_LABEL, buf);
+        const double w = cpdr_text_width_px(b->font, CPDR_FONT_LABEL, buf);
+        double left = k == 0 ? x : x - 0.5 * w;
+        if (left + w > x0 + cw)
+            left = x0 + cw - w;
+        if (left < prev_end + 0.5 * lab || left < x0)
+            continue;
+        cpdr_push_text(b, CPDR_FONT_LABEL, buf, left, base, 0, tc);
+        prev_end = left + w;
     }
-    cpdr_push_text(b, CPDR_FONT_LABEL, "t (s)", fmax(label_end, x0 + cw) + 0.5 * lab,
-                   y0 + ch + 0.3 * lab + cpdr_font_ascent_px(b->font, CPDR_FONT_LABEL), 0, tc);
+    cpdr_push_text(b, CPDR_FONT_LABEL, "t (s)", lay->chart_t_title[0], base, 0, tc);
     /* axis title in the right-hand column, clear of the curve and the tick labels */
-    cpdr_push_text(b, CPDR_FONT_LABEL, CPDR_U_THETA " (" CPDR_U_DEG ")", x0 + cw + 0.5 * lab,
-                   cpdr_centred_baseline(b, CPDR_FONT_LABEL, y0 + 0.5 * lab), 0, tc);
+    cpdr_push_text(b, CPDR_FONT_LABEL, CPDR_U_THETA " (" CPDR_U_DEG ")", lay->chart_theta_title[0],
+                   cpdr_centred_baseline(b, CPDR_FONT_LABEL,
+                                         0.5 * (lay->chart_theta_title[1] + lay->chart_theta_title[3])),
+                   0, tc);
 
     /* current time */
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
@@ -210,6 +287,9 @@ void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene
                  "t=%.3f s  " CPDR_U_THETA "=%s" CPDR_U_DEG "  " CPDR_U_THETA CPDR_U_PRIME
                  "=%s rad/s  T %s/%s " CPDR_U_DEG "C  %s%s",
                  s->t_s, th, om, tmin, tmax, heater, s->magnet_on ? "" : "  magnet off");
+    /* the shortest line, whose room the layout keeps (CPDR_EM_HUD_MIN) */
+    if (cpdr_text_width_px(b->font, CPDR_FONT_HUD, buf) > avail)
+        snprintf(buf, sizeof buf, "t=%.3f s  " CPDR_U_THETA "=%s" CPDR_U_DEG, s->t_s, th);
     cpdr_push_text(b, CPDR_FONT_HUD, buf, lay->margin_px,
                    0.5 * lay->margin_px + cpdr_font_ascent_px(b->font, CPDR_FONT_HUD), 0,
                    cpdr_col8(CPDR_RGB_TEXT, 255));
@@ -219,6 +299,8 @@ void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cp
 {
     draw_inset_frame(b, v);
     draw_colorbar(b, v, s);
-    if (i > 0)
+    if (i > 0 && v->x > 0) /* side by side */
         cpdr_push_rect(b, v->x - 0.5, v->y, v->x + 0.5, v->y + v->h, cpdr_col8(CPDR_RGB_DIM, 80));
+    else if (i > 0) /* stacked (a portrait frame) */
+        cpdr_push_rect(b, v->x, v->y - 0.5, v->x + v->w, v->y + 0.5, cpdr_col8(CPDR_RGB_DIM, 80));
 }

@@ -26,6 +26,10 @@ typedef struct cpdr_view {
     double inset_mag;         /* magnification */
     double inset_outline_px;  /* outline ring width, drawn just outside inset_r_px */
     double inset_label_px[2]; /* centre of the label line under the disc */
+    /* boxes [x0, y0, x1, y1] (px): the scene area the world and the inset are fitted
+     * into, the colour bar's tick-label column and its title line; every drawn thing of
+     * the view lies in one of them (cpdr_layout_boxes) */
+    double area[4], cbar_labels[4], cbar_title[4];
 } cpdr_view;
 
 typedef struct cpdr_frame_layout {
@@ -36,7 +40,38 @@ typedef struct cpdr_frame_layout {
     int hud_h_px;                           /* heads-up band at the top */
     int chart_x, chart_y, chart_w, chart_h; /* theta(t) plot area [px] */
     int font_hud_px, font_label_px;         /* text sizes, from the frame size only */
+    /* boxes [x0, y0, x1, y1] (px): the HUD line, the chart's theta labels (right-aligned
+     * at x1), its time labels (under the plot), the "theta" and "t" axis titles */
+    double hud[4], chart_ylabels[4], chart_xlabels[4], chart_theta_title[4], chart_t_title[4];
 } cpdr_frame_layout;
+
+/* Text room in em of the label (or HUD) font, from DejaVu Sans' advances (the default
+ * font; measured with FreeType): the renderer measures each text and drops one that would
+ * leave its box (another font may be wider), so the boxes hold whatever is drawn. */
+#define CPDR_EM_CBAR_LABEL 4.4    /* a colour-bar tick label: "-273.15" 4.34 em */
+#define CPDR_EM_CBAR_TITLE_T 3.0  /* "T (degC)" 2.91 em */
+#define CPDR_EM_CBAR_TITLE_M 5.3  /* "|M| (kA/m)" 5.21 em */
+#define CPDR_EM_CHART_YLABEL 2.8  /* whole degrees: "-180" 2.75 em */
+#define CPDR_EM_CHART_TITLE 2.25  /* "theta (deg)" 2.21 em, "t (s)" 2.01 em */
+#define CPDR_EM_INSET_LABEL 5.8   /* "slice, x12.5" 5.70 em */
+#define CPDR_EM_HUD_MIN 11.5      /* the shortest HUD line "t=20.000 s  theta=-60.0 deg" 11.22 em */
+#define CPDR_EM_LINE 1.2          /* a text line's height: ascender + descender 1.164 em */
+
+/* A named box of the layout, for the overlap tests. `inside` >= 0: the box must lie in
+ * box number `inside` (the inset in its view's scene area), otherwise it must overlap no
+ * other box with inside < 0. */
+typedef struct cpdr_box {
+    double r[4]; /* x0, y0, x1, y1 [px] */
+    char name[40];
+    int inside;
+} cpdr_box;
+
+/* Every box of a computed layout (at most cap; returns the count). */
+int cpdr_layout_boxes(const cpdr_frame_layout *lay, cpdr_box *out, int cap);
+
+/* For a size the layout refuses: the smallest frame of the same shape (both sides times
+ * 2^(k/8)) that it lays out, in *w, *h; 0 when none up to the largest size does. */
+int cpdr_layout_min_size(int width_px, int height_px, int layout, const cpd_scene *s, int *w, int *h);
 
 /* Fixed colours (8-bit RGB) the exact-pixel tests rely on. */
 #define CPDR_RGB_BACKGROUND 32, 34, 40    /* #202228, dark neutral for talks */

@@ -11,7 +11,7 @@ tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
 . "$(dirname "$0")/../support/lib_check.sh"
-small=(--set output.width_px=192 --set output.height_px=108)
+small=(--set output.width_px=256 --set output.height_px=144)
 frames=1
 "$exe" run --quiet "${small[@]}" --set time.t_end_s=0.001 --out "$tmp/probe" 2>"$tmp/probe.txt" || frames=0
 grep -q "frames need OSMesa" "$tmp/probe.txt" && frames=0
@@ -41,6 +41,17 @@ if [ "$frames" = 1 ]; then
     [ "$(cksum "$tmp/prev/trace.csv" "$tmp/prev/run_info.ini")" = "$before" ] &&
         ok "a refused run leaves the previous run folder untouched" || fail "previous run changed"
     CURIEPEND_GL_BACKEND=vulkan refused "CURIEPEND_GL_BACKEND=vulkan" "${small[@]}"
+    # a size the layout cannot hold: refused naming the layout and the smallest size of its shape
+    refused "160x90 split" --set output.width_px=160 --set output.height_px=90
+    grep -q "too small for layout split" "$tmp/err.txt" && grep -q "smallest frame of this shape it lays out is [0-9]*x[0-9]*" "$tmp/err.txt" &&
+        ok "the message names the layout and the smallest size" || fail "160x90 message: $(cat "$tmp/err.txt")"
+    # colour ranges = run need the archive: refused before any file, not re-ranged
+    refused "output.T_range=run without the archive" "${small[@]}" --set output.archive=false
+    grep -q "output.T_range = run .*needs the run archive" "$tmp/err.txt" && ok "the message says why" ||
+        fail "T_range = run without archive: $(cat "$tmp/err.txt")"
+    "$exe" run --quiet "${small[@]}" --set time.t_end_s=0.05 --set output.archive=false --set output.T_range=frame \
+        --set output.M_range=span --out "$tmp/noarch" && [ "$(ls "$tmp/noarch/frames" | wc -l)" = 2 ] &&
+        ok "frame/span ranges without the archive: frames drawn as the run goes" || fail "no-archive run with frame ranges"
 else
     echo "note: no frames in this build; layout and backend checks skipped"
 fi

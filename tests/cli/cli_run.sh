@@ -93,7 +93,7 @@ grep -q "complete = false" "$tmp/int/run_info.ini" && ok "run_info complete = fa
 ls "$tmp/int" | grep -q '\.tmp\.' && fail "temporary left after SIGINT" || ok "no temporary after SIGINT"
 
 # 7. frames: count, names, and byte-identical PNGs across runs and llvmpipe thread counts
-frames_args=(--quiet --set time.t_end_s=0.1 --set output.width_px=192 --set output.height_px=108)
+frames_args=(--quiet --set time.t_end_s=0.1 --set output.width_px=256 --set output.height_px=144)
 LP_NUM_THREADS=1 "$exe" run "${frames_args[@]}" --out "$tmp/f1" 2>"$tmp/ferr.txt"
 if grep -q "frames need OSMesa" "$tmp/ferr.txt"; then
     echo "note: this build has no OSMesa; frame checks skipped"

@@ -17,10 +17,10 @@ mkdir -p "$tmp" || exit 1
 . "$(dirname "$0")/../support/lib_check.sh"
 
 frames=1
-"$exe" run --quiet --out "$tmp/probe" --set time.t_end_s=0.001 --set output.width_px=192 \
-    --set output.height_px=108 2>"$tmp/probe.txt" || frames=0
+"$exe" run --quiet --out "$tmp/probe" --set time.t_end_s=0.001 --set output.width_px=256 \
+    --set output.height_px=144 2>"$tmp/probe.txt" || frames=0
 grep -q "frames need OSMesa" "$tmp/probe.txt" && frames=0
-A=(--quiet --set time.t_end_s=0.04 --set output.width_px=192 --set output.height_px=108)
+A=(--quiet --set time.t_end_s=0.04 --set output.width_px=256 --set output.height_px=144)
 B=(--quiet --set time.t_end_s=0.2 --set magnet.gap_m=0.015 --set output.width_px=256 --set output.height_px=144)
 if [ "$frames" = 0 ]; then
     echo "note: no frames in this build; the folder checks run on trace, scenario and run_info"
@@ -118,7 +118,7 @@ echo "note: $trials kills: $old left A unchanged, $new left B whole, $mixed mixe
     echo "note: all kills on one side of the commit ($old old, $new new)"
 
 # 2. two concurrent runs: the second is refused at once, the first completes untouched
-X=(--quiet --set time.t_end_s=0.4 --set output.width_px=192 --set output.height_px=108)
+X=(--quiet --set time.t_end_s=0.4 --set output.width_px=256 --set output.height_px=144)
 [ "$frames" = 0 ] && X+=(--no-frames)
 "$exe" run "${X[@]}" --out "$tmp/E" &
 xpid=$!

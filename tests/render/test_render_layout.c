@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
@@ -12,6 +13,8 @@
 #include "curiepend/scene.h"
 #include "scene_fixture.h"
 #include "render_view.h"
+#include "render_batch.h"
+#include "curiepend/ticks.h"
 
 #define PI_D 3.14159265358979323846
 
@@ -214,8 +217,226 @@ static void test_layout(void)
         }
 }
 
+/* Every layout at every size: over a geometric grid of frame sizes (64..8192 wide,
+ * 36..8192 high: portrait, square and landscape) and the sizes of the issue, a layout
+ * either succeeds with no two boxes overlapping, every box inside the frame, the inset
+ * and its label inside its scene area, clear of the swing, and the swing and magnet
+ * inside the scene area; or it is refused with a message naming the layout. */
+static int overlap(const double a[4], const double b[4])
+{
+    return a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+}
+
+/* within round-off of the box arithmetic (1e-9 px): touching the edge is inside */
+static int inside_box(const double a[4], const double b[4])
+{
+    const double e = 1e-9;
+    return a[0] >= b[0] - e && a[2] <= b[2] + e && a[1] >= b[1] - e && a[3] <= b[3] + e;
+}
+
+/* 0 when the layout of W x H is sound, else the number of problems (printed) */
+static int check_one(int W, int H, int layout, const cpd_scene *s, int *refused)
+{
+    static const char *const names[3] = { "split", "temperature", "magnetization" };
+    cpdr_frame_layout a;
+    const cpd_status st = cpdr_layout_compute(W, H, layout, s, &a);
+    *refused = st.code != CPD_OK;
+    if (st.code) {
+        const int named = st.code == CPD_ERR_INPUT && strstr(st.msg, names[layout]) && strstr(st.msg, "too small");
+        if (!named)
+            printf("  %dx%d %s: refusal does not name the layout: %s\n", W, H, names[layout], st.msg);
+        return !named;
+    }
+    cpdr_box box[32];
+    const int n = cpdr_layout_boxes(&a, box, 32);
+    const double frame[4] = { 0, 0, W, H };
+    int bad = 0;
+    for (int i = 0; i < n; i++) {
+        const double *r = box[i].r;
+        if (!(r[2] > r[0] && r[3] > r[1]) || !inside_box(r, frame)) {
+            if (bad++ < 4)
+                printf("  %dx%d %s: %s [%.1f %.1f %.1f %.1f] empty or leaves the frame\n", W, H, names[layout],
+                       box[i].name, r[0], r[1], r[2], r[3]);
+        }
+        if (box[i].inside >= 0 && !inside_box(r, box[box[i].inside].r)) {
+            if (bad++ < 4)
+                printf("  %dx%d %s: %s not inside %s\n", W, H, names[layout], box[i].name,
+                       box[box[i].inside].name);
+        }
+        for (int j = i + 1; j < n; j++)
+            if (box[i].inside < 0 && box[j].inside < 0 && overlap(r, box[j].r) && bad++ < 4)
+                printf("  %dx%d %s: %s overlaps %s\n", W, H, names[layout], box[i].name, box[j].name);
+    }
+    for (int i = 0; i < a.nviews; i++) {
+        const cpdr_view *v = &a.view[i];
+        for (int k = 0; k <= 60; k++) {
+            const double th =
+                (CPDR_SWING_MIN_DEG + (CPDR_SWING_MAX_DEG - CPDR_SWING_MIN_DEG) * k / 60.0) * PI_D / 180.0;
+            double c[2];
+            cpdr_world_to_px(v, s->L_m * sin(th), -s->L_m * cos(th), c);
+            const double rb = s->bob_radius_m * v->scale_px_m;
+            const double in[4] = { c[0] - rb, c[1] - rb, c[0] + rb, c[1] + rb };
+            const double d = hypot(c[0] - v->inset_c_px[0], c[1] - v->inset_c_px[1]);
+            if ((!inside_box(in, v->area) || d < rb + v->inset_r_px + v->inset_outline_px) && bad++ < 4)
+                printf("  %dx%d %s view %d: the bob at %.0f deg leaves the scene area or touches the inset\n", W,
+                       H, names[layout], i, th * 180.0 / PI_D);
+        }
+        for (int k = 0; k < 4; k++) {
+            double c[2], p[2];
+            cpdr_magnet_corner(s, k, 0.0, c);
+            cpdr_world_to_px(v, c[0], c[1], p);
+            const double pt[4] = { p[0], p[1], p[0], p[1] };
+            if (!inside_box(pt, v->area) && bad++ < 4)
+                printf("  %dx%d %s view %d: magnet corner %d outside the scene area\n", W, H, names[layout], i, k);
+        }
+    }
+    return bad;
+}
+
+static void test_every_size(void)
+{
+    cpd_scene s;
+    cpd_status st = cpd_test_scene_uniform(3, 5, 8, 0.0, 25.0f, 0.0f, &s);
+    CHECK(st.code == CPD_OK, "scene: %s", st.msg);
+    if (st.code)
+        return;
+    int tried = 0, refused = 0, bad_sizes = 0;
+    int smallest_ok[3][2] = { { 0, 0 }, { 0, 0 }, { 0, 0 } };
+    for (int layout = 0; layout <= 2; layout++)
+        for (int i = 0; i <= 14; i++)
+            for (int j = 0; j <= 16; j++) {
+                const int W = (int)lround(64.0 * pow(2.0, i / 2.0));
+                int H = (int)lround(36.0 * pow(2.0, j / 2.0));
+                if (H > CPD_FRAME_SIDE_MAX_PX)
+                    H = CPD_FRAME_SIDE_MAX_PX;
+                int r;
+                const int bad = check_one(W, H, layout, &s, &r);
+                tried++;
+                refused += r;
+                bad_sizes += bad != 0;
+                if (!r && (!smallest_ok[layout][0] || W * H < smallest_ok[layout][0] * smallest_ok[layout][1]))
+                    smallest_ok[layout][0] = W, smallest_ok[layout][1] = H;
+            }
+    /* the sizes the issue found broken, and the usual ones: these must lay out */
+    const int named[][2] = { { 720, 1280 }, { 1000, 1000 }, { 1280, 720 }, { 801, 451 }, { 1920, 1080 },
+                             { 3840, 2160 }, { 1080, 1920 }, { 640, 360 }, { 320, 180 } };
+    for (size_t k = 0; k < sizeof named / sizeof named[0]; k++)
+        for (int layout = 0; layout <= 2; layout++) {
+            int r;
+            const int bad = check_one(named[k][0], named[k][1], layout, &s, &r);
+            CHECK(!r && !bad, "%dx%d layout %d: refused %d, %d problems", named[k][0], named[k][1], layout, r, bad);
+        }
+    printf("layouts x sizes: %d tried, %d refused, %d with problems; smallest laid out: split %dx%d, "
+           "temperature %dx%d, magnetization %dx%d\n",
+           tried, refused, bad_sizes, smallest_ok[0][0], smallest_ok[0][1], smallest_ok[1][0], smallest_ok[1][1],
+           smallest_ok[2][0], smallest_ok[2][1]);
+    CHECK(bad_sizes == 0, "%d layouts overlap or leave the frame", bad_sizes);
+    CHECK(refused < tried, "some sizes lay out");
+    /* a refused size names a larger one of the same shape that lays out */
+    int w, h;
+    cpdr_frame_layout a;
+    CHECK(cpdr_layout_compute(64, 36, 0, &s, &a).code == CPD_ERR_INPUT, "64x36 split refused");
+    CHECK(cpdr_layout_min_size(64, 36, 0, &s, &w, &h) && cpdr_layout_compute(w, h, 0, &s, &a).code == CPD_OK &&
+              w * 36 == h * 64 + (w * 36 - h * 64) && w > 64,
+          "64x36 split: the smallest of its shape %dx%d lays out", w, h);
+    cpd_scene_destroy(&s);
+}
+
+/* the number a tick label reads (U+2212 as '-') */
+static double label_value(const char *label)
+{
+    char buf[80];
+    size_t o = 0;
+    for (const char *p = label; *p && o + 1 < sizeof buf; p++) {
+        if ((unsigned char)p[0] == 0xE2 && (unsigned char)p[1] == 0x88 && (unsigned char)p[2] == 0x92) {
+            buf[o++] = '-';
+            p += 2;
+        } else
+            buf[o++] = *p;
+    }
+    buf[o] = 0;
+    return strtod(buf, NULL);
+}
+
+/* labels of ticks[0..n-1] on an axis of this step: distinct and increasing as numbers,
+ * each reading its tick to within half a step */
+static int labels_sound(const double *ticks, int n, double step, const char *what)
+{
+    char prev[64] = "", cur[64];
+    double pv = -INFINITY;
+    for (int k = 0; k < n; k++) {
+        cpdio_tick_label(ticks[k], step, cur, sizeof cur);
+        const double v = label_value(cur);
+        if (k > 0 && (strcmp(cur, prev) == 0 || !(v > pv)) ) {
+            printf("  %s: label %d '%s' after '%s'\n", what, k, cur, prev);
+            return 0;
+        }
+        if (fabs(v - ticks[k]) > 0.5 * step) {
+            printf("  %s: label '%s' for tick %.17g\n", what, cur, ticks[k]);
+            return 0;
+        }
+        snprintf(prev, sizeof prev, "%s", cur);
+        pv = v;
+    }
+    return 1;
+}
+
+/* Tick labels never repeat: the colour bar (T in deg C; |M| in kA/m) and the strip
+ * chart (theta, time) over spans from 0.01 to 1000 (K, deg, s) and offsets such as the
+ * paper's 357.8 .. 358.1 C, where the bar once read 358.0 twice. */
+static void test_tick_labels(void)
+{
+    static const double offsets[] = { 0.0, -40.0, 20.0, 357.8, 1234.5, -273.15 };
+    int cases = 0, bad = 0, few = 0;
+    for (int k = 0; k <= 60; k++) {
+        const double span = 0.01 * pow(10.0, k / 12.0); /* 0.01 .. 1000 */
+        for (size_t o = 0; o < sizeof offsets / sizeof offsets[0]; o++) {
+            const float r[2] = { (float)offsets[o], (float)(offsets[o] + span) };
+            double t[64], step;
+            char what[96];
+            int n = cpdr_cbar_ticks(r, CPDR_FIELD_TEMPERATURE, t, 64, &step);
+            snprintf(what, sizeof what, "colour bar T [%g, %g]", r[0], r[1]);
+            bad += !labels_sound(t, n, step, what);
+            few += n < 2;
+            const float rm[2] = { (float)(offsets[o] > 0 ? offsets[o] * 1e3 : 0.0),
+                                  (float)((offsets[o] > 0 ? offsets[o] * 1e3 : 0.0) + span * 1e3) };
+            n = cpdr_cbar_ticks(rm, CPDR_FIELD_MAGNETIZATION, t, 64, &step);
+            snprintf(what, sizeof what, "colour bar |M| [%g, %g] A/m", rm[0], rm[1]);
+            bad += !labels_sound(t, n, step, what);
+            few += n < 2;
+            const double axis[2] = { offsets[o], offsets[o] + span };
+            const int heights[3] = { 16, 120, 600 };
+            for (int h = 0; h < 3; h++) {
+                n = cpdr_chart_theta_ticks(axis, heights[h], 8, t, 64, &step);
+                snprintf(what, sizeof what, "chart theta [%g, %g] deg, %d px", axis[0], axis[1], heights[h]);
+                bad += !labels_sound(t, n, step, what);
+            }
+            double tt[256];
+            n = cpdr_chart_time_ticks(span, 100.0 + 300.0 * o, 8, tt, 256, &step);
+            snprintf(what, sizeof what, "chart time [0, %g] s", span);
+            bad += !labels_sound(tt, n, step, what);
+            few += n < 2;
+            cases += 6;
+        }
+    }
+    /* the case of the issue: 357.8 .. 358.1 C */
+    const float paper[2] = { 357.8f, 358.1f };
+    double t[64], step;
+    const int n = cpdr_cbar_ticks(paper, CPDR_FIELD_TEMPERATURE, t, 64, &step);
+    char first[64], last[64];
+    cpdio_tick_label(t[0], step, first, sizeof first);
+    cpdio_tick_label(t[n - 1], step, last, sizeof last);
+    printf("tick labels: %d axes, %d with repeated or misordered labels, %d with fewer than 2 ticks; "
+           "357.8..358.1 C: %d ticks %s .. %s\n", cases, bad, few, n, first, last);
+    CHECK(bad == 0, "%d axes with repeated or misordered tick labels", bad);
+    CHECK(few == 0, "%d axes with fewer than two ticks", few);
+    CHECK(labels_sound(t, n, step, "357.8..358.1") && n >= 3, "357.8..358.1 C: %d ticks", n);
+}
+
 int main(void)
 {
+    test_tick_labels();
+    test_every_size();
     test_tables();
     test_index();
     test_scene();
