@@ -86,7 +86,7 @@ struct cpd_state;
 cpd_status cpd_scene_update(const struct cpd_model *m, const struct cpd_state *s, cpd_scene *scn);
 
 /* The run's extremes of T [K] and |M| [A/m] over every node of every snapshot, and of
- * theta [rad] over the snapshots (curiepend/archive.h cpdio_archive_ranges), for the
+ * theta [rad] over the snapshots (the run archive's ranges, curiepend/archive.h), for the
  * ranges = run; call before the first cpd_scene_update of the frames. */
 void cpd_scene_set_run_ranges(cpd_scene *scn, const double T_K[2], const double Mabs_A_m[2],
                               const double theta_rad[2]);

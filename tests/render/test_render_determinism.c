@@ -54,6 +54,7 @@ static cpd_status demo_scene(cpd_scene *s)
         s->hist_t_s[i] = (float)t;
         s->hist_theta_deg[i] = (float)(30.0 + 40.0 * cos(3.1 * t) * exp(-0.2 * t));
     }
+    cpd_test_scene_theta_range(s);
     return cpd_ok();
 }
 

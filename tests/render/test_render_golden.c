@@ -65,6 +65,7 @@ static cpd_status demo_scene(cpd_scene *s)
         s->hist_t_s[i] = (float)t;
         s->hist_theta_deg[i] = (float)(30.0 + 35.0 * cos(2.6 * t) * exp(-0.12 * t));
     }
+    cpd_test_scene_theta_range(s);
     return cpd_ok();
 }
 
@@ -89,6 +90,7 @@ static cpd_status build_case(int which, cpd_scene *s)
             s->hist_t_s[i] = 0.1f * (float)i;
             s->hist_theta_deg[i] = (float)(30.0 + 30.0 * cos(0.3 * i));
         }
+        cpd_test_scene_theta_range(s);
         return st;
     }
     case 1: { /* hot bob at the bottom: theta = 0, T = 360 C (above Tc), |M| = 0, heater off */

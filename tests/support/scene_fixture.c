@@ -79,3 +79,14 @@ cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad
     s->tau_mag_Nm = 0.0;
     return cpd_ok();
 }
+
+void cpd_test_scene_theta_range(cpd_scene *s)
+{
+    for (int i = 0; i < s->nhist; i++) {
+        const float th = s->hist_theta_deg[i];
+        if (i == 0 || th < s->theta_range_deg[0])
+            s->theta_range_deg[0] = th;
+        if (i == 0 || th > s->theta_range_deg[1])
+            s->theta_range_deg[1] = th;
+    }
+}

@@ -11,4 +11,7 @@
 cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad, float T_C, float M_A_m,
                                   cpd_scene *s);
 
+/* The strip chart's theta axis from the scene's history (as cpd_scene_update keeps it). */
+void cpd_test_scene_theta_range(cpd_scene *s);
+
 #endif
