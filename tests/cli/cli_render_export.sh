@@ -42,6 +42,32 @@ if [ "$frames" = 1 ]; then
         "$exe" diff "$tmp/r3/frame_00001.png" "$tmp/r3/frame_00001.png" >/dev/null &&
         ok "render 320x240 temperature cut-away, every 2nd: $got frames of $size" ||
         fail "render 320x240: $got frames (want $want), size '$size'"
+    # 4. colour ranges (README "Colour ranges"): run_info.ini's range = the archive's extremes
+    # (float32 of T - 273.15, over every node of every snapshot); a run with frame ranges
+    # draws as it goes and render gives its frames again; another range gives other frames
+    $py - "$tmp/run/run.h5" "$tmp/run/run_info.ini" <<'PY' && ok "run_info.ini T_range_C, M_range_A_m = the run's extremes" || fail "run_info ranges"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+T = f["snapshots/T_K"][...]; M = f["snapshots/Mabs_A_m"][...]
+info = dict(l.split(" = ", 1) for l in open(sys.argv[2]).read().splitlines() if " = " in l and not l.startswith(";"))
+assert info["T_range"] == "run" and info["M_range"] == "run", info
+lo, hi = (float(x) for x in info["T_range_C"].split(","))
+want = np.float32(T.min() - 273.15), np.float32(T.max() - 273.15)
+assert (np.float32(lo), np.float32(hi)) == want, (lo, hi, want)
+mlo, mhi = (float(x) for x in info["M_range_A_m"].split(","))
+if M.max() - M.min() >= 1.0:
+    assert (np.float32(mlo), np.float32(mhi)) == (np.float32(M.min()), np.float32(M.max())), (mlo, mhi)
+PY
+    "$exe" run "${small[@]}" --set output.T_range=frame --set output.M_range=frame --out "$tmp/fr" 2>"$tmp/err.txt" &&
+        "$exe" render "$tmp/fr" --out "$tmp/fr_r" --quiet 2>"$tmp/err.txt" && diff -r "$tmp/fr/frames" "$tmp/fr_r" >/dev/null &&
+        grep -q "^T_range_C = per frame" "$tmp/fr/run_info.ini" &&
+        ok "frame ranges: drawn as the run goes, render gives the same frames" || fail "frame ranges: $(cat "$tmp/err.txt")"
+    "$exe" render "$tmp/run" --out "$tmp/r5" --set output.T_range=fixed --set output.T_min_C=300 --set output.T_max_C=400 \
+        --quiet 2>"$tmp/err.txt" && ! cmp -s "$tmp/r5/frame_00003.png" "$tmp/run/frames/frame_00003.png" &&
+        ok "render --set output.T_range=fixed: other frames" || fail "render fixed range: $(cat "$tmp/err.txt")"
+    "$exe" render "$tmp/run" --out "$tmp/r6" --set output.T_min_C=300 --set output.T_max_C=400 >"$tmp/out.txt" 2>&1
+    [ $? = 2 ] && grep -q "only with output.T_range = fixed" "$tmp/out.txt" && ok "T_min_C without T_range = fixed refused" ||
+        fail "T_min_C without fixed: $(cat "$tmp/out.txt")"
     # refused: a non-output key, --out inside the run folder
     "$exe" render "$tmp/run" --out "$tmp/r4" --set mesh.nr=6 >"$tmp/out.txt" 2>&1
     [ $? = 2 ] && ok "render --set mesh.nr refused: $(head -c 100 "$tmp/out.txt")" || fail "render --set mesh.nr: $(cat "$tmp/out.txt")"
