@@ -18,18 +18,19 @@
 
 static void render_usage(void)
 {
-    printf("usage: curiepend render DIR --out DIR2 [--set output.KEY=VALUE ...] [--from T0_s] [--to T1_s]\n"
-           "                        [--every N] [--quiet]\n"
-           "\n"
-           "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png.\n"
-           "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, T_range (run, frame,\n"
-           "                      span, fixed with T_min_C, T_max_C), M_range (M_min_A_m, M_max_A_m),\n"
-           "                      png_level (other keys are refused: the run is fixed)\n"
-           "  --from, --to        the simulated time range [s] (default: the whole run)\n"
-           "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
-           "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
-           "disjoint ranges write into one folder. With the run's own output keys the PNGs are the\n"
-           "run's frames byte for byte. DIR is only read; DIR2 may not be DIR.\n");
+    printf(
+        "usage: curiepend render DIR --out DIR2 [--set output.KEY=VALUE ...] [--from T0_s] [--to T1_s]\n"
+        "                        [--every N] [--quiet]\n"
+        "\n"
+        "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png.\n"
+        "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, isotherms_C,\n"
+        "                      T_range (run, frame, span, fixed with T_min_C, T_max_C), M_range\n"
+        "                      (M_min_A_m, M_max_A_m), png_level (other keys are refused: the run is fixed)\n"
+        "  --from, --to        the simulated time range [s] (default: the whole run)\n"
+        "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
+        "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
+        "disjoint ranges write into one folder. With the run's own output keys the PNGs are the\n"
+        "run's frames byte for byte. DIR is only read; DIR2 may not be DIR.\n");
 }
 
 typedef struct render_job {
@@ -124,7 +125,8 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
         return cpd_cli_fail("render", st);
     if (!quiet)
         fprintf(stderr, "curiepend render: %ld frames -> %s/ (colour ranges: %s%s)\n", j->fw.written, j->out,
-                used, Tr == CPD_RANGE_FRAME || Mr == CPD_RANGE_FRAME ? "; frame ranges: the last frame's" : "");
+                used,
+                Tr == CPD_RANGE_FRAME || Mr == CPD_RANGE_FRAME ? "; frame ranges: the last frame's" : "");
     return 0;
 }
 

@@ -94,8 +94,8 @@ typedef struct run_ctx {
     cpdio_archive *archive; /* DIR/run.h5, NULL when output.archive = false */
     long frame_k;           /* frame times passed: one snapshot (and frame) each */
     int resumed;
-    int after;              /* ranges = run: the frames are drawn from the archive after the loop */
-    int ranges_known;       /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
+    int after;        /* ranges = run: the frames are drawn from the archive after the loop */
+    int ranges_known; /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
     float range_T_C[2], range_M_A_m[2];
 } run_ctx;
 
@@ -152,7 +152,8 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows,
             c->m->sc.frames ? c->frames_written : 0, wall_s);
     if (c->frames && c->frames_written < c->frame_k)
-        fprintf(a.f, "; stopped while drawing the frames: 'curiepend resume' draws them\nframes_missing = %ld\n",
+        fprintf(a.f,
+                "; stopped while drawing the frames: 'curiepend resume' draws them\nframes_missing = %ld\n",
                 c->frame_k - c->frames_written);
     if (c->m->sc.video[0])
         fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);

@@ -246,7 +246,7 @@ typedef struct view_fit {
 
 typedef struct fit_ctx {
     inset_obstacles ow;
-    double bb[4], ax, ay, aw, ah, outline, gap, label_w, label_h, title[4];
+    double bb[4], ax, ay, aw, ah, outline, mark, gap, label_w, label_h, title[4];
 } fit_ctx;
 
 /* the inset of magnification mag fits at scale sc, placement pl, corner k */
@@ -261,14 +261,16 @@ static int fits(const cpdr_view *v, const cpd_scene *s, const fit_ctx *x, double
     t.origin_px[1] = x->ay + place[pl][1] * (x->ah - sc * (x->bb[3] - x->bb[2])) + sc * x->bb[3];
     const double rad = mag * s->bob_radius_m * sc;
     double c[2], label[4];
-    inset_at_corner(k, x->ax, x->ay, x->aw, x->ah, rad + x->outline, x->label_w, x->label_h, c, label);
-    /* the disc and its label inside the scene area (a narrow portrait view) */
-    if (2.0 * (rad + x->outline) > x->aw || 2.0 * (rad + x->outline) + x->label_h > x->ah ||
-        label[0] < x->ax || label[2] > x->ax + x->aw)
+    /* the disc with its ring and orientation marks, and its label, inside the scene area */
+    const double outer = rad + x->outline + x->mark;
+    inset_at_corner(k, x->ax, x->ay, x->aw, x->ah, outer, x->label_w, x->label_h, c, label);
+    if (2.0 * outer > x->aw || 2.0 * outer + x->label_h > x->ah || label[0] < x->ax ||
+        label[2] > x->ax + x->aw)
         return 0;
     if (!inset_clear(&t, &x->ow, x->title, c, rad + x->outline, label, x->gap))
         return 0;
-    *out = (view_fit){ sc, { t.origin_px[0], t.origin_px[1] }, { c[0], c[1] }, rad, mag, 0.5 * (label[0] + label[2]) };
+    *out = (view_fit){ sc,  { t.origin_px[0], t.origin_px[1] }, { c[0], c[1] }, rad,
+                       mag, 0.5 * (label[0] + label[2]) };
     return 1;
 }
 
@@ -289,6 +291,7 @@ static int fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], int ma
     x.ah = v->area[3] - v->area[1];
     x.outline = fmax(1.0, v->h / 360.0);
     x.gap = fmax(3.0, margin);
+    x.mark = 0.8 * x.gap; /* the orientation marks outside the ring, inside the clear gap */
     x.label_h = CPDR_EM_LINE * label_px;
     x.label_w = CPDR_EM_INSET_LABEL * label_px;
     memcpy(x.title, v->cbar_title, sizeof x.title);
@@ -321,8 +324,9 @@ static int fit_view(cpdr_view *v, const cpd_scene *s, const double bb[4], int ma
     v->inset_r_px = best.r_px;
     v->inset_mag = best.mag;
     v->inset_outline_px = x.outline;
+    v->inset_mark_px = x.mark;
     v->inset_label_px[0] = best.label_x;
-    v->inset_label_px[1] = best.c[1] + best.r_px + x.outline + 0.5 * x.label_h;
+    v->inset_label_px[1] = best.c[1] + best.r_px + x.outline + x.mark + 0.5 * x.label_h;
     return 1;
 }
 
@@ -488,14 +492,14 @@ int cpdr_layout_boxes(const cpdr_frame_layout *lay, cpdr_box *out, int cap)
         n = add_box(out, n, cap, bar, "colour bar", i, -1);
         n = add_box(out, n, cap, v->cbar_labels, "colour-bar labels", i, -1);
         n = add_box(out, n, cap, v->cbar_title, "colour-bar title", i, -1);
-        const double rr = v->inset_r_px + v->inset_outline_px;
+        const double rr = v->inset_r_px + v->inset_outline_px + v->inset_mark_px;
         const double disc[4] = { v->inset_c_px[0] - rr, v->inset_c_px[1] - rr, v->inset_c_px[0] + rr,
                                  v->inset_c_px[1] + rr };
         n = add_box(out, n, cap, disc, "inset", i, area);
         const double lw = 0.5 * CPDR_EM_INSET_LABEL * lay->font_label_px,
                      lh = 0.5 * CPDR_EM_LINE * lay->font_label_px;
-        const double label[4] = { v->inset_label_px[0] - lw, v->inset_label_px[1] - lh, v->inset_label_px[0] + lw,
-                                  v->inset_label_px[1] + lh };
+        const double label[4] = { v->inset_label_px[0] - lw, v->inset_label_px[1] - lh,
+                                  v->inset_label_px[0] + lw, v->inset_label_px[1] + lh };
         n = add_box(out, n, cap, label, "inset label", i, area);
     }
     return n;

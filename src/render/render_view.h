@@ -25,6 +25,7 @@ typedef struct cpdr_view {
     double inset_r_px;        /* radius of the magnified bob [px] */
     double inset_mag;         /* magnification */
     double inset_outline_px;  /* outline ring width, drawn just outside inset_r_px */
+    double inset_mark_px;     /* orientation marks: this far outside the ring, inside the clear gap */
     double inset_label_px[2]; /* centre of the label line under the disc */
     /* boxes [x0, y0, x1, y1] (px): the scene area the world and the inset are fitted
      * into, the colour bar's tick-label column and its title line; every drawn thing of
@@ -48,14 +49,14 @@ typedef struct cpdr_frame_layout {
 /* Text room in em of the label (or HUD) font, from DejaVu Sans' advances (the default
  * font; measured with FreeType): the renderer measures each text and drops one that would
  * leave its box (another font may be wider), so the boxes hold whatever is drawn. */
-#define CPDR_EM_CBAR_LABEL 4.4    /* a colour-bar tick label: "-273.15" 4.34 em */
-#define CPDR_EM_CBAR_TITLE_T 3.0  /* "T (degC)" 2.91 em */
-#define CPDR_EM_CBAR_TITLE_M 5.3  /* "|M| (kA/m)" 5.21 em */
-#define CPDR_EM_CHART_YLABEL 2.8  /* whole degrees: "-180" 2.75 em */
-#define CPDR_EM_CHART_TITLE 2.25  /* "theta (deg)" 2.21 em, "t (s)" 2.01 em */
-#define CPDR_EM_INSET_LABEL 5.8   /* "slice, x12.5" 5.70 em */
-#define CPDR_EM_HUD_MIN 11.5      /* the shortest HUD line "t=20.000 s  theta=-60.0 deg" 11.22 em */
-#define CPDR_EM_LINE 1.2          /* a text line's height: ascender + descender 1.164 em */
+#define CPDR_EM_CBAR_LABEL 4.4   /* a colour-bar tick label: "-273.15" 4.34 em */
+#define CPDR_EM_CBAR_TITLE_T 3.0 /* "T (degC)" 2.91 em */
+#define CPDR_EM_CBAR_TITLE_M 5.3 /* "|M| (kA/m)" 5.21 em */
+#define CPDR_EM_CHART_YLABEL 2.8 /* whole degrees: "-180" 2.75 em */
+#define CPDR_EM_CHART_TITLE 2.25 /* "theta (deg)" 2.21 em, "t (s)" 2.01 em */
+#define CPDR_EM_INSET_LABEL 7.2  /* "slice xz, x12.5" 7.13 em */
+#define CPDR_EM_HUD_MIN 11.5     /* the shortest HUD line "t=20.000 s  theta=-60.0 deg" 11.22 em */
+#define CPDR_EM_LINE 1.2         /* a text line's height: ascender + descender 1.164 em */
 
 /* A named box of the layout, for the overlap tests. `inside` >= 0: the box must lie in
  * box number `inside` (the inset in its view's scene area), otherwise it must overlap no

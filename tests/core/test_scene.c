@@ -91,8 +91,25 @@ static void check_fields(int ngamma)
             worst_sl = fmax(worst_sl, fabs(scn.slice_T_C[i * 10 + k] - T));
             worst_m = fmax(worst_m, fabs(scn.slice_M_A_m[i * 10 + k] - M) / M);
         }
-    printf("ngamma %d: surface T off by %.2e K, slice T by %.2e K, |M| by %.2e relative (float storage)\n",
-           ngamma, worst_s, worst_sl, worst_m);
+    /* the volume: shell i, row j, column k at (r_i, gamma_j, phi_k); the centre and the
+     * pole nodes repeated over their columns (and the centre over its rows) */
+    double worst_v = 0.0;
+    for (int i = 0; i < 4 && !st.code; i++)
+        for (int j = 0; j < ngamma; j++)
+            for (int k = 0; k < 10; k++) {
+                const double r = i * R / 3.0, g = j * M_PI / (ngamma - 1), ph = 2.0 * M_PI * k / 10;
+                const int axis = i == 0 || j == 0 || j == ngamma - 1;
+                const double x = axis ? 0.0 : r * sin(g) * cos(ph), y = axis ? 0.0 : r * sin(g) * sin(ph);
+                const double z = i == 0 ? 0.0 : r * cos(g);
+                const size_t o = ((size_t)i * ngamma + j) * 10 + k;
+                worst_v = fmax(worst_v, fabs(scn.volume_T_C[o] - (T_at(x, y, z, R) - KELVIN)));
+                worst_m = fmax(worst_m, fabs(scn.volume_M_A_m[o] - M_at(x, y, z, R)) / M_at(x, y, z, R));
+            }
+    CHECK(worst_v < 1e-4, "volume T at (r_i, gamma_j, phi_k): %g K", worst_v);
+    CHECK(scn.Tc_C == sc.Tc_C, "Tc %.17g C (scenario %.17g)", scn.Tc_C, sc.Tc_C);
+    printf("ngamma %d: surface T off by %.2e K, slice T by %.2e K, volume T by %.2e K, |M| by %.2e relative "
+           "(float storage)\n",
+           ngamma, worst_s, worst_sl, worst_v, worst_m);
     CHECK(worst_s < 1e-4, "surface T at (gamma_j, phi_k): %g K", worst_s);
     CHECK(worst_sl < 1e-4, "slice T at (r_i, phi_k): %g K", worst_sl);
     CHECK(worst_m < 1e-6, "|M| on surface and slice: %g", worst_m);
@@ -183,7 +200,8 @@ static void test_range_modes(void)
           "frame: T range [%.9g, %.9g], want the node extremes [%.9g, %.9g]", scn.T_range_C[0],
           scn.T_range_C[1], T[0] - KELVIN, T[1] - KELVIN);
     CHECK(scn.M_range_A_m[0] == (float)M[0] && scn.M_range_A_m[1] == (float)M[1],
-          "frame: |M| range [%.9g, %.9g], want [%.9g, %.9g]", scn.M_range_A_m[0], scn.M_range_A_m[1], M[0], M[1]);
+          "frame: |M| range [%.9g, %.9g], want [%.9g, %.9g]", scn.M_range_A_m[0], scn.M_range_A_m[1], M[0],
+          M[1]);
     int inside = 1;
     for (int i = 0; i < scn.ngamma * scn.nphi; i++)
         inside &= scn.surface_T_C[i] >= scn.T_range_C[0] && scn.surface_T_C[i] <= scn.T_range_C[1];
@@ -217,7 +235,8 @@ static void test_range_modes(void)
         s.theta_rad = th[k];
         cpd_scene_update(&m, &s, &h);
     }
-    CHECK(h.theta_range_deg[0] == (float)(-0.3 * 180.0 / M_PI) && h.theta_range_deg[1] == (float)(0.2 * 180.0 / M_PI),
+    CHECK(h.theta_range_deg[0] == (float)(-0.3 * 180.0 / M_PI) &&
+              h.theta_range_deg[1] == (float)(0.2 * 180.0 / M_PI),
           "history theta axis [%g, %g]", h.theta_range_deg[0], h.theta_range_deg[1]);
     cpd_scene_destroy(&h);
     cpd_state_destroy(&s);

@@ -50,6 +50,18 @@ static cpd_status demo_scene(cpd_scene *s)
             s->slice_T_C[i * s->nphi + k] = (float)(250.0 + 120.0 * w);
             s->slice_M_A_m[i * s->nphi + k] = (float)(4.0e5 * (1.0 - w));
         }
+    /* the volume: the slice's field at the equator, warmer toward +z (the xz golden) */
+    for (int i = 0; i < s->nr; i++)
+        for (int j = 0; j < s->ngamma; j++)
+            for (int k = 0; k < s->nphi; k++) {
+                const double r = (double)i / (s->nr - 1), gamma = PI_D * j / (s->ngamma - 1),
+                             phi = 2.0 * PI_D * k / s->nphi;
+                const double w =
+                    i == 0 ? 0.5 : 0.5 + 0.5 * r * cos(phi) * sin(gamma) + 0.25 * r * cos(gamma);
+                const size_t o = ((size_t)i * s->ngamma + j) * s->nphi + k;
+                s->volume_T_C[o] = (float)(250.0 + 120.0 * w);
+                s->volume_M_A_m[o] = (float)(4.0e5 * (1.0 - fmin(w, 1.0)));
+            }
     s->t_s = 8.5;
     s->omega_rad_s = -1.23;
     s->T_min_C = 250.0;
@@ -166,12 +178,14 @@ int main(void)
         { "hot_at_bottom", 1, 0 },
         { "split", 0, 0 },
         { "split_cutaway", 0, 1 },
+        { "split_xz", 0, 2 },
     };
     const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT, NULL };
+        const cpdr_options o = { W,    H, 4,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
+                                 NULL, 0, { 0 } };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
         CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);
@@ -221,8 +235,9 @@ int main(void)
                                                                 .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
         cpdio_diff_result res;
         st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
-        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)",
-              cases[c].name, st.msg);
+        CHECK(st.code == CPD_OK,
+              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
+              st.msg);
         if (st.code)
             continue;
         printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,

@@ -242,7 +242,8 @@ static int check_one(int W, int H, int layout, const cpd_scene *s, int *refused)
     const cpd_status st = cpdr_layout_compute(W, H, layout, s, &a);
     *refused = st.code != CPD_OK;
     if (st.code) {
-        const int named = st.code == CPD_ERR_INPUT && strstr(st.msg, names[layout]) && strstr(st.msg, "too small");
+        const int named =
+            st.code == CPD_ERR_INPUT && strstr(st.msg, names[layout]) && strstr(st.msg, "too small");
         if (!named)
             printf("  %dx%d %s: refusal does not name the layout: %s\n", W, H, names[layout], st.msg);
         return !named;
@@ -255,8 +256,8 @@ static int check_one(int W, int H, int layout, const cpd_scene *s, int *refused)
         const double *r = box[i].r;
         if (!(r[2] > r[0] && r[3] > r[1]) || !inside_box(r, frame)) {
             if (bad++ < 4)
-                printf("  %dx%d %s: %s [%.1f %.1f %.1f %.1f] empty or leaves the frame\n", W, H, names[layout],
-                       box[i].name, r[0], r[1], r[2], r[3]);
+                printf("  %dx%d %s: %s [%.1f %.1f %.1f %.1f] empty or leaves the frame\n", W, H,
+                       names[layout], box[i].name, r[0], r[1], r[2], r[3]);
         }
         if (box[i].inside >= 0 && !inside_box(r, box[box[i].inside].r)) {
             if (bad++ < 4)
@@ -278,8 +279,8 @@ static int check_one(int W, int H, int layout, const cpd_scene *s, int *refused)
             const double in[4] = { c[0] - rb, c[1] - rb, c[0] + rb, c[1] + rb };
             const double d = hypot(c[0] - v->inset_c_px[0], c[1] - v->inset_c_px[1]);
             if ((!inside_box(in, v->area) || d < rb + v->inset_r_px + v->inset_outline_px) && bad++ < 4)
-                printf("  %dx%d %s view %d: the bob at %.0f deg leaves the scene area or touches the inset\n", W,
-                       H, names[layout], i, th * 180.0 / PI_D);
+                printf("  %dx%d %s view %d: the bob at %.0f deg leaves the scene area or touches the inset\n",
+                       W, H, names[layout], i, th * 180.0 / PI_D);
         }
         for (int k = 0; k < 4; k++) {
             double c[2], p[2];
@@ -287,7 +288,8 @@ static int check_one(int W, int H, int layout, const cpd_scene *s, int *refused)
             cpdr_world_to_px(v, c[0], c[1], p);
             const double pt[4] = { p[0], p[1], p[0], p[1] };
             if (!inside_box(pt, v->area) && bad++ < 4)
-                printf("  %dx%d %s view %d: magnet corner %d outside the scene area\n", W, H, names[layout], i, k);
+                printf("  %dx%d %s view %d: magnet corner %d outside the scene area\n", W, H, names[layout],
+                       i, k);
         }
     }
     return bad;
@@ -314,30 +316,33 @@ static void test_every_size(void)
                 tried++;
                 refused += r;
                 bad_sizes += bad != 0;
-                if (!r && (!smallest_ok[layout][0] || W * H < smallest_ok[layout][0] * smallest_ok[layout][1]))
+                if (!r &&
+                    (!smallest_ok[layout][0] || W * H < smallest_ok[layout][0] * smallest_ok[layout][1]))
                     smallest_ok[layout][0] = W, smallest_ok[layout][1] = H;
             }
     /* the sizes the issue found broken, and the usual ones: these must lay out */
-    const int named[][2] = { { 720, 1280 }, { 1000, 1000 }, { 1280, 720 }, { 801, 451 }, { 1920, 1080 },
-                             { 3840, 2160 }, { 1080, 1920 }, { 640, 360 }, { 320, 180 } };
+    const int named[][2] = { { 720, 1280 },  { 1000, 1000 }, { 1280, 720 }, { 801, 451 }, { 1920, 1080 },
+                             { 3840, 2160 }, { 1080, 1920 }, { 640, 360 },  { 320, 180 } };
     for (size_t k = 0; k < sizeof named / sizeof named[0]; k++)
         for (int layout = 0; layout <= 2; layout++) {
             int r;
             const int bad = check_one(named[k][0], named[k][1], layout, &s, &r);
-            CHECK(!r && !bad, "%dx%d layout %d: refused %d, %d problems", named[k][0], named[k][1], layout, r, bad);
+            CHECK(!r && !bad, "%dx%d layout %d: refused %d, %d problems", named[k][0], named[k][1], layout, r,
+                  bad);
         }
     printf("layouts x sizes: %d tried, %d refused, %d with problems; smallest laid out: split %dx%d, "
            "temperature %dx%d, magnetization %dx%d\n",
-           tried, refused, bad_sizes, smallest_ok[0][0], smallest_ok[0][1], smallest_ok[1][0], smallest_ok[1][1],
-           smallest_ok[2][0], smallest_ok[2][1]);
+           tried, refused, bad_sizes, smallest_ok[0][0], smallest_ok[0][1], smallest_ok[1][0],
+           smallest_ok[1][1], smallest_ok[2][0], smallest_ok[2][1]);
     CHECK(bad_sizes == 0, "%d layouts overlap or leave the frame", bad_sizes);
     CHECK(refused < tried, "some sizes lay out");
     /* a refused size names a larger one of the same shape that lays out */
     int w, h;
     cpdr_frame_layout a;
     CHECK(cpdr_layout_compute(64, 36, 0, &s, &a).code == CPD_ERR_INPUT, "64x36 split refused");
-    CHECK(cpdr_layout_min_size(64, 36, 0, &s, &w, &h) && cpdr_layout_compute(w, h, 0, &s, &a).code == CPD_OK &&
-              w * 36 == h * 64 + (w * 36 - h * 64) && w > 64,
+    CHECK(cpdr_layout_min_size(64, 36, 0, &s, &w, &h) &&
+              cpdr_layout_compute(w, h, 0, &s, &a).code == CPD_OK && w * 36 == h * 64 + (w * 36 - h * 64) &&
+              w > 64,
           "64x36 split: the smallest of its shape %dx%d lays out", w, h);
     cpd_scene_destroy(&s);
 }
@@ -367,7 +372,7 @@ static int labels_sound(const double *ticks, int n, double step, const char *wha
     for (int k = 0; k < n; k++) {
         cpdio_tick_label(ticks[k], step, cur, sizeof cur);
         const double v = label_value(cur);
-        if (k > 0 && (strcmp(cur, prev) == 0 || !(v > pv)) ) {
+        if (k > 0 && (strcmp(cur, prev) == 0 || !(v > pv))) {
             printf("  %s: label %d '%s' after '%s'\n", what, k, cur, prev);
             return 0;
         }
@@ -427,7 +432,8 @@ static void test_tick_labels(void)
     cpdio_tick_label(t[0], step, first, sizeof first);
     cpdio_tick_label(t[n - 1], step, last, sizeof last);
     printf("tick labels: %d axes, %d with repeated or misordered labels, %d with fewer than 2 ticks; "
-           "357.8..358.1 C: %d ticks %s .. %s\n", cases, bad, few, n, first, last);
+           "357.8..358.1 C: %d ticks %s .. %s\n",
+           cases, bad, few, n, first, last);
     CHECK(bad == 0, "%d axes with repeated or misordered tick labels", bad);
     CHECK(few == 0, "%d axes with fewer than two ticks", few);
     CHECK(labels_sound(t, n, step, "357.8..358.1") && n >= 3, "357.8..358.1 C: %d ticks", n);
