@@ -84,6 +84,17 @@ cpd_status cpd_test_scene_uniform(int nr, int ngamma, int nphi, double theta_rad
     return cpd_ok();
 }
 
+void cpd_test_scene_theta_range(cpd_scene *s)
+{
+    for (int i = 0; i < s->nhist; i++) {
+        const float th = s->hist_theta_deg[i];
+        if (i == 0 || th < s->theta_range_deg[0])
+            s->theta_range_deg[0] = th;
+        if (i == 0 || th > s->theta_range_deg[1])
+            s->theta_range_deg[1] = th;
+    }
+}
+
 void cpd_test_scene_volume_from_slice(cpd_scene *s)
 {
     for (int i = 0; i < s->nr; i++)
