@@ -153,7 +153,7 @@ static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
     /* |M| per node: the image of each node from the half against the whole bob's own */
     double dnode = 0.0;
     for (int i = 0; i < mf.grid.n; i++)
-        dnode = fmax(dnode, rel(sh.Mabs_A_m[i], sf.Mabs_A_m[i], mf.scene_M_max_A_m));
+        dnode = fmax(dnode, rel(sh.Mabs_A_m[i], sf.Mabs_A_m[i], mf.scene_M_range_A_m[1]));
     printf("%s, %d steps: half vs whole: theta %.2e rad, omega %.2e rad/s, tau %.2e, F %.2e, mean |M| %.2e, "
            "|M| per node %.2e (rel.); whole's F_z/|F| %.2e; T asymmetry %.2e K, whole evaluations %ld\n",
            what, steps, dth, dom, dtau, dF, dM, dnode, Fz_full, sh.diag.mirror_T_asym_K,
