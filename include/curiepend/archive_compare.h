@@ -64,6 +64,10 @@ cpd_status cpdio_archive_compare(const char *a, const char *b, const cpdio_toler
                                  cpdio_archive_diff *r);
 void cpdio_archive_diff_free(cpdio_archive_diff *r);
 
+/* 1 when comparisons may run in several threads at once (the HDF5 library was built
+ * thread-safe, as Debian's is); otherwise the caller runs them one at a time. */
+int cpdio_archive_compare_threadsafe(void);
+
 #ifdef __cplusplus
 }
 #endif

@@ -157,6 +157,7 @@ const char *cpd_diff_result_name(cpd_diff_result r)
 typedef struct scratch {
     uint8_t *a, *b, *d;
     size_t ca, cb, cd;
+    pthread_mutex_t *h5_mu; /* held around HDF5 calls when the library is not thread-safe */
 } scratch;
 
 static FILE *open_read(const char *path, cpd_status *st)
@@ -438,12 +439,17 @@ static void archive_summary(cpd_diff_item *it)
                  r->program_a);
 }
 
-static void compare_archive(const cpd_diff_config *cfg, const char *pa, const char *pb, cpd_diff_item *it)
+static void compare_archive(const cpd_diff_config *cfg, scratch *s, const char *pa, const char *pb,
+                            cpd_diff_item *it)
 {
     if (!it->h5 && !(it->h5 = calloc(1, sizeof *it->h5)))
         return set_error(it, cpd_error(CPD_ERR_RUNTIME, "out of memory"));
     cpdio_archive_diff_free(it->h5);
+    if (s->h5_mu)
+        pthread_mutex_lock(s->h5_mu);
     cpd_status st = cpdio_archive_compare(pa, pb, &cfg->tol, it->h5);
+    if (s->h5_mu)
+        pthread_mutex_unlock(s->h5_mu);
     if (st.code) {
         cpdio_archive_diff_free(it->h5);
         return set_error(it, st);
@@ -481,7 +487,7 @@ static void compare_one(const cpd_diff_config *cfg, scratch *s, const char *pa, 
     case CPD_DK_RUN_INFO:
         return compare_run_info(pa, pb, it);
     case CPD_DK_ARCHIVE:
-        return compare_archive(cfg, pa, pb, it);
+        return compare_archive(cfg, s, pa, pb, it);
     case CPD_DK_BYTES:
         return compare_bytes(pa, pb, it, "");
     }
@@ -498,6 +504,8 @@ typedef struct pool {
     double last_print_s;
     int tty;
     pthread_mutex_t mu;
+    pthread_mutex_t h5_mu; /* archives one at a time when HDF5 is not thread-safe */
+    int h5_serial;
 } pool;
 
 static void free_h5(cpdio_archive_diff *d)
@@ -564,7 +572,7 @@ static void progress_tick(pool *p)
 static void *worker(void *arg)
 {
     pool *p = arg;
-    scratch s = { 0 };
+    scratch s = { .h5_mu = p->h5_serial ? &p->h5_mu : NULL };
     for (;;) {
         pthread_mutex_lock(&p->mu);
         int i = p->next < p->run->n ? p->next++ : -1;
@@ -692,9 +700,12 @@ cpd_status cpd_diff_folders(const cpd_diff_config *cfg, cpd_diff_run *run)
     if (st.code == CPD_OK) {
         pool p = { .cfg = cfg, .base = base, .cand = &cand, .run = run, .tty = isatty(2) };
         pthread_mutex_init(&p.mu, NULL);
+        pthread_mutex_init(&p.h5_mu, NULL);
+        p.h5_serial = !cpdio_archive_compare_threadsafe();
         run->threads = thread_count(cfg, run->n);
         run_pool(&p);
         pthread_mutex_destroy(&p.mu);
+        pthread_mutex_destroy(&p.h5_mu);
         count_results(run);
     }
     for (int k = 0; k < CPD_DIFF_MAX_BASELINES; k++)

@@ -892,3 +892,9 @@ void cpdio_archive_diff_free(cpdio_archive_diff *r)
     free(r->e);
     memset(r, 0, sizeof *r);
 }
+
+int cpdio_archive_compare_threadsafe(void)
+{
+    hbool_t ts = 0;
+    return H5is_library_threadsafe(&ts) >= 0 && ts;
+}

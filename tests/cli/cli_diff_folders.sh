@@ -176,6 +176,15 @@ r = ET.parse(sys.argv[2]).getroot()
 cases = r.findall("./testsuite/testcase")
 assert len(cases) == n and int(r.get("tests")) == n and int(r.get("failures")) == 2, (len(cases), r.attrib)
 assert len([c for c in cases if c.find("failure") is not None]) == 2
+# what the common JUnit schema (Jenkins' junit-10.xsd, as GitLab and ctest read it) requires
+for s in r.findall("testsuite"):
+    assert s.get("name") and all(s.get(k) is not None for k in ("tests", "failures", "errors", "skipped", "time"))
+    float(s.get("time")); int(s.get("tests")); int(s.get("skipped"))
+for c in cases:
+    assert c.get("name") and c.get("classname") and float(c.get("time")) >= 0, c.attrib
+    assert set(ch.tag for ch in c) <= {"failure", "error", "skipped", "system-out", "system-err"}, c
+    for f in c:
+        assert f.get("message") and f.get("type"), f.attrib
 print("json: %d comparisons, junit: %d test cases" % (len(j["comparisons"]), len(cases)))
 PY
 
