@@ -41,10 +41,17 @@ cpd_status cpdr_check_options(const cpdr_options *opt);
 /* ctx: current context from cpdr_glctx_create, not owned; it must outlive the renderer. */
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out);
 
+/* The largest field grid side the renderer draws (its field textures): nphi, and with
+ * a cutaway nr * ngamma (llvmpipe's GL_MAX_TEXTURE_SIZE; a GL with smaller textures is
+ * refused at the first frame). */
+#define CPDR_FIELD_TEX_MAX 16384
+
 /* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the
- * options (cpdr_check_options), the frame size for the layout (exit 2), the font file
- * (FreeType opens it). `geometry` needs only the fixed geometry of the scene (L, bob
- * radius, magnet, heater window). The GL backend is the program's choice, checked there. */
+ * options (cpdr_check_options), the frame size for the layout (exit 2), the field
+ * grid against CPDR_FIELD_TEX_MAX when `geometry` gives its sizes (nr, ngamma, nphi >
+ * 0), the font file (FreeType opens it). `geometry` needs only the fixed geometry of
+ * the scene (L, bob radius, magnet, heater window) and the grid sizes. The GL backend
+ * is the program's choice, checked there. */
 cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry);
 
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */

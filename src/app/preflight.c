@@ -67,6 +67,10 @@ void cpd_preflight_geometry(const cpd_model *m, cpd_scene *g)
     g->heater_min_rad = m->heater_min_rad;
     g->heater_max_rad = m->heater_max_rad;
     g->heater_present = m->heater_present;
+    /* the grid sizes (no field arrays): the renderer checks its field textures fit */
+    g->nr = m->grid.nr;
+    g->ngamma = m->grid.ngamma;
+    g->nphi = m->grid.nphi;
 }
 
 double cpd_preflight_memory_MiB(const cpd_model *m, int frames, char *why, size_t n)

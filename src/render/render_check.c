@@ -42,6 +42,19 @@ cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry)
     cpd_status st = cpdr_check_options(opt);
     if (st.code)
         return st;
+    if (geometry->nphi > CPDR_FIELD_TEX_MAX)
+        return cpd_error(CPD_ERR_INPUT,
+                         "render: mesh.nphi = %d is more than the renderer's field textures hold (%d); "
+                         "a smaller mesh.nphi, or no frames (--no-frames)",
+                         geometry->nphi, CPDR_FIELD_TEX_MAX);
+    if (opt->cutaway && (long)geometry->nr * geometry->ngamma > CPDR_FIELD_TEX_MAX)
+        return cpd_error(CPD_ERR_INPUT,
+                         "render: output.cutaway = %s needs mesh.nr * mesh.ngamma = %ld <= %d (the volume "
+                         "texture); a smaller mesh, or output.cutaway = none",
+                         opt->cutaway == 1   ? "xy"
+                         : opt->cutaway == 2 ? "xz"
+                                             : "yz",
+                         (long)geometry->nr * geometry->ngamma, CPDR_FIELD_TEX_MAX);
     cpdr_frame_layout lay;
     st = cpdr_layout_compute(opt->width_px, opt->height_px, opt->layout, geometry, &lay);
     if (st.code)

@@ -58,6 +58,9 @@ bad 2 "mesh" --set mesh.nr=100000
 bad 2 "mesh" --set mesh.nphi=2
 bad 2 "intersects" --set magnet.size_x_m=0.3 --set magnet.size_y_m=0.01 --set magnet.tilt_deg=60 --set magnet.gap_m=0.002
 bad 2 "unknown" --set nosuch.key=1
+bad 2 "output.isotherms_C" --set output.isotherms_C=1,2,3,4,5,6,7,8,9
+bad 2 "output.isotherms_C" --set output.isotherms_C=300,nan
+bad 2 "output.cutaway" --set output.cutaway=zx
 bad 2 "--set" --set magnet.gap_m
 bad 2 "unknown option" --frobnicate
 bad 2 "emissivity" --set bob.emissivity=1.5

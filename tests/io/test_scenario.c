@@ -730,8 +730,10 @@ static void test_isotherms(void)
     CHECK(st.code == CPD_OK && same(&s, &d), "none clears the list");
     st = cpd_scenario_set(&s, "output.isotherms_C=1,2,3,4,5,6,7,8", "--set");
     CHECK(st.code == CPD_OK && s.isotherms_C.n == CPD_ISOTHERMS_MAX, "eight values: %s", st.msg);
-    const char *bad[] = { "1,2,3,4,5,6,7,8,9", "300,", ",300", "300,,310", "nan", "300, inf", "0x10",
-                          "-300",              "1e6", "300, 300", "abc",  "300 310", "" };
+    const char *bad[] = {
+        "1,2,3,4,5,6,7,8,9", "300,", ",300",    "300,,310", "nan", "300, inf", "0x10", "-300", "1e6",
+        "300, 300",          "abc",  "300 310", ""
+    };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char a[128];
         cpd_scenario before = s;

@@ -139,8 +139,9 @@ static double inset_value(const cpd_scene *s, const cpdr_view *v, int cutaway, c
     double m[3];
     slice_point(cutaway, s->theta_rad, lx, ly, m);
     const double r = fmin(sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), 1.0);
-    const double gy = cutaway == 1 ? 0.5 * (s->ngamma - 1)
-                                   : acos(fmin(fmax(m[2] / fmax(r, 1e-300), -1.0), 1.0)) / PI_D * (s->ngamma - 1);
+    const double gy = cutaway == 1
+                          ? 0.5 * (s->ngamma - 1)
+                          : acos(fmin(fmax(m[2] / fmax(r, 1e-300), -1.0), 1.0)) / PI_D * (s->ngamma - 1);
     const double phi = r > 0.0 ? atan2(m[1], m[0]) : 0.0;
     return trilinear(s, field, phi / (2.0 * PI_D) * s->nphi, gy, r * (s->nr - 1));
 }
@@ -235,8 +236,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
                 st.line_exact++;
                 if (!same(px(x, y), lv->rgb[lmin])) {
                     if (st.line_bad < 3)
-                        printf("%s: (%d,%d) %.2f px from level %g: (%d,%d,%d), want the line's colour\n", what,
-                               x, y, dmin, lv->L[lmin], px(x, y)[0], px(x, y)[1], px(x, y)[2]);
+                        printf("%s: (%d,%d) %.2f px from level %g: (%d,%d,%d), want the line's colour\n",
+                               what, x, y, dmin, lv->L[lmin], px(x, y)[0], px(x, y)[1], px(x, y)[2]);
                     st.line_bad++;
                 }
                 continue;
@@ -252,8 +253,16 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
              * compared */
             int unstable = fabs(t - nearbyint(t)) < 1e-2 || fabs(u) < 1e-5 || fabs(u - 1.0) < 1e-5;
             for (int d = 0; d < 4 && !unstable; d++) {
-                const double vd = inset_value(s, v, cutaway, field, x + 0.5 + (d == 0 ? 0.01 : d == 1 ? -0.01 : 0.0),
-                                              y + 0.5 + (d == 2 ? 0.01 : d == 3 ? -0.01 : 0.0), &r2);
+                const double vd = inset_value(s, v, cutaway, field,
+                                              x + 0.5 +
+                                                  (d == 0   ? 0.01
+                                                   : d == 1 ? -0.01
+                                                            : 0.0),
+                                              y + 0.5 +
+                                                  (d == 2   ? 0.01
+                                                   : d == 3 ? -0.01
+                                                            : 0.0),
+                                              &r2);
                 unstable = floor(((vd - rg[0]) / (rg[1] - rg[0])) * 255.0 + 0.5) != floor(t);
             }
             if (unstable) {
@@ -270,8 +279,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
             st.exact++;
             if (!same(px(x, y), want)) {
                 if (st.bad < 3)
-                    printf("%s: (%d,%d) entry %.6f value %.6g: got (%d,%d,%d) want (%d,%d,%d)\n", what, x, y, t,
-                           val, px(x, y)[0], px(x, y)[1], px(x, y)[2], want[0], want[1], want[2]);
+                    printf("%s: (%d,%d) entry %.6f value %.6g: got (%d,%d,%d) want (%d,%d,%d)\n", what, x, y,
+                           t, val, px(x, y)[0], px(x, y)[1], px(x, y)[2], want[0], want[1], want[2]);
                 st.bad++;
             }
         }
@@ -279,8 +288,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
            "contour not compared); %ld on a contour (%ld differ); %ld crossings (%ld missed)\n",
            what, st.exact, st.bad, st.ambiguous, st.band, st.line_exact, st.line_bad, st.crossings,
            st.crossings_missed);
-    CHECK(st.exact > 1000 && st.bad == 0, "%s: %ld of %ld inset pixels are not the map's colour of their value",
-          what, st.bad, st.exact);
+    CHECK(st.exact > 1000 && st.bad == 0,
+          "%s: %ld of %ld inset pixels are not the map's colour of their value", what, st.bad, st.exact);
     CHECK(st.line_bad == 0, "%s: %ld of %ld pixels on a contour are not the line's colour", what, st.line_bad,
           st.line_exact);
     CHECK(st.crossings_missed == 0, "%s: the contour misses %ld of %ld crossings", what, st.crossings_missed,
@@ -298,7 +307,8 @@ static long check_inset(const cpd_scene *s, const cpdr_view *v, int cutaway, con
  * centre constant, as the scene's are) */
 static double structured(double r, double g, double ph)
 {
-    return r * (sin(g) * (0.5 * cos(ph) + 0.3 * sin(2.0 * ph)) + 0.35 * cos(g) - 0.2 * sin(g) * sin(3.0 * ph));
+    return r *
+           (sin(g) * (0.5 * cos(ph) + 0.3 * sin(2.0 * ph)) + 0.35 * cos(g) - 0.2 * sin(g) * sin(3.0 * ph));
 }
 
 typedef double (*field_fn)(double r, double gamma, double phi);
@@ -348,9 +358,10 @@ static void test_fields(void)
                 if (render(0, cutaway, &s, &lay))
                     for (int i = 0; i < lay.nviews; i++) {
                         char what[96];
-                        snprintf(what, sizeof what, "%s field, inset %s, %s, theta %g", f ? "linear" : "structured",
-                                 cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface", i ? "|M|" : "T",
-                                 thetas[t]);
+                        snprintf(what, sizeof what, "%s field, inset %s, %s, theta %g",
+                                 f ? "linear" : "structured",
+                                 cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface",
+                                 i ? "|M|" : "T", thetas[t]);
                         check_inset(&s, &lay.view[i], cutaway, what);
                     }
                 cpd_scene_destroy(&s);
@@ -376,8 +387,8 @@ static void test_isotherms(void)
                      cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface");
             const levels lv = levels_of(&s, &lay.view[0], 2, iso);
             const inset_stats is = check_inset_levels(&s, &lay.view[0], cutaway, &lv, what);
-            CHECK(is.crossings > 100 && is.line_exact > 50, "%s: the levels cross the inset (%ld crossings)", what,
-                  is.crossings);
+            CHECK(is.crossings > 100 && is.line_exact > 50, "%s: the levels cross the inset (%ld crossings)",
+                  what, is.crossings);
         }
         /* Tc outside the range: no Tc line (the field still crosses 240 C) */
         s.T_range_C[1] = 235.0f;
@@ -417,10 +428,10 @@ static void test_planes(void)
     const double theta = 35.0 * PI_D / 180.0, c = cos(theta), sn = sin(theta);
     /* the screen direction (y up) of +q on slice cut, or none (0, 0) when q is its normal */
     const double dirs[4][3][2] = {
-        { { 0, 0 }, { 0, 0 }, { 0, 0 } },                 /* unused (the surface) */
-        { { c, sn }, { -sn, c }, { 0, 0 } },              /* xy */
-        { { c, sn }, { 0, 0 }, { -sn, c } },              /* xz */
-        { { 0, 0 }, { -sn, c }, { c, sn } },              /* yz */
+        { { 0, 0 }, { 0, 0 }, { 0, 0 } },    /* unused (the surface) */
+        { { c, sn }, { -sn, c }, { 0, 0 } }, /* xy */
+        { { c, sn }, { 0, 0 }, { -sn, c } }, /* xz */
+        { { 0, 0 }, { -sn, c }, { c, sn } }, /* yz */
     };
     for (int cutaway = 1; cutaway < 4; cutaway++)
         for (int q = 0; q < 3; q++) {
@@ -455,13 +466,14 @@ static void test_planes(void)
                     okh |= same(ph, a);
                     okc |= same(pc, b);
                 }
-                CHECK(okh && okc,
-                      "slice %s, field along material %c: (%d,%d) = (%d,%d,%d) and (%d,%d) = (%d,%d,%d); want "
-                      "%s (%d,%d,%d) / (%d,%d,%d)",
-                      cpd_cutaway_name((cpd_cutaway)cutaway), "xyz"[q], hx, hy, ph[0], ph[1], ph[2], cx, cy, pc[0],
-                      pc[1], pc[2], normal ? "uniform" : "hot / cold", normal ? mid[0] : hot[0],
-                      normal ? mid[1] : hot[1], normal ? mid[2] : hot[2], normal ? mid[0] : cold[0],
-                      normal ? mid[1] : cold[1], normal ? mid[2] : cold[2]);
+                CHECK(
+                    okh && okc,
+                    "slice %s, field along material %c: (%d,%d) = (%d,%d,%d) and (%d,%d) = (%d,%d,%d); want "
+                    "%s (%d,%d,%d) / (%d,%d,%d)",
+                    cpd_cutaway_name((cpd_cutaway)cutaway), "xyz"[q], hx, hy, ph[0], ph[1], ph[2], cx, cy,
+                    pc[0], pc[1], pc[2], normal ? "uniform" : "hot / cold", normal ? mid[0] : hot[0],
+                    normal ? mid[1] : hot[1], normal ? mid[2] : hot[2], normal ? mid[0] : cold[0],
+                    normal ? mid[1] : cold[1], normal ? mid[2] : cold[2]);
             }
             cpd_scene_destroy(&s);
         }
@@ -504,12 +516,15 @@ static void test_marks(void)
                                             s.magnet_center_m[1] - s.bob_center_m[1] },
                                           { sg * cos(thetas[t]), sg * sin(thetas[t]) } };
                     for (int k = cutaway == 2 ? 1 : 0; k < 2; k++) {
-                        const double l = hypot(dirs[k][0], dirs[k][1]), ux = dirs[k][0] / l, uy = -dirs[k][1] / l;
+                        const double l = hypot(dirs[k][0], dirs[k][1]), ux = dirs[k][0] / l,
+                                     uy = -dirs[k][1] / l;
                         const uint8_t *rgb = k ? MOTION : MAGNET;
-                        const int here = colour_near(v->inset_c_px[0] + at * ux, v->inset_c_px[1] + at * uy, 1.5, rgb);
+                        const int here =
+                            colour_near(v->inset_c_px[0] + at * ux, v->inset_c_px[1] + at * uy, 1.5, rgb);
                         const int there =
                             colour_near(v->inset_c_px[0] - at * ux, v->inset_c_px[1] - at * uy, 2.0, rgb);
-                        CHECK(here && !there, "%s inset %d, theta %g: %s mark %s at the predicted side, %s opposite",
+                        CHECK(here && !there,
+                              "%s inset %d, theta %g: %s mark %s at the predicted side, %s opposite",
                               cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface", i, thetas[t],
                               k ? "motion" : "magnet", here ? "present" : "missing", there ? "also" : "not");
                     }
@@ -560,8 +575,8 @@ static void test_distinct(void)
                 /* the isotherm lines (temperature insets only) */
                 const int dt = abs(rgb[0] - ISO_TC[0]) + abs(rgb[1] - ISO_TC[1]) + abs(rgb[2] - ISO_TC[2]);
                 const int di = abs(rgb[0] - ISO[0]) + abs(rgb[1] - ISO[1]) + abs(rgb[2] - ISO[2]);
-                CHECK(dt > 60 && di > 60, "inferno entry %d (%d,%d,%d) is close to an isotherm colour", i, rgb[0],
-                      rgb[1], rgb[2]);
+                CHECK(dt > 60 && di > 60, "inferno entry %d (%d,%d,%d) is close to an isotherm colour", i,
+                      rgb[0], rgb[1], rgb[2]);
             }
             const int du = abs(rgb[0] - UNDER[0]) + abs(rgb[1] - UNDER[1]) + abs(rgb[2] - UNDER[2]);
             const int d_o = abs(rgb[0] - OVER[0]) + abs(rgb[1] - OVER[1]) + abs(rgb[2] - OVER[2]);

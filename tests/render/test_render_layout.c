@@ -9,6 +9,7 @@
 
 #include "check.h"
 #include "colormap.h"
+#include "curiepend/render.h"
 #include "curiepend/scene.h"
 #include "scene_fixture.h"
 #include "render_view.h"
@@ -214,11 +215,50 @@ static void test_layout(void)
         }
 }
 
+/* cpdr_check (GL-free, before a run's first byte): the field grids must fit the
+ * renderer's textures (nphi; with a cutaway nr * ngamma), and the cutaway and the
+ * isotherm options are checked */
+static void test_check_grid(void)
+{
+    cpd_scene g;
+    cpd_status st = cpd_test_scene_uniform(4, 5, 8, 0.2, 300.0f, 1e5f, &g);
+    CHECK(st.code == CPD_OK, "scene: %s", st.msg);
+    if (st.code)
+        return;
+    cpdr_options o = { 640, 360, 4, 0, 2, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_OK, "small grid, xz: %s", st.msg);
+    g.nr = 200, g.ngamma = 100; /* 20000 rows */
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "output.cutaway = xz") && strstr(st.msg, "20000"),
+          "nr * ngamma = 20000 with a cutaway: %s", st.msg);
+    o.cutaway = 0;
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_OK, "the same grid without a cutaway: %s", st.msg);
+    g.nphi = CPDR_FIELD_TEX_MAX + 1;
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "mesh.nphi"), "nphi too large: %s", st.msg);
+    g.nphi = 8;
+    o.cutaway = 4;
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "cutaway"), "cutaway 4: %s", st.msg);
+    o.cutaway = 1;
+    o.n_isotherms = CPD_ISOTHERMS_MAX + 1;
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "isotherms"), "9 isotherms: %s", st.msg);
+    o.n_isotherms = 1;
+    o.isotherms_C[0] = NAN;
+    st = cpdr_check(&o, &g);
+    CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "isotherm 1"), "a NaN isotherm: %s", st.msg);
+    cpd_scene_destroy(&g);
+}
+
 int main(void)
 {
     test_tables();
     test_index();
     test_scene();
     test_layout();
+    test_check_grid();
     return check_exit("test_render_layout");
 }
