@@ -12,7 +12,7 @@
 // u_shade 1 (the small bob in the scene): hue-preserving shading colour * (0.75 + 0.25 n.v)
 // and a light rim that keeps a black bob visible; u_shade 0 (the quantitative inset):
 // no lighting at all, a point's colour is the map's colour of its value, except on the
-// contour lines (isotherms): where the interpolated value is within u_line_px / 2 pixels
+// contour lines (isotherms of T, on the |M| view too): where the interpolated T is within u_line_px / 2 pixels
 // of a level (its distance |v - level| / |grad v| in pixels, the gradient by central
 // differences one pixel either way), the line colour, blended over the last half pixel.
 in vec2 v_local;
@@ -25,6 +25,7 @@ uniform vec3 u_grid;         // (nphi, ngamma, nr)
 uniform vec3 u_under;        // colour of values below lo
 uniform vec3 u_over;         // colour of values above hi
 uniform sampler2D u_field;   // R32F, width nphi, height ngamma (surface) or nr * ngamma (volume)
+uniform sampler2D u_contour; // the field the contour levels belong to (T), the same grid
 uniform sampler2D u_cmap;    // RGBA8 256 x 1
 uniform int u_nlevels;       // contour levels (0..9)
 uniform float u_levels[9];
@@ -63,30 +64,30 @@ void columns(float gx, out int k0, out int k1, out float fx)
 }
 
 // bilinear on the surface grid: gy = gamma row coordinate
-float surface_at(float gx, float gy)
+float surface_at(sampler2D f, float gx, float gy)
 {
     int k0, k1;
     float fx;
     columns(gx, k0, k1, fx);
     vec2 jy = axis(gy, int(u_grid.y));
     int j0 = int(jy.x), j1 = j0 + 1;
-    float a = texelFetch(u_field, ivec2(k0, j0), 0).r, b = texelFetch(u_field, ivec2(k1, j0), 0).r;
-    float c = texelFetch(u_field, ivec2(k0, j1), 0).r, d = texelFetch(u_field, ivec2(k1, j1), 0).r;
+    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
+    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
     return mix(mix(a, b, fx), mix(c, d, fx), jy.y);
 }
 
 // one shell's bilinear value in the volume texture (rows i * ngamma + j)
-float shell_at(int i, int k0, int k1, float fx, vec2 jy)
+float shell_at(sampler2D f, int i, int k0, int k1, float fx, vec2 jy)
 {
     int ng = int(u_grid.y);
     int j0 = i * ng + int(jy.x), j1 = j0 + 1;
-    float a = texelFetch(u_field, ivec2(k0, j0), 0).r, b = texelFetch(u_field, ivec2(k1, j0), 0).r;
-    float c = texelFetch(u_field, ivec2(k0, j1), 0).r, d = texelFetch(u_field, ivec2(k1, j1), 0).r;
+    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
+    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
     return mix(mix(a, b, fx), mix(c, d, fx), jy.y);
 }
 
 // trilinear in (phi, gamma, r) grid coordinates
-float volume_at(float gx, float gy, float gr)
+float volume_at(sampler2D f, float gx, float gy, float gr)
 {
     int k0, k1;
     float fx;
@@ -94,12 +95,12 @@ float volume_at(float gx, float gy, float gr)
     vec2 jy = axis(gy, int(u_grid.y));
     vec2 ir = axis(gr, int(u_grid.z));
     int i0 = int(ir.x);
-    return mix(shell_at(i0, k0, k1, fx, jy), shell_at(i0 + 1, k0, k1, fx, jy), ir.y);
+    return mix(shell_at(f, i0, k0, k1, fx, jy), shell_at(f, i0 + 1, k0, k1, fx, jy), ir.y);
 }
 
 // the field value at local disc coordinates q (|q| <= 1 on the disc; outside, the rim's);
 // nz = the surface normal's z (the shading)
-float value_at(vec2 q, out float nz)
+float value_at(sampler2D f, vec2 q, out float nz)
 {
     float rr = length(q);
     vec2 p = q / max(rr, 1.0);
@@ -112,7 +113,7 @@ float value_at(vec2 q, out float nz)
         float gamma = atan(length(m.xy), m.z);
         float phi = atan(m.y, m.x);
         nz = n.z;
-        return surface_at(phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0));
+        return surface_at(f, phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0));
     }
     // screen point -> material: (a, b) are its components along the material x and y
     // axes as the scene shows them (rotated by theta); the xz and yz slices are turned
@@ -123,7 +124,7 @@ float value_at(vec2 q, out float nz)
     float r = min(length(m), 1.0);
     float gy = u_mode == 1 ? 0.5 * (u_grid.y - 1.0) : atan(length(m.xy), m.z) / PI * (u_grid.y - 1.0);
     float phi = r > 0.0 ? atan(m.y, m.x) : 0.0; // atan(0, 0) is undefined; the centre is one value
-    return volume_at(phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
+    return volume_at(f, phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
 }
 
 void main()
@@ -133,18 +134,19 @@ void main()
     float alpha = clamp((1.0 - rr) * u_radius_px + 0.5, 0.0, 1.0);
     if (alpha <= 0.0) discard;
     float nz;
-    float v = value_at(v_local, nz);
-    vec3 col = cmap(v);
+    vec3 col = cmap(value_at(u_field, v_local, nz));
     if (u_nlevels > 0) {
-        // |grad v| per pixel by central differences one pixel either way (second order,
-        // and the same everywhere: the screen derivatives of a 2x2 quad are one-sided)
+        // the contour field (T, also on the |M| view); |grad t| per pixel by central
+        // differences one pixel either way (second order, and the same everywhere: the
+        // screen derivatives of a 2x2 quad are one-sided)
         float h = 1.0 / u_radius_px, dummy;
-        float gx = value_at(v_local + vec2(h, 0.0), dummy) - value_at(v_local - vec2(h, 0.0), dummy);
-        float gy = value_at(v_local + vec2(0.0, h), dummy) - value_at(v_local - vec2(0.0, h), dummy);
+        float t = value_at(u_contour, v_local, dummy);
+        float gx = value_at(u_contour, v_local + vec2(h, 0.0), dummy) - value_at(u_contour, v_local - vec2(h, 0.0), dummy);
+        float gy = value_at(u_contour, v_local + vec2(0.0, h), dummy) - value_at(u_contour, v_local - vec2(0.0, h), dummy);
         float g = 0.5 * length(vec2(gx, gy));
         for (int l = 0; l < u_nlevels; l++) {
             if (g > 0.0) {
-                float d = abs(v - u_levels[l]) / g;
+                float d = abs(t - u_levels[l]) / g;
                 col = mix(col, u_level_rgb[l], clamp(0.5 * u_line_px - d + 0.5, 0.0, 1.0));
             }
         }

@@ -26,7 +26,7 @@ typedef struct cpdr_options {
     int cutaway;             /* cpd_cutaway from scenario.h: the insets show the surface (0) or a slice */
     const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */
     const char *shader_dir;  /* NULL = the shaders embedded at build time */
-    /* isotherms on the temperature inset besides the Curie point's, which is drawn
+    /* isotherms of T on both insets besides the Curie point's, which is drawn
      * whenever Tc (cpd_scene.Tc_C) lies inside the colour range */
     int n_isotherms;                       /* 0..CPD_ISOTHERMS_MAX */
     double isotherms_C[CPD_ISOTHERMS_MAX]; /* [degC], finite */

@@ -189,7 +189,7 @@ static const key_def keys[] = {
     { "output", "cutaway", KT_ENUM, OFF(cutaway), CPD_CUTAWAY_NONE, 0, 3, KF_BOOLS, cutaway_names, 4, "",
       "inset: none (the surface), or the slice xy (plane of motion), xz (across the rod), yz (along it)" },
     L("output", "isotherms_C", isotherms_C, ABS_ZERO_C, 1e5, "degC",
-      "isotherms drawn on the temperature inset besides Tc's: none or up to 8 values, comma-separated"),
+      "isotherms drawn on the insets besides Tc's: none or up to 8 values, comma-separated"),
     B("output", "archive", archive, 1, "write DIR/run.h5 (every snapshot: resume, render, export)"),
     B("output", "frames", frames, 1, "write frames/frame_NNNNN.png (false: only the video, if any)"),
     S("output", "video", video,

@@ -36,11 +36,11 @@ static GLenum d_GetError(void)
 static void d_GetIntegerv(GLenum pname, GLint *data)
 {
     /* GL_MAX_TEXTURE_SIZE: llvmpipe's */
-    *data = pname == GL_MAJOR_VERSION        ? 3
-            : pname == GL_MINOR_VERSION      ? 3
-            : pname == GL_MAX_SAMPLES        ? 4
+    *data = pname == GL_MAJOR_VERSION      ? 3
+            : pname == GL_MINOR_VERSION    ? 3
+            : pname == GL_MAX_SAMPLES      ? 4
             : pname == GL_MAX_TEXTURE_SIZE ? 16384
-                                             : 0;
+                                           : 0;
 }
 
 static void d_Viewport(GLint x, GLint y, GLsizei width, GLsizei height)

@@ -13,7 +13,7 @@
  * both and features turn with the material frame alike. With a cutaway the scene's
  * bob keeps the surface and the inset shows a slice through the bob's centre (xy, xz
  * or yz in its material axes, README "Slices"), sampled from the whole nodal field.
- * The temperature inset carries the isotherms (Tc's when Tc is inside the colour
+ * Both insets carry the isotherms of T (Tc's when Tc is inside the temperature colour
  * range, and output.isotherms_C) as contour lines of the interpolated field, and every
  * inset has marks toward the magnet and along the motion. */
 #include "curiepend/render.h"

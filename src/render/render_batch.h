@@ -54,10 +54,11 @@ enum { CPDR_FONT_HUD = 0, CPDR_FONT_LABEL = 1 };
 /* one impostor quad (6 vertices at bob[6 * quad]) drawn with bob.frag */
 typedef struct cpdr_bob_draw {
     int quad;
-    int slot;  /* CPDR_FIELD_* texture */
-    int cmap;  /* cpd_cmap */
-    int mode;  /* 0 surface, 1..3 the slice xy, xz, yz (cpd_cutaway) */
-    int shade; /* 1: the scene's small bob (hue-preserving shading); 0: the inset, exact colours */
+    int slot;         /* CPDR_FIELD_* texture */
+    int contour_slot; /* the texture of the contour levels' field (T), when nlevels > 0 */
+    int cmap;         /* cpd_cmap */
+    int mode;         /* 0 surface, 1..3 the slice xy, xz, yz (cpd_cutaway) */
+    int shade;        /* 1: the scene's small bob (hue-preserving shading); 0: the inset, exact colours */
     float theta_rad, radius_px;
     float range[2]; /* colour range (lo, hi) */
     float grid[3];  /* (nphi, ngamma or rows, nr) */
@@ -127,10 +128,10 @@ void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cp
 void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
 void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);
 
-/* isotherm lines on the temperature inset: the Curie point's, and the others; neither
- * colour is in inferno (test_render_colours checks) */
+/* isotherm lines on the insets: the Curie point's, and the others; neither colour is
+ * in inferno or viridis (test_render_colours checks) */
 #define CPDR_RGB_ISO_TC 255, 255, 255
-#define CPDR_RGB_ISO 120, 200, 120
+#define CPDR_RGB_ISO 170, 210, 255
 /* the inset's orientation marks: toward the magnet, and the direction of motion */
 #define CPDR_RGB_MARK_MAGNET CPDR_RGB_NORTH
 #define CPDR_RGB_MARK_MOTION 110, 205, 240

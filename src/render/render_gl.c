@@ -97,7 +97,7 @@ extern const int cpdr_shader_count;
 
 typedef struct prog_bob_loc {
     GLint viewport, mode, shade, theta, radius, range, grid, under, over, field, cmap;
-    GLint nlevels, levels, level_rgb, line_px;
+    GLint nlevels, levels, level_rgb, line_px, contour;
 } prog_bob_loc;
 
 struct cpdr_gl {
@@ -395,6 +395,7 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     b->levels = gl->GetUniformLocation(r->prog_bob, "u_levels");
     b->level_rgb = gl->GetUniformLocation(r->prog_bob, "u_level_rgb");
     b->line_px = gl->GetUniformLocation(r->prog_bob, "u_line_px");
+    b->contour = gl->GetUniformLocation(r->prog_bob, "u_contour");
     /* constant uniforms: viewport, texture units */
     gl->UseProgram(r->prog_flat);
     gl->Uniform2f(r->flat_viewport, (float)r->w, (float)r->h);
@@ -405,6 +406,7 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     gl->Uniform2f(b->viewport, (float)r->w, (float)r->h);
     gl->Uniform1i(b->field, 0);
     gl->Uniform1i(b->cmap, 1);
+    gl->Uniform1i(b->contour, 2);
     static const int under[3] = { CPDR_RGB_UNDER }, over[3] = { CPDR_RGB_OVER };
     gl->Uniform3f(b->under, under[0] / 255.0f, under[1] / 255.0f, under[2] / 255.0f);
     gl->Uniform3f(b->over, over[0] / 255.0f, over[1] / 255.0f, over[2] / 255.0f);
@@ -481,7 +483,9 @@ static cpd_status upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene
     /* in slot order, as the bob draws of a layout need them */
     for (int slot = 0; slot < CPDR_N_FIELD_TEX; slot++)
         for (int i = 0; i < b->nbob; i++) {
-            if (b->bob_draw[i].slot != slot || done[slot])
+            const cpdr_bob_draw *d = &b->bob_draw[i];
+            const int used = d->slot == slot || (d->nlevels > 0 && d->contour_slot == slot);
+            if (!used || done[slot])
                 continue;
             done[slot] = 1;
             /* the volume: nr blocks of ngamma rows (render_batch.h, cpd_scene.volume_*) */
@@ -509,6 +513,8 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
     gl->BindTexture(GL_TEXTURE_2D, r->tex_field[d->slot]);
     gl->ActiveTexture(GL_TEXTURE1);
     gl->BindTexture(GL_TEXTURE_2D, r->tex_cmap[d->cmap == CPD_CMAP_VIRIDIS ? 1 : 0]);
+    gl->ActiveTexture(GL_TEXTURE2);
+    gl->BindTexture(GL_TEXTURE_2D, r->tex_field[d->nlevels > 0 ? d->contour_slot : d->slot]);
     gl->ActiveTexture(GL_TEXTURE0);
     gl->Uniform1i(r->bob_loc.mode, d->mode);
     gl->Uniform1i(r->bob_loc.shade, d->shade);

@@ -202,17 +202,19 @@ double cpdr_isotherm_width_px(int height_px)
     return fmax(2.5, height_px / 288.0);
 }
 
-/* the contour levels of an inset of view v: Tc's when Tc lies inside the colour range
- * (README "Isotherms"), then output.isotherms_C; temperature views only */
+/* the contour levels of an inset of view v, on either field: isotherms, Tc's when Tc
+ * lies inside the temperature colour range (README "Slices and isotherms"), then
+ * output.isotherms_C */
 static void set_levels(const cpdr_batch *b, const cpdr_view *v, const cpd_scene *s, cpdr_bob_draw *d)
 {
     static const int tc_rgb[3] = { CPDR_RGB_ISO_TC }, iso_rgb[3] = { CPDR_RGB_ISO };
     d->nlevels = 0;
     d->line_px = (float)cpdr_isotherm_width_px(b->h);
-    if (v->field != CPDR_FIELD_TEMPERATURE)
-        return;
+    (void)v;
+    if (!(d->contour_slot == CPDR_FIELD_VOL_T ? s->volume_T_C : s->surface_T_C))
+        return; /* a scene for the |M| layout alone may come without T */
     const float tc = (float)s->Tc_C;
-    const int has_tc = isfinite(s->Tc_C) && tc >= d->range[0] && tc <= d->range[1];
+    const int has_tc = isfinite(s->Tc_C) && tc >= s->T_range_C[0] && tc <= s->T_range_C[1];
     if (has_tc) {
         d->levels[d->nlevels] = tc;
         for (int c = 0; c < 3; c++)
@@ -244,6 +246,7 @@ static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_sce
     d->quad = q;
     d->slot =
         slice ? (mag ? CPDR_FIELD_VOL_M : CPDR_FIELD_VOL_T) : (mag ? CPDR_FIELD_SURF_M : CPDR_FIELD_SURF_T);
+    d->contour_slot = slice ? CPDR_FIELD_VOL_T : CPDR_FIELD_SURF_T;
     d->cmap = mag ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
     d->mode = slice;
     d->shade = shade;

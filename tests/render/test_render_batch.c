@@ -72,7 +72,9 @@ static void test_layout(cpdr_glctx *ctx, int layout, int cutaway)
         CHECK(log->draws[2 + b->nbob].program != log->draws[0].program, "%s: text uses its own program",
               what);
     }
-    const long want_uploads = (layout != 2) * (1 + cutaway) + (layout != 1) * (1 + cutaway);
+    /* the fields drawn, and for the |M| layout alone the T field of the inset's isotherms */
+    const long want_uploads = (layout != 2) * (1 + cutaway) + (layout != 1) * (1 + cutaway) +
+                              (layout == 2 && b->nbob > 1 && b->bob_draw[1].nlevels > 0);
     CHECK(log->field_uploads == want_uploads, "%s: %ld field uploads, want %ld", what, log->field_uploads,
           want_uploads);
     CHECK(log->read_pixels == 1 && frame[0] == 0 && frame[sizeof frame - 1] == 0,

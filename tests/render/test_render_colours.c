@@ -146,7 +146,7 @@ static double inset_value(const cpd_scene *s, const cpdr_view *v, int cutaway, c
     return trilinear(s, field, phi / (2.0 * PI_D) * s->nphi, gy, r * (s->nr - 1));
 }
 
-/* contour levels the temperature inset must show (the renderer's rule, README
+/* contour levels (of T) the insets must show (the renderer's rule, README
  * "Isotherms"): Tc when inside the range, then the extra ones */
 typedef struct levels {
     int n;
@@ -160,8 +160,7 @@ static levels levels_of(const cpd_scene *s, const cpdr_view *v, int n_iso, const
 {
     levels l;
     memset(&l, 0, sizeof l);
-    if (v->field != CPDR_FIELD_TEMPERATURE)
-        return l;
+    (void)v; /* the isotherms (of T) are on the |M| inset too */
     const float tc = (float)s->Tc_C;
     if (tc >= s->T_range_C[0] && tc <= s->T_range_C[1]) {
         l.L[l.n] = tc;
@@ -189,6 +188,7 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
     const float *field =
         cutaway ? (mag ? s->volume_M_A_m : s->volume_T_C) : (mag ? s->surface_M_A_m : s->surface_T_C);
+    const float *tf = cutaway ? s->volume_T_C : s->surface_T_C; /* the contours' field */
     const float *rg = mag ? s->M_range_A_m : s->T_range_C;
     const cpd_cmap map = mag ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
     const double wl = cpdr_isotherm_width_px(H);
@@ -202,31 +202,32 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
             const double val = inset_value(s, v, cutaway, field, x + 0.5, y + 0.5, &rr);
             if (rr > 0.97)
                 continue;
-            /* the level nearest in pixels: |v - L| / |grad v| (central differences) */
-            const double gxp = inset_value(s, v, cutaway, field, x + 1.5, y + 0.5, &r2),
-                         gxm = inset_value(s, v, cutaway, field, x - 0.5, y + 0.5, &r2),
-                         gyp = inset_value(s, v, cutaway, field, x + 0.5, y + 1.5, &r2),
-                         gym = inset_value(s, v, cutaway, field, x + 0.5, y - 0.5, &r2);
+            /* the level nearest in pixels: |T - L| / |grad T| (central differences) */
+            const double tv = inset_value(s, v, cutaway, tf, x + 0.5, y + 0.5, &r2);
+            const double gxp = inset_value(s, v, cutaway, tf, x + 1.5, y + 0.5, &r2),
+                         gxm = inset_value(s, v, cutaway, tf, x - 0.5, y + 0.5, &r2),
+                         gyp = inset_value(s, v, cutaway, tf, x + 0.5, y + 1.5, &r2),
+                         gym = inset_value(s, v, cutaway, tf, x + 0.5, y - 0.5, &r2);
             const double g = hypot(0.5 * (gxp - gxm), 0.5 * (gyp - gym));
             double dmin = INFINITY;
             int lmin = -1;
             for (int l = 0; l < lv->n; l++) {
-                const double d = g > 0.0 ? fabs(val - lv->L[l]) / g : (val == lv->L[l] ? 0.0 : INFINITY);
+                const double d = g > 0.0 ? fabs(tv - lv->L[l]) / g : (tv == lv->L[l] ? 0.0 : INFINITY);
                 if (d < dmin)
                     dmin = d, lmin = l;
                 /* a crossing between this pixel and its right / lower neighbour */
                 for (int dir = 0; dir < 2; dir++) {
                     const int nx = x + (dir == 0), ny = y + (dir == 1);
                     double rn;
-                    const double vn = inset_value(s, v, cutaway, field, nx + 0.5, ny + 0.5, &rn);
-                    if (rn > 0.97 || (val - lv->L[l]) * (vn - lv->L[l]) >= 0.0)
+                    const double vn = inset_value(s, v, cutaway, tf, nx + 0.5, ny + 0.5, &rn);
+                    if (rn > 0.97 || (tv - lv->L[l]) * (vn - lv->L[l]) >= 0.0)
                         continue;
                     st.crossings++;
                     if (!same(px(x, y), lv->rgb[l]) && !same(px(nx, ny), lv->rgb[l])) {
                         if (st.crossings_missed < 3)
                             printf("%s: level %g crosses between (%d,%d) and (%d,%d) (values %.6g, %.6g): "
                                    "(%d,%d,%d) and (%d,%d,%d), neither is the line's colour\n",
-                                   what, lv->L[l], x, y, nx, ny, val, vn, px(x, y)[0], px(x, y)[1],
+                                   what, lv->L[l], x, y, nx, ny, tv, vn, px(x, y)[0], px(x, y)[1],
                                    px(x, y)[2], px(nx, ny)[0], px(nx, ny)[1], px(nx, ny)[2]);
                         st.crossings_missed++;
                     }
@@ -572,7 +573,7 @@ static void test_distinct(void)
             uint8_t rgb[3];
             cpdr_colormap_rgb8((cpd_cmap)m, i, rgb);
             if (m == CPD_CMAP_INFERNO) {
-                /* the isotherm lines (temperature insets only) */
+                /* the isotherm lines (on both insets) */
                 const int dt = abs(rgb[0] - ISO_TC[0]) + abs(rgb[1] - ISO_TC[1]) + abs(rgb[2] - ISO_TC[2]);
                 const int di = abs(rgb[0] - ISO[0]) + abs(rgb[1] - ISO[1]) + abs(rgb[2] - ISO[2]);
                 CHECK(dt > 60 && di > 60, "inferno entry %d (%d,%d,%d) is close to an isotherm colour", i,
