@@ -12,6 +12,7 @@
 #include "curiepend/image_diff.h"
 #include "curiepend/png_read.h"
 #include "curiepend/png_write.h"
+#include "curiepend/text_ft.h"
 #include "curiepend/tolerance.h"
 #include "diff_folder.h"
 #include "diff_report.h"
@@ -37,7 +38,13 @@ static void diff_usage(FILE *f)
             "                 a changed header or row count is a difference\n"
             "  scenario.ini   key by key after parsing (comments and order do not matter)\n"
             "  run_info.ini   only `complete` (run ids, wall time, ... differ between runs)\n"
-            "  *.h5           bytes (the datasets are not compared in this build)\n"
+            "  *.h5           (run.h5) dataset by dataset: the fields (T_K, M_A_m, theta_rad, ...)\n"
+            "                 and the grid value by value with the same tolerances (a --tol rule\n"
+            "                 names the dataset, T_K, or its path, snapshots/T_K), reporting the\n"
+            "                 first and the worst (snapshot, node) per dataset; the scenario text\n"
+            "                 and every attribute exactly (the writing program's version is shown,\n"
+            "                 not compared); the archived trace as CSV; a different shape or a\n"
+            "                 dataset on one side only is a difference\n"
             "  anything else  bytes\n"
             "A file on one side only is a difference. Prints one line per differing file (name,\n"
             "kind, metric), then: N files compared, N differ, N missing. With --baseline given\n"
@@ -60,19 +67,25 @@ static void diff_usage(FILE *f)
             "                      differing pixels red, brighter for larger differences); may not\n"
             "                      name an input\n"
             "folder options:\n"
-            "  --rtol R, --atol A  default tolerances of CSV columns (default 0, 0: exact)\n"
-            "  --tol NAME=R[:A]    tolerances of one column, e.g. --tol theta_deg=1e-9 (repeatable)\n"
+            "  --rtol R, --atol A  default tolerances of CSV columns and HDF5 datasets (default 0, 0:\n"
+            "                      exact)\n"
+            "  --tol NAME=R[:A]    tolerances of one column or dataset, e.g. --tol theta_deg=1e-9,\n"
+            "                      --tol T_K=0:1e-9 (repeatable)\n"
             "  --out DIR           diff images of the differing frames (same relative paths) and a\n"
             "                      contact sheet DIR/index.png: baseline | candidate | diff of the\n"
-            "                      %d worst frames; DIR may not be inside an input folder\n"
+            "                      %d worst frames, each labelled with its name and metric; DIR\n"
+            "                      may not be inside an input folder\n"
+            "  --font FILE         font of the contact sheet's labels (default " CPDIO_FONT_DEFAULT ")\n"
             "  --report FILE.json  every comparison with its numbers\n"
             "  --junit FILE.xml    JUnit XML, one test case per file (for CI test reports)\n"
+            "  --exclude PATTERN   leave out files whose relative path or name matches (fnmatch:\n"
+            "                      --exclude run.h5, --exclude '*.txt'; repeatable)\n"
             "  --threads N         files compared in parallel (default: one per CPU)\n"
             "  --verbose           also list the files that match\n"
             "  --help              this text\n"
             "\n"
-            "exit status: 0 same, 1 differ (or files missing), 2 error (unreadable file, not a\n"
-            "PNG, two files of different sizes, bad option)\n",
+            "exit status: 0 same, 1 differ (or files missing), 2 error (unreadable or corrupted\n"
+            "file, not a PNG, two files of different sizes, bad option)\n",
             CPDIO_PNG_MAX_PIXELS_DEFAULT, CPDIO_PNG_MAX_SIDE_PX, CPDIO_PNG_MAX_SIDE_PX, CPD_DIFF_SHEET_ROWS);
 }
 
@@ -93,11 +106,12 @@ static const char *opt_value(int argc, char **argv, int *i, const char *name)
 }
 
 typedef struct diff_args {
-    const char *a, *b, *out, *report, *junit;
+    const char *a, *b, *out, *report, *junit, *font;
     cpdio_diff_opts opts;
     long long max_pixels;
     const char *baselines[CPD_DIFF_MAX_BASELINES];
-    int nbaselines, folder_opts, threads, verbose;
+    const char *excludes[CPD_DIFF_MAX_EXCLUDES];
+    int nbaselines, nexcludes, folder_opts, threads, verbose;
     cpdio_tolerances tol;
 } diff_args;
 
@@ -187,6 +201,20 @@ static int parse_option(int argc, char **argv, int *i, diff_args *da)
             return 2;
         }
         da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--exclude"))) {
+        if (!*v || da->nexcludes == CPD_DIFF_MAX_EXCLUDES) {
+            fprintf(stderr, "curiepend diff: --exclude needs a pattern (at most %d)\n",
+                    CPD_DIFF_MAX_EXCLUDES);
+            return 2;
+        }
+        da->excludes[da->nexcludes++] = v;
+        da->folder_opts = 1;
+    } else if ((v = opt_value(argc, argv, i, "--font"))) {
+        if (!*v) {
+            fprintf(stderr, "curiepend diff: --font needs a file name\n");
+            return 2;
+        }
+        da->font = v;
     } else if ((v = opt_value(argc, argv, i, "--threads"))) {
         if (!parse_int("--threads", v, 1, 64, &t))
             return 2;
@@ -375,7 +403,7 @@ static int write_outputs(const diff_args *da, const cpd_diff_config *cfg, const 
     cpd_status st = cpd_ok();
     if (da->out) {
         snprintf(sheet, sizeof sheet, "%s/index.png", da->out);
-        st = cpd_diff_sheet_write(sheet, cfg, run, &rows, idx);
+        st = cpd_diff_sheet_write(sheet, cfg, run, da->font, &rows, idx);
         if (st.code == CPD_OK && rows > 0) {
             printf("contact sheet: %s (baseline | candidate | diff:", sheet);
             for (int i = 0; i < rows; i++)
@@ -400,7 +428,9 @@ static int diff_folders(const diff_args *da)
                             .max_pixels = da->max_pixels,
                             .tol = da->tol,
                             .threads = da->threads,
-                            .out_dir = da->out };
+                            .out_dir = da->out,
+                            .nexcludes = da->nexcludes };
+    memcpy(cfg.excludes, da->excludes, sizeof cfg.excludes);
     if (da->nbaselines) {
         memcpy(cfg.baselines, da->baselines, sizeof cfg.baselines);
         cfg.nbaselines = da->nbaselines;
@@ -413,6 +443,13 @@ static int diff_folders(const diff_args *da)
     int rc = check_folders(da, &cfg);
     if (rc)
         return rc;
+    if (da->out) { /* the contact sheet's font, before any comparison or output */
+        cpd_status fst = cpdio_text_check(da->font);
+        if (fst.code) {
+            fprintf(stderr, "curiepend diff: %s\n", fst.msg);
+            return 2;
+        }
+    }
     cpd_diff_run run;
     cpd_status st = cpd_diff_folders(&cfg, &run);
     if (st.code) {
@@ -430,14 +467,15 @@ static int diff_folders(const diff_args *da)
 
 int cpd_cmd_diff(int argc, char **argv)
 {
-    diff_args da = { 0 };
+    diff_args da = { .font = CPDIO_FONT_DEFAULT };
     int rc = parse_diff_args(argc, argv, &da);
     if (rc)
         return rc == 1 ? 0 : 2;
     if (da.nbaselines || is_dir(da.a) || (da.b && is_dir(da.b)))
         return diff_folders(&da);
     if (da.folder_opts) {
-        fprintf(stderr, "curiepend diff: --rtol/--atol/--tol/--report/--junit apply to folders only\n");
+        fprintf(stderr,
+                "curiepend diff: --rtol/--atol/--tol/--report/--junit/--exclude apply to folders only\n");
         return 2;
     }
     return diff_pair(&da);

@@ -1,10 +1,11 @@
 /* `curiepend diff` on run folders: files paired by relative path between one or more
  * baselines and a candidate, each compared by kind (PNG frames by decoded pixels,
- * CSV column by column, scenario.ini key by key, run_info.ini `complete`, other files
- * by bytes), in parallel over files, results in sorted path order. */
+ * CSV column by column, run.h5 dataset by dataset, scenario.ini key by key,
+ * run_info.ini `complete`, other files by bytes), in parallel over files, results in sorted path order. */
 #ifndef CPD_DIFF_FOLDER_H
 #define CPD_DIFF_FOLDER_H
 
+#include "curiepend/archive_compare.h"
 #include "curiepend/csv_compare.h"
 #include "curiepend/image_diff.h"
 #include "curiepend/ini_compare.h"
@@ -12,6 +13,7 @@
 #include "curiepend/tolerance.h"
 
 #define CPD_DIFF_MAX_BASELINES 8
+#define CPD_DIFF_MAX_EXCLUDES 16
 
 typedef enum {
     CPD_DK_FRAME,
@@ -27,11 +29,13 @@ typedef struct cpd_diff_config {
     const char *baselines[CPD_DIFF_MAX_BASELINES];
     int nbaselines;
     const char *candidate;
-    cpdio_diff_opts image; /* frames */
-    long long max_pixels;  /* decoded-image cap (0 = default) */
-    cpdio_tolerances tol;  /* CSV columns (and archive datasets) */
-    int threads;           /* 0 = one per online CPU */
-    const char *out_dir;   /* diff images and index.png, or NULL */
+    cpdio_diff_opts image;                       /* frames */
+    long long max_pixels;                        /* decoded-image cap (0 = default) */
+    cpdio_tolerances tol;                        /* CSV columns (and archive datasets) */
+    int threads;                                 /* 0 = one per online CPU */
+    const char *out_dir;                         /* diff images and index.png, or NULL */
+    const char *excludes[CPD_DIFF_MAX_EXCLUDES]; /* --exclude patterns (fnmatch) */
+    int nexcludes;
 } cpd_diff_config;
 
 typedef struct cpd_diff_item {
@@ -49,6 +53,8 @@ typedef struct cpd_diff_item {
     cpdio_csv_result csv;
     /* scenario.ini (heap; NULL otherwise) */
     cpdio_ini_scenario_diff *ini;
+    /* *.h5 (heap; NULL otherwise) */
+    cpdio_archive_diff *h5;
     /* run_info.ini */
     char complete_a[32], complete_b[32];
 } cpd_diff_item;
