@@ -4,7 +4,8 @@
  * write, between a frame's temporary file and its rename). Without the variable a call
  * costs one getenv. Sites: "step" (run loop, after each step), "archive_rows" (a
  * snapshot's rows written, not flushed), "archive_commit" (rows flushed, commit mark not
- * written), "frame_write" (PNG temporary written, not renamed). */
+ * written), "frame_write" (PNG temporary written, not renamed), "frame_draw" (a frame
+ * drawn from the archive after the simulation, ranges = run). */
 #ifndef CURIEPEND_FAULT_H
 #define CURIEPEND_FAULT_H
 

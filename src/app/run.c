@@ -219,7 +219,9 @@ static cpd_status draw_visit(void *ctx, long k, cpd_state *s, const cpd_scene *s
     run_ctx *c = ctx;
     if (interrupted) /* stop drawing; the run is then incomplete (run_info.ini) */
         return cpd_error(CPD_ERR_RUNTIME, "stopped by signal %d while drawing frames", (int)interrupted);
-    return draw_scene(c, scn, k);
+    cpd_status st = draw_scene(c, scn, k);
+    cpdio_fault_point("frame_draw"); /* tests: killed while the frames are drawn after the run */
+    return st;
 }
 
 /* ranges = run: with every snapshot in the archive, the whole run's extremes are known;

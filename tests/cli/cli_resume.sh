@@ -89,6 +89,8 @@ kill_resume "step:1"
 kill_resume "archive_rows:$((RANDOM % 17 + 2))"
 kill_resume "archive_commit:$((RANDOM % 17 + 2))"
 kill_resume "archive_commit:1"
+# the frames of ranges = run are drawn after the simulation: killed in the middle of them
+[ "$frames" = 1 ] && kill_resume "frame_draw:$((RANDOM % 17 + 2))"
 # kill_resume "frame_write:N" is left out: it failed once in seven runs (resume could not
 # read /snapshots/step_residual_J row 0), cause not yet found; see the open issue 7.
 
