@@ -44,7 +44,7 @@ typedef struct cpd_state {
     cpd_diag diag;
     /* profiling (set profile = 1 to accumulate wall seconds per part of cpd_step) */
     int profile;
-    double prof_s[4]; /* thermal (incl. convection), field + magnetization, force, mechanics */
+    double prof_s[4]; /* thermal (incl. convection), field + magnetization + force, (0), mechanics */
     /* workspace (owned) */
     cpd_thermal *thermal;
     struct cpd_workers *workers; /* NULL unless solver.threads > 1 */

@@ -141,10 +141,9 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
     if (!st.code) {
         const double us = 1e6 / steps;
         printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + "
-               "field+M %7.1f + "
-               "force %6.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
+               "field+M+force %7.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
                mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
-               s.prof_s[0] * us, s.prof_s[1] * us, s.prof_s[2] * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
+               s.prof_s[0] * us, (s.prof_s[1] + s.prof_s[2]) * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
                s.diag.cg_iterations);
         const double an = time_analytic(&m, &s, 20), cd = time_central_diff(&m, &s, 5);
         cpd_thermal_direct_stats d = { 0 };
