@@ -4,7 +4,9 @@
  * write, between a frame's temporary file and its rename). Without the variable a call
  * costs one getenv. Sites: "step" (run loop, after each step), "archive_rows" (a
  * snapshot's rows written, not flushed), "archive_commit" (rows flushed, commit mark not
- * written), "frame_write" (PNG temporary written, not renamed). */
+ * written), "frame_write" (PNG temporary written, not renamed), "archive_tear" (an
+ * in-place HDF5 write that spans a page boundary is cut at the boundary, as Linux cuts a
+ * write(2) when SIGKILL arrives, and the process killed: src/io/h5_journal.c). */
 #ifndef CURIEPEND_FAULT_H
 #define CURIEPEND_FAULT_H
 
@@ -13,6 +15,9 @@ extern "C" {
 #endif
 
 void cpdio_fault_point(const char *site);
+
+/* 1 on the N-th pass through site (the caller does the damage and raises SIGKILL). */
+int cpdio_fault_due(const char *site);
 
 #ifdef __cplusplus
 }

@@ -225,6 +225,10 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
         cpdio_archive_close(j->rs.archive);
         j->rs.archive = NULL;
         remove(j->tmp);
+        /* an interrupted run's staging folder taken over holds its only archive: keep it */
+        if (j->rs.folder &&
+            strcmp(cpdio_run_folder_source(j->rs.folder), cpdio_run_folder_work(j->rs.folder)) == 0)
+            cpdio_run_folder_keep(j->rs.folder);
         return cpd_cli_fail("resume", st);
     }
     if (!j->quiet)

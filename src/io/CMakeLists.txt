@@ -17,6 +17,7 @@ add_library(curiepend_io STATIC
   ticks.c
   scenario_ini.c
   archive.c
+  h5_journal.c
   fault.c
   vtk_out.c
   video_pipe.c

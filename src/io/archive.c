@@ -7,6 +7,7 @@
 
 #include "curiepend/fault.h"
 #include "curiepend/grid_cells.h"
+#include "h5_journal.h"
 
 #include <hdf5.h>
 
@@ -38,8 +39,9 @@ struct cpdio_archive {
     char program[128];
     int n, nsurf;
     int frames;
-    int fd;                /* the writer's own descriptor, for reserving disk space */
-    long long reserve_len; /* bytes kept allocated past HDF5's end of allocation */
+    int fd;                    /* the writer's own descriptor, for reserving disk space */
+    long long reserve_len;     /* bytes kept allocated past HDF5's end of allocation */
+    cpdio_h5_journal *journal; /* the driver that makes in-place rewrites undoable (h5_journal.h) */
 };
 
 /* ---- small HDF5 helpers ---- */
@@ -260,8 +262,8 @@ static cpdio_archive *archive_new(const char *path)
         a->dset[i] = -1;
     snprintf(a->path, sizeof a->path, "%s", path);
     /* HDF5's exit handler closes what is still open, and crashes on a file whose close
-     * failed (a full disk): the process ends without it (the file is as consistent as SWMR
-     * left it); errors come back as statuses, not printed */
+     * failed (a full disk): the process ends without it (the file and its journal hold the
+     * last commit); errors come back as statuses, not printed */
     H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     return a;
@@ -304,30 +306,38 @@ cpd_status cpdio_archive_create(const char *path, const cpd_model *m, const char
     cpd_state probe; /* the field list needs only the model's sizes: take it from a zeroed state */
     memset(&probe, 0, sizeof probe);
     init_fields(a, m, &probe);
-    const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110); /* SWMR needs the 1.10 format */
-    const hid_t fcpl = plist_untimed(H5P_FILE_CREATE);
     /* built under a temporary name and renamed once its header is in the file: a kill
      * before that leaves no torn run.h5 */
-    char tmp[4200];
+    char tmp[4200], tmp_journal[4300];
     snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    snprintf(tmp_journal, sizeof tmp_journal, "%s.journal", tmp);
+    a->journal = cpdio_h5_journal_create();
+    const hid_t fapl = a->journal ? cpdio_h5_journal_fapl(a->journal, tmp) : -1;
+    if (fapl >= 0)
+        /* the 1.8 format (superblock v2): it has no "open for writing" mark, so after a kill
+         * h5py and h5dump open the file as it is. The 1.10 format with SWMR would keep
+         * it consistent during a flush for readers that follow its rules, but not against a
+         * torn write (h5_journal.h), and it locks plain readers out of a killed file */
+        H5Pset_libver_bounds(fapl, H5F_LIBVER_EARLIEST, H5F_LIBVER_V18);
+    const hid_t fcpl = plist_untimed(H5P_FILE_CREATE);
     errno = 0;
-    a->file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    a->file = fapl >= 0 ? H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl) : -1;
     H5Pclose(fcpl), H5Pclose(fapl);
     cpd_status st = cpd_ok();
     if (a->file < 0)
         st = wfail(a, "cannot create the archive");
     else if (write_header(a, m, scenario_text, program) != 0 || attr_int(a->file, "frames", frames != 0) != 0)
         st = wfail(a, "cannot write the archive's header");
-    else if (H5Fstart_swmr_write(a->file) < 0 || H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
-        st = wfail(a, "cannot switch the archive to SWMR writing");
+    else if (H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0 || cpdio_h5_journal_commit(a->journal) != 0)
+        st = wfail(a, "cannot flush the archive's header");
     else if ((a->fd = open(tmp, O_RDWR)) < 0)
         st = wfail(a, "cannot open the archive");
-    else if (rename(tmp, path) != 0)
+    else if (rename(tmp, path) != 0 || cpdio_h5_journal_rename(a->journal, path) != 0)
         st = wfail(a, "cannot rename the new archive into place");
     if (st.code) {
         cpdio_archive_close(a);
         remove(tmp);
+        remove(tmp_journal);
         return st;
     }
     snprintf(a->program, sizeof a->program, "%s", program);
@@ -401,13 +411,15 @@ cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state 
         return wfail(a, "cannot write the trace rows");
     const long long end = a->trace_len + (long long)trace_len;
     cpdio_fault_point("archive_rows");
+    /* after an H5Fflush the file is consistent: the journal's new rollback point
+     * (h5_journal.h); what HDF5 writes before the next one is undoable */
     if (append_row(a->trace_end, a->count, &end, H5T_NATIVE_LLONG, 1) != 0 ||
-        H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
+        H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0 || cpdio_h5_journal_commit(a->journal) != 0)
         return wfail(a, "cannot write a snapshot");
     /* the commit mark: the step row, after everything else of the snapshot is in the file */
     cpdio_fault_point("archive_commit");
     if (append_row(a->dset[a->step_field], a->count, f[a->step_field].data, H5T_NATIVE_LONG, 1) != 0 ||
-        H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0)
+        H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0 || cpdio_h5_journal_commit(a->journal) != 0)
         return wfail(a, "cannot write a snapshot");
     a->count++;
     a->trace_len = end;
@@ -439,6 +451,7 @@ cpd_status cpdio_archive_close(cpdio_archive *a)
         close(a->fd);
     }
     cpd_status st = rc && a->writer ? wfail(a, "cannot close the archive") : cpd_ok();
+    cpdio_h5_journal_destroy(a->journal); /* after the file that uses the driver is closed */
     free(a->scenario);
     free(a);
     return st;
@@ -517,9 +530,20 @@ static cpd_status open_file(cpdio_archive *a)
                          errno == ENOENT ? " (was the run made with output.archive = false?)" : "");
     if (!S_ISREG(stt.st_mode))
         return cpd_error(CPD_ERR_INPUT, "%s: not a regular file", a->path);
-    a->file = H5Fopen(a->path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (a->file < 0) /* a writer that was killed leaves the file marked open for SWMR writing */
-        a->file = H5Fopen(a->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+    /* through the journal driver: a writer killed inside a write left the bytes it was
+     * overwriting in run.h5.journal, and they are laid over the file (h5_journal.h) */
+    a->journal = cpdio_h5_journal_create();
+    const hid_t fapl = a->journal ? cpdio_h5_journal_fapl(a->journal, a->path) : -1;
+    if (fapl < 0)
+        return cpd_error(CPD_ERR_RUNTIME, "%s: cannot set up the HDF5 file driver", a->path);
+    /* SWMR reading (the fallback below) retries a checksum failure 100 times with growing
+     * sleeps, for a live writer; the writer of a file read here is gone (or locked out),
+     * so a failure is corruption and is reported at once instead of after minutes */
+    H5Pset_metadata_read_attempts(fapl, 1);
+    a->file = H5Fopen(a->path, H5F_ACC_RDONLY, fapl);
+    if (a->file < 0) /* an archive of an older build (1.10 format, SWMR) whose writer was killed */
+        a->file = H5Fopen(a->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+    H5Pclose(fapl);
     if (a->file >= 0)
         return cpd_ok();
     if (H5Fis_hdf5(a->path) <= 0)
@@ -582,7 +606,7 @@ cpd_status cpdio_archive_open(const char *path, cpdio_archive **out)
 
 cpd_status cpdio_archive_rename(cpdio_archive *a, const char *path)
 {
-    if (rename(a->path, path) != 0)
+    if (rename(a->path, path) != 0 || (a->journal && cpdio_h5_journal_rename(a->journal, path) != 0))
         return cpd_error(CPD_ERR_RUNTIME, "%s: cannot rename to %s: %s", a->path, path, strerror(errno));
     snprintf(a->path, sizeof a->path, "%s", path);
     return cpd_ok();

@@ -2,7 +2,8 @@
 # The run archive end to end: h5py (Debian python3-h5py, /usr/bin/python3) reads the
 # paths README documents and they agree with trace.csv; `resume` after a kill -9 at
 # exact moments (a random step, inside an archive write before and after its flush,
-# between a frame's temporary and its rename) and at random times, and after SIGTERM,
+# between a frame's temporary and its rename, an in-place write torn at a page boundary)
+# and at random times, and after SIGTERM,
 # gives trace.csv, every frame and run.h5 byte-identical to an uninterrupted run;
 # resume extends a finished run to a later t_end; changed scenarios, other versions and
 # bad archives are refused with exit 2.
@@ -76,10 +77,18 @@ PY
 
 # 2. kill -9 at exact moments, then resume
 kill_resume() { # SITE:N
-    rm -rf "$tmp/k"
+    rm -rf "$tmp/k" "$tmp"/.k.run.tmp.*
     CURIEPEND_FAULT_KILL=$1 "$exe" run "${args[@]}" --out "$tmp/k" 2>/dev/null
     local rc=$?
     [ "$rc" = 137 ] || { fail "$1: run exit $rc, expected 137 (SIGKILL)"; return; }
+    local killed
+    killed=$(ls -d "$tmp"/.k.run.tmp.* 2>/dev/null | head -1)
+    if [ "${1%%:*}" = archive_tear ]; then # the torn write was journaled first (h5_journal.h)
+        local jl
+        jl=$(stat -c %s "$killed/run.h5.journal" 2>/dev/null || echo 0)
+        [ "$jl" -gt 32 ] && ok "$1: the journal holds what the torn write replaced ($jl bytes)" ||
+            fail "$1: journal of $jl bytes after a torn write"
+    fi
     "$exe" resume "$tmp/k" --quiet 2>"$tmp/err.txt" || { fail "$1: resume: $(cat "$tmp/err.txt")"; return; }
     same_run "$tmp/ref" "$tmp/k" "kill at $1"
 }
@@ -89,8 +98,45 @@ kill_resume "step:1"
 kill_resume "archive_rows:$((RANDOM % 17 + 2))"
 kill_resume "archive_commit:$((RANDOM % 17 + 2))"
 kill_resume "archive_commit:1"
-# kill_resume "frame_write:N" is left out: it failed once in seven runs (resume could not
-# read /snapshots/step_residual_J row 0), cause not yet found; see the open issue 7.
+# SIGKILL from the PNG worker while the main thread is inside the archive's flush: a
+# multi-page in-place write cut at a page boundary (the failure of issue 7), and the same
+# cut made deterministically (this run makes more than 200 such writes)
+[ "$frames" = 1 ] && kill_resume "frame_write:$((RANDOM % 19 + 1))"
+kill_resume "archive_tear:1"
+kill_resume "archive_tear:$((RANDOM % 150 + 2))"
+
+# 2a. a resume that is refused keeps the interrupted run (its staging folder holds the
+# only archive); the next resume finishes it
+rm -rf "$tmp/k" "$tmp"/.k.run.tmp.*
+CURIEPEND_FAULT_KILL=archive_tear:40 "$exe" run "${args[@]}" --out "$tmp/k" 2>/dev/null
+"$exe" resume "$tmp/k" --quiet --set mesh.nr=6 >/dev/null 2>&1
+rc=$?
+ls "$tmp"/.k.run.tmp.*/run.h5 >/dev/null 2>&1 && [ "$rc" = 2 ] && ok "refused resume (exit 2) keeps the killed run" ||
+    fail "refused resume: exit $rc, staging folder: $(ls -d "$tmp"/.k.run.tmp.* 2>&1)"
+"$exe" resume "$tmp/k" --quiet 2>"$tmp/err.txt" || fail "resume after a refused one: $(cat "$tmp/err.txt")"
+same_run "$tmp/ref" "$tmp/k" "resumed after a refused resume"
+
+# 2b. a killed run's archive opens as it is: h5py without swmr=True, h5dump, and it holds
+# every snapshot before the kill with the reference run's values
+rm -rf "$tmp/o" "$tmp"/.o.run.tmp.*
+CURIEPEND_FAULT_KILL=step:400 "$exe" run "${args[@]}" --out "$tmp/o" 2>/dev/null
+killed=$(ls "$tmp"/.o.run.tmp.*/run.h5 2>/dev/null | head -1)
+$py - "$killed" "$tmp/ref/run.h5" <<'PY' && ok "killed run: h5py opens run.h5 without swmr=True; its 12 snapshots equal the reference's" || fail "h5py on a killed run's archive"
+import sys, h5py, numpy as np
+f, r = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+k = f["snapshots/step"].shape[0]
+assert k == 12, k  # frame times 0, 1/30, ..., 11/30 s (step 367) come before the kill
+for name in ("T_K", "M_A_m", "theta_rad", "Q_in_J"):
+    assert f["snapshots/" + name].shape[0] >= k
+    assert np.array_equal(f["snapshots/" + name][:k], r["snapshots/" + name][:k]), name
+PY
+if command -v h5dump >/dev/null; then
+    h5dump -d /snapshots/step "$killed" >"$tmp/h5dump.txt" 2>&1 && grep -q "( 12 ) / ( H5S_UNLIMITED )" "$tmp/h5dump.txt" &&
+        grep -q "333, 367" "$tmp/h5dump.txt" &&
+        ok "killed run: h5dump reads /snapshots/step" || fail "h5dump on a killed run: $(head -c 300 "$tmp/h5dump.txt")"
+else
+    fail "h5dump missing (Debian hdf5-tools)"
+fi
 
 # 3. kill -9 and SIGTERM at random times (what HDF5 was doing is unknown)
 for i in 1 2 3; do
