@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "curiepend/run_folder.h"
 #include "curiepend/scenario_ini.h"
+#include "curiepend/video_pipe.h"
 #include "frame_writer.h"
 #include "preflight.h"
 #include "run.h"
@@ -39,6 +40,7 @@ typedef struct resume_ctx {
     const double *ends;
     int frames, redraw_all;
     cpd_frame_writer fw;
+    cpdio_video *video; /* output.video: re-encoded from frame 0, as the run encoded it */
 } resume_ctx;
 
 static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
@@ -50,9 +52,32 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
         return st;
     char path[4200];
     snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", r->work, k);
-    if (r->redraw_all || access(path, F_OK) != 0)
-        st = cpd_frame_writer_draw(&r->fw, scn, path);
+    /* a PNG the killed run finished is kept; the video (the run's encoder died with it)
+     * gets every frame again, in order, so the encoder sees what it saw in the run */
+    const int png = r->m->sc.frames && (r->redraw_all || access(path, F_OK) != 0);
+    if (png || r->video)
+        st = cpdr_draw(r->fw.renderer, scn, r->fw.rgba);
+    if (!st.code && png)
+        st = cpdio_png_queue_submit(r->fw.queue, path, r->fw.rgba);
+    if (!st.code && r->video)
+        st = cpdio_video_frame(r->video, r->fw.rgba);
     return st;
+}
+
+/* output.video: the encoder for the whole video, into the staging folder (checked first:
+ * a missing ffmpeg is refused before any file is written) */
+static cpd_status open_video(const cpd_model *m, const char *work, cpdio_video **out)
+{
+    const cpd_scenario *sc = &m->sc;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", work, sc->video);
+    const cpdio_video_opts vo = { .path = path,
+                                  .width_px = sc->width_px,
+                                  .height_px = sc->height_px,
+                                  .fps = sc->fps,
+                                  .crf = sc->video_crf };
+    cpd_status st = cpdio_video_check(&vo);
+    return st.code ? st : cpdio_video_open(&vo, out);
 }
 
 static cpd_status scenario_text_of(const cpd_scenario *sc, char **out)
@@ -152,6 +177,9 @@ static cpd_status rebuild(resume_job *j, long K)
     free(stext);
     if (!st.code && r.frames)
         st = cpd_frame_writer_open(&j->m, &r.fw);
+    if (!st.code && r.frames && j->m.sc.video[0])
+        st = open_video(&j->m, work, &j->rs.video);
+    r.video = j->rs.video;
     r.out = j->rs.archive;
     r.trace = text;
     r.ends = j->ends;
@@ -259,6 +287,7 @@ int cpd_cmd_resume(int argc, char **argv)
     const int rc = resume_run(&j, &cli);
     cpdio_archive_close(j.in);
     cpdio_archive_close(j.rs.archive);
+    cpdio_video_abort(j.rs.video); /* only when the run did not take it over */
     cpdio_run_folder_close(j.rs.folder);
     cpd_scene_destroy(&j.rs.scene);
     free(j.rs.trace_rows);

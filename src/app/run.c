@@ -254,7 +254,9 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
         st = sc->frames ? cpdio_prepare_dir(frames_dir) : cpd_ok();
         snprintf(video_path, sizeof video_path, "%s/%s", c->out_dir, sc->video);
         vo.path = video_path;
-        if (!st.code && sc->video[0])
+        if (resume) /* resume opened it and fed it the frames before the snapshot */
+            c->video = resume->video, resume->video = NULL;
+        else if (!st.code && sc->video[0])
             st = cpdio_video_open(&vo, &c->video);
         if (st.code)
             return st;

@@ -18,6 +18,7 @@ typedef struct cpd_run_resume {
     long frame_k;                    /* frame times done = snapshots in the archive */
     char *trace_rows;                /* the trace's rows up to the snapshot (taken over, freed) */
     size_t trace_len;
+    struct cpdio_video *video; /* output.video: the encoder, fed frames 0..frame_k-1 (taken over) */
 } cpd_run_resume;
 
 /* Simulate from s to the model's end into out_dir (frames: draw them, checked by

@@ -138,6 +138,24 @@ else
     fail "h5dump missing (Debian hdf5-tools)"
 fi
 
+# 2c. output.video with output.frames = false: resume encodes the video again from frame
+# 0 (the killed run's encoder died with it) and writes no PNG; the folder, video
+# included, is byte-identical to an uninterrupted run's
+if [ "$frames" = 1 ]; then
+    vargs=("${args[@]}" --set output.video=v.mp4 --set output.frames=false)
+    "$exe" run "${vargs[@]}" --out "$tmp/vref" || fail "video reference run"
+    for kp in "step:$((RANDOM % 590 + 5))" "archive_tear:$((RANDOM % 100 + 1))"; do
+        rm -rf "$tmp/v" "$tmp"/.v.run.tmp.*
+        CURIEPEND_FAULT_KILL=$kp "$exe" run "${vargs[@]}" --out "$tmp/v" 2>/dev/null
+        "$exe" resume "$tmp/v" --quiet 2>"$tmp/err.txt" || fail "video, kill at $kp: resume: $(cat "$tmp/err.txt")"
+        n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 \
+            "$tmp/v/v.mp4" 2>&1)
+        [ "$n" = 19 ] && [ ! -e "$tmp/v/frames" ] && ok "video only, kill at $kp: ffprobe counts 19 frames; no PNG" ||
+            fail "video only, kill at $kp: ffprobe '$n', frames folder: $(ls -d "$tmp/v/frames" 2>&1)"
+        same_run "$tmp/vref" "$tmp/v" "video only, kill at $kp"
+    done
+fi
+
 # 3. kill -9 and SIGTERM at random times (what HDF5 was doing is unknown)
 for i in 1 2 3; do
     # a random moment inside the run: a fraction of the reference run's wall time (an idle
