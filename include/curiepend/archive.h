@@ -3,12 +3,13 @@
  * time holding every field of curiepend/snapshot.h, plus the trace text up to it.
  * Every snapshot is a restart point.
  *
- * Crash safety: the writer uses HDF5's single-writer/multiple-reader mode (SWMR, HDF5
- * >= 1.10) with a flush after every snapshot, so the file on disk is consistent at every
- * moment; a snapshot counts once its row of /snapshots/step is written, which happens
- * after every other row of it has been flushed. After kill -9 the file still carries
- * HDF5's "open for writing" mark: cpdio_archive_open then reads it in SWMR mode
- * (h5py: File(path, "r", swmr=True)); a clean close, resume or h5clear -s removes it. */
+ * Crash safety (README "Crash safety"): a flush after every snapshot; a snapshot counts
+ * once its row of /snapshots/step is flushed, which happens after every other row of it.
+ * Everything HDF5 overwrites of the flushed state goes first to path.journal (the
+ * rollback journal of src/io/h5_journal.h), so after kill -9 at any moment the last
+ * flushed state is the file with its journal laid over it: cpdio_archive_open reads
+ * exactly that. The file is in the 1.8 format without SWMR: h5py and h5dump open a
+ * killed file as it is. */
 #ifndef CURIEPEND_ARCHIVE_H
 #define CURIEPEND_ARCHIVE_H
 
@@ -28,7 +29,7 @@ typedef struct cpdio_archive cpdio_archive;
 
 /* Create (truncate) path for model m: scenario text, program name and version, whether
  * the run draws frames, grid,
- * cells, magnet pose and the empty snapshot datasets; then switch to SWMR writing. */
+ * cells, magnet pose and the empty snapshot datasets, flushed. */
 cpd_status cpdio_archive_create(const char *path, const cpd_model *m, const char *scenario_text,
                                 const char *program, int frames, cpdio_archive **out);
 
