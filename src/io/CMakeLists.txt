@@ -18,6 +18,7 @@ add_library(curiepend_io STATIC
   scenario_ini.c
   archive.c
   h5_journal.c
+  archive_compare.c
   fault.c
   vtk_out.c
   video_pipe.c

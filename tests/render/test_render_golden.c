@@ -11,13 +11,20 @@
  *     CURIEPEND_REGEN_GOLDEN=1 build/tests/render/test_render_golden
  * writes the new files into the test's scratch folder in the build tree and prints
  * the command that copies them into tests/support/data/golden/: never silently into
- * the source tree. On a mismatch the frame and a diff image are written there too. */
+ * the source tree. On a mismatch the frame and a diff image are written there too.
+ *
+ * The frames are also compared the way a project's CI compares a run with its baseline
+ * (README "Regression tests in CI"): written into a folder and checked with the program,
+ *     curiepend diff [--tolerant] tests/support/data/golden CANDIDATE --exclude RENDERER.txt
+ * whose exit status must be 0 (JUnit report and diff images beside it). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "check.h"
 #include "curiepend/image_diff.h"
@@ -50,6 +57,17 @@ static cpd_status demo_scene(cpd_scene *s)
             s->slice_T_C[i * s->nphi + k] = (float)(250.0 + 120.0 * w);
             s->slice_M_A_m[i * s->nphi + k] = (float)(4.0e5 * (1.0 - w));
         }
+    /* the volume: the slice's field at the equator, warmer toward +z (the xz golden) */
+    for (int i = 0; i < s->nr; i++)
+        for (int j = 0; j < s->ngamma; j++)
+            for (int k = 0; k < s->nphi; k++) {
+                const double r = (double)i / (s->nr - 1), gamma = PI_D * j / (s->ngamma - 1),
+                             phi = 2.0 * PI_D * k / s->nphi;
+                const double w = i == 0 ? 0.5 : 0.5 + 0.5 * r * cos(phi) * sin(gamma) + 0.25 * r * cos(gamma);
+                const size_t o = ((size_t)i * s->ngamma + j) * s->nphi + k;
+                s->volume_T_C[o] = (float)(250.0 + 120.0 * w);
+                s->volume_M_A_m[o] = (float)(4.0e5 * (1.0 - fmin(w, 1.0)));
+            }
     s->t_s = 8.5;
     s->omega_rad_s = -1.23;
     s->T_min_C = 250.0;
@@ -65,6 +83,7 @@ static cpd_status demo_scene(cpd_scene *s)
         s->hist_t_s[i] = (float)t;
         s->hist_theta_deg[i] = (float)(30.0 + 35.0 * cos(2.6 * t) * exp(-0.12 * t));
     }
+    cpd_test_scene_theta_range(s);
     return cpd_ok();
 }
 
@@ -89,6 +108,7 @@ static cpd_status build_case(int which, cpd_scene *s)
             s->hist_t_s[i] = 0.1f * (float)i;
             s->hist_theta_deg[i] = (float)(30.0 + 30.0 * cos(0.3 * i));
         }
+        cpd_test_scene_theta_range(s);
         return st;
     }
     case 1: { /* hot bob at the bottom: theta = 0, T = 360 C (above Tc), |M| = 0, heater off */
@@ -141,6 +161,61 @@ static int read_golden_renderer(char *out, size_t n)
     return ok;
 }
 
+/* run CPD_EXE with args (NULL-terminated, args[0] = the program), stdout and stderr to
+ * log; its exit status, -1 when it did not exit */
+static int run_program(const char *const *args, const char *log)
+{
+    fflush(stdout);
+    fflush(stderr);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        FILE *f = freopen(log, "w", stdout);
+        if (f)
+            dup2(fileno(f), 2);
+        execv(CPD_EXE, (char *const *)args);
+        _exit(127);
+    }
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status))
+        return -1;
+    return WEXITSTATUS(status);
+}
+
+/* `curiepend diff` over the golden folder and the frames just drawn (candidate/) */
+static void diff_folder(int exact, int nframes)
+{
+    char golden[512], cand[512], junit[512], out[512], log[512], excl[] = "RENDERER.txt";
+    snprintf(golden, sizeof golden, "%s/golden", CPD_TEST_DATA);
+    snprintf(cand, sizeof cand, "%s/candidate", CPD_TEST_TMP);
+    snprintf(junit, sizeof junit, "%s/golden_junit.xml", CPD_TEST_TMP);
+    snprintf(out, sizeof out, "%s/golden_diff", CPD_TEST_TMP);
+    snprintf(log, sizeof log, "%s/golden_diff.txt", CPD_TEST_TMP);
+    const char *args[] = { CPD_EXE,
+                           "diff",
+                           golden,
+                           cand,
+                           "--exclude",
+                           excl,
+                           "--junit",
+                           junit,
+                           "--out",
+                           out,
+                           exact ? "--verbose" : "--tolerant",
+                           NULL };
+    const int rc = run_program(args, log);
+    char line[512] = "";
+    FILE *f = fopen(log, "r");
+    while (f && fgets(line, sizeof line, f)) /* the last line: the summary */
+        ;
+    if (f)
+        fclose(f);
+    printf("curiepend diff%s golden candidate: %s", exact ? "" : " --tolerant", line);
+    CHECK(rc == 0, "curiepend diff over the golden folder: exit %d (see %s, %s)", rc, log, out);
+    char want[64];
+    snprintf(want, sizeof want, "%d files compared, 0 differ, 0 missing", nframes);
+    CHECK(strstr(line, want) != NULL, "summary: %s (want %s)", line, want);
+}
+
 int main(void)
 {
     if (!cpdr_available()) {
@@ -160,16 +235,15 @@ int main(void)
     mesa_version(made_by, want_mesa, sizeof want_mesa);
     int exact = 1;
     const golden_case cases[] = {
-        { "cold_at_magnet", 1, 0 },
-        { "hot_at_bottom", 1, 0 },
-        { "split", 0, 0 },
-        { "split_cutaway", 0, 1 },
+        { "cold_at_magnet", 1, 0 }, { "hot_at_bottom", 1, 0 }, { "split", 0, 0 },
+        { "split_cutaway", 0, 1 },  { "split_xz", 0, 2 },
     };
     const int regen = getenv("CURIEPEND_REGEN_GOLDEN") && strcmp(getenv("CURIEPEND_REGEN_GOLDEN"), "1") == 0;
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W, H, 4, cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT, NULL };
+        const cpdr_options o = { W,    H, 4,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
+                                 NULL, 0, { 0 } };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
         CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);
@@ -217,10 +291,17 @@ int main(void)
         const cpdio_diff_opts dopt = exact ? (cpdio_diff_opts){ .channel_tol = 0 }
                                            : (cpdio_diff_opts){ .channel_tol = CPDIO_DIFF_TOLERANT_CHANNEL,
                                                                 .max_frac = CPDIO_DIFF_TOLERANT_FRACTION };
+        char cand[600];
+        snprintf(cand, sizeof cand, "%s/candidate", CPD_TEST_TMP);
+        mkdir_p(cand);
+        snprintf(cand, sizeof cand, "%s/candidate/%s.png", CPD_TEST_TMP, cases[c].name);
+        st = cpdio_png_write(cand, frame, W, H, NULL);
+        CHECK(st.code == CPD_OK, "%s: writing %s: %s", cases[c].name, cand, st.msg);
         cpdio_diff_result res;
         st = cpdio_diff_with_png(golden, frame, W, H, &dopt, &res, diff);
-        CHECK(st.code == CPD_OK, "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)",
-              cases[c].name, st.msg);
+        CHECK(st.code == CPD_OK,
+              "%s: %s (regenerate with CURIEPEND_REGEN_GOLDEN=1, see the top of this file)", cases[c].name,
+              st.msg);
         if (st.code)
             continue;
         printf("%s: %ld of %ld pixels differ, max channel diff %d, PSNR %.1f dB\n", cases[c].name,
@@ -235,6 +316,8 @@ int main(void)
     if (regen)
         printf("look at them, then: cp %s/golden/*.png %s/golden/RENDERER.txt %s/golden/\n", CPD_TEST_TMP,
                CPD_TEST_TMP, CPD_TEST_DATA);
+    else
+        diff_folder(exact, (int)(sizeof cases / sizeof cases[0]));
     cpdr_glctx_destroy(ctx);
     return check_exit("test_render_golden");
 }
