@@ -26,7 +26,7 @@ typedef struct cpdr_options {
     int cutaway;             /* cpd_cutaway from scenario.h: the insets show the surface (0) or a slice */
     const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */
     const char *shader_dir;  /* NULL = the shaders embedded at build time */
-    /* isotherms on the temperature inset besides the Curie point's, which is drawn
+    /* isotherms of T on both insets besides the Curie point's, which is drawn
      * whenever Tc (cpd_scene.Tc_C) lies inside the colour range */
     int n_isotherms;                       /* 0..CPD_ISOTHERMS_MAX */
     double isotherms_C[CPD_ISOTHERMS_MAX]; /* [degC], finite */
@@ -41,10 +41,17 @@ cpd_status cpdr_check_options(const cpdr_options *opt);
 /* ctx: current context from cpdr_glctx_create, not owned; it must outlive the renderer. */
 cpd_status cpdr_create(const cpdr_options *opt, cpdr_glctx *ctx, cpdr_renderer **out);
 
+/* The largest field grid side the renderer draws (its field textures): nphi, and with
+ * a cutaway nr * ngamma (llvmpipe's GL_MAX_TEXTURE_SIZE; a GL with smaller textures is
+ * refused at the first frame). */
+#define CPDR_FIELD_TEX_MAX 16384
+
 /* Without GL, what cpdr_create or cpdr_draw would refuse for these options: the
- * options (cpdr_check_options), the frame size for the layout (exit 2), the font file
- * (FreeType opens it). `geometry` needs only the fixed geometry of the scene (L, bob
- * radius, magnet, heater window). The GL backend is the program's choice, checked there. */
+ * options (cpdr_check_options), the frame size for the layout (exit 2), the field
+ * grid against CPDR_FIELD_TEX_MAX when `geometry` gives its sizes (nr, ngamma, nphi >
+ * 0), the font file (FreeType opens it). `geometry` needs only the fixed geometry of
+ * the scene (L, bob radius, magnet, heater window) and the grid sizes. The GL backend
+ * is the program's choice, checked there. */
 cpd_status cpdr_check(const cpdr_options *opt, const cpd_scene *geometry);
 
 /* Draw one frame; rgba receives width*height*4 bytes, top row first. */

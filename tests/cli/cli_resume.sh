@@ -156,6 +156,9 @@ if [ "$frames" = 1 ]; then
     done
 fi
 
+# the frames of ranges = run are drawn after the simulation: killed in the middle of them
+[ "$frames" = 1 ] && kill_resume "frame_draw:$((RANDOM % 17 + 2))"
+
 # 3. kill -9 and SIGTERM at random times (what HDF5 was doing is unknown)
 for i in 1 2 3; do
     # a random moment inside the run: a fraction of the reference run's wall time (an idle

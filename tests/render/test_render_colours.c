@@ -139,13 +139,14 @@ static double inset_value(const cpd_scene *s, const cpdr_view *v, int cutaway, c
     double m[3];
     slice_point(cutaway, s->theta_rad, lx, ly, m);
     const double r = fmin(sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), 1.0);
-    const double gy = cutaway == 1 ? 0.5 * (s->ngamma - 1)
-                                   : acos(fmin(fmax(m[2] / fmax(r, 1e-300), -1.0), 1.0)) / PI_D * (s->ngamma - 1);
+    const double gy = cutaway == 1
+                          ? 0.5 * (s->ngamma - 1)
+                          : acos(fmin(fmax(m[2] / fmax(r, 1e-300), -1.0), 1.0)) / PI_D * (s->ngamma - 1);
     const double phi = r > 0.0 ? atan2(m[1], m[0]) : 0.0;
     return trilinear(s, field, phi / (2.0 * PI_D) * s->nphi, gy, r * (s->nr - 1));
 }
 
-/* contour levels the temperature inset must show (the renderer's rule, README
+/* contour levels (of T) the insets must show (the renderer's rule, README
  * "Isotherms"): Tc when inside the range, then the extra ones */
 typedef struct levels {
     int n;
@@ -159,8 +160,7 @@ static levels levels_of(const cpd_scene *s, const cpdr_view *v, int n_iso, const
 {
     levels l;
     memset(&l, 0, sizeof l);
-    if (v->field != CPDR_FIELD_TEMPERATURE)
-        return l;
+    (void)v; /* the isotherms (of T) are on the |M| inset too */
     const float tc = (float)s->Tc_C;
     if (tc >= s->T_range_C[0] && tc <= s->T_range_C[1]) {
         l.L[l.n] = tc;
@@ -188,6 +188,7 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
     const int mag = v->field == CPDR_FIELD_MAGNETIZATION;
     const float *field =
         cutaway ? (mag ? s->volume_M_A_m : s->volume_T_C) : (mag ? s->surface_M_A_m : s->surface_T_C);
+    const float *tf = cutaway ? s->volume_T_C : s->surface_T_C; /* the contours' field */
     const float *rg = mag ? s->M_range_A_m : s->T_range_C;
     const cpd_cmap map = mag ? CPD_CMAP_VIRIDIS : CPD_CMAP_INFERNO;
     const double wl = cpdr_isotherm_width_px(H);
@@ -201,31 +202,32 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
             const double val = inset_value(s, v, cutaway, field, x + 0.5, y + 0.5, &rr);
             if (rr > 0.97)
                 continue;
-            /* the level nearest in pixels: |v - L| / |grad v| (central differences) */
-            const double gxp = inset_value(s, v, cutaway, field, x + 1.5, y + 0.5, &r2),
-                         gxm = inset_value(s, v, cutaway, field, x - 0.5, y + 0.5, &r2),
-                         gyp = inset_value(s, v, cutaway, field, x + 0.5, y + 1.5, &r2),
-                         gym = inset_value(s, v, cutaway, field, x + 0.5, y - 0.5, &r2);
+            /* the level nearest in pixels: |T - L| / |grad T| (central differences) */
+            const double tv = inset_value(s, v, cutaway, tf, x + 0.5, y + 0.5, &r2);
+            const double gxp = inset_value(s, v, cutaway, tf, x + 1.5, y + 0.5, &r2),
+                         gxm = inset_value(s, v, cutaway, tf, x - 0.5, y + 0.5, &r2),
+                         gyp = inset_value(s, v, cutaway, tf, x + 0.5, y + 1.5, &r2),
+                         gym = inset_value(s, v, cutaway, tf, x + 0.5, y - 0.5, &r2);
             const double g = hypot(0.5 * (gxp - gxm), 0.5 * (gyp - gym));
             double dmin = INFINITY;
             int lmin = -1;
             for (int l = 0; l < lv->n; l++) {
-                const double d = g > 0.0 ? fabs(val - lv->L[l]) / g : (val == lv->L[l] ? 0.0 : INFINITY);
+                const double d = g > 0.0 ? fabs(tv - lv->L[l]) / g : (tv == lv->L[l] ? 0.0 : INFINITY);
                 if (d < dmin)
                     dmin = d, lmin = l;
                 /* a crossing between this pixel and its right / lower neighbour */
                 for (int dir = 0; dir < 2; dir++) {
                     const int nx = x + (dir == 0), ny = y + (dir == 1);
                     double rn;
-                    const double vn = inset_value(s, v, cutaway, field, nx + 0.5, ny + 0.5, &rn);
-                    if (rn > 0.97 || (val - lv->L[l]) * (vn - lv->L[l]) >= 0.0)
+                    const double vn = inset_value(s, v, cutaway, tf, nx + 0.5, ny + 0.5, &rn);
+                    if (rn > 0.97 || (tv - lv->L[l]) * (vn - lv->L[l]) >= 0.0)
                         continue;
                     st.crossings++;
                     if (!same(px(x, y), lv->rgb[l]) && !same(px(nx, ny), lv->rgb[l])) {
                         if (st.crossings_missed < 3)
                             printf("%s: level %g crosses between (%d,%d) and (%d,%d) (values %.6g, %.6g): "
                                    "(%d,%d,%d) and (%d,%d,%d), neither is the line's colour\n",
-                                   what, lv->L[l], x, y, nx, ny, val, vn, px(x, y)[0], px(x, y)[1],
+                                   what, lv->L[l], x, y, nx, ny, tv, vn, px(x, y)[0], px(x, y)[1],
                                    px(x, y)[2], px(nx, ny)[0], px(nx, ny)[1], px(nx, ny)[2]);
                         st.crossings_missed++;
                     }
@@ -235,8 +237,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
                 st.line_exact++;
                 if (!same(px(x, y), lv->rgb[lmin])) {
                     if (st.line_bad < 3)
-                        printf("%s: (%d,%d) %.2f px from level %g: (%d,%d,%d), want the line's colour\n", what,
-                               x, y, dmin, lv->L[lmin], px(x, y)[0], px(x, y)[1], px(x, y)[2]);
+                        printf("%s: (%d,%d) %.2f px from level %g: (%d,%d,%d), want the line's colour\n",
+                               what, x, y, dmin, lv->L[lmin], px(x, y)[0], px(x, y)[1], px(x, y)[2]);
                     st.line_bad++;
                 }
                 continue;
@@ -252,8 +254,16 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
              * compared */
             int unstable = fabs(t - nearbyint(t)) < 1e-2 || fabs(u) < 1e-5 || fabs(u - 1.0) < 1e-5;
             for (int d = 0; d < 4 && !unstable; d++) {
-                const double vd = inset_value(s, v, cutaway, field, x + 0.5 + (d == 0 ? 0.01 : d == 1 ? -0.01 : 0.0),
-                                              y + 0.5 + (d == 2 ? 0.01 : d == 3 ? -0.01 : 0.0), &r2);
+                const double vd = inset_value(s, v, cutaway, field,
+                                              x + 0.5 +
+                                                  (d == 0   ? 0.01
+                                                   : d == 1 ? -0.01
+                                                            : 0.0),
+                                              y + 0.5 +
+                                                  (d == 2   ? 0.01
+                                                   : d == 3 ? -0.01
+                                                            : 0.0),
+                                              &r2);
                 unstable = floor(((vd - rg[0]) / (rg[1] - rg[0])) * 255.0 + 0.5) != floor(t);
             }
             if (unstable) {
@@ -270,8 +280,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
             st.exact++;
             if (!same(px(x, y), want)) {
                 if (st.bad < 3)
-                    printf("%s: (%d,%d) entry %.6f value %.6g: got (%d,%d,%d) want (%d,%d,%d)\n", what, x, y, t,
-                           val, px(x, y)[0], px(x, y)[1], px(x, y)[2], want[0], want[1], want[2]);
+                    printf("%s: (%d,%d) entry %.6f value %.6g: got (%d,%d,%d) want (%d,%d,%d)\n", what, x, y,
+                           t, val, px(x, y)[0], px(x, y)[1], px(x, y)[2], want[0], want[1], want[2]);
                 st.bad++;
             }
         }
@@ -279,8 +289,8 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
            "contour not compared); %ld on a contour (%ld differ); %ld crossings (%ld missed)\n",
            what, st.exact, st.bad, st.ambiguous, st.band, st.line_exact, st.line_bad, st.crossings,
            st.crossings_missed);
-    CHECK(st.exact > 1000 && st.bad == 0, "%s: %ld of %ld inset pixels are not the map's colour of their value",
-          what, st.bad, st.exact);
+    CHECK(st.exact > 1000 && st.bad == 0,
+          "%s: %ld of %ld inset pixels are not the map's colour of their value", what, st.bad, st.exact);
     CHECK(st.line_bad == 0, "%s: %ld of %ld pixels on a contour are not the line's colour", what, st.line_bad,
           st.line_exact);
     CHECK(st.crossings_missed == 0, "%s: the contour misses %ld of %ld crossings", what, st.crossings_missed,
@@ -298,7 +308,8 @@ static long check_inset(const cpd_scene *s, const cpdr_view *v, int cutaway, con
  * centre constant, as the scene's are) */
 static double structured(double r, double g, double ph)
 {
-    return r * (sin(g) * (0.5 * cos(ph) + 0.3 * sin(2.0 * ph)) + 0.35 * cos(g) - 0.2 * sin(g) * sin(3.0 * ph));
+    return r *
+           (sin(g) * (0.5 * cos(ph) + 0.3 * sin(2.0 * ph)) + 0.35 * cos(g) - 0.2 * sin(g) * sin(3.0 * ph));
 }
 
 typedef double (*field_fn)(double r, double gamma, double phi);
@@ -348,9 +359,10 @@ static void test_fields(void)
                 if (render(0, cutaway, &s, &lay))
                     for (int i = 0; i < lay.nviews; i++) {
                         char what[96];
-                        snprintf(what, sizeof what, "%s field, inset %s, %s, theta %g", f ? "linear" : "structured",
-                                 cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface", i ? "|M|" : "T",
-                                 thetas[t]);
+                        snprintf(what, sizeof what, "%s field, inset %s, %s, theta %g",
+                                 f ? "linear" : "structured",
+                                 cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface",
+                                 i ? "|M|" : "T", thetas[t]);
                         check_inset(&s, &lay.view[i], cutaway, what);
                     }
                 cpd_scene_destroy(&s);
@@ -376,8 +388,8 @@ static void test_isotherms(void)
                      cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface");
             const levels lv = levels_of(&s, &lay.view[0], 2, iso);
             const inset_stats is = check_inset_levels(&s, &lay.view[0], cutaway, &lv, what);
-            CHECK(is.crossings > 100 && is.line_exact > 50, "%s: the levels cross the inset (%ld crossings)", what,
-                  is.crossings);
+            CHECK(is.crossings > 100 && is.line_exact > 50, "%s: the levels cross the inset (%ld crossings)",
+                  what, is.crossings);
         }
         /* Tc outside the range: no Tc line (the field still crosses 240 C) */
         s.T_range_C[1] = 235.0f;
@@ -417,10 +429,10 @@ static void test_planes(void)
     const double theta = 35.0 * PI_D / 180.0, c = cos(theta), sn = sin(theta);
     /* the screen direction (y up) of +q on slice cut, or none (0, 0) when q is its normal */
     const double dirs[4][3][2] = {
-        { { 0, 0 }, { 0, 0 }, { 0, 0 } },                 /* unused (the surface) */
-        { { c, sn }, { -sn, c }, { 0, 0 } },              /* xy */
-        { { c, sn }, { 0, 0 }, { -sn, c } },              /* xz */
-        { { 0, 0 }, { -sn, c }, { c, sn } },              /* yz */
+        { { 0, 0 }, { 0, 0 }, { 0, 0 } },    /* unused (the surface) */
+        { { c, sn }, { -sn, c }, { 0, 0 } }, /* xy */
+        { { c, sn }, { 0, 0 }, { -sn, c } }, /* xz */
+        { { 0, 0 }, { -sn, c }, { c, sn } }, /* yz */
     };
     for (int cutaway = 1; cutaway < 4; cutaway++)
         for (int q = 0; q < 3; q++) {
@@ -455,13 +467,14 @@ static void test_planes(void)
                     okh |= same(ph, a);
                     okc |= same(pc, b);
                 }
-                CHECK(okh && okc,
-                      "slice %s, field along material %c: (%d,%d) = (%d,%d,%d) and (%d,%d) = (%d,%d,%d); want "
-                      "%s (%d,%d,%d) / (%d,%d,%d)",
-                      cpd_cutaway_name((cpd_cutaway)cutaway), "xyz"[q], hx, hy, ph[0], ph[1], ph[2], cx, cy, pc[0],
-                      pc[1], pc[2], normal ? "uniform" : "hot / cold", normal ? mid[0] : hot[0],
-                      normal ? mid[1] : hot[1], normal ? mid[2] : hot[2], normal ? mid[0] : cold[0],
-                      normal ? mid[1] : cold[1], normal ? mid[2] : cold[2]);
+                CHECK(
+                    okh && okc,
+                    "slice %s, field along material %c: (%d,%d) = (%d,%d,%d) and (%d,%d) = (%d,%d,%d); want "
+                    "%s (%d,%d,%d) / (%d,%d,%d)",
+                    cpd_cutaway_name((cpd_cutaway)cutaway), "xyz"[q], hx, hy, ph[0], ph[1], ph[2], cx, cy,
+                    pc[0], pc[1], pc[2], normal ? "uniform" : "hot / cold", normal ? mid[0] : hot[0],
+                    normal ? mid[1] : hot[1], normal ? mid[2] : hot[2], normal ? mid[0] : cold[0],
+                    normal ? mid[1] : cold[1], normal ? mid[2] : cold[2]);
             }
             cpd_scene_destroy(&s);
         }
@@ -504,12 +517,15 @@ static void test_marks(void)
                                             s.magnet_center_m[1] - s.bob_center_m[1] },
                                           { sg * cos(thetas[t]), sg * sin(thetas[t]) } };
                     for (int k = cutaway == 2 ? 1 : 0; k < 2; k++) {
-                        const double l = hypot(dirs[k][0], dirs[k][1]), ux = dirs[k][0] / l, uy = -dirs[k][1] / l;
+                        const double l = hypot(dirs[k][0], dirs[k][1]), ux = dirs[k][0] / l,
+                                     uy = -dirs[k][1] / l;
                         const uint8_t *rgb = k ? MOTION : MAGNET;
-                        const int here = colour_near(v->inset_c_px[0] + at * ux, v->inset_c_px[1] + at * uy, 1.5, rgb);
+                        const int here =
+                            colour_near(v->inset_c_px[0] + at * ux, v->inset_c_px[1] + at * uy, 1.5, rgb);
                         const int there =
                             colour_near(v->inset_c_px[0] - at * ux, v->inset_c_px[1] - at * uy, 2.0, rgb);
-                        CHECK(here && !there, "%s inset %d, theta %g: %s mark %s at the predicted side, %s opposite",
+                        CHECK(here && !there,
+                              "%s inset %d, theta %g: %s mark %s at the predicted side, %s opposite",
                               cutaway ? cpd_cutaway_name((cpd_cutaway)cutaway) : "surface", i, thetas[t],
                               k ? "motion" : "magnet", here ? "present" : "missing", there ? "also" : "not");
                     }
@@ -557,11 +573,11 @@ static void test_distinct(void)
             uint8_t rgb[3];
             cpdr_colormap_rgb8((cpd_cmap)m, i, rgb);
             if (m == CPD_CMAP_INFERNO) {
-                /* the isotherm lines (temperature insets only) */
+                /* the isotherm lines (on both insets) */
                 const int dt = abs(rgb[0] - ISO_TC[0]) + abs(rgb[1] - ISO_TC[1]) + abs(rgb[2] - ISO_TC[2]);
                 const int di = abs(rgb[0] - ISO[0]) + abs(rgb[1] - ISO[1]) + abs(rgb[2] - ISO[2]);
-                CHECK(dt > 60 && di > 60, "inferno entry %d (%d,%d,%d) is close to an isotherm colour", i, rgb[0],
-                      rgb[1], rgb[2]);
+                CHECK(dt > 60 && di > 60, "inferno entry %d (%d,%d,%d) is close to an isotherm colour", i,
+                      rgb[0], rgb[1], rgb[2]);
             }
             const int du = abs(rgb[0] - UNDER[0]) + abs(rgb[1] - UNDER[1]) + abs(rgb[2] - UNDER[2]);
             const int d_o = abs(rgb[0] - OVER[0]) + abs(rgb[1] - OVER[1]) + abs(rgb[2] - OVER[2]);
