@@ -5,7 +5,9 @@
  * costs one getenv. Sites: "step" (run loop, after each step), "archive_rows" (a
  * snapshot's rows written, not flushed), "archive_commit" (rows flushed, commit mark not
  * written), "frame_write" (PNG temporary written, not renamed), "frame_draw" (a frame
- * drawn from the archive after the simulation, ranges = run). */
+ * drawn from the archive after the simulation, ranges = run), "archive_tear" (an
+ * in-place HDF5 write that spans a page boundary is cut at the boundary, as Linux cuts a
+ * write(2) when SIGKILL arrives, and the process killed: src/io/h5_journal.c). */
 #ifndef CURIEPEND_FAULT_H
 #define CURIEPEND_FAULT_H
 
@@ -14,6 +16,9 @@ extern "C" {
 #endif
 
 void cpdio_fault_point(const char *site);
+
+/* 1 on the N-th pass through site (the caller does the damage and raises SIGKILL). */
+int cpdio_fault_due(const char *site);
 
 #ifdef __cplusplus
 }
