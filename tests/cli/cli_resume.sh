@@ -121,6 +121,9 @@ same_run "$tmp/ref" "$tmp/k" "resumed after a refused resume"
 rm -rf "$tmp/o" "$tmp"/.o.run.tmp.*
 CURIEPEND_FAULT_KILL=step:400 "$exe" run "${args[@]}" --out "$tmp/o" 2>/dev/null
 killed=$(ls "$tmp"/.o.run.tmp.*/run.h5 2>/dev/null | head -1)
+jl=$(stat -c %s "$killed.journal" 2>/dev/null || echo none)
+[ "$jl" = 32 ] && ok "killed between two snapshots' writes: run.h5.journal is its 32-byte header" ||
+    fail "killed between two snapshots' writes: run.h5.journal has $jl bytes"
 $py - "$killed" "$tmp/ref/run.h5" <<'PY' && ok "killed run: h5py opens run.h5 without swmr=True; its 12 snapshots equal the reference's" || fail "h5py on a killed run's archive"
 import sys, h5py, numpy as np
 f, r = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
