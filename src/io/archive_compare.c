@@ -18,6 +18,7 @@
 #include "curiepend/csv_compare.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/trace_read.h"
+#include "h5_journal.h"
 
 #define BLOCK_VALUES (1 << 18)
 #define MAX_TEXT_BYTES (64u << 20) /* a text dataset or archived trace larger is refused */
@@ -26,6 +27,7 @@
 typedef struct h5file {
     const char *path;
     hid_t f;
+    cpdio_h5_journal *journal; /* the file driver that lays a killed writer's journal over it */
 } h5file;
 
 /* ---- object and attribute lists ---------------------------------------------- */
@@ -817,18 +819,39 @@ static cpd_status compare_object(ctx *c, const char *name, char ta, char tb)
 
 /* ---- files ------------------------------------------------------------------------ */
 
+static void close_h5(h5file *h)
+{
+    if (h->f >= 0)
+        H5Fclose(h->f);
+    cpdio_h5_journal_destroy(h->journal); /* after the file that uses the driver */
+    h->f = -1;
+    h->journal = NULL;
+}
+
+/* h->f open on path, or an error; close_h5 either way */
 static cpd_status open_h5(const char *path, h5file *h)
 {
     h->path = path;
     h->f = -1;
+    h->journal = NULL;
     struct stat sb;
     if (stat(path, &sb) != 0)
         return cpd_error(CPD_ERR_RUNTIME, "cannot read '%s': %s", path, strerror(errno));
     if (!S_ISREG(sb.st_mode))
         return cpd_error(CPD_ERR_INPUT, "'%s': not a regular file", path);
-    h->f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (h->f < 0) /* a writer that was killed leaves the file marked open for SWMR writing */
-        h->f = H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+    /* read as resume and render read it (archive.c open_file): through the journal
+     * driver, so a run killed inside a write is compared in its last committed state
+     * (h5_journal.h), and with one metadata read attempt, so a corrupt file is an error
+     * at once instead of after SWMR's retry loop */
+    h->journal = cpdio_h5_journal_create();
+    const hid_t fapl = h->journal ? cpdio_h5_journal_fapl(h->journal, path) : -1;
+    if (fapl < 0)
+        return cpd_error(CPD_ERR_RUNTIME, "'%s': cannot set up the HDF5 file driver", path);
+    H5Pset_metadata_read_attempts(fapl, 1);
+    h->f = H5Fopen(path, H5F_ACC_RDONLY, fapl);
+    if (h->f < 0) /* an archive of an older build (1.10 format, SWMR) whose writer was killed */
+        h->f = H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+    H5Pclose(fapl);
     if (h->f >= 0)
         return cpd_ok();
     if (H5Fis_hdf5(path) <= 0)
@@ -874,10 +897,10 @@ cpd_status cpdio_archive_compare(const char *pa, const char *pb, const cpdio_tol
             st = walk(&c);
             free(c.tt.text[0]);
             free(c.tt.text[1]);
-            H5Fclose(B.f);
         }
-        H5Fclose(A.f);
+        close_h5(&B);
     }
+    close_h5(&A);
     if (st.code)
         return st;
     qsort(r->e, (size_t)r->n, sizeof *r->e, cmp_entry);

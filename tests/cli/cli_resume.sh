@@ -105,6 +105,18 @@ kill_resume "archive_commit:1"
 kill_resume "archive_tear:1"
 kill_resume "archive_tear:$((RANDOM % 150 + 2))"
 
+# 1b. `curiepend diff` reads a torn archive as resume does, with the journal laid over it:
+# the snapshots before the kill compare (exit 1: fewer rows), not "corrupted" (exit 2;
+# without the journal, archive_tear:1 leaves row 0 of a dataset failing its checksum)
+rm -rf "$tmp/k" "$tmp"/.k.run.tmp.*
+CURIEPEND_FAULT_KILL=archive_tear:1 "$exe" run "${args[@]}" --out "$tmp/k" 2>/dev/null
+torn=$(ls -d "$tmp"/.k.run.tmp.* 2>/dev/null | head -1)
+"$exe" diff "$tmp/ref" "$torn" --exclude 'frames/*' >"$tmp/diff_torn.txt" 2>&1
+rc=$?
+grep -q '^differ  archive  run.h5: .*snapshots/T_K: shape' "$tmp/diff_torn.txt" && [ "$rc" = 1 ] &&
+    ok "diff on a torn archive: exit 1, shapes differ, the shared snapshots read" ||
+    fail "diff on a torn archive: exit $rc: $(grep run.h5 "$tmp/diff_torn.txt" | head -2)"
+
 # 2a. a resume that is refused keeps the interrupted run (its staging folder holds the
 # only archive); the next resume finishes it
 rm -rf "$tmp/k" "$tmp"/.k.run.tmp.*
