@@ -58,14 +58,16 @@ static cpd_status read_header(FILE *fp, const char *path, uint32_t *w, uint32_t 
 /* Walk the chunk headers from offset 8 to IEND without reading their data: a chunk
  * that declares more bytes than the file holds is a truncated PNG, refused before
  * libpng allocates its declared length (tests/fuzz/fuzz_png found an 83-byte file whose
- * tEXt length made libpng ask for 1.38 GB). Leaves fp after the signature. */
+ * tEXt length made libpng ask for 1.38 GB, and then a 57-byte one whose last chunk has
+ * its 8-byte header but not its 4-byte CRC: every header the file holds is checked).
+ * Leaves fp after the signature. */
 static cpd_status check_chunks(FILE *fp, const char *path)
 {
     if (fseek(fp, 0, SEEK_END) != 0)
         return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': seek failed: %s", path, strerror(errno));
     const long size = ftell(fp);
     long pos = 8;
-    while (size >= 0 && pos + 12 <= size) {
+    while (size >= 0 && pos + 8 <= size) {
         unsigned char b[8];
         if (fseek(fp, pos, SEEK_SET) != 0 || fread(b, 1, 8, fp) != 8)
             return cpd_error(CPD_ERR_RUNTIME, "reading PNG '%s': read error", path);
