@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "curiepend/atomic_file.h"
+#include "curiepend/video_pipe.h"
 #include "frame_writer.h"
 #include "preflight.h"
 
@@ -22,10 +23,14 @@ static void render_usage(void)
         "usage: curiepend render DIR --out DIR2 [--set output.KEY=VALUE ...] [--from T0_s] [--to T1_s]\n"
         "                        [--every N] [--quiet]\n"
         "\n"
-        "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png.\n"
+        "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png\n"
+        "and, with --set output.video=NAME.mp4 (or .webm), into the video DIR2/NAME.mp4 at\n"
+        "output.fps / N frames per second (ffmpeg; output.video_crf); output.frames=false: the\n"
+        "video only, no PNGs.\n"
         "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, isotherms_C,\n"
         "                      T_range (run, frame, span, fixed with T_min_C, T_max_C), M_range\n"
-        "                      (M_min_A_m, M_max_A_m), png_level (other keys are refused: the run is fixed)\n"
+        "                      (M_min_A_m, M_max_A_m), png_level, frames, video, video_crf (other keys\n"
+        "                      are refused: the run is fixed)\n"
         "  --from, --to        the simulated time range [s] (default: the whole run)\n"
         "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
         "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
@@ -38,6 +43,8 @@ typedef struct render_job {
     double from_s, to_s;
     long every;
     cpd_frame_writer fw;
+    cpdio_video *video; /* output.video: ffmpeg encoding the frames as they are drawn */
+    int pngs;           /* output.frames */
     const double *t_s;
 } render_job;
 
@@ -49,7 +56,24 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
         return cpd_ok();
     char path[4200];
     snprintf(path, sizeof path, "%s/frame_%05ld.png", j->out, k / j->every);
-    return cpd_frame_writer_draw(&j->fw, scn, path);
+    /* the PNG queue copies the pixels, so the video gets the same frame after it */
+    cpd_status st = j->pngs ? cpd_frame_writer_draw(&j->fw, scn, path) : cpdr_draw(j->fw.renderer, scn, j->fw.rgba);
+    if (!st.code && !j->pngs)
+        j->fw.written++;
+    if (!st.code && j->video)
+        st = cpdio_video_frame(j->video, j->fw.rgba);
+    return st;
+}
+
+/* output.video: the options for DIR2/NAME at the rate of the frames drawn */
+static cpdio_video_opts video_opts(const render_job *j, const cpd_scenario *sc, char *path, size_t n)
+{
+    snprintf(path, n, "%s/%s", j->out, sc->video);
+    const cpdio_video_opts vo = {
+        .path = path, .width_px = sc->width_px, .height_px = sc->height_px,
+        .fps = sc->fps / (double)j->every, .crf = sc->video_crf,
+    };
+    return vo;
 }
 
 static cpd_status parse_numbers(const char *from, const char *to, const char *every, render_job *j)
@@ -91,8 +115,17 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
     const cpd_preflight_opts pre = { .frames = 1, .out_dir = j->out, .cmd = "render" };
     if (!st.code)
         st = cpd_preflight(&m, &pre);
+    j->pngs = m.sc.frames;
+    char video_path[4200];
+    const cpdio_video_opts vo = video_opts(j, &m.sc, video_path, sizeof video_path);
+    if (!st.code && !m.sc.frames && !m.sc.video[0])
+        st = cpd_error(CPD_ERR_INPUT, "output.frames = false and no output.video: render would draw nothing");
+    if (!st.code && m.sc.video[0])
+        st = cpdio_video_check(&vo); /* ffmpeg and its encoder, before DIR2 exists */
     if (!st.code)
         st = cpd_out_beside_run("render", j->dir, j->out);
+    if (!st.code && m.sc.video[0])
+        st = cpdio_video_open(&vo, &j->video);
     if (!st.code)
         st = cpd_state_create_static(&m, &s);
     if (!st.code)
@@ -108,10 +141,17 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
         st = cpd_archive_run_ranges(a, &scn);
     if (!st.code)
         st = cpd_replay(a, last, &m, &s, &scn, visit, j);
+    if (j->video && st.code)
+        cpdio_video_abort(j->video); /* no partial video under the final name */
+    else if (j->video)
+        st = cpdio_video_close(j->video);
+    j->video = NULL;
     cpd_status fc = cpd_frame_writer_close(&j->fw);
     if (!st.code)
         st = fc;
     const cpd_range_mode Tr = m.sc.T_range, Mr = m.sc.M_range;
+    char m_video[sizeof m.sc.video];
+    snprintf(m_video, sizeof m_video, "%s", m.sc.video);
     char used[200];
     snprintf(used, sizeof used, "T %s [%.6g, %.6g] C, |M| %s [%.6g, %.6g] A/m", cpd_range_mode_name(Tr),
              scn.T_range_C[0], scn.T_range_C[1], cpd_range_mode_name(Mr), scn.M_range_A_m[0],
@@ -124,8 +164,8 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
     if (st.code)
         return cpd_cli_fail("render", st);
     if (!quiet)
-        fprintf(stderr, "curiepend render: %ld frames -> %s/ (colour ranges: %s%s)\n", j->fw.written, j->out,
-                used,
+        fprintf(stderr, "curiepend render: %ld frames -> %s/%s%s (colour ranges: %s%s)\n", j->fw.written, j->out,
+                m_video[0] ? " and " : "", m_video, used,
                 Tr == CPD_RANGE_FRAME || Mr == CPD_RANGE_FRAME ? "; frame ranges: the last frame's" : "");
     return 0;
 }

@@ -69,6 +69,21 @@ PY
     [ $? = 2 ] && grep -q "only with output.T_range = fixed" "$tmp/out.txt" && ok "T_min_C without T_range = fixed refused" ||
         fail "T_min_C without fixed: $(cat "$tmp/out.txt")"
     # refused: a non-output key, --out inside the run folder
+    # output.video from the archive (issue 8): H.264 at output.fps / N, no PNG with
+    # output.frames=false; nothing to draw is refused before DIR2 exists
+    if command -v ffprobe >/dev/null; then
+        "$exe" render "$tmp/run" --out "$tmp/rv" --every 2 --set output.video=talk.mp4 --set output.frames=false \
+            --quiet 2>"$tmp/err.txt" || fail "render video: $(cat "$tmp/err.txt")"
+        want=$(((n + 1) / 2))
+        got=$(ffprobe -v error -count_frames -select_streams v:0 \
+            -show_entries stream=codec_name,pix_fmt,r_frame_rate,nb_read_frames -of csv=p=0 "$tmp/rv/talk.mp4" 2>&1)
+        [ "$got" = "h264,yuv420p,15/1,$want" ] && [ "$(ls "$tmp/rv")" = talk.mp4 ] &&
+            ok "render --set output.video, every 2nd: ffprobe '$got'; no PNG" ||
+            fail "render video: ffprobe '$got' (want h264,yuv420p,15/1,$want), folder: $(ls "$tmp/rv" | head -3)"
+    fi
+    "$exe" render "$tmp/run" --out "$tmp/rn" --set output.frames=false >"$tmp/out.txt" 2>&1
+    [ $? = 2 ] && [ ! -e "$tmp/rn" ] && ok "render with neither frames nor video refused: $(head -c 90 "$tmp/out.txt")" ||
+        fail "render, frames=false and no video: $(cat "$tmp/out.txt")"
     "$exe" render "$tmp/run" --out "$tmp/r4" --set mesh.nr=6 >"$tmp/out.txt" 2>&1
     [ $? = 2 ] && ok "render --set mesh.nr refused: $(head -c 100 "$tmp/out.txt")" || fail "render --set mesh.nr: $(cat "$tmp/out.txt")"
     "$exe" render "$tmp/run" --out "$tmp/run/frames2" >"$tmp/out.txt" 2>&1
