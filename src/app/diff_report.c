@@ -50,6 +50,19 @@ static void json_num(FILE *f, double v)
         fputs("null", f);
 }
 
+/* , "key": value (a member after the first) */
+static void json_num_at(FILE *f, const char *key, double v)
+{
+    fprintf(f, ", \"%s\": ", key);
+    json_num(f, v);
+}
+
+static void json_str_at(FILE *f, const char *key, const char *s)
+{
+    fprintf(f, ", \"%s\": ", key);
+    json_str(f, s);
+}
+
 static void json_frame(FILE *f, const cpd_diff_item *it)
 {
     fprintf(f,
@@ -72,17 +85,13 @@ static void json_csv(FILE *f, const cpd_diff_item *it)
         json_str(f, c->name);
         fprintf(f, ", \"in\": \"%s\", \"rtol\": ", where[c->where]);
         json_num(f, c->rtol);
-        fputs(", \"atol\": ", f);
-        json_num(f, c->atol);
+        json_num_at(f, "atol", c->atol);
         fprintf(f, ", \"differing_rows\": %ld, \"first_row\": %ld, \"worst_row\": %ld, \"worst_abs\": ",
                 c->differing, c->first_row, c->worst_row);
         json_num(f, c->worst_abs);
-        fputs(", \"worst_rel\": ", f);
-        json_num(f, c->worst_rel);
-        fputs(", \"worst_baseline\": ", f);
-        json_num(f, c->worst_a);
-        fputs(", \"worst_candidate\": ", f);
-        json_num(f, c->worst_b);
+        json_num_at(f, "worst_rel", c->worst_rel);
+        json_num_at(f, "worst_baseline", c->worst_a);
+        json_num_at(f, "worst_candidate", c->worst_b);
         fputc('}', f);
     }
     fputs("]", f);
@@ -97,10 +106,8 @@ static void json_scenario(FILE *f, const cpd_diff_item *it)
     for (int i = 0; i < it->ini->nstored; i++) {
         fprintf(f, "%s{\"key\": ", i ? ", " : "");
         json_str(f, it->ini->changes[i].key);
-        fputs(", \"baseline\": ", f);
-        json_str(f, it->ini->changes[i].a);
-        fputs(", \"candidate\": ", f);
-        json_str(f, it->ini->changes[i].b);
+        json_str_at(f, "baseline", it->ini->changes[i].a);
+        json_str_at(f, "candidate", it->ini->changes[i].b);
         fputc('}', f);
     }
     fputs("]", f);
@@ -121,10 +128,8 @@ static void json_archive(FILE *f, const cpd_diff_item *it)
     const cpdio_archive_diff *r = it->h5;
     if (!r)
         return;
-    fputs(", \"program_baseline\": ", f);
-    json_str(f, r->program_a);
-    fputs(", \"program_candidate\": ", f);
-    json_str(f, r->program_b);
+    json_str_at(f, "program_baseline", r->program_a);
+    json_str_at(f, "program_candidate", r->program_b);
     fprintf(f, ", \"entries_differ\": %d, \"entries\": [", r->ndiffer);
     for (int i = 0; i < r->n; i++) {
         const cpdio_ac_entry *e = &r->e[i];
@@ -137,10 +142,8 @@ static void json_archive(FILE *f, const cpd_diff_item *it)
             json_index(f, e->rank_a, e->dims_a);
             fputs(", \"shape_candidate\": ", f);
             json_index(f, e->rank_b, e->dims_b);
-            fputs(", \"rtol\": ", f);
-            json_num(f, e->rtol);
-            fputs(", \"atol\": ", f);
-            json_num(f, e->atol);
+            json_num_at(f, "rtol", e->rtol);
+            json_num_at(f, "atol", e->atol);
             fprintf(f, ", \"values\": %lld, \"differing\": %lld, \"first_index\": ", e->values, e->differing);
             if (e->differing)
                 json_index(f, e->kind == CPDIO_AC_TRACE ? 1 : e->rank_a, e->first);
@@ -151,17 +154,12 @@ static void json_archive(FILE *f, const cpd_diff_item *it)
                 json_index(f, e->kind == CPDIO_AC_TRACE ? 1 : e->rank_a, e->worst);
             else
                 fputs("null", f);
-            fputs(", \"worst_abs\": ", f);
-            json_num(f, e->worst_abs);
-            fputs(", \"worst_rel\": ", f);
-            json_num(f, e->worst_rel);
-            fputs(", \"worst_baseline\": ", f);
-            json_num(f, e->worst_a);
-            fputs(", \"worst_candidate\": ", f);
-            json_num(f, e->worst_b);
+            json_num_at(f, "worst_abs", e->worst_abs);
+            json_num_at(f, "worst_rel", e->worst_rel);
+            json_num_at(f, "worst_baseline", e->worst_a);
+            json_num_at(f, "worst_candidate", e->worst_b);
         }
-        fputs(", \"note\": ", f);
-        json_str(f, e->note);
+        json_str_at(f, "note", e->note);
         fputc('}', f);
     }
     fputs("]", f);
@@ -177,8 +175,7 @@ static void json_item(FILE *f, const cpd_diff_config *cfg, const cpd_diff_item *
         json_str(f, cfg->baselines[it->baseline]);
     else
         fputs("null", f);
-    fputs(", \"summary\": ", f);
-    json_str(f, it->summary);
+    json_str_at(f, "summary", it->summary);
     fprintf(f, ", \"seconds\": %.6f", it->seconds);
     if (it->result == CPD_DR_MISSING)
         fprintf(f, ", \"only_in\": \"%s\"", it->where == 1 ? "baseline" : "candidate");
@@ -191,10 +188,8 @@ static void json_item(FILE *f, const cpd_diff_config *cfg, const cpd_diff_item *
     else if (it->result != CPD_DR_ERROR && it->kind == CPD_DK_ARCHIVE)
         json_archive(f, it);
     else if (it->result != CPD_DR_ERROR && it->kind == CPD_DK_RUN_INFO) {
-        fputs(", \"complete_baseline\": ", f);
-        json_str(f, it->complete_a);
-        fputs(", \"complete_candidate\": ", f);
-        json_str(f, it->complete_b);
+        json_str_at(f, "complete_baseline", it->complete_a);
+        json_str_at(f, "complete_candidate", it->complete_b);
     }
     fputc('}', f);
 }
@@ -205,16 +200,14 @@ static void json_options(FILE *f, const cpd_diff_config *cfg)
     json_num(f, cfg->image.max_frac);
     fprintf(f, ", \"shift_px\": %d, \"rtol\": ", cfg->image.shift_px);
     json_num(f, cfg->tol.rtol);
-    fputs(", \"atol\": ", f);
-    json_num(f, cfg->tol.atol);
+    json_num_at(f, "atol", cfg->tol.atol);
     fputs(", \"tol\": {", f);
     for (int i = 0; i < cfg->tol.nrules; i++) {
         fputs(i ? ", " : "", f);
         json_str(f, cfg->tol.rules[i].name);
         fputs(": {\"rtol\": ", f);
         json_num(f, cfg->tol.rules[i].rtol);
-        fputs(", \"atol\": ", f);
-        json_num(f, cfg->tol.rules[i].atol);
+        json_num_at(f, "atol", cfg->tol.rules[i].atol);
         fputc('}', f);
     }
     fputs("}},\n", f);

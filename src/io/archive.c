@@ -368,27 +368,45 @@ static cpd_status ensure_room(cpdio_archive *a)
     return cpd_ok();
 }
 
-/* append one row (count values of type t) at index k */
-static int append_row(hid_t d, long k, const void *data, hid_t mtype, hsize_t nvals)
+static int dset_dims(hid_t d, hsize_t dims[3])
 {
-    const hid_t fs0 = H5Dget_space(d);
-    hsize_t dims[3];
-    const int rank = H5Sget_simple_extent_dims(fs0, dims, NULL);
-    H5Sclose(fs0);
-    if (rank < 1)
+    const hid_t sp = H5Dget_space(d);
+    if (sp < 0)
         return -1;
-    dims[0] = (hsize_t)k + nvals;
-    if (H5Dset_extent(d, dims) < 0)
-        return -1;
+    const int nd = H5Sget_simple_extent_ndims(sp);
+    const int rank = nd >= 1 && nd <= 3 ? H5Sget_simple_extent_dims(sp, dims, NULL) : -1;
+    H5Sclose(sp);
+    return rank;
+}
+
+/* rows k .. k + nvals - 1 of d (its extent dims, rank dims) read into or written from
+ * buf; 0 or -1 */
+static int rows_io(hid_t d, int rank, const hsize_t dims[3], long k, hsize_t nvals, hid_t mtype, void *buf,
+                   int write)
+{
     hsize_t start[3] = { (hsize_t)k, 0, 0 }, cnt[3];
     memcpy(cnt, dims, sizeof cnt);
     cnt[0] = nvals;
     const hid_t fs = H5Dget_space(d);
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL);
     const hid_t ms = H5Screate_simple(rank, cnt, NULL);
-    const int ok = H5Dwrite(d, mtype, ms, fs, H5P_DEFAULT, data) >= 0;
+    const int ok = (write ? H5Dwrite(d, mtype, ms, fs, H5P_DEFAULT, buf)
+                          : H5Dread(d, mtype, ms, fs, H5P_DEFAULT, buf)) >= 0;
     H5Sclose(ms), H5Sclose(fs);
     return ok ? 0 : -1;
+}
+
+/* append one row (count values of type t) at index k */
+static int append_row(hid_t d, long k, const void *data, hid_t mtype, hsize_t nvals)
+{
+    hsize_t dims[3];
+    const int rank = dset_dims(d, dims);
+    if (rank < 1)
+        return -1;
+    dims[0] = (hsize_t)k + nvals;
+    if (H5Dset_extent(d, dims) < 0)
+        return -1;
+    return rows_io(d, rank, dims, k, nvals, mtype, (void *)data, 1);
 }
 
 cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state *s, const char *trace,
@@ -490,17 +508,6 @@ static int read_attr_int(hid_t obj, const char *name, long long *v)
 }
 
 /* rank and dims of a dataset; -1 if it cannot be read */
-static int dset_dims(hid_t d, hsize_t dims[3])
-{
-    const hid_t sp = H5Dget_space(d);
-    if (sp < 0)
-        return -1;
-    const int nd = H5Sget_simple_extent_ndims(sp);
-    const int rank = nd >= 1 && nd <= 3 ? H5Sget_simple_extent_dims(sp, dims, NULL) : -1;
-    H5Sclose(sp);
-    return rank;
-}
-
 static cpd_status read_scenario(cpdio_archive *a)
 {
     const hid_t d = H5Dopen2(a->file, "scenario_ini", H5P_DEFAULT);
@@ -704,15 +711,7 @@ static int read_row(hid_t d, long k, void *out, hid_t mtype, hsize_t nvals)
     const int rank = dset_dims(d, dims);
     if (rank < 1 || (hsize_t)k + nvals > dims[0])
         return -1;
-    hsize_t start[3] = { (hsize_t)k, 0, 0 }, cnt[3];
-    memcpy(cnt, dims, sizeof cnt);
-    cnt[0] = nvals;
-    const hid_t fs = H5Dget_space(d);
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL);
-    const hid_t ms = H5Screate_simple(rank, cnt, NULL);
-    const int ok = H5Dread(d, mtype, ms, fs, H5P_DEFAULT, out) >= 0;
-    H5Sclose(ms), H5Sclose(fs);
-    return ok ? 0 : -1;
+    return rows_io(d, rank, dims, k, nvals, mtype, out, 0);
 }
 
 cpd_status cpdio_archive_read(cpdio_archive *a, long k, const cpd_model *m, cpd_state *s)

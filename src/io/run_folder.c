@@ -213,39 +213,60 @@ static cpd_status resolve_paths(cpdio_run_folder *rf, const char *dir)
     return cpd_ok();
 }
 
+/* the lock file of folder (DIR or its staging folder), held in *fd */
+static cpd_status lock_in(const cpdio_run_folder *rf, const char *folder, int *fd)
+{
+    char lock[4 * PATH_CAP];
+    snprintf(lock, sizeof lock, "%s/%s", folder, LOCK_NAME);
+    return lock_path(lock, rf->dir, fd);
+}
+
+/* a run folder object for dir with dir's lock held; on failure *out is NULL (the
+ * object, if made, is closed) */
+static cpd_status new_locked(const char *dir, cpdio_run_folder **out)
+{
+    cpdio_run_folder *rf = calloc(1, sizeof *rf);
+    *out = NULL;
+    if (!rf)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    rf->dir_lock_fd = rf->work_lock_fd = -1;
+    cpd_status st = resolve_paths(rf, dir);
+    if (!st.code)
+        st = lock_in(rf, rf->abs, &rf->dir_lock_fd);
+    if (st.code)
+        cpdio_run_folder_close(rf);
+    else
+        *out = rf;
+    return st;
+}
+
+/* dead temporaries in a run folder and in its frames/ */
+static void remove_dead_temporaries_of_run(const char *folder)
+{
+    char frames[4 * PATH_CAP];
+    remove_dead_temporaries(folder);
+    snprintf(frames, sizeof frames, "%s/frames", folder);
+    remove_dead_temporaries(frames);
+}
+
 static cpd_status make_staging(cpdio_run_folder *rf)
 {
     snprintf(rf->work, sizeof rf->work, "%s/%s%ld", rf->parent, rf->prefix, (long)getpid());
     if (mkdir(rf->work, 0777) != 0)
         return cpd_error(CPD_ERR_RUNTIME, "%s: cannot create the staging folder beside --out %s: %s",
                          rf->work, rf->dir, strerror(errno));
-    char lock[4 * PATH_CAP];
-    snprintf(lock, sizeof lock, "%s/%s", rf->work, LOCK_NAME);
-    return lock_path(lock, rf->dir, &rf->work_lock_fd);
+    return lock_in(rf, rf->work, &rf->work_lock_fd);
 }
 
 cpd_status cpdio_run_folder_open(const char *dir, cpdio_run_folder **out)
 {
     *out = NULL;
-    cpdio_run_folder *rf = calloc(1, sizeof *rf);
+    cpdio_run_folder *rf = NULL;
+    cpd_status st = new_locked(dir, &rf);
     if (!rf)
-        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
-    rf->dir_lock_fd = rf->work_lock_fd = -1;
-    cpd_status st = resolve_paths(rf, dir);
-    if (!st.code) {
-        char lock[4 * PATH_CAP];
-        snprintf(lock, sizeof lock, "%s/%s", rf->abs, LOCK_NAME);
-        st = lock_path(lock, rf->dir, &rf->dir_lock_fd);
-    }
-    if (st.code) {
-        cpdio_run_folder_close(rf);
         return st;
-    }
     remove_dead_staging(rf, NULL);
-    remove_dead_temporaries(rf->abs);
-    char frames[4 * PATH_CAP];
-    snprintf(frames, sizeof frames, "%s/frames", rf->abs);
-    remove_dead_temporaries(frames);
+    remove_dead_temporaries_of_run(rf->abs);
     st = check_replaceable(rf);
     if (!st.code)
         st = make_staging(rf);
@@ -419,30 +440,18 @@ static cpd_status adopt_staging(cpdio_run_folder *rf, const char *best)
     }
     snprintf(rf->source, sizeof rf->source, "%s", rf->work);
     remove_dead_staging(rf, rf->work);
-    char frames[4 * PATH_CAP];
-    remove_dead_temporaries(rf->work);
-    snprintf(frames, sizeof frames, "%s/frames", rf->work);
-    remove_dead_temporaries(frames);
-    char lock[4 * PATH_CAP];
-    snprintf(lock, sizeof lock, "%s/%s", rf->work, LOCK_NAME);
-    return lock_path(lock, rf->dir, &rf->work_lock_fd);
+    remove_dead_temporaries_of_run(rf->work);
+    return lock_in(rf, rf->work, &rf->work_lock_fd);
 }
 
 cpd_status cpdio_run_folder_adopt(const char *dir, cpdio_run_folder **out)
 {
     *out = NULL;
-    cpdio_run_folder *rf = calloc(1, sizeof *rf);
+    cpdio_run_folder *rf = NULL;
+    cpd_status st = new_locked(dir, &rf);
     if (!rf)
-        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
-    rf->dir_lock_fd = rf->work_lock_fd = -1;
-    cpd_status st = resolve_paths(rf, dir);
-    if (!st.code) {
-        char lock[4 * PATH_CAP];
-        snprintf(lock, sizeof lock, "%s/%s", rf->abs, LOCK_NAME);
-        st = lock_path(lock, rf->dir, &rf->dir_lock_fd);
-    }
-    if (!st.code)
-        st = check_replaceable(rf);
+        return st;
+    st = check_replaceable(rf);
     char best[4 * PATH_CAP];
     const double t_stage = st.code ? -1.0 : newest_staging(rf, best, sizeof best);
     if (!st.code && t_stage > archive_mtime(rf->abs)) {
