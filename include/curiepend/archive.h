@@ -38,11 +38,25 @@ cpd_status cpdio_archive_create(const char *path, const cpd_model *m, const char
 cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state *s, const char *trace,
                                 size_t trace_len);
 
+/* Move the writer's HDF5 work to a thread of its own (src/io/archive_ring.h): from now
+ * on append copies the snapshot into a small ring of preallocated buffers and returns;
+ * the thread writes the copies in order, with the same calls and so the same bytes as
+ * the synchronous writer. Debian's HDF5 is not thread-safe: until cpdio_archive_sync
+ * (or close) the caller makes no other HDF5 call in the process, and calls nothing on a
+ * but append, sync and close. A failed write comes back from the next append, sync or
+ * close (the file then holds every snapshot before the failed one). */
+cpd_status cpdio_archive_start_writer(cpdio_archive *a);
+
+/* Wait until every snapshot handed to the writer thread is in the file (flushed and
+ * committed as append does it) and stop the thread; the first write failure, or ok.
+ * Afterwards every call is synchronous again, on the caller's thread. No thread: ok. */
+cpd_status cpdio_archive_sync(cpdio_archive *a);
+
 /* Open an archive for reading. Missing, truncated, foreign or corrupted files fail
  * with CPD_ERR_INPUT and a message naming the file and what is wrong. */
 cpd_status cpdio_archive_open(const char *path, cpdio_archive **out);
 
-/* Close (a writer flushes first) and free; NULL is fine. */
+/* Close (a writer syncs and flushes first) and free; NULL is fine. */
 cpd_status cpdio_archive_close(cpdio_archive *a);
 
 /* Rename the file (a writer stays open and goes on under the new name). */

@@ -234,11 +234,15 @@ static cpd_status draw_after(run_ctx *c, cpd_status loop_st)
 {
     if (!c->frames || !c->after || !c->archive || c->frame_k == 0 || interrupted)
         return loop_st;
+    /* every snapshot in the file and the writer thread stopped before HDF5 reads */
+    cpd_status st = cpdio_archive_sync(c->archive);
+    if (st.code)
+        return loop_st.code ? loop_st : st;
     cpd_state s2;
     cpd_scene scn;
     memset(&scn, 0, sizeof scn);
     c->frames_written = 0;
-    cpd_status st = cpd_state_create_static(c->m, &s2);
+    st = cpd_state_create_static(c->m, &s2);
     if (!st.code) {
         st = cpd_archive_run_ranges(c->archive, &scn);
         if (!st.code)
@@ -287,7 +291,12 @@ static cpd_status loop(run_ctx *c, int quiet)
         st = cpd_step(c->m, c->s);
         if (st.code)
             break;
-        cpdio_fault_point("step");
+        /* tests: a kill between two snapshots' writes, every snapshot handed over
+         * committed (the writer thread idle), as before the thread existed */
+        if (cpdio_fault_due("step")) {
+            cpdio_archive_sync(c->archive);
+            raise(SIGKILL);
+        }
         if (c->s->step % c->m->sc.trace_every == 0 || c->s->step == c->m->nsteps)
             st = cpdio_trace_row(&c->trace, c->m, c->s);
         if (!st.code && frame_due(c))
@@ -316,6 +325,10 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     c->out_dir = out_dir;
     c->frames = frames;
     const cpd_scenario *sc = &c->m->sc;
+    int writer_thread = 1;
+    cpd_status wm = cpd_run_archive_writer_mode(&writer_thread);
+    if (wm.code)
+        return wm;
     c->after = cpd_frames_after_run(sc);
     if (c->frames && !sc->frames && !sc->video[0])
         c->frames = 0; /* output.frames = false and no video: nothing to draw */
@@ -354,7 +367,9 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     c->trace.mirror = c->m->sc.archive;
     if (!resume) {
         st = cpdio_trace_open(&c->trace, path);
-        return st.code ? st : cpd_run_archive_create(c->m, c->out_dir, c->frames, &c->archive);
+        if (!st.code)
+            st = cpd_run_archive_create(c->m, c->out_dir, c->frames, &c->archive);
+        return st.code ? st : cpd_run_archive_start(c->archive, writer_thread);
     }
     c->resumed = 1;
     c->archive = resume->archive, resume->archive = NULL;
@@ -364,7 +379,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
         c->frames_written = count_frames(c->out_dir, c->frame_k);
     st = cpdio_trace_open_with(&c->trace, path, resume->trace_rows, resume->trace_len);
     free(resume->trace_rows), resume->trace_rows = NULL;
-    return st;
+    return st.code ? st : cpd_run_archive_start(c->archive, writer_thread);
 }
 
 /* Close every file in the staging folder; when all of them are written the folder

@@ -34,4 +34,11 @@ cpd_status cpd_run_scenario_text(const cpd_model *m, char **out);
 /* Create out_dir/run.h5 for a new run (NULL when output.archive = false). */
 cpd_status cpd_run_archive_create(const cpd_model *m, const char *out_dir, int frames, cpdio_archive **out);
 
+/* CURIEPEND_ARCHIVE_WRITER: "thread" (the default) or "sync" (every snapshot written on
+ * the run loop's thread; the tests compare the two files byte for byte). */
+cpd_status cpd_run_archive_writer_mode(int *thread);
+
+/* Hand the archive's writing to its thread (thread = 1; a = NULL: no archive). */
+cpd_status cpd_run_archive_start(cpdio_archive *a, int thread);
+
 #endif

@@ -2,6 +2,7 @@
  * beside the trace (curiepend/archive.h). */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "run.h"
 
@@ -34,4 +35,20 @@ cpd_status cpd_run_archive_create(const cpd_model *m, const char *out_dir, int f
         st = cpdio_archive_create(path, m, text, CPD_PROGRAM, frames, out);
     free(text);
     return st;
+}
+
+cpd_status cpd_run_archive_writer_mode(int *thread)
+{
+    const char *v = getenv("CURIEPEND_ARCHIVE_WRITER");
+    *thread = !v || strcmp(v, "sync") != 0;
+    if (v && strcmp(v, "sync") != 0 && strcmp(v, "thread") != 0)
+        return cpd_error(CPD_ERR_INPUT, "CURIEPEND_ARCHIVE_WRITER=%s: expected sync or thread (the default)", v);
+    return cpd_ok();
+}
+
+cpd_status cpd_run_archive_start(cpdio_archive *a, int thread)
+{
+    /* the snapshots' HDF5 work on a thread of its own (README "The run archive"): from
+     * here until the archive is synced, this process makes no other HDF5 call */
+    return a && thread ? cpdio_archive_start_writer(a) : cpd_ok();
 }

@@ -17,6 +17,7 @@ add_library(curiepend_io STATIC
   ticks.c
   scenario_ini.c
   archive.c
+  archive_ring.c
   h5_journal.c
   archive_compare.c
   fault.c

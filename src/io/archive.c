@@ -7,6 +7,7 @@
 
 #include "curiepend/fault.h"
 #include "curiepend/grid_cells.h"
+#include "archive_ring.h"
 #include "h5_journal.h"
 
 #include <hdf5.h>
@@ -42,6 +43,7 @@ struct cpdio_archive {
     int fd;                    /* the writer's own descriptor, for reserving disk space */
     long long reserve_len;     /* bytes kept allocated past HDF5's end of allocation */
     cpdio_h5_journal *journal; /* the driver that makes in-place rewrites undoable (h5_journal.h) */
+    cpdio_archive_ring *ring;  /* the writer thread, between start_writer and sync (archive_ring.h) */
 };
 
 /* ---- small HDF5 helpers ---- */
@@ -409,21 +411,24 @@ static int append_row(hid_t d, long k, const void *data, hid_t mtype, hsize_t nv
     return rows_io(d, rank, dims, k, nvals, mtype, (void *)data, 1);
 }
 
-cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state *s, const char *trace,
-                                size_t trace_len)
+static size_t type_bytes(cpd_snap_type t)
 {
-    cpd_snap_field f[CPD_SNAP_MAX_FIELDS];
-    const int nf = cpd_snapshot_fields(m, s, f, CPD_SNAP_MAX_FIELDS);
-    if (!a->writer || nf != a->nfields)
-        return cpd_error(CPD_ERR_RUNTIME, "%s: archive not open for this model", a->path);
+    return t == CPD_SNAP_I32 ? sizeof(int) : t == CPD_SNAP_I64 ? sizeof(long) : sizeof(double);
+}
+
+/* One snapshot into the file: fields data[i] in the order of a->field, then the trace
+ * bytes; two flushes (README "Crash safety"). On the writer thread when there is one. */
+static cpd_status write_snapshot(cpdio_archive *a, const void *const *data, const char *trace, size_t trace_len)
+{
     if ((size_t)a->reserve_len < 2 * trace_len + (1 << 18))
         a->reserve_len = 2 * (long long)trace_len + (1 << 18);
     cpd_status room = ensure_room(a);
     if (room.code)
         return room;
     errno = 0;
-    for (int i = 0; i < nf; i++)
-        if (i != a->step_field && append_row(a->dset[i], a->count, f[i].data, mem_type(f[i].type), 1) != 0)
+    for (int i = 0; i < a->nfields; i++)
+        if (i != a->step_field &&
+            append_row(a->dset[i], a->count, data[i], mem_type(a->field[i].type), 1) != 0)
             return wfail(a, "cannot write a snapshot");
     if (trace_len && append_row(a->trace_csv, (long)a->trace_len, trace, H5T_NATIVE_UCHAR, trace_len) != 0)
         return wfail(a, "cannot write the trace rows");
@@ -436,7 +441,7 @@ cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state 
         return wfail(a, "cannot write a snapshot");
     /* the commit mark: the step row, after everything else of the snapshot is in the file */
     cpdio_fault_point("archive_commit");
-    if (append_row(a->dset[a->step_field], a->count, f[a->step_field].data, H5T_NATIVE_LONG, 1) != 0 ||
+    if (append_row(a->dset[a->step_field], a->count, data[a->step_field], H5T_NATIVE_LONG, 1) != 0 ||
         H5Fflush(a->file, H5F_SCOPE_GLOBAL) < 0 || cpdio_h5_journal_commit(a->journal) != 0)
         return wfail(a, "cannot write a snapshot");
     a->count++;
@@ -444,10 +449,59 @@ cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state 
     return cpd_ok();
 }
 
+static cpd_status write_slot(void *ctx, const cpdio_archive_slot *slot)
+{
+    return write_snapshot(ctx, (const void *const *)slot->field, slot->trace, slot->trace_len);
+}
+
+cpd_status cpdio_archive_append(cpdio_archive *a, const cpd_model *m, cpd_state *s, const char *trace,
+                                size_t trace_len)
+{
+    cpd_snap_field f[CPD_SNAP_MAX_FIELDS];
+    const int nf = cpd_snapshot_fields(m, s, f, CPD_SNAP_MAX_FIELDS);
+    if (!a->writer || nf != a->nfields)
+        return cpd_error(CPD_ERR_RUNTIME, "%s: archive not open for this model", a->path);
+    const void *data[CPD_SNAP_MAX_FIELDS];
+    for (int i = 0; i < nf; i++)
+        data[i] = f[i].data;
+    /* with the writer thread: copied into its ring, written there (archive_ring.h) */
+    return a->ring ? cpdio_archive_ring_push(a->ring, data, trace, trace_len)
+                   : write_snapshot(a, data, trace, trace_len);
+}
+
+/* Copies of a few snapshots are enough to ride out a slow flush; the ring is kept under
+ * RING_MAX_BYTES so that a fine mesh does not double the run's memory (a 2129-node
+ * snapshot is ~90 KB, 8 of them 0.7 MB). */
+#define RING_MAX_SLOTS 8
+#define RING_MAX_BYTES (16 << 20)
+
+cpd_status cpdio_archive_start_writer(cpdio_archive *a)
+{
+    if (!a->writer || a->ring || a->step_field < 0)
+        return cpd_error(CPD_ERR_RUNTIME, "%s: archive not open for writing (or its writer runs)", a->path);
+    size_t bytes[CPD_SNAP_MAX_FIELDS], slot = 0;
+    for (int i = 0; i < a->nfields; i++)
+        slot += bytes[i] = a->field[i].count * type_bytes(a->field[i].type);
+    const size_t fit = RING_MAX_BYTES / (slot + TRACE_CHUNK);
+    const int nslots = fit >= RING_MAX_SLOTS ? RING_MAX_SLOTS : fit < 2 ? 2 : (int)fit;
+    return cpdio_archive_ring_create(nslots, a->nfields, bytes, TRACE_CHUNK, write_slot, a, a->path, &a->ring);
+}
+
+cpd_status cpdio_archive_sync(cpdio_archive *a)
+{
+    if (!a || !a->ring)
+        return cpd_ok();
+    const cpd_status st = cpdio_archive_ring_finish(a->ring);
+    a->ring = NULL;
+    return st;
+}
+
 cpd_status cpdio_archive_close(cpdio_archive *a)
 {
     if (!a)
         return cpd_ok();
+    /* what was handed to the writer thread is written first; its failure is the close's */
+    const cpd_status ws = cpdio_archive_sync(a);
     int rc = 0;
     for (int i = 0; i < CPD_SNAP_MAX_FIELDS; i++)
         if (a->dset[i] >= 0)
@@ -468,7 +522,7 @@ cpd_status cpdio_archive_close(cpdio_archive *a)
         rc |= rc || ftruncate(a->fd, (off_t)eoa) != 0;
         close(a->fd);
     }
-    cpd_status st = rc && a->writer ? wfail(a, "cannot close the archive") : cpd_ok();
+    cpd_status st = ws.code ? ws : rc && a->writer ? wfail(a, "cannot close the archive") : cpd_ok();
     cpdio_h5_journal_destroy(a->journal); /* after the file that uses the driver is closed */
     free(a->scenario);
     free(a);
