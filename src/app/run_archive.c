@@ -42,7 +42,8 @@ cpd_status cpd_run_archive_writer_mode(int *thread)
     const char *v = getenv("CURIEPEND_ARCHIVE_WRITER");
     *thread = !v || strcmp(v, "sync") != 0;
     if (v && strcmp(v, "sync") != 0 && strcmp(v, "thread") != 0)
-        return cpd_error(CPD_ERR_INPUT, "CURIEPEND_ARCHIVE_WRITER=%s: expected sync or thread (the default)", v);
+        return cpd_error(CPD_ERR_INPUT, "CURIEPEND_ARCHIVE_WRITER=%s: expected sync or thread (the default)",
+                         v);
     return cpd_ok();
 }
 

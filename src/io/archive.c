@@ -418,7 +418,8 @@ static size_t type_bytes(cpd_snap_type t)
 
 /* One snapshot into the file: fields data[i] in the order of a->field, then the trace
  * bytes; two flushes (README "Crash safety"). On the writer thread when there is one. */
-static cpd_status write_snapshot(cpdio_archive *a, const void *const *data, const char *trace, size_t trace_len)
+static cpd_status write_snapshot(cpdio_archive *a, const void *const *data, const char *trace,
+                                 size_t trace_len)
 {
     if ((size_t)a->reserve_len < 2 * trace_len + (1 << 18))
         a->reserve_len = 2 * (long long)trace_len + (1 << 18);
@@ -484,7 +485,8 @@ cpd_status cpdio_archive_start_writer(cpdio_archive *a)
         slot += bytes[i] = a->field[i].count * type_bytes(a->field[i].type);
     const size_t fit = RING_MAX_BYTES / (slot + TRACE_CHUNK);
     const int nslots = fit >= RING_MAX_SLOTS ? RING_MAX_SLOTS : fit < 2 ? 2 : (int)fit;
-    return cpdio_archive_ring_create(nslots, a->nfields, bytes, TRACE_CHUNK, write_slot, a, a->path, &a->ring);
+    return cpdio_archive_ring_create(nslots, a->nfields, bytes, TRACE_CHUNK, write_slot, a, a->path,
+                                     &a->ring);
 }
 
 cpd_status cpdio_archive_sync(cpdio_archive *a)
