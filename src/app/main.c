@@ -1,4 +1,5 @@
 /* curiepend: the thermomagnetic (Curie-point) pendulum, simulated and rendered. */
+#include <malloc.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -38,9 +39,10 @@ static const struct {
     const char *name;
     int (*fn)(int argc, char **argv);
 } commands[] = {
-    { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
-    { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpd_cmd_diff },    { "map", cpd_cmd_map },
+    { "run", cpd_cmd_run },       { "config", cpd_cmd_config },
+    { "field", cpd_cmd_field },   { "sweep", cpd_cmd_sweep },
+    { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
+    { "diff", cpd_cmd_diff },     { "map", cpd_cmd_map },
     { "resume", cpd_cmd_resume }, /* archive: run.h5 */
     { "render", cpd_cmd_render }, /* archive: run.h5 */
     { "export", cpd_cmd_export }, /* archive: run.h5 */
@@ -48,6 +50,11 @@ static const struct {
 
 int main(int argc, char **argv)
 {
+    /* HDF5's deflate filter and zlib malloc and free ~256 KiB of zlib state per chunk: with glibc's
+     * default 128 KiB trim threshold the heap top is returned to the kernel and faulted
+     * in again for every chunk of every snapshot; 64 MiB kept instead cuts the system
+     * time of a 5-s run with its archive from ~0.37 to ~0.13 s (README "Speed") */
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
     if (argc < 2) {
         char *args[] = { "run", NULL };
         fprintf(stderr, "curiepend: running the paper's case (curiepend run); 'curiepend --help' for more\n");

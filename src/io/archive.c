@@ -1,6 +1,6 @@
 /* The run archive in HDF5 (curiepend/archive.h; layout in README "The run archive").
  * Datasets along time are chunked one snapshot per chunk for the per-node fields
- * (shuffle + deflate + Fletcher32, each chunk written once) and 256 snapshots per chunk,
+ * (shuffle + deflate level 1 + Fletcher32, each chunk written once) and 256 snapshots per chunk,
  * unfiltered, for the scalars (fixed-size chunks rewritten in place). Object times are
  * not recorded, so the same run gives the same bytes. */
 #include "curiepend/archive.h"
@@ -23,7 +23,9 @@
 
 #define SCALAR_CHUNK 256
 #define TRACE_CHUNK 65536
-#define DEFLATE_LEVEL 4
+/* level 1: 18 % fewer instructions per snapshot than level 4 for a file 0.7 % larger
+ * (callgrind, README "Speed"); readers do not depend on the level */
+#define DEFLATE_LEVEL 1
 
 struct cpdio_archive {
     hid_t file;
