@@ -39,10 +39,9 @@ static const struct {
     const char *name;
     int (*fn)(int argc, char **argv);
 } commands[] = {
-    { "run", cpd_cmd_run },       { "config", cpd_cmd_config },
-    { "field", cpd_cmd_field },   { "sweep", cpd_cmd_sweep },
-    { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
-    { "diff", cpd_cmd_diff },     { "map", cpd_cmd_map },
+    { "run", cpd_cmd_run },      { "config", cpd_cmd_config }, { "field", cpd_cmd_field },
+    { "sweep", cpd_cmd_sweep },  { "bench", cpd_cmd_bench },   { "plot", cpd_cmd_plot },
+    { "diff", cpd_cmd_diff },    { "map", cpd_cmd_map },
     { "resume", cpd_cmd_resume }, /* archive: run.h5 */
     { "render", cpd_cmd_render }, /* archive: run.h5 */
     { "export", cpd_cmd_export }, /* archive: run.h5 */
@@ -50,9 +49,9 @@ static const struct {
 
 int main(int argc, char **argv)
 {
-    /* HDF5's deflate filter and zlib malloc and free ~256 KiB of zlib state per chunk: with glibc's
-     * default 128 KiB trim threshold the heap top is returned to the kernel and faulted
-     * in again for every chunk of every snapshot; 64 MiB kept instead cuts the system
+    /* HDF5's deflate filter mallocs and frees ~256 KiB of zlib state per chunk: with
+     * glibc's default 128 KiB trim threshold the heap top goes back to the kernel and is
+     * faulted in again for every chunk of every snapshot; keeping 64 MiB cuts the system
      * time of a 5-s run with its archive from ~0.37 to ~0.13 s (README "Speed") */
     mallopt(M_TRIM_THRESHOLD, 64 << 20);
     if (argc < 2) {
