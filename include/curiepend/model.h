@@ -67,6 +67,8 @@ typedef struct cpd_model {
     int *mirror_node;     /* the nodes of the half z >= 0, plane included, ascending (mirror_nhalf) */
     double *mirror_wV_m3; /* their volumes, doubled off the plane (mirror_nhalf) */
     int mirror_nhalf;     /* nodes in the half */
+    int thermal_mirror;   /* 1: the thermal step may be solved on the half when its data are symmetric
+                           * (every scenario's grid; cpd_thermal checks T_old and h each step) */
     /* time */
     double dt_s;
     long nsteps; /* round(t_end / dt) */

@@ -32,6 +32,8 @@ typedef struct cpd_diag {
      * exceeded CPD_MIRROR_T_TOL_K (the model being mirror-symmetric) */
     double mirror_T_asym_K;
     long mirror_full_evals;
+    long
+        thermal_full_solves; /* thermal steps solved whole although m->thermal_mirror (T_old or h asymmetric) */
 } cpd_diag;
 
 typedef struct cpd_state {

@@ -12,6 +12,14 @@
  * into one small (r, gamma) system per azimuthal wavenumber, each factored once
  * (thermal.c explains why this beats one 3-D factor; thermal_direct.h is the 3-D
  * reference the tests compare against).
+ *
+ * Mirror half (docs/model.md §5 "Mirror symmetry"): the grid is symmetric about z = 0
+ * (gamma -> pi - gamma), so when the step's data are too (T_old, h per surface node; the
+ * heater flux is uniform) the solution is, and the step is solved on the half z >= 0
+ * with the operator and every mode system folded onto it and the whole bob's inner
+ * product: the iterates of the whole solve, to rounding.  Checked every step, never
+ * assumed (cpd_thermal_bc.mirror asks for it, cpd_thermal_energy.mirror_half says
+ * whether it was done).
  */
 #ifndef CURIEPEND_THERMAL_H
 #define CURIEPEND_THERMAL_H
@@ -57,7 +65,13 @@ typedef struct cpd_thermal_bc {
     double emissivity;     /* 0 = no radiation */
     int picard_max;        /* radiation re-linearizations per step (>= 1; 1 = linearize about T^n) */
     double picard_tol_K;   /* stop Picard when max |T change| below this */
+    int mirror;            /* 1: solve on the mirror half when T_old and h are symmetric */
 } cpd_thermal_bc;
+
+/* The half's data check: T_old at a node and its image bit for bit equal (the half solve
+ * keeps them so, and anything else would be dropped, not rounded); h to this relative
+ * difference (the images' positions, so r_perp, differ by rounding). */
+#define CPD_THERMAL_MIRROR_H_RTOL 1e-12
 
 typedef struct cpd_thermal_energy { /* one step, all in J */
     double Q_in_J;                  /* heat absorbed from the heater */
@@ -67,6 +81,7 @@ typedef struct cpd_thermal_energy { /* one step, all in J */
     double residual_J;              /* dE - (Q_in - Q_conv - Q_rad) */
     int cg_iterations;              /* total CG iterations in the step */
     int picard_iterations;
+    int mirror_half; /* 1: solved on the mirror half (bc.mirror and the data symmetric) */
 } cpd_thermal_energy;
 
 /* Assemble and factor the reference matrix. */
@@ -84,6 +99,10 @@ double cpd_thermal_mean_K(const cpd_thermal *th, const double *T_K);
 
 /* Nonzeros of the Cholesky factors, summed over the azimuthal modes (for the benchmark). */
 double cpd_thermal_factor_nnz(const cpd_thermal *th);
+
+/* Unknowns of the mirror half (centre, north caps, rings up to the equator), 0 if the grid
+ * failed the symmetry check at create and every step is solved whole. */
+int cpd_thermal_mirror_unknowns(const cpd_thermal *th);
 
 void cpd_thermal_destroy(cpd_thermal *th);
 

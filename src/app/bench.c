@@ -39,7 +39,8 @@ static void bench_usage(void)
         "and 1920x1080: process CPU and wall time of drawing (llvmpipe, all its threads) and, apart,\n"
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
-        "whole bob, and the new one (single-axis kernel on the mirror half; also on solver.threads = 2)\n"
+        "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
+        "and the thermal solve on the mirror half; also on solver.threads = 2)\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
         "process, and prints their times and the largest difference in the trace\n"
         "columns. Then (unless --no-full-run):\n"
@@ -198,20 +199,23 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    enum { NRUN = 4 };
+    enum { NRUN = 5 };
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
-                         { .name = "new (single-axis, mirror half), 1 thread" },
+                         { .name = "mirror half, thermal whole, 1 thread" },
+                         { .name = "new: mirror half, thermal on the half" },
                          { .name = "new, solver.threads = 2" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
-        sc.threads = k == 3 ? 2 : 1;
+        sc.threads = k == 4 ? 2 : 1;
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
                 r[k].m.magnet.fast_axis = 0;
             if (k <= 1)
                 r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
+            if (k <= 2)
+                r[k].m.thermal_mirror = 0; /* the thermal solve on the whole bob */
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
                 cpd_model_destroy(&r[k].m);
@@ -221,7 +225,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
@@ -233,8 +237,9 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         }
         done += n;
         if (!st.code) {
-            const double d = trace_diff(&r[0].s, &r[2].s), d1 = trace_diff(&r[0].s, &r[1].s),
-                         d2 = trace_diff(&r[2].s, &r[3].s);
+            const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
+                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s);
+            dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
             dmax = d > dmax || d != d ? d : dmax;
             dmax1 = d1 > dmax1 || d1 != d1 ? d1 : dmax1;
             dmax2 = d2 > dmax2 || d2 != d2 ? d2 : dmax2;
@@ -247,8 +252,9 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
             printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
                    r[0].wall_s / r[k].wall_s);
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
-               "single-axis path %.3g), 1 vs 2 threads %.3g; new: %ld steps solved whole\n",
-               dmax, dmax1, dmax2, r[2].s.diag.mirror_full_evals);
+               "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
+               "evaluations and %ld thermal steps solved whole\n",
+               dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {

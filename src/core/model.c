@@ -206,6 +206,18 @@ static void mirror_map(const cpd_grid *g, int *of)
     }
 }
 
+/* every node's image under z -> -z is mirror_of's node, to within 4 eps R */
+static int grid_mirrored(const cpd_model *m)
+{
+    const double tol = 4.0 * 2.220446049250313e-16 * m->R_m, *p = m->grid.pos0_m;
+    for (int i = 0; i < m->grid.n; i++) {
+        const double *a = p + 3 * i, *b = p + 3 * m->mirror_of[i];
+        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol))
+            return 0;
+    }
+    return 1;
+}
+
 int cpd_model_mirror_detect(const cpd_model *m, double *sign)
 {
     *sign = 0.0;
@@ -221,12 +233,8 @@ int cpd_model_mirror_detect(const cpd_model *m, double *sign)
         *sign = -1.0;
     else
         return 0;
-    const double tol = 4.0 * 2.220446049250313e-16 * m->R_m, *p = m->grid.pos0_m;
-    for (int i = 0; i < m->grid.n; i++) {
-        const double *a = p + 3 * i, *b = p + 3 * m->mirror_of[i];
-        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol))
-            return *sign = 0.0, 0;
-    }
+    if (!grid_mirrored(m))
+        return *sign = 0.0, 0;
     return 1;
 }
 
@@ -258,6 +266,9 @@ static cpd_status mirror_setup(cpd_model *m)
         m->mirror_wV_m3[u] = (m->mirror_of[i] == i ? 1.0 : 2.0) * g->volume_m3[i];
     }
     m->mirror = cpd_model_mirror_detect(m, &m->mirror_sign);
+    /* uniform T0 and heater flux, h from |theta'| r_perp: the thermal problem has the
+     * symmetry whenever the grid has (docs/model.md §5 "Mirror symmetry") */
+    m->thermal_mirror = grid_mirrored(m);
     return cpd_ok();
 }
 
@@ -312,6 +323,7 @@ void cpd_model_destroy(cpd_model *m)
     m->mirror_of = m->mirror_node = NULL;
     m->mirror_wV_m3 = NULL;
     m->mirror = 0;
+    m->thermal_mirror = 0;
 }
 
 void cpd_model_write_derived(const cpd_model *m, FILE *f)

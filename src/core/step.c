@@ -270,6 +270,7 @@ static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
         .emissivity = m->emissivity,
         .picard_max = m->picard_max,
         .picard_tol_K = m->picard_tol_K,
+        .mirror = m->thermal_mirror,
     };
     cpd_thermal_energy e;
     cpd_status st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
@@ -285,6 +286,8 @@ static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
     d->step_residual_J = e.residual_J;
     d->energy_residual_J = d->E_stored_J - (d->Q_in_J - d->Q_conv_J - d->Q_rad_J);
     d->cg_iterations = e.cg_iterations;
+    if (m->thermal_mirror && !e.mirror_half)
+        d->thermal_full_solves++;
     return cpd_ok();
 }
 

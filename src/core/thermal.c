@@ -34,7 +34,28 @@
  * docs/model.md §3) its factor holds nnz(L) = 128k and one solve takes ~0.3 ms, two or
  * three per step; the mode factors hold 7k nonzeros, and a whole step (DFT + mode
  * solves + inverse DFT inside 2 CG iterations at the default solver.cg_rtol = 1e-11)
- * takes ~57 us (`curiepend bench`, 2-core machine, -O2). */
+ * takes ~57 us (`curiepend bench`, 2-core machine, -O2).
+ *
+ * The mirror half (docs/model.md §5 "Mirror symmetry").  The grid maps onto itself under
+ * z -> -z (ring j <-> ngamma-1-j at the same phi, north cap <-> south cap), and so does A
+ * when h is symmetric (q_in is uniform).  For a symmetric T_old the right-hand side and
+ * the solution are symmetric, and so is every CG iterate: x is then its half z >= 0
+ * (the centre, the north caps, the rings j <= (ngamma-1)/2; the equator ring, ngamma odd,
+ * is its own image).  On those vectors
+ *   - A x is A's rows of the half with each column of the other half read at its image
+ *     (the equator ring's two polar neighbours become one, weight summed; for even ngamma
+ *     the edge between the two middle rings joins a node to its image and drops out);
+ *   - the whole bob's inner product is sum w_u a_u b_u with w = 2 off the plane, 1 on it;
+ *     A restricted so is self-adjoint in it, and so is A_ref^{-1};
+ *   - A_ref^{-1}: the DFT over phi commutes with the mirror, so every mode's coefficient
+ *     vector is symmetric in gamma and the mode system folds the same way: F y = x with
+ *     F(a, c) = A_m(a, c) + A_m(a, image c).  W F (W the weights) is symmetric positive
+ *     definite; it is factored once at create like the whole modes, and the step solves
+ *     (W F) y = W x.
+ * PCG with these three is the whole solve's PCG on symmetric vectors, the same iterates
+ * up to rounding (the sums run in another order), at about half the work.  T_old must be
+ * symmetric bit for bit and h to CPD_THERMAL_MIRROR_H_RTOL, checked every step; the half's
+ * result is copied to the images, so a symmetric run stays symmetric exactly. */
 #include "curiepend/thermal.h"
 
 #include <cholmod.h>
@@ -52,98 +73,128 @@
  * the transform and the mode solves (GCC/Clang vector extension) */
 typedef double v2d __attribute__((vector_size(16)));
 
-struct cpd_thermal {
-    int n, first_surface, nsurf;
-    cpd_thermal_params p;
-    double *C;    /* rho cp V [J/K] (n) */
-    double *Cdt;  /* C/dt [W/K] (n) */
-    double *area; /* surface area [m^2] (nsurf) */
-    double area_total, volume_total;
-    /* conduction, both triangles, CSR without the diagonal: (K x)_i = sum w (x_i - x_j) */
-    int *rp, *ci; /* (n+1), (2 nedge) */
-    double *w;    /* k g [W/K] (2 nedge) */
-    double sref;  /* S_ref / area = h_ref + 4 eps_ref sigma T_ref^3 [W/(m^2 K)] */
-    double *dS;   /* S - S_ref of the current system on the surface [W/K] (nsurf) */
+/* the whole-bob and the half's solves differ only in these arrays and the weights; the
+ * functions that use them are inlined once per kind, so the whole bob's path computes
+ * exactly what it did before the half existed */
+#define CPD_INLINE static inline __attribute__((always_inline))
+
+/* one system: the whole bob (node order) or the mirror half (unknown u = node[u]) */
+typedef struct tsys {
+    int n, fs, ns;     /* unknowns, first surface unknown, surface unknowns (the last ns) */
+    double *wt;        /* half: inner-product weight, 2 off the plane z = 0, 1 on it (n); whole NULL */
+    int *node, *image; /* half: each unknown's node and its image's (n); whole NULL */
+    double *C;         /* rho cp V [J/K] (n) */
+    double *Cdt;       /* C/dt [W/K] (n) */
+    double *area;      /* surface area [m^2] (ns) */
+    double area_total; /* sum of w area: the whole surface [m^2] */
+    /* conduction, CSR without the diagonal: (K x)_u = sum w (x_u - x_c); the half's
+     * columns are the half's unknowns (an image read at its half node) */
+    int *rp, *ci; /* (n+1), (entries) */
+    double *w;    /* k g [W/K] */
+    double *dS;   /* S - S_ref of the current system on the surface [W/K] (ns) */
     /* A_ref^{-1} by azimuthal modes.  Factors L L' = P A_m P' with L strictly lower by
      * columns (diagonal inverted apart).  Mode 0 (rings, caps, centre) has its own; the
      * modes m = 1 .. nphi/2 (rings only) differ only on the diagonal, so they share one
      * pattern and ordering and are solved together, mode index innermost; the
      * alternating mode m = nphi/2 of an even nphi rides in the cos lane of the last. */
-    int nphi, nring, nshell, nsh, nrr, nsingle; /* nrr = nsh * nring rings per phi */
-    int npair;                                  /* wavenumbers with a (cos, sin) pair: (nphi - 1) / 2 */
-    int nblk;                                   /* wavenumbers in the block: nphi / 2 */
-    int *single;            /* node of each cap and the centre, mode-0 unknown nrr + s (nsingle) */
-    int *ringbase;          /* node of ring rho at k = 0 (nrr) */
-    v2d *W;                 /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
-    v2d *fold;              /* transform scratch (3 npair) */
-    int use_fft;            /* 1: FFTW real transforms over all rings at once, no W table */
-    double *ring_buf;       /* ring values, ring after ring (nrr nphi), and their half-complex */
-    double *ring_hc;        /* transforms (nrr nphi) */
-    fftw_plan fwd, inv;     /* r2hc and hc2r of the nrr rings */
-    int n0;                 /* mode 0: unknowns nrr + nsingle */
-    int *pinv0, *Lp0, *Li0; /* position of unknown u in the factor's order (n0), pattern */
+    int nrr, nsingle;            /* rings (all shells), caps and the centre */
+    int *ringbase;               /* unknown of ring rho at k = 0 (nrr) */
+    int *single;                 /* unknown of each cap and the centre, mode-0 unknown nrr + s (nsingle) */
+    double *ring_wt, *single_wt; /* half: the weights of the mode unknowns (nrr), (nsingle); whole NULL */
+    double *ring_buf;            /* FFT: ring values, ring after ring (nrr nphi), and their half-complex */
+    double *ring_hc;             /* transforms (nrr nphi) */
+    fftw_plan fwd, inv;          /* r2hc and hc2r of the nrr rings */
+    int n0;                      /* mode 0: unknowns nrr + nsingle */
+    int *pinv0, *Lp0, *Li0;      /* position of unknown u in the factor's order (n0), pattern */
     double *Lx0, *Linv0, *y0;
     int *pinvb, *Lpb, *Lib; /* the block: nrr unknowns */
     v2d *Lxb, *Linvb, *yb;  /* [entry or unknown][m - 1], both lanes the same for L (nblk each) */
     double factor_nnz;
-    /* step workspace (n each) and surface scratch (nsurf each) */
+    /* step workspace (n each) and surface scratch (ns each) */
     double *rhs, *d, *r, *z, *pv, *wv; /* wv = A_ref pv */
     double *kTs;                       /* (K T_old) on the surface */
     double *Ts;                        /* linearization point */
+    double *To, *Tn, *h;               /* half: T_old, T_new (n) and h (ns) gathered; whole NULL */
+} tsys;
+
+struct cpd_thermal {
+    int n, first_surface, nsurf;
+    cpd_thermal_params p;
+    double volume_total;
+    double sref; /* S_ref / area = h_ref + 4 eps_ref sigma T_ref^3 [W/(m^2 K)] */
+    /* the grid's (r, gamma, phi) layout (grid.h) */
+    int nphi, nring, nshell, nsh; /* nsh = nr - 1 shells */
+    int jh;                       /* rings per shell in the half: (ngamma - 1) / 2 */
+    int npair;                    /* wavenumbers with a (cos, sin) pair: (nphi - 1) / 2 */
+    int nblk;                     /* wavenumbers in the block: nphi / 2 */
+    v2d *W;                       /* sqrt(2/N) (cos, sin)(2 pi m k / N), W[(m-1) npair + k-1] (npair^2) */
+    v2d *fold;                    /* transform scratch (3 npair) */
+    int use_fft;                  /* 1: FFTW real transforms over all rings at once, no W table */
+    tsys whole;                   /* the bob */
+    tsys half;                    /* the mirror half; n = 0 if the grid failed the symmetry check */
 };
 
 /* FFTW's planner is not thread-safe (its execution is): plans are made and destroyed
  * under this lock, so solvers may be created on several threads at once */
 static pthread_mutex_t fft_planner_lock = PTHREAD_MUTEX_INITIALIZER;
 
-static void fft_release(cpd_thermal *th)
+static void fft_release(tsys *S)
 {
     pthread_mutex_lock(&fft_planner_lock);
-    if (th->fwd)
-        fftw_destroy_plan(th->fwd);
-    if (th->inv)
-        fftw_destroy_plan(th->inv);
+    if (S->fwd)
+        fftw_destroy_plan(S->fwd);
+    if (S->inv)
+        fftw_destroy_plan(S->inv);
     pthread_mutex_unlock(&fft_planner_lock);
-    fftw_free(th->ring_buf);
-    fftw_free(th->ring_hc);
-    th->fwd = th->inv = NULL;
-    th->ring_buf = th->ring_hc = NULL;
+    fftw_free(S->ring_buf);
+    fftw_free(S->ring_hc);
+    S->fwd = S->inv = NULL;
+    S->ring_buf = S->ring_hc = NULL;
 }
 
 /* one r2hc and one hc2r plan over the nrr rings, contiguous in ring_buf / ring_hc.
  * FFTW_ESTIMATE: no measurement, so the plan (and the bits) depend only on the sizes
  * and the machine, not on the timing of the moment */
-static int fft_setup(cpd_thermal *th)
+static int fft_setup(int N, tsys *S)
 {
-    const int N = th->nphi, howmany = th->nrr;
+    const int howmany = S->nrr;
     const size_t len = (size_t)N * (size_t)howmany;
-    th->ring_buf = fftw_malloc(sizeof(double) * (len ? len : 1));
-    th->ring_hc = fftw_malloc(sizeof(double) * (len ? len : 1));
-    if (!th->ring_buf || !th->ring_hc)
+    S->ring_buf = fftw_malloc(sizeof(double) * (len ? len : 1));
+    S->ring_hc = fftw_malloc(sizeof(double) * (len ? len : 1));
+    if (!S->ring_buf || !S->ring_hc)
         return -1;
     if (!howmany)
         return 0;
     const fftw_r2r_kind kf = FFTW_R2HC, ki = FFTW_HC2R;
     pthread_mutex_lock(&fft_planner_lock);
-    th->fwd = fftw_plan_many_r2r(1, &N, howmany, th->ring_buf, NULL, 1, N, th->ring_hc, NULL, 1, N, &kf,
-                                 FFTW_ESTIMATE);
-    th->inv = fftw_plan_many_r2r(1, &N, howmany, th->ring_hc, NULL, 1, N, th->ring_buf, NULL, 1, N, &ki,
-                                 FFTW_ESTIMATE);
+    S->fwd = fftw_plan_many_r2r(1, &N, howmany, S->ring_buf, NULL, 1, N, S->ring_hc, NULL, 1, N, &kf,
+                                FFTW_ESTIMATE);
+    S->inv = fftw_plan_many_r2r(1, &N, howmany, S->ring_hc, NULL, 1, N, S->ring_buf, NULL, 1, N, &ki,
+                                FFTW_ESTIMATE);
     pthread_mutex_unlock(&fft_planner_lock);
-    return th->fwd && th->inv ? 0 : -1;
+    return S->fwd && S->inv ? 0 : -1;
+}
+
+static void tsys_free(tsys *S)
+{
+    free(S->pinv0), free(S->Lp0), free(S->Li0), free(S->Lx0), free(S->Linv0), free(S->y0);
+    free(S->pinvb), free(S->Lpb), free(S->Lib), free(S->Lxb), free(S->Linvb), free(S->yb);
+    free(S->wt), free(S->node), free(S->image);
+    free(S->C), free(S->Cdt), free(S->area), free(S->rp), free(S->ci), free(S->w), free(S->dS);
+    free(S->single), free(S->ringbase), free(S->ring_wt), free(S->single_wt);
+    fft_release(S);
+    free(S->rhs), free(S->d), free(S->r), free(S->z), free(S->pv), free(S->wv), free(S->kTs), free(S->Ts);
+    free(S->To), free(S->Tn), free(S->h);
+    memset(S, 0, sizeof *S);
 }
 
 static void thermal_free(cpd_thermal *th)
 {
     if (!th)
         return;
-    free(th->pinv0), free(th->Lp0), free(th->Li0), free(th->Lx0), free(th->Linv0), free(th->y0);
-    free(th->pinvb), free(th->Lpb), free(th->Lib), free(th->Lxb), free(th->Linvb), free(th->yb);
-    free(th->C), free(th->Cdt), free(th->area), free(th->rp), free(th->ci), free(th->w), free(th->dS);
-    free(th->single), free(th->ringbase), free(th->W), free(th->fold);
-    fft_release(th);
-    free(th->rhs), free(th->d), free(th->r), free(th->z), free(th->pv), free(th->wv), free(th->kTs),
-        free(th->Ts);
+    tsys_free(&th->whole);
+    tsys_free(&th->half);
+    free(th->W), free(th->fold);
     free(th);
 }
 
@@ -160,8 +211,21 @@ static cpd_status check_param(const char *name, double v, int positive)
     return cpd_ok();
 }
 
-static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z);
-static void conduct(const cpd_thermal *th, const double *restrict x, double *restrict y);
+/* the step workspace of a system of S->n unknowns and S->ns surface unknowns */
+static int tsys_alloc_work(tsys *S, int half)
+{
+    const size_t dn = sizeof(double) * (size_t)(S->n ? S->n : 1),
+                 ds = sizeof(double) * (size_t)(S->ns ? S->ns : 1);
+    S->rhs = malloc(dn), S->d = malloc(dn), S->r = malloc(dn), S->z = malloc(dn);
+    S->pv = malloc(dn), S->wv = malloc(dn);
+    S->dS = malloc(ds), S->kTs = malloc(ds), S->Ts = malloc(ds);
+    int ok = S->rhs && S->d && S->r && S->z && S->pv && S->wv && S->dS && S->kTs && S->Ts;
+    if (half) {
+        S->To = malloc(dn), S->Tn = malloc(dn), S->h = malloc(ds);
+        ok = ok && S->To && S->Tn && S->h;
+    }
+    return ok ? 0 : -1;
+}
 
 /* ring (returns -1, sets rho = (i-1) nring + j-1 and k) or cap/centre (returns s) */
 static int classify(const cpd_thermal *th, int node, int *rho, int *k)
@@ -185,7 +249,6 @@ static int ring_node(const cpd_thermal *th, int rho)
     return 1 + (i - 1) * th->nshell + 1 + (j - 1) * th->nphi;
 }
 
-/* assemble mode m of A_ref (upper triangle) and factor it: simplicial, packed LL' */
 /* the ring part of every mode m >= 1, from one pass over the edges: the additions to the
  * diagonal in edge order (lam w for azimuthal edges, w otherwise) and the off-diagonal
  * entries, so that assembling a mode costs O(rings + entries), not O(edges), and adds
@@ -201,8 +264,6 @@ static void mode_asm_free(mode_asm *a)
 {
     free(a->ev_rho), free(a->off_a), free(a->off_b), free(a->ev_w), free(a->off_w), free(a->ev_az);
 }
-
-static int classify(const cpd_thermal *th, int node, int *rho, int *k);
 
 static int mode_asm_build(const cpd_thermal *th, const cpd_grid *g, mode_asm *a)
 {
@@ -240,10 +301,13 @@ static int mode_asm_build(const cpd_thermal *th, const cpd_grid *g, mode_asm *a)
     return 0;
 }
 
-static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const double *dref, int m,
-                              const mode_asm *as, cholmod_common *cc, cholmod_factor **out)
+/* mode m of A_ref, the whole bob's: upper triangle and diagonal as triplets (duplicates
+ * summed by CHOLMOD); NULL when out of memory */
+static cholmod_triplet *assemble_mode(const cpd_thermal *th, const cpd_grid *g, const double *dref, int m,
+                                      const mode_asm *as, cholmod_common *cc)
 {
-    const int nm = th->nrr + (m == 0 ? th->nsingle : 0), N = th->nphi;
+    const tsys *S = &th->whole;
+    const int nm = S->nrr + (m == 0 ? S->nsingle : 0), N = th->nphi;
     const double lam = 2.0 * (1.0 - cos(2.0 * M_PI * m / N)), sqN = sqrt((double)N);
     const size_t cap = (size_t)nm + (m > 0 && as ? (size_t)as->noff : (size_t)g->nedge);
     cholmod_triplet *t = cholmod_allocate_triplet(nm, nm, cap, 1, CHOLMOD_REAL, cc);
@@ -251,7 +315,7 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
     if (!t || !diag) {
         cholmod_free_triplet(&t, cc);
         free(diag);
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory assembling mode %d", m);
+        return NULL;
     }
     int *ti = t->i, *tj = t->j;
     double *tx = t->x;
@@ -262,11 +326,11 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
         tj[nz] = (A) < (B) ? (B) : (A); \
         tx[nz++] = (V);                 \
     } while (0)
-    for (int rho = 0; rho < th->nrr; rho++)
+    for (int rho = 0; rho < S->nrr; rho++)
         diag[rho] = dref[ring_node(th, rho)];
     if (m == 0)
-        for (int s = 0; s < th->nsingle; s++)
-            diag[th->nrr + s] = dref[th->single[s]];
+        for (int s = 0; s < S->nsingle; s++)
+            diag[S->nrr + s] = dref[S->single[s]];
     if (m > 0 && as) {
         for (int v = 0; v < as->nev; v++)
             diag[as->ev_rho[v]] += as->ev_az[v] ? lam * as->ev_w[v] : as->ev_w[v];
@@ -290,17 +354,17 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
             }
         } else if (sa >= 0 && sb >= 0) { /* centre - cap */
             if (m == 0) {
-                diag[th->nrr + sa] += w, diag[th->nrr + sb] += w;
-                OFFDIAG(th->nrr + sa, th->nrr + sb, -w);
+                diag[S->nrr + sa] += w, diag[S->nrr + sb] += w;
+                OFFDIAG(S->nrr + sa, S->nrr + sb, -w);
             }
         } else { /* cap or centre - ring: couples to the phi-mean (sqrt(N) q_0) only */
             int s = sa >= 0 ? sa : sb, rho = sa >= 0 ? rb : ra, k = sa >= 0 ? kb : ka;
             if (m == 0)
-                diag[th->nrr + s] += w;
+                diag[S->nrr + s] += w;
             if (k == 0) {
                 diag[rho] += w;
                 if (m == 0)
-                    OFFDIAG(rho, th->nrr + s, -sqN * w);
+                    OFFDIAG(rho, S->nrr + s, -sqN * w);
             }
         }
     }
@@ -311,8 +375,72 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
     }
     free(diag);
     t->nnz = nz;
-    cholmod_sparse *A = cholmod_triplet_to_sparse(t, nz, cc);
-    cholmod_free_triplet(&t, cc);
+    return t;
+}
+
+/* a whole mode unknown (ring rho < nrr, else single nrr + s) -> the half's unknown that
+ * holds it or its image; *own = 1 if it is that unknown itself (not an image) */
+static int half_unknown(const cpd_thermal *th, int u, int *own)
+{
+    const int nrr = th->whole.nrr, nrr_h = th->half.nrr;
+    if (u < nrr) {
+        const int i0 = u / th->nring, j0 = u % th->nring;
+        *own = j0 < th->jh;
+        return i0 * th->jh + (j0 < th->jh ? j0 : th->nring - 1 - j0);
+    }
+    const int s = u - nrr;
+    if (s == 2 * th->nsh) { /* the centre */
+        *own = 1;
+        return nrr_h + th->nsh;
+    }
+    *own = s % 2 == 0; /* the north cap; the south cap is its image */
+    return nrr_h + s / 2;
+}
+
+/* the weight of a half mode unknown (the inner product's: 2 off the plane, 1 on it) */
+static double half_unknown_wt(const cpd_thermal *th, int uh)
+{
+    const int nrr_h = th->half.nrr;
+    return uh < nrr_h ? th->half.ring_wt[uh] : th->half.single_wt[uh - nrr_h];
+}
+
+/* W F of a whole mode matrix t (upper triangle, docs above): row a of the half takes the
+ * whole row a with each column c read at the half's unknown of c, times the weight of a;
+ * the upper triangle of that is kept (the lower one is its mirror to rounding) */
+static cholmod_triplet *fold_mode(const cpd_thermal *th, const cholmod_triplet *t, int m, cholmod_common *cc)
+{
+    const int nm = th->half.nrr + (m == 0 ? th->half.nsingle : 0);
+    cholmod_triplet *f = cholmod_allocate_triplet(nm, nm, 2 * t->nnz + 1, 1, CHOLMOD_REAL, cc);
+    if (!f)
+        return NULL;
+    const int *ti = t->i, *tj = t->j;
+    const double *tx = t->x;
+    int *fi = f->i, *fj = f->j;
+    double *fx = f->x;
+    size_t nz = 0;
+    for (size_t q = 0; q < t->nnz; q++) {
+        for (int dir = 0; dir < (ti[q] == tj[q] ? 1 : 2); dir++) {
+            const int row = dir ? tj[q] : ti[q], col = dir ? ti[q] : tj[q];
+            int own_r = 0, own_c = 0;
+            const int hr = half_unknown(th, row, &own_r), hc = half_unknown(th, col, &own_c);
+            if (!own_r || hr > hc)
+                continue;
+            fi[nz] = hr, fj[nz] = hc;
+            fx[nz++] = half_unknown_wt(th, hr) * tx[q];
+        }
+    }
+    f->nnz = nz;
+    return f;
+}
+
+/* factor one mode's triplets: simplicial, packed LL' with the diagonal first in each
+ * column (the form the solves read) */
+static cpd_status factor_triplet(cholmod_triplet *t, int m, const char *what, cholmod_common *cc,
+                                 cholmod_factor **out)
+{
+    *out = NULL;
+    const int nm = (int)t->nrow;
+    cholmod_sparse *A = cholmod_triplet_to_sparse(t, t->nnz, cc);
     cholmod_factor *L = A ? cholmod_analyze(A, cc) : NULL;
     if (L)
         cholmod_factorize(A, L, cc);
@@ -321,13 +449,13 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
         int s = cc->status, col = L ? (int)L->minor : -1;
         cholmod_free_factor(&L, cc);
         if (s == CHOLMOD_NOT_POSDEF)
-            return cpd_error(CPD_ERR_RUNTIME,
-                             "thermal: the conduction matrix is not positive definite (mode %d, column %d)",
-                             m, col);
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD factorization failed (mode %d, status %d)", m, s);
+            return cpd_error(
+                CPD_ERR_RUNTIME,
+                "thermal: the conduction matrix is not positive definite (%s mode %d, column %d)", what, m,
+                col);
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: CHOLMOD factorization failed (%s mode %d, status %d)",
+                         what, m, s);
     }
-    /* simplicial, packed, LL' with the diagonal first in each column: the form the solves
-     * in precond read */
     int ok = cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, L, cc) && L->is_ll && !L->is_super;
     for (int j = 0; ok && j < nm; j++)
         ok = ((const int *)L->i)[((const int *)L->p)[j]] == j;
@@ -335,60 +463,101 @@ static cpd_status factor_mode(const cpd_thermal *th, const cpd_grid *g, const do
         int s = cc->status;
         cholmod_free_factor(&L, cc);
         return cpd_error(CPD_ERR_RUNTIME,
-                         "thermal: CHOLMOD could not convert the factor (mode %d, status %d)", m, s);
+                         "thermal: CHOLMOD could not convert the factor (%s mode %d, status %d)", what, m, s);
     }
     *out = L;
     return cpd_ok();
 }
 
-/* the modes of A_ref and the DFT tables */
-static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
+/* copy the factor of mode 0 into S */
+static cpd_status store_mode0(tsys *S, const cholmod_factor *L)
 {
-    const int N = g->nphi;
-    th->nphi = N;
-    th->nring = g->ngamma - 2;
-    th->nshell = g->nshell;
-    th->nsh = g->nr - 1;
-    th->nrr = th->nsh * th->nring;
-    th->nsingle = 2 * th->nsh + 1;
-    th->npair = (N - 1) / 2;
-    th->nblk = N / 2;
-    const int H = th->npair;
-    th->single = malloc(sizeof(int) * (size_t)th->nsingle);
-    th->ringbase = malloc(sizeof(int) * (size_t)(th->nrr ? th->nrr : 1));
-    th->use_fft = th->p.transform == CPD_THERMAL_TRANSFORM_FFT ||
-                  (th->p.transform == CPD_THERMAL_TRANSFORM_AUTO && N > CPD_THERMAL_DENSE_MAX_NPHI);
-    if (th->use_fft) {
-        if (fft_setup(th) != 0) {
-            return cpd_error(CPD_ERR_RUNTIME,
-                             "thermal: FFTW could not plan the azimuthal transform (mesh.nphi = %d)", N);
+    const int n0 = S->n0 = S->nrr + S->nsingle;
+    const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
+    const double *Lx = L->x;
+    size_t nnz = (size_t)Lp[n0] - (size_t)n0; /* strictly lower */
+    S->factor_nnz += (double)Lp[n0];
+    S->pinv0 = malloc(sizeof(int) * (size_t)n0);
+    S->Lp0 = malloc(sizeof(int) * ((size_t)n0 + 1));
+    S->Li0 = malloc(sizeof(int) * (nnz ? nnz : 1));
+    S->Lx0 = malloc(sizeof(double) * (nnz ? nnz : 1));
+    S->Linv0 = malloc(sizeof(double) * (size_t)n0);
+    S->y0 = malloc(sizeof(double) * (size_t)n0);
+    if (!S->pinv0 || !S->Lp0 || !S->Li0 || !S->Lx0 || !S->Linv0 || !S->y0)
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the factor of mode 0");
+    size_t q = 0;
+    for (int j = 0; j < n0; j++) {
+        S->Linv0[j] = 1.0 / Lx[Lp[j]]; /* CHOLMOD keeps the diagonal first in a column */
+        S->Lp0[j] = (int)q;
+        for (int pp = Lp[j] + 1; pp < Lp[j + 1]; pp++) {
+            S->Li0[q] = Li[pp];
+            S->Lx0[q++] = Lx[pp];
         }
-    } else {
-        th->W = malloc(sizeof(v2d) * (H ? (size_t)H * (size_t)H : 1));
-        th->fold = malloc(sizeof(v2d) * 3 * (size_t)(H ? H : 1));
+        S->pinv0[Pm[j]] = j;
     }
-    double *dref = malloc(sizeof(double) * (size_t)th->n);
-    if (!th->single || !th->ringbase || (!th->use_fft && (!th->W || !th->fold)) || !dref) {
-        free(dref);
-        return cpd_error(CPD_ERR_RUNTIME,
-                         "thermal: out of memory for the azimuthal transform (mesh.nphi = %d)", N);
-    }
-    for (int rho = 0; rho < th->nrr; rho++)
-        th->ringbase[rho] = ring_node(th, rho);
-    for (int i = 1; i <= th->nsh; i++) {
-        th->single[2 * (i - 1)] = cpd_grid_pole(g, i, 0);
-        th->single[2 * (i - 1) + 1] = cpd_grid_pole(g, i, 1);
-    }
-    th->single[2 * th->nsh] = 0;
-    for (int m = 1; m <= H && !th->use_fft; m++)
-        for (int k = 1; k <= H; k++) {
-            double a = 2.0 * M_PI * (double)(((long long)m * k) % N) / N; /* reduced first: exact */
-            th->W[(size_t)(m - 1) * H + k - 1] = (v2d){ sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a) };
-        }
-    th->sref = th->p.h_ref_W_m2K + 4.0 * th->p.emissivity * CPD_SIGMA_SB * pow(th->p.T_ref_K, 3);
-    for (int i = 0; i < th->n; i++)
-        dref[i] = th->Cdt[i] + (i >= th->first_surface ? th->area[i - th->first_surface] * th->sref : 0.0);
+    S->Lp0[n0] = (int)q;
+    return cpd_ok();
+}
 
+/* copy the factor of mode m >= 1 into S's block (the pattern from the first) */
+static cpd_status store_block(tsys *S, int B, int m, const cholmod_factor *L)
+{
+    const int nb = S->nrr;
+    const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
+    const double *Lx = L->x;
+    size_t nnz = (size_t)Lp[nb] - (size_t)nb;
+    S->factor_nnz += (double)Lp[nb];
+    if (m == 1) {
+        S->pinvb = malloc(sizeof(int) * (size_t)nb);
+        S->Lpb = malloc(sizeof(int) * ((size_t)nb + 1));
+        S->Lib = malloc(sizeof(int) * (nnz ? nnz : 1));
+        S->Lxb = malloc(sizeof(v2d) * (nnz ? nnz : 1) * (size_t)B);
+        S->Linvb = malloc(sizeof(v2d) * (size_t)nb * (size_t)B);
+        S->yb = malloc(sizeof(v2d) * (size_t)nb * (size_t)B);
+        if (!S->pinvb || !S->Lpb || !S->Lib || !S->Lxb || !S->Linvb || !S->yb)
+            return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the azimuthal factors");
+        size_t q = 0;
+        for (int j = 0; j < nb; j++) {
+            S->Lpb[j] = (int)q;
+            for (int pp = Lp[j] + 1; pp < Lp[j + 1]; pp++)
+                S->Lib[q++] = Li[pp];
+            S->pinvb[Pm[j]] = j;
+        }
+        S->Lpb[nb] = (int)q;
+    }
+    /* same matrix pattern, same ordering, same factor pattern: checked, not assumed */
+    int same = (size_t)S->Lpb[nb] == nnz;
+    for (int j = 0; j < nb && same; j++) {
+        same = S->pinvb[Pm[j]] == j && Lp[j + 1] - Lp[j] - 1 == S->Lpb[j + 1] - S->Lpb[j];
+        for (int pp = Lp[j] + 1, q = S->Lpb[j]; same && pp < Lp[j + 1]; pp++, q++)
+            same = Li[pp] == S->Lib[q];
+    }
+    if (!same)
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: the factor of azimuthal mode %d has another pattern", m);
+    for (int j = 0; j < nb; j++) {
+        double dj = 1.0 / Lx[Lp[j]];
+        S->Linvb[(size_t)j * B + (m - 1)] = (v2d){ dj, dj };
+        for (int pp = Lp[j] + 1, q = S->Lpb[j]; pp < Lp[j + 1]; pp++, q++)
+            S->Lxb[(size_t)q * B + (m - 1)] = (v2d){ Lx[pp], Lx[pp] };
+    }
+    return cpd_ok();
+}
+
+/* factor t into S as mode m */
+static cpd_status factor_store(const cpd_thermal *th, tsys *S, cholmod_triplet *t, int m, const char *what,
+                               cholmod_common *cc)
+{
+    cholmod_factor *L = NULL;
+    cpd_status st = factor_triplet(t, m, what, cc, &L);
+    if (!st.code)
+        st = m == 0 ? store_mode0(S, L) : store_block(S, th->nblk, m, L);
+    cholmod_free_factor(&L, cc);
+    return st;
+}
+
+/* every mode of A_ref, the whole bob's and (if the half exists) folded onto the half */
+static cpd_status build_factors(cpd_thermal *th, const cpd_grid *g, const double *dref)
+{
     cholmod_common cc;
     cholmod_start(&cc);
     cc.print = 0;
@@ -398,206 +567,238 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     cc.postorder = 1;
     cc.supernodal = CHOLMOD_SIMPLICIAL;
     cc.final_ll = 1;
-    cholmod_factor *L = NULL;
-    cpd_status st = factor_mode(th, g, dref, 0, NULL, &cc, &L);
-    if (!st.code) {
-        const int n0 = th->n0 = th->nrr + th->nsingle;
-        const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
-        const double *Lx = L->x;
-        size_t nnz = (size_t)Lp[n0] - (size_t)n0; /* strictly lower */
-        th->factor_nnz += (double)Lp[n0];
-        th->pinv0 = malloc(sizeof(int) * (size_t)n0);
-        th->Lp0 = malloc(sizeof(int) * ((size_t)n0 + 1));
-        th->Li0 = malloc(sizeof(int) * (nnz ? nnz : 1));
-        th->Lx0 = malloc(sizeof(double) * (nnz ? nnz : 1));
-        th->Linv0 = malloc(sizeof(double) * (size_t)n0);
-        th->y0 = malloc(sizeof(double) * (size_t)n0);
-        if (!th->pinv0 || !th->Lp0 || !th->Li0 || !th->Lx0 || !th->Linv0 || !th->y0) {
-            st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the factor of mode 0");
-        } else {
-            size_t q = 0;
-            for (int j = 0; j < n0; j++) {
-                th->Linv0[j] = 1.0 / Lx[Lp[j]]; /* CHOLMOD keeps the diagonal first in a column */
-                th->Lp0[j] = (int)q;
-                for (int pp = Lp[j] + 1; pp < Lp[j + 1]; pp++) {
-                    th->Li0[q] = Li[pp];
-                    th->Lx0[q++] = Lx[pp];
-                }
-                th->pinv0[Pm[j]] = j;
-            }
-            th->Lp0[n0] = (int)q;
-        }
-        cholmod_free_factor(&L, &cc);
-    }
-    const int B = th->nblk, nb = th->nrr;
     mode_asm as = { 0 };
-    if (!st.code && mode_asm_build(th, g, &as) != 0)
-        st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory assembling the azimuthal modes");
-    for (int m = 1; m <= B && !st.code; m++) {
-        if ((st = factor_mode(th, g, dref, m, &as, &cc, &L)).code)
-            break;
-        const int *Lp = L->p, *Li = L->i, *Pm = L->Perm;
-        const double *Lx = L->x;
-        size_t nnz = (size_t)Lp[nb] - (size_t)nb;
-        th->factor_nnz += (double)Lp[nb];
-        if (m == 1) { /* the pattern, from the first */
-            th->pinvb = malloc(sizeof(int) * (size_t)nb);
-            th->Lpb = malloc(sizeof(int) * ((size_t)nb + 1));
-            th->Lib = malloc(sizeof(int) * (nnz ? nnz : 1));
-            th->Lxb = malloc(sizeof(v2d) * (nnz ? nnz : 1) * (size_t)B);
-            th->Linvb = malloc(sizeof(v2d) * (size_t)nb * (size_t)B);
-            th->yb = malloc(sizeof(v2d) * (size_t)nb * (size_t)B);
-            if (!th->pinvb || !th->Lpb || !th->Lib || !th->Lxb || !th->Linvb || !th->yb) {
-                cholmod_free_factor(&L, &cc);
-                st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the azimuthal factors");
-                break;
-            }
-            size_t q = 0;
-            for (int j = 0; j < nb; j++) {
-                th->Lpb[j] = (int)q;
-                for (int pp = Lp[j] + 1; pp < Lp[j + 1]; pp++)
-                    th->Lib[q++] = Li[pp];
-                th->pinvb[Pm[j]] = j;
-            }
-            th->Lpb[nb] = (int)q;
-        }
-        /* same matrix pattern, same ordering, same factor pattern: checked, not assumed */
-        int same = (size_t)th->Lpb[nb] == nnz;
-        for (int j = 0; j < nb && same; j++) {
-            same = th->pinvb[Pm[j]] == j && Lp[j + 1] - Lp[j] - 1 == th->Lpb[j + 1] - th->Lpb[j];
-            for (int pp = Lp[j] + 1, q = th->Lpb[j]; same && pp < Lp[j + 1]; pp++, q++)
-                same = Li[pp] == th->Lib[q];
-        }
-        if (!same) {
-            cholmod_free_factor(&L, &cc);
-            st =
-                cpd_error(CPD_ERR_RUNTIME, "thermal: the factor of azimuthal mode %d has another pattern", m);
+    cpd_status st = cpd_ok();
+    for (int m = 0; m <= th->nblk && !st.code; m++) {
+        if (m == 1 && mode_asm_build(th, g, &as) != 0) {
+            st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory assembling the azimuthal modes");
             break;
         }
-        for (int j = 0; j < nb; j++) {
-            double dj = 1.0 / Lx[Lp[j]];
-            th->Linvb[(size_t)j * B + (m - 1)] = (v2d){ dj, dj };
-            for (int pp = Lp[j] + 1, q = th->Lpb[j]; pp < Lp[j + 1]; pp++, q++)
-                th->Lxb[(size_t)q * B + (m - 1)] = (v2d){ Lx[pp], Lx[pp] };
+        cholmod_triplet *t = assemble_mode(th, g, dref, m, m ? &as : NULL, &cc);
+        if (!t) {
+            st = cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory assembling mode %d", m);
+            break;
         }
-        cholmod_free_factor(&L, &cc);
+        st = factor_store(th, &th->whole, t, m, "whole", &cc);
+        if (!st.code && th->half.n) {
+            cholmod_triplet *f = fold_mode(th, t, m, &cc);
+            st = f ? factor_store(th, &th->half, f, m, "mirror half", &cc)
+                   : cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory folding mode %d", m);
+            cholmod_free_triplet(&f, &cc);
+        }
+        cholmod_free_triplet(&t, &cc);
     }
     mode_asm_free(&as);
     cholmod_finish(&cc);
-    free(dref);
     return st;
 }
 
-cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cpd_thermal **out)
+/* the whole bob's system: node order, the conduction graph both ways, the mode layout */
+static cpd_status whole_setup(cpd_thermal *th, const cpd_grid *g)
 {
-    cpd_status st;
-    *out = NULL;
-    if ((st = check_param("rho*cp (bob.density_kg_m3 * bob.heat_capacity_J_kgK)", p->rho_cp_J_m3K, 1)).code ||
-        (st = check_param("bob.conductivity_W_mK", p->k_W_mK, 1)).code ||
-        (st = check_param("time.dt_s", p->dt_s, 1)).code ||
-        (st = check_param("h_ref_W_m2K", p->h_ref_W_m2K, 0)).code ||
-        (st = check_param("T_ref_K", p->T_ref_K, 0)).code ||
-        (st = check_param("bob.emissivity", p->emissivity, 0)).code ||
-        (st = check_param("solver.cg_rtol", p->cg_rtol, 1)).code)
-        return st;
-    if (p->cg_max_iter < 1)
-        return cpd_error(CPD_ERR_INPUT,
-                         "thermal: cg_max_iter = %d is out of range: need >= 1 (the model uses %d)",
-                         p->cg_max_iter, CPD_THERMAL_CG_MAX_ITER);
-    if (!g || g->n < 1 || !g->volume_m3 || !g->edge_a)
-        return cpd_error(CPD_ERR_INPUT, "thermal: the grid is not built");
-
-    cpd_thermal *th = calloc(1, sizeof *th);
-    if (!th)
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory");
-    th->n = g->n;
-    th->first_surface = g->first_surface;
-    th->nsurf = g->nsurf;
-    th->p = *p;
+    tsys *S = &th->whole;
+    const cpd_thermal_params *p = &th->p;
     const int n = g->n, ns = g->nsurf;
-    const size_t dn = sizeof(double) * (size_t)n;
-    th->C = malloc(dn), th->Cdt = malloc(dn), th->area = malloc(sizeof(double) * (size_t)ns);
-    th->rp = calloc((size_t)n + 1, sizeof(int));
-    th->ci = malloc(sizeof(int) * 2 * (size_t)g->nedge);
-    th->w = malloc(sizeof(double) * 2 * (size_t)g->nedge);
-    th->rhs = malloc(dn), th->d = malloc(dn), th->r = malloc(dn), th->z = malloc(dn);
-    th->pv = malloc(dn), th->wv = malloc(dn);
-    th->dS = malloc(sizeof(double) * (size_t)ns), th->kTs = malloc(sizeof(double) * (size_t)ns);
-    th->Ts = malloc(sizeof(double) * (size_t)ns);
-    if (!th->C || !th->Cdt || !th->area || !th->rp || !th->ci || !th->w || !th->dS || !th->rhs || !th->d ||
-        !th->r || !th->z || !th->pv || !th->wv || !th->kTs || !th->Ts) {
-        thermal_free(th);
+    S->n = n, S->fs = g->first_surface, S->ns = ns;
+    S->C = malloc(sizeof(double) * (size_t)n), S->Cdt = malloc(sizeof(double) * (size_t)n);
+    S->area = malloc(sizeof(double) * (size_t)ns);
+    S->rp = calloc((size_t)n + 1, sizeof(int));
+    S->ci = malloc(sizeof(int) * 2 * (size_t)g->nedge);
+    S->w = malloc(sizeof(double) * 2 * (size_t)g->nedge);
+    S->nrr = th->nsh * th->nring;
+    S->nsingle = 2 * th->nsh + 1;
+    S->single = malloc(sizeof(int) * (size_t)S->nsingle);
+    S->ringbase = malloc(sizeof(int) * (size_t)S->nrr);
+    int *fill = malloc(sizeof(int) * (size_t)n);
+    if (!S->C || !S->Cdt || !S->area || !S->rp || !S->ci || !S->w || !S->single || !S->ringbase || !fill ||
+        tsys_alloc_work(S, 0) != 0) {
+        free(fill);
         return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for %d nodes", n);
     }
     for (int i = 0; i < n; i++) {
-        th->C[i] = p->rho_cp_J_m3K * g->volume_m3[i];
-        th->Cdt[i] = th->C[i] / p->dt_s;
+        S->C[i] = p->rho_cp_J_m3K * g->volume_m3[i];
+        S->Cdt[i] = S->C[i] / p->dt_s;
         th->volume_total += g->volume_m3[i];
     }
     for (int l = 0; l < ns; l++) {
-        th->area[l] = g->area_m2[l];
-        th->area_total += g->area_m2[l];
+        S->area[l] = g->area_m2[l];
+        S->area_total += g->area_m2[l];
     }
-    /* CSR of the conduction graph, both directions */
     for (int e = 0; e < g->nedge; e++) {
-        th->rp[g->edge_a[e] + 1]++;
-        th->rp[g->edge_b[e] + 1]++;
+        S->rp[g->edge_a[e] + 1]++;
+        S->rp[g->edge_b[e] + 1]++;
     }
     for (int i = 0; i < n; i++)
-        th->rp[i + 1] += th->rp[i];
-    int *fill = malloc(sizeof(int) * (size_t)n);
-    if (!fill) {
-        thermal_free(th);
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for %d nodes", n);
-    }
-    memcpy(fill, th->rp, sizeof(int) * (size_t)n);
+        S->rp[i + 1] += S->rp[i];
+    memcpy(fill, S->rp, sizeof(int) * (size_t)n);
     for (int e = 0; e < g->nedge; e++) {
         int a = g->edge_a[e], b = g->edge_b[e];
         double kg = p->k_W_mK * g->edge_g_m[e];
         if (!(kg > 0.0) || !isfinite(kg)) {
             free(fill);
-            thermal_free(th);
             return cpd_error(CPD_ERR_INPUT, "thermal: edge %d (%d-%d) has conductance %g W/K, need > 0", e, a,
                              b, kg);
         }
-        th->ci[fill[a]] = b, th->w[fill[a]++] = kg;
-        th->ci[fill[b]] = a, th->w[fill[b]++] = kg;
+        S->ci[fill[a]] = b, S->w[fill[a]++] = kg;
+        S->ci[fill[b]] = a, S->w[fill[b]++] = kg;
     }
     free(fill);
-    if ((st = build_modes(th, g)).code) {
-        thermal_free(th);
-        return st;
+    for (int rho = 0; rho < S->nrr; rho++)
+        S->ringbase[rho] = ring_node(th, rho);
+    for (int i = 1; i <= th->nsh; i++) {
+        S->single[2 * (i - 1)] = cpd_grid_pole(g, i, 0);
+        S->single[2 * (i - 1) + 1] = cpd_grid_pole(g, i, 1);
     }
-    /* the CG of a step takes A_ref p from a recursion that holds only if precond inverts
-     * A_ref exactly (it does, to ~5e-16, when the grid is rotation-invariant): check once */
-    double *x = th->d, *y = th->r, *zz = th->z, ex = 0.0, xx = 0.0;
-    for (int i = 0; i < n; i++)
-        x[i] = sin(1.0 + 0.7 * i);
-    conduct(th, x, y);
-    for (int i = 0; i < n; i++)
-        y[i] +=
-            (th->Cdt[i] + (i >= th->first_surface ? th->area[i - th->first_surface] * th->sref : 0.0)) * x[i];
-    precond(th, y, zz);
-    for (int i = 0; i < n; i++)
-        ex += (zz[i] - x[i]) * (zz[i] - x[i]), xx += x[i] * x[i];
-    if (!(ex <= 1e-20 * xx)) {
-        thermal_free(th);
-        return cpd_error(CPD_ERR_RUNTIME,
-                         "thermal: the azimuthal factorization does not invert the reference matrix "
-                         "(relative error %g): the grid is not rotation-invariant in phi",
-                         sqrt(ex / xx));
+    S->single[2 * th->nsh] = 0;
+    return cpd_ok();
+}
+
+/* 1 if the conduction entry a-b of the whole bob has an image entry image(a)-image(b) of
+ * the same conductance */
+static int image_entry_ok(const tsys *S, const int *img, int a, double w, int b, double rtol)
+{
+    const int ia = img[a], ib = img[b];
+    for (int pp = S->rp[ia]; pp < S->rp[ia + 1]; pp++)
+        if (S->ci[pp] == ib)
+            return fabs(S->w[pp] - w) <= rtol * w;
+    return 0;
+}
+
+/* The grid's images (docs/model.md §5 "Mirror symmetry"): every node's image at (x, y, -z)
+ * to 4 eps R (as cpd_model_mirror_detect), with its volume, surface area and every
+ * conductance equal to rounding. Checked once; the half exists only if it holds. */
+static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img)
+{
+    const double tol = 4.0 * 2.220446049250313e-16 * g->R_m, rtol = 1e-12, *p = g->pos0_m;
+    for (int i = 0; i < g->n; i++) {
+        const int k = img[i];
+        if (k < 0 || img[k] != i)
+            return 0;
+        const double *a = p + 3 * i, *b = p + 3 * k;
+        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol) || !(fabs(a[2] + b[2]) <= tol) ||
+            !(fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i]))
+            return 0;
+        if (i >= g->first_surface &&
+            !(fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]))
+            return 0;
+        if (S->rp[i + 1] - S->rp[i] != S->rp[k + 1] - S->rp[k])
+            return 0;
+        for (int pp = S->rp[i]; pp < S->rp[i + 1]; pp++)
+            if (!image_entry_ok(S, img, i, S->w[pp], S->ci[pp], rtol))
+                return 0;
     }
-    *out = th;
+    return 1;
+}
+
+/* the half's unknowns (grid.h numbering): the centre, then per shell the north cap and
+ * the rings j = 1 .. jh, k = 0 .. nphi-1; the last shell is the half's surface */
+static int half_layout(const cpd_thermal *th, const cpd_grid *g, tsys *H)
+{
+    const int nsh_h = 1 + th->jh * th->nphi;
+    H->n = 1 + th->nsh * nsh_h, H->fs = 1 + (th->nsh - 1) * nsh_h, H->ns = nsh_h;
+    H->node = malloc(sizeof(int) * (size_t)H->n), H->image = malloc(sizeof(int) * (size_t)H->n);
+    H->wt = malloc(sizeof(double) * (size_t)H->n);
+    if (!H->node || !H->image || !H->wt)
+        return -1;
+    int u = 0;
+    H->node[u] = H->image[u] = 0, u++;
+    for (int i = 1; i <= th->nsh; i++) {
+        H->node[u] = cpd_grid_pole(g, i, 0), H->image[u++] = cpd_grid_pole(g, i, 1);
+        for (int j = 1; j <= th->jh; j++)
+            for (int k = 0; k < th->nphi; k++) {
+                H->node[u] = cpd_grid_ring(g, i, j, k);
+                H->image[u++] = cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
+            }
+    }
+    for (u = 0; u < H->n; u++)
+        H->wt[u] = H->node[u] == H->image[u] ? 1.0 : 2.0;
+    return 0;
+}
+
+/* the half's system from the whole's; H->n = 0 (no half) when the grid is not mirrored */
+static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
+{
+    const tsys *S = &th->whole;
+    tsys *H = &th->half;
+    int *img = malloc(sizeof(int) * (size_t)g->n), *hidx = malloc(sizeof(int) * (size_t)g->n);
+    if (!img || !hidx || half_layout(th, g, H) != 0) {
+        free(img), free(hidx);
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the mirror half (%d nodes)", g->n);
+    }
+    for (int i = 0; i < g->n; i++)
+        img[i] = hidx[i] = -1;
+    for (int u = 0; u < H->n; u++) {
+        img[H->node[u]] = H->image[u], img[H->image[u]] = H->node[u];
+        hidx[H->node[u]] = hidx[H->image[u]] = u;
+    }
+    if (!grid_is_mirrored(g, S, img)) {
+        free(img), free(hidx);
+        tsys_free(H);
+        return cpd_ok();
+    }
+    free(img);
+    const int n = H->n, ns = H->ns;
+    H->C = malloc(sizeof(double) * (size_t)n), H->Cdt = malloc(sizeof(double) * (size_t)n);
+    H->area = malloc(sizeof(double) * (size_t)ns);
+    H->rp = calloc((size_t)n + 1, sizeof(int));
+    H->nrr = th->nsh * th->jh;
+    H->nsingle = th->nsh + 1;
+    H->single = malloc(sizeof(int) * (size_t)H->nsingle);
+    H->ringbase = malloc(sizeof(int) * (size_t)H->nrr);
+    H->ring_wt = malloc(sizeof(double) * (size_t)H->nrr);
+    H->single_wt = malloc(sizeof(double) * (size_t)H->nsingle);
+    size_t nent = 0;
+    for (int u = 0; u < n; u++)
+        nent += (size_t)(S->rp[H->node[u] + 1] - S->rp[H->node[u]]);
+    H->ci = malloc(sizeof(int) * (nent ? nent : 1)), H->w = malloc(sizeof(double) * (nent ? nent : 1));
+    if (!H->C || !H->Cdt || !H->area || !H->rp || !H->single || !H->ringbase || !H->ring_wt ||
+        !H->single_wt || !H->ci || !H->w || tsys_alloc_work(H, 1) != 0) {
+        free(hidx);
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the mirror half (%d nodes)", g->n);
+    }
+    for (int u = 0; u < n; u++) {
+        H->C[u] = S->C[H->node[u]];
+        H->Cdt[u] = S->Cdt[H->node[u]];
+    }
+    for (int l = 0; l < ns; l++) {
+        H->area[l] = S->area[H->node[H->fs + l] - S->fs];
+        H->area_total += H->wt[H->fs + l] * H->area[l];
+    }
+    /* a neighbour in the other half is read at its image; an edge to one's own image
+     * carries no flow on a symmetric field and is left out */
+    size_t q = 0;
+    for (int u = 0; u < n; u++) {
+        const int i = H->node[u];
+        for (int pp = S->rp[i]; pp < S->rp[i + 1]; pp++) {
+            const int c = hidx[S->ci[pp]];
+            if (c == u)
+                continue;
+            H->ci[q] = c, H->w[q++] = S->w[pp];
+        }
+        H->rp[u + 1] = (int)q;
+    }
+    free(hidx);
+    const int nsh_h = 1 + th->jh * th->nphi;
+    for (int rho = 0; rho < H->nrr; rho++) {
+        const int i0 = rho / th->jh, j0 = rho % th->jh;
+        H->ringbase[rho] = 1 + i0 * nsh_h + 1 + j0 * th->nphi;
+        H->ring_wt[rho] = j0 == th->nring - 1 - j0 ? 1.0 : 2.0;
+    }
+    for (int s = 0; s < th->nsh; s++) {
+        H->single[s] = 1 + s * nsh_h;
+        H->single_wt[s] = 2.0;
+    }
+    H->single[th->nsh] = 0, H->single_wt[th->nsh] = 1.0;
     return cpd_ok();
 }
 
 /* y <- A_0^{-1} y, y in the factor's order */
-static void solve0(const cpd_thermal *th)
+static void solve0(const tsys *S)
 {
-    const int n = th->n0;
-    const int *restrict Lp = th->Lp0, *restrict Li = th->Li0;
-    const double *restrict Lx = th->Lx0, *restrict Linv = th->Linv0;
-    double *restrict y = th->y0;
+    const int n = S->n0;
+    const int *restrict Lp = S->Lp0, *restrict Li = S->Li0;
+    const double *restrict Lx = S->Lx0, *restrict Linv = S->Linv0;
+    double *restrict y = S->y0;
     for (int j = 0; j < n; j++) {
         const double yj = y[j] * Linv[j];
         y[j] = yj;
@@ -613,12 +814,12 @@ static void solve0(const cpd_thermal *th)
 }
 
 /* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once */
-static void solveb(const cpd_thermal *th)
+static void solveb(const tsys *S, int B)
 {
-    const int n = th->nrr, B = th->nblk;
-    const int *restrict Lp = th->Lpb, *restrict Li = th->Lib;
-    const v2d *restrict Lx = th->Lxb, *restrict Linv = th->Linvb;
-    v2d *y = th->yb;
+    const int n = S->nrr;
+    const int *restrict Lp = S->Lpb, *restrict Li = S->Lib;
+    const v2d *restrict Lx = S->Lxb, *restrict Linv = S->Linvb;
+    v2d *y = S->yb;
     for (int j = 0; j < n; j++) {
         v2d *yj = y + (size_t)j * B;
         const v2d *dj = Linv + (size_t)j * B;
@@ -650,16 +851,18 @@ static void solveb(const cpd_thermal *th)
  * (cos, sin) table gives the (cos, sin) coefficients of every wavenumber together.
  * For even N = 2M it folds again, k with M - k, whose table entries are (-1)^m (C, -S):
  * even and odd m then each need half the k.  (N/2)(N/4) two-lane products per ring
- * instead of the N^2 of the plain DFT. */
-static void precond_dense(const cpd_thermal *th, const double *restrict r, double *restrict z)
+ * instead of the N^2 of the plain DFT.  On the half (rw, sw the weights of the mode
+ * unknowns) the coefficients are weighted before the solves: (W F) y = W x. */
+CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const double *rw, const double *sw,
+                                   const double *restrict r, double *restrict z)
 {
-    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = th->nrr, even = (N % 2 == 0);
+    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = S->nrr, even = (N % 2 == 0);
     const int M = N / 2, K2 = even ? (M - 1) / 2 : H, mid = even && M % 2 == 0 ? M / 2 - 1 : -1;
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
     const v2d *restrict W = th->W;
     v2d *restrict f = th->fold, *restrict gp = th->fold + H, *restrict gm = th->fold + 2 * H;
     for (int rho = 0; rho < nrr; rho++) {
-        const double *x = r + th->ringbase[rho];
+        const double *x = r + S->ringbase[rho];
         const double x0 = x[0], xh = even ? x[M] : 0.0;
         double se = 0.0, ae = 0.0; /* sum and alternating sum of the folded evens */
         for (int k = 1; k <= H; k++) {
@@ -668,8 +871,9 @@ static void precond_dense(const cpd_thermal *th, const double *restrict r, doubl
             se += e;
             ae += (k % 2) ? -e : e;
         }
-        th->y0[th->pinv0[rho]] = (x0 + xh + se) * rsN;
-        v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
+        const double wr = rw ? rw[rho] : 1.0;
+        S->y0[S->pinv0[rho]] = rw ? wr * ((x0 + xh + se) * rsN) : (x0 + xh + se) * rsN;
+        v2d *yr = S->yb + (size_t)S->pinvb[rho] * B;
         if (even) {
             for (int k = 0; k < K2; k++) { /* k+1 with M-(k+1) */
                 v2d a = f[k], b = f[M - 2 - k];
@@ -683,29 +887,30 @@ static void precond_dense(const cpd_thermal *th, const double *restrict r, doubl
                     acc += g[k] * Wm[k];
                 if (mid >= 0)
                     acc += f[mid] * Wm[mid];
-                yr[m - 1] = acc;
+                yr[m - 1] = rw ? wr * acc : acc;
             }
-            yr[B - 1] = (v2d){ (x0 + (M % 2 ? -xh : xh) + ae) * rsN, 0.0 };
+            const v2d last = { (x0 + (M % 2 ? -xh : xh) + ae) * rsN, 0.0 };
+            yr[B - 1] = rw ? wr * last : last;
         } else {
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H;
                 v2d acc = { s2N * x0, 0.0 };
                 for (int k = 0; k < H; k++)
                     acc += f[k] * Wm[k];
-                yr[m - 1] = acc;
+                yr[m - 1] = rw ? wr * acc : acc;
             }
         }
     }
-    for (int s = 0; s < th->nsingle; s++)
-        th->y0[th->pinv0[nrr + s]] = r[th->single[s]];
+    for (int s = 0; s < S->nsingle; s++)
+        S->y0[S->pinv0[nrr + s]] = sw ? sw[s] * r[S->single[s]] : r[S->single[s]];
 
-    solve0(th);
-    solveb(th);
+    solve0(S);
+    solveb(S, B);
 
     for (int rho = 0; rho < nrr; rho++) {
-        double *x = z + th->ringbase[rho];
-        const v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
-        const double base = th->y0[th->pinv0[rho]] * rsN;
+        double *x = z + S->ringbase[rho];
+        const v2d *yr = S->yb + (size_t)S->pinvb[rho] * B;
+        const double base = S->y0[S->pinv0[rho]] * rsN;
         const double nyq = even ? yr[B - 1][0] * rsN : 0.0;
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
         if (even) {                /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
@@ -748,43 +953,49 @@ static void precond_dense(const cpd_thermal *th, const double *restrict r, doubl
             x[N - k] = base + c - sn + ((N - k) % 2 ? -nyq : nyq);
         }
     }
-    for (int s = 0; s < th->nsingle; s++)
-        z[th->single[s]] = th->y0[th->pinv0[nrr + s]];
+    for (int s = 0; s < S->nsingle; s++)
+        z[S->single[s]] = S->y0[S->pinv0[nrr + s]];
 }
 
 /* z = A_ref^{-1} r with FFTW: the same orthonormal coefficients as precond_dense, from
  * one half-complex transform of all rings (r_m = sum x_k cos, i_m = -sum x_k sin), and
  * back through the unnormalized inverse with the scales folded in.  O(nphi log nphi)
  * time and O(nphi) memory per ring; equal to the dense path to rounding
- * (tests/core/test_thermal.c). */
-static void precond_fft(const cpd_thermal *th, const double *restrict r, double *restrict z)
+ * (tests/core/test_thermal.c).  The half weights its coefficients as the dense path. */
+CPD_INLINE void precond_fft_impl(const cpd_thermal *th, const tsys *S, const double *rw, const double *sw,
+                                 const double *restrict r, double *restrict z)
 {
-    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = th->nrr, even = (N % 2 == 0);
+    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = S->nrr, even = (N % 2 == 0);
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N), hs2N = 0.5 * s2N;
-    double *restrict buf = th->ring_buf, *restrict hc = th->ring_hc;
+    double *restrict buf = S->ring_buf, *restrict hc = S->ring_hc;
     for (int rho = 0; rho < nrr; rho++)
-        memcpy(buf + (size_t)rho * N, r + th->ringbase[rho], sizeof(double) * (size_t)N);
+        memcpy(buf + (size_t)rho * N, r + S->ringbase[rho], sizeof(double) * (size_t)N);
     if (nrr)
-        fftw_execute_r2r(th->fwd, buf, hc);
+        fftw_execute_r2r(S->fwd, buf, hc);
     for (int rho = 0; rho < nrr; rho++) {
         const double *c = hc + (size_t)rho * N;
-        v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
-        th->y0[th->pinv0[rho]] = c[0] * rsN;
-        for (int m = 1; m <= H; m++)
-            yr[m - 1] = (v2d){ s2N * c[m], -s2N * c[N - m] };
-        if (even)
-            yr[B - 1] = (v2d){ c[N / 2] * rsN, 0.0 };
+        const double wr = rw ? rw[rho] : 1.0;
+        v2d *yr = S->yb + (size_t)S->pinvb[rho] * B;
+        S->y0[S->pinv0[rho]] = rw ? wr * (c[0] * rsN) : c[0] * rsN;
+        for (int m = 1; m <= H; m++) {
+            const v2d cm = { s2N * c[m], -s2N * c[N - m] };
+            yr[m - 1] = rw ? wr * cm : cm;
+        }
+        if (even) {
+            const v2d cn = { c[N / 2] * rsN, 0.0 };
+            yr[B - 1] = rw ? wr * cn : cn;
+        }
     }
-    for (int s = 0; s < th->nsingle; s++)
-        th->y0[th->pinv0[nrr + s]] = r[th->single[s]];
+    for (int s = 0; s < S->nsingle; s++)
+        S->y0[S->pinv0[nrr + s]] = sw ? sw[s] * r[S->single[s]] : r[S->single[s]];
 
-    solve0(th);
-    solveb(th);
+    solve0(S);
+    solveb(S, B);
 
     for (int rho = 0; rho < nrr; rho++) {
         double *c = hc + (size_t)rho * N;
-        const v2d *yr = th->yb + (size_t)th->pinvb[rho] * B;
-        c[0] = th->y0[th->pinv0[rho]] * rsN;
+        const v2d *yr = S->yb + (size_t)S->pinvb[rho] * B;
+        c[0] = S->y0[S->pinv0[rho]] * rsN;
         for (int m = 1; m <= H; m++) {
             c[m] = hs2N * yr[m - 1][0];
             c[N - m] = -hs2N * yr[m - 1][1];
@@ -793,28 +1004,31 @@ static void precond_fft(const cpd_thermal *th, const double *restrict r, double 
             c[N / 2] = yr[B - 1][0] * rsN;
     }
     if (nrr)
-        fftw_execute_r2r(th->inv, hc, buf);
+        fftw_execute_r2r(S->inv, hc, buf);
     for (int rho = 0; rho < nrr; rho++)
-        memcpy(z + th->ringbase[rho], buf + (size_t)rho * N, sizeof(double) * (size_t)N);
-    for (int s = 0; s < th->nsingle; s++)
-        z[th->single[s]] = th->y0[th->pinv0[nrr + s]];
+        memcpy(z + S->ringbase[rho], buf + (size_t)rho * N, sizeof(double) * (size_t)N);
+    for (int s = 0; s < S->nsingle; s++)
+        z[S->single[s]] = S->y0[S->pinv0[nrr + s]];
 }
 
-static void precond(const cpd_thermal *th, const double *restrict r, double *restrict z)
+/* half: 1 for the mirror half's weights (S->ring_wt, single_wt), 0 for the whole bob */
+CPD_INLINE void precond_impl(const cpd_thermal *th, const tsys *S, int half, const double *restrict r,
+                             double *restrict z)
 {
+    const double *rw = half ? S->ring_wt : NULL, *sw = half ? S->single_wt : NULL;
     if (th->use_fft)
-        precond_fft(th, r, z);
+        precond_fft_impl(th, S, rw, sw, r, z);
     else
-        precond_dense(th, r, z);
+        precond_dense_impl(th, S, rw, sw, r, z);
 }
 
 /* y = K x in difference form, so that sum_i (K x)_i vanishes to the round-off of the
  * flows rather than of k g x (this is applied to T, not to a small increment) */
-static void conduct(const cpd_thermal *th, const double *restrict x, double *restrict y)
+static void conduct(const tsys *S, const double *restrict x, double *restrict y)
 {
-    const int n = th->n;
-    const int *restrict rp = th->rp, *restrict ci = th->ci;
-    const double *restrict w = th->w;
+    const int n = S->n;
+    const int *restrict rp = S->rp, *restrict ci = S->ci;
+    const double *restrict w = S->w;
     for (int i = 0; i < n; i++) {
         double xi = x[i], s = 0.0;
         for (int pp = rp[i]; pp < rp[i + 1]; pp++)
@@ -823,41 +1037,45 @@ static void conduct(const cpd_thermal *th, const double *restrict x, double *res
     }
 }
 
-static double dot(int n, const double *restrict a, const double *restrict b)
+/* the whole bob's inner product: weights wt (the half's) or none */
+#define WT(i) (wt ? wt[i] : 1.0)
+
+CPD_INLINE double dot_impl(int n, const double *restrict wt, const double *restrict a,
+                           const double *restrict b)
 {
     double s0 = 0.0, s1 = 0.0;
     int i = 0;
     for (; i + 1 < n; i += 2) {
-        s0 += a[i] * b[i];
-        s1 += a[i + 1] * b[i + 1];
+        s0 += WT(i) * (a[i] * b[i]);
+        s1 += WT(i + 1) * (a[i + 1] * b[i + 1]);
     }
     if (i < n)
-        s0 += a[i] * b[i];
+        s0 += WT(i) * (a[i] * b[i]);
     return s0 + s1;
 }
 
-/* Preconditioned CG on A = A_ref + diag(dS) (surface) from th->d, whose residual is in
- * th->r, until |r| <= cg_rtol |rhs|.  With z = A_ref^{-1} r exact, w = A_ref p follows
- * p's own recursion (w = r + beta w), so A p = w + dS p costs no matrix product.
- * Returns 0 if converged. */
-static int pcg(cpd_thermal *th, double bnorm, int *iters)
+/* Preconditioned CG on A = A_ref + diag(dS) (surface) from S->d, whose residual is in
+ * S->r, until |r| <= cg_rtol |rhs| in the whole bob's norm (wt: the half's weights).
+ * With z = A_ref^{-1} r exact, w = A_ref p follows p's own recursion (w = r + beta w),
+ * so A p = w + dS p costs no matrix product.  Returns 0 if converged. */
+CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict wt, double bnorm, int *iters)
 {
-    const int n = th->n, fs = th->first_surface;
-    double *restrict d = th->d, *restrict r = th->r, *restrict z = th->z;
-    double *restrict p = th->pv, *restrict w = th->wv;
-    const double *restrict dS = th->dS;
+    const int n = S->n, fs = S->fs, half = wt != NULL;
+    double *restrict d = S->d, *restrict r = S->r, *restrict z = S->z;
+    double *restrict p = S->pv, *restrict w = S->wv;
+    const double *restrict dS = S->dS;
     const double tol2 = th->p.cg_rtol * th->p.cg_rtol * bnorm * bnorm;
-    double rr = dot(n, r, r);
+    double rr = dot_impl(n, wt, r, r);
     int it = 0;
     if (rr > tol2) {
-        precond(th, r, z);
+        precond_impl(th, S, half, r, z);
         memcpy(p, z, sizeof(double) * (size_t)n);
         memcpy(w, r, sizeof(double) * (size_t)n);
-        double rz = dot(n, r, z), pw = rz;
+        double rz = dot_impl(n, wt, r, z), pw = rz;
         while (it < th->p.cg_max_iter) {
             double pq = pw;
             for (int i = fs; i < n; i++)
-                pq += p[i] * dS[i - fs] * p[i];
+                pq += WT(i) * (p[i] * dS[i - fs] * p[i]);
             if (!(pq > 0.0))
                 break;
             const double alpha = rz / pq;
@@ -865,24 +1083,24 @@ static int pcg(cpd_thermal *th, double bnorm, int *iters)
             for (int i = 0; i < fs; i++) {
                 d[i] += alpha * p[i];
                 r[i] -= alpha * w[i];
-                rr += r[i] * r[i];
+                rr += WT(i) * (r[i] * r[i]);
             }
             for (int i = fs; i < n; i++) {
                 d[i] += alpha * p[i];
                 r[i] -= alpha * (w[i] + dS[i - fs] * p[i]);
-                rr += r[i] * r[i];
+                rr += WT(i) * (r[i] * r[i]);
             }
             it++;
             if (rr <= tol2)
                 break;
-            precond(th, r, z);
-            const double rz1 = dot(n, r, z), beta = rz1 / rz;
+            precond_impl(th, S, half, r, z);
+            const double rz1 = dot_impl(n, wt, r, z), beta = rz1 / rz;
             rz = rz1;
             pw = 0.0;
             for (int i = 0; i < n; i++) {
                 p[i] = z[i] + beta * p[i];
                 w[i] = r[i] + beta * w[i];
-                pw += p[i] * w[i];
+                pw += WT(i) * (p[i] * w[i]);
             }
         }
     }
@@ -890,15 +1108,147 @@ static int pcg(cpd_thermal *th, double bnorm, int *iters)
     return (rr <= tol2 && isfinite(rr)) ? 0 : -1;
 }
 
-cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K, double *T_new_K,
-                            cpd_thermal_energy *e)
+/* One step of S from T_old to T_new (S's unknowns; h per surface unknown), its energy in
+ * the whole bob's terms (wt: the half's weights, or NULL). */
+CPD_INLINE cpd_status step_impl(cpd_thermal *th, tsys *S, const double *restrict wt, const cpd_thermal_bc *bc,
+                                const double *T_old_K, const double *h, double *T_new_K,
+                                cpd_thermal_energy *e)
 {
-    const int n = th->n, ns = th->nsurf, fs = th->first_surface;
+    const int n = S->n, ns = S->ns, fs = S->fs;
     const double dt = th->p.dt_s, sig = CPD_SIGMA_SB;
     const double eps = bc->emissivity, q_in = bc->q_in_W_m2, Tinf = bc->T_inf_K;
     const double T4 = Tinf * Tinf * Tinf * Tinf;
-    const double *h = bc->h_W_m2K;
     const int pmax = bc->picard_max > 1 ? bc->picard_max : 1;
+
+    /* interior rows -K T_old, fixed over the Picard iterations; d = 0, r = rhs */
+    conduct(S, T_old_K, S->rhs);
+    double bn2_int = 0.0;
+    for (int i = 0; i < fs; i++) {
+        double b = -S->rhs[i];
+        S->rhs[i] = b;
+        S->r[i] = b;
+        S->d[i] = 0.0;
+        bn2_int += WT(i) * (b * b);
+    }
+    for (int l = 0; l < ns; l++) {
+        S->kTs[l] = S->rhs[fs + l];
+        S->Ts[l] = T_old_K[fs + l];
+        S->d[fs + l] = 0.0;
+    }
+
+    int m = 0, cg_total = 0;
+    for (;;) {
+        m++;
+        /* surface rows linearized about Ts; after the first pass the residual of the
+         * current d changes by the change of these rows only */
+        double bn2 = bn2_int;
+        for (int l = 0; l < ns; l++) {
+            int i = fs + l;
+            double A = S->area[l], Ts = S->Ts[l], Ts3 = Ts * Ts * Ts;
+            double s = A * (h[l] + 4.0 * eps * sig * Ts3);
+            double b =
+                A * (q_in + h[l] * Tinf + eps * sig * (3.0 * Ts3 * Ts + T4)) - s * T_old_K[i] - S->kTs[l];
+            double dS = s - A * th->sref;
+            if (m == 1)
+                S->r[i] = b;
+            else
+                S->r[i] += (b - S->rhs[i]) - (dS - S->dS[l]) * S->d[i];
+            S->rhs[i] = b;
+            S->dS[l] = dS;
+            bn2 += WT(i) * (b * b);
+        }
+        int it = 0, rc = pcg_impl(th, S, wt, sqrt(bn2), &it);
+        cg_total += it;
+        if (rc != 0)
+            return cpd_error(
+                CPD_ERR_RUNTIME,
+                "thermal: CG did not reach relative residual %g in %d iterations (Picard iteration %d%s)",
+                th->p.cg_rtol, th->p.cg_max_iter, m, wt ? ", mirror half" : "");
+        if (eps == 0.0 || m >= pmax)
+            break;
+        /* re-linearize unless the surface moved less than the tolerance */
+        double change = 0.0;
+        for (int l = 0; l < ns; l++) {
+            double c = fabs(T_old_K[fs + l] + S->d[fs + l] - S->Ts[l]);
+            if (c > change)
+                change = c;
+        }
+        if (change < bc->picard_tol_K)
+            break;
+        for (int l = 0; l < ns; l++)
+            S->Ts[l] = T_old_K[fs + l] + S->d[fs + l];
+    }
+
+    /* the balance of the step as applied (the last linearization) */
+    double dE = 0.0;
+    for (int i = 0; i < n; i++) {
+        T_new_K[i] = T_old_K[i] + S->d[i];
+        dE += WT(i) * (S->C[i] * (T_new_K[i] - T_old_K[i]));
+    }
+    if (!isfinite(dE))
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: non-finite temperature after the step");
+    double Qc = 0.0, Qr = 0.0;
+    for (int l = 0; l < ns; l++) {
+        double A = S->area[l], Tn = T_new_K[fs + l], Ts = S->Ts[l], Ts3 = Ts * Ts * Ts;
+        Qc += WT(fs + l) * (A * h[l] * (Tn - Tinf));
+        Qr += WT(fs + l) * (A * (4.0 * Ts3 * Tn - 3.0 * Ts3 * Ts - T4));
+    }
+    e->Q_in_J = dt * q_in * S->area_total;
+    e->Q_conv_J = dt * Qc;
+    e->Q_rad_J = dt * eps * sig * Qr;
+    e->dE_J = dE;
+    e->residual_J = dE - (e->Q_in_J - e->Q_conv_J - e->Q_rad_J);
+    e->cg_iterations = cg_total;
+    e->picard_iterations = m;
+    return cpd_ok();
+}
+
+static cpd_status step_whole(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K,
+                             double *T_new_K, cpd_thermal_energy *e)
+{
+    return step_impl(th, &th->whole, NULL, bc, T_old_K, bc->h_W_m2K, T_new_K, e);
+}
+
+static cpd_status step_half(cpd_thermal *th, const cpd_thermal_bc *bc, cpd_thermal_energy *e)
+{
+    tsys *H = &th->half;
+    return step_impl(th, H, H->wt, bc, H->To, H->h, H->Tn, e);
+}
+
+/* T_old and h onto the half; 0 (the whole solve, nothing changed) unless T_old is mirror-
+ * symmetric bit for bit and h to CPD_THERMAL_MIRROR_H_RTOL (the heater flux is uniform) */
+static int gather_half(cpd_thermal *th, const double *h, const double *T_old_K)
+{
+    tsys *H = &th->half;
+    const int fs = th->first_surface;
+    for (int u = 0; u < H->n; u++) {
+        const double T = T_old_K[H->node[u]];
+        if (!(T == T_old_K[H->image[u]]))
+            return 0;
+        H->To[u] = T;
+    }
+    for (int l = 0; l < H->ns; l++) {
+        const double a = h[H->node[H->fs + l] - fs], b = h[H->image[H->fs + l] - fs];
+        if (!(fabs(a - b) <= CPD_THERMAL_MIRROR_H_RTOL * fmax(a, b)))
+            return 0;
+        H->h[l] = a;
+    }
+    return 1;
+}
+
+static void scatter_half(const cpd_thermal *th, double *T_new_K)
+{
+    const tsys *H = &th->half;
+    for (int u = 0; u < H->n; u++)
+        T_new_K[H->node[u]] = T_new_K[H->image[u]] = H->Tn[u];
+}
+
+cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K, double *T_new_K,
+                            cpd_thermal_energy *e)
+{
+    const int ns = th->nsurf;
+    const double eps = bc->emissivity, q_in = bc->q_in_W_m2, Tinf = bc->T_inf_K;
+    const double *h = bc->h_W_m2K;
     memset(e, 0, sizeof *e);
     if (!h || !(q_in >= 0.0) || !isfinite(q_in) || !(eps >= 0.0) || !isfinite(eps) || !(Tinf > 0.0) ||
         !isfinite(Tinf))
@@ -910,95 +1260,22 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
         if (!(h[l] >= 0.0) || !isfinite(h[l]))
             return cpd_error(CPD_ERR_INPUT,
                              "thermal step: h = %g W/(m^2 K) at surface node %d, need finite >= 0", h[l], l);
-
-    /* interior rows -K T_old, fixed over the Picard iterations; d = 0, r = rhs */
-    conduct(th, T_old_K, th->rhs);
-    double bn2_int = 0.0;
-    for (int i = 0; i < fs; i++) {
-        double b = -th->rhs[i];
-        th->rhs[i] = b;
-        th->r[i] = b;
-        th->d[i] = 0.0;
-        bn2_int += b * b;
+    if (bc->mirror && th->half.n && gather_half(th, h, T_old_K)) {
+        const cpd_status st = step_half(th, bc, e);
+        if (st.code)
+            return st;
+        scatter_half(th, T_new_K);
+        e->mirror_half = 1;
+        return st;
     }
-    for (int l = 0; l < ns; l++) {
-        th->kTs[l] = th->rhs[fs + l];
-        th->Ts[l] = T_old_K[fs + l];
-        th->d[fs + l] = 0.0;
-    }
-
-    int m = 0, cg_total = 0;
-    for (;;) {
-        m++;
-        /* surface rows linearized about Ts; after the first pass the residual of the
-         * current d changes by the change of these rows only */
-        double bn2 = bn2_int;
-        for (int l = 0; l < ns; l++) {
-            int i = fs + l;
-            double A = th->area[l], Ts = th->Ts[l], Ts3 = Ts * Ts * Ts;
-            double s = A * (h[l] + 4.0 * eps * sig * Ts3);
-            double b =
-                A * (q_in + h[l] * Tinf + eps * sig * (3.0 * Ts3 * Ts + T4)) - s * T_old_K[i] - th->kTs[l];
-            double dS = s - A * th->sref;
-            if (m == 1)
-                th->r[i] = b;
-            else
-                th->r[i] += (b - th->rhs[i]) - (dS - th->dS[l]) * th->d[i];
-            th->rhs[i] = b;
-            th->dS[l] = dS;
-            bn2 += b * b;
-        }
-        int it = 0, rc = pcg(th, sqrt(bn2), &it);
-        cg_total += it;
-        if (rc != 0)
-            return cpd_error(
-                CPD_ERR_RUNTIME,
-                "thermal: CG did not reach relative residual %g in %d iterations (Picard iteration %d)",
-                th->p.cg_rtol, th->p.cg_max_iter, m);
-        if (eps == 0.0 || m >= pmax)
-            break;
-        /* re-linearize unless the surface moved less than the tolerance */
-        double change = 0.0;
-        for (int l = 0; l < ns; l++) {
-            double c = fabs(T_old_K[fs + l] + th->d[fs + l] - th->Ts[l]);
-            if (c > change)
-                change = c;
-        }
-        if (change < bc->picard_tol_K)
-            break;
-        for (int l = 0; l < ns; l++)
-            th->Ts[l] = T_old_K[fs + l] + th->d[fs + l];
-    }
-
-    /* the balance of the step as applied (the last linearization) */
-    double dE = 0.0;
-    for (int i = 0; i < n; i++) {
-        T_new_K[i] = T_old_K[i] + th->d[i];
-        dE += th->C[i] * (T_new_K[i] - T_old_K[i]);
-    }
-    if (!isfinite(dE))
-        return cpd_error(CPD_ERR_RUNTIME, "thermal: non-finite temperature after the step");
-    double Qc = 0.0, Qr = 0.0;
-    for (int l = 0; l < ns; l++) {
-        double A = th->area[l], Tn = T_new_K[fs + l], Ts = th->Ts[l], Ts3 = Ts * Ts * Ts;
-        Qc += A * h[l] * (Tn - Tinf);
-        Qr += A * (4.0 * Ts3 * Tn - 3.0 * Ts3 * Ts - T4);
-    }
-    e->Q_in_J = dt * q_in * th->area_total;
-    e->Q_conv_J = dt * Qc;
-    e->Q_rad_J = dt * eps * sig * Qr;
-    e->dE_J = dE;
-    e->residual_J = dE - (e->Q_in_J - e->Q_conv_J - e->Q_rad_J);
-    e->cg_iterations = cg_total;
-    e->picard_iterations = m;
-    return cpd_ok();
+    return step_whole(th, bc, T_old_K, T_new_K, e);
 }
 
 double cpd_thermal_stored_J(const cpd_thermal *th, const double *T_K, double T_ref_K)
 {
     double s = 0.0;
     for (int i = 0; i < th->n; i++)
-        s += th->C[i] * (T_K[i] - T_ref_K);
+        s += th->whole.C[i] * (T_K[i] - T_ref_K);
     return s;
 }
 
@@ -1006,11 +1283,120 @@ double cpd_thermal_mean_K(const cpd_thermal *th, const double *T_K)
 {
     double s = 0.0;
     for (int i = 0; i < th->n; i++)
-        s += th->C[i] * T_K[i];
+        s += th->whole.C[i] * T_K[i];
     return s / (th->p.rho_cp_J_m3K * th->volume_total);
 }
 
 double cpd_thermal_factor_nnz(const cpd_thermal *th)
 {
-    return th->factor_nnz;
+    return th->whole.factor_nnz;
+}
+
+int cpd_thermal_mirror_unknowns(const cpd_thermal *th)
+{
+    return th->half.n;
+}
+
+/* the DFT tables (or the FFTW plans) and every mode factor, for the whole and the half */
+static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
+{
+    const int N = g->nphi, H = th->npair;
+    th->use_fft = th->p.transform == CPD_THERMAL_TRANSFORM_FFT ||
+                  (th->p.transform == CPD_THERMAL_TRANSFORM_AUTO && N > CPD_THERMAL_DENSE_MAX_NPHI);
+    if (th->use_fft) {
+        if (fft_setup(N, &th->whole) != 0 || (th->half.n && fft_setup(N, &th->half) != 0))
+            return cpd_error(CPD_ERR_RUNTIME,
+                             "thermal: FFTW could not plan the azimuthal transform (mesh.nphi = %d)", N);
+    } else {
+        th->W = malloc(sizeof(v2d) * (H ? (size_t)H * (size_t)H : 1));
+        th->fold = malloc(sizeof(v2d) * 3 * (size_t)(H ? H : 1));
+    }
+    double *dref = malloc(sizeof(double) * (size_t)th->n);
+    if ((!th->use_fft && (!th->W || !th->fold)) || !dref) {
+        free(dref);
+        return cpd_error(CPD_ERR_RUNTIME,
+                         "thermal: out of memory for the azimuthal transform (mesh.nphi = %d)", N);
+    }
+    for (int m = 1; m <= H && !th->use_fft; m++)
+        for (int k = 1; k <= H; k++) {
+            double a = 2.0 * M_PI * (double)(((long long)m * k) % N) / N; /* reduced first: exact */
+            th->W[(size_t)(m - 1) * H + k - 1] = (v2d){ sqrt(2.0 / N) * cos(a), sqrt(2.0 / N) * sin(a) };
+        }
+    th->sref = th->p.h_ref_W_m2K + 4.0 * th->p.emissivity * CPD_SIGMA_SB * pow(th->p.T_ref_K, 3);
+    const tsys *S = &th->whole;
+    for (int i = 0; i < th->n; i++)
+        dref[i] = S->Cdt[i] + (i >= S->fs ? S->area[i - S->fs] * th->sref : 0.0);
+    const cpd_status st = build_factors(th, g, dref);
+    free(dref);
+    return st;
+}
+
+/* The CG of a step takes A_ref p from a recursion that holds only if precond inverts
+ * A_ref exactly (it does, to ~5e-16, when the grid is rotation-invariant, and on the half
+ * when the folds are right): checked once per system, in its inner product */
+CPD_INLINE double inversion_error(cpd_thermal *th, tsys *S, int half)
+{
+    const int n = S->n;
+    const double *wt = half ? S->wt : NULL;
+    double *x = S->d, *y = S->r, *zz = S->z, ex = 0.0, xx = 0.0;
+    for (int i = 0; i < n; i++)
+        x[i] = sin(1.0 + 0.7 * i);
+    conduct(S, x, y);
+    for (int i = 0; i < n; i++)
+        y[i] += (S->Cdt[i] + (i >= S->fs ? S->area[i - S->fs] * th->sref : 0.0)) * x[i];
+    precond_impl(th, S, half, y, zz);
+    for (int i = 0; i < n; i++)
+        ex += WT(i) * ((zz[i] - x[i]) * (zz[i] - x[i])), xx += WT(i) * (x[i] * x[i]);
+    return ex <= 1e-20 * xx ? 0.0 : (xx > 0.0 ? sqrt(ex / xx) : INFINITY);
+}
+
+cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cpd_thermal **out)
+{
+    cpd_status st;
+    *out = NULL;
+    if ((st = check_param("rho*cp (bob.density_kg_m3 * bob.heat_capacity_J_kgK)", p->rho_cp_J_m3K, 1)).code ||
+        (st = check_param("bob.conductivity_W_mK", p->k_W_mK, 1)).code ||
+        (st = check_param("time.dt_s", p->dt_s, 1)).code ||
+        (st = check_param("h_ref_W_m2K", p->h_ref_W_m2K, 0)).code ||
+        (st = check_param("T_ref_K", p->T_ref_K, 0)).code ||
+        (st = check_param("bob.emissivity", p->emissivity, 0)).code ||
+        (st = check_param("solver.cg_rtol", p->cg_rtol, 1)).code)
+        return st;
+    if (p->cg_max_iter < 1)
+        return cpd_error(CPD_ERR_INPUT,
+                         "thermal: cg_max_iter = %d is out of range: need >= 1 (the model uses %d)",
+                         p->cg_max_iter, CPD_THERMAL_CG_MAX_ITER);
+    if (!g || g->n < 1 || !g->volume_m3 || !g->edge_a)
+        return cpd_error(CPD_ERR_INPUT, "thermal: the grid is not built");
+
+    cpd_thermal *th = calloc(1, sizeof *th);
+    if (!th)
+        return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory");
+    th->n = g->n;
+    th->first_surface = g->first_surface;
+    th->nsurf = g->nsurf;
+    th->p = *p;
+    th->nphi = g->nphi;
+    th->nring = g->ngamma - 2;
+    th->nshell = g->nshell;
+    th->nsh = g->nr - 1;
+    th->jh = (g->ngamma - 1) / 2;
+    th->npair = (g->nphi - 1) / 2;
+    th->nblk = g->nphi / 2;
+    if ((st = whole_setup(th, g)).code || (st = half_setup(th, g)).code || (st = build_modes(th, g)).code) {
+        thermal_free(th);
+        return st;
+    }
+    const double ew = inversion_error(th, &th->whole, 0),
+                 eh = th->half.n ? inversion_error(th, &th->half, 1) : 0.0;
+    if (ew != 0.0 || eh != 0.0) {
+        thermal_free(th);
+        return cpd_error(
+            CPD_ERR_RUNTIME,
+            "thermal: the azimuthal factorization does not invert the reference matrix "
+            "(relative error %g whole, %g mirror half): the grid is not rotation-invariant in phi",
+            ew, eh);
+    }
+    *out = th;
+    return cpd_ok();
 }

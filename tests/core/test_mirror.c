@@ -11,12 +11,22 @@
  *   clearly wrong force (this test can fail);
  * - with solver.threads = 2 the field, computed on the workers during the thermal solve, gives
  *   the one-thread states bit for bit: on the half, on the whole bob, and when an asymmetric T
- *   sends a step whose field was computed on the half to the whole-bob path. */
+ *   sends a step whose field was computed on the half to the whole-bob path;
+ * - the thermal solve on the half (operator and mode systems folded, the whole bob's inner
+ *   product) equals the whole bob's to rounding: T at every node within 1e-12 of T, the
+ *   ledger terms within 1e-12 of the heat turned over, on the paper's case, with radiation
+ *   re-linearized, an even ngamma, the FFTW transform (nphi > 64) and a magnet off the plane
+ *   (its field breaks the magnetic symmetry, not the thermal one: the pendulum moves in the
+ *   plane, so h and the heater stay symmetric);
+ * - data that break the thermal symmetry are solved whole and counted (diag.thermal_full_solves):
+ *   an asymmetric T gives the whole solve bit for bit, as does an h changed at one node by
+ *   1e-9 of itself; an h off by rounding (1e-14) or T by nothing stays on the half. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
 #include "curiepend/step.h"
+#include "curiepend/thermal.h"
 
 static int make(const cpd_scenario *sc, cpd_model *m, cpd_state *s)
 {
@@ -130,8 +140,9 @@ static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
         cpd_state_destroy(&sh), cpd_model_destroy(&mh);
         return;
     }
-    CHECK(mh.mirror == 1, "%s: symmetric", what);
-    mf.mirror = 0; /* the whole bob */
+    CHECK(mh.mirror == 1 && mh.thermal_mirror == 1, "%s: symmetric", what);
+    mf.mirror = 0; /* the whole bob: magnetics and the thermal solve */
+    mf.thermal_mirror = 0;
     cpd_status st = cpd_ok();
     double dth = 0.0, dom = 0.0, dtau = 0.0, dF = 0.0, dM = 0.0, Fz_full = 0.0, Fz_half = 0.0, Fs = 0.0;
     for (int i = 0; i < steps && !st.code; i++) {
@@ -165,9 +176,162 @@ static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
     CHECK(Fz_half == 0.0 && Fz_full < 1e-12, "%s: F_z half %g, whole %g of |F|", what, Fz_half, Fz_full);
     CHECK(sh.diag.mirror_full_evals == 0 && sh.diag.mirror_T_asym_K < 1e-11, "%s: T asymmetry %g K, %ld",
           what, sh.diag.mirror_T_asym_K, sh.diag.mirror_full_evals);
+    CHECK(sh.diag.thermal_full_solves == 0 && sf.diag.thermal_full_solves == 0, "%s: thermal whole %ld, %ld",
+          what, sh.diag.thermal_full_solves, sf.diag.thermal_full_solves);
     CHECK(Fs > 0.1, "%s: a real force (%g N)", what, Fs);
     cpd_state_destroy(&sh), cpd_model_destroy(&mh);
     cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+}
+
+/* the largest |T_half - T_whole| / T over the nodes */
+static double T_rel_diff(const cpd_model *m, const cpd_state *a, const cpd_state *b)
+{
+    double d = 0.0;
+    for (int i = 0; i < m->grid.n; i++)
+        d = fmax(d, fabs(a->T_K[i] - b->T_K[i]) / b->T_K[i]);
+    return d;
+}
+
+/* the thermal solve on the half against the whole bob's, the magnetics the same path in both;
+ * z_off_m moves the magnet off the plane (then the magnetics is whole in both) */
+static void compare_thermal(const char *what, const cpd_scenario *sc, int steps, double z_off_m)
+{
+    cpd_model mh, mf;
+    cpd_state sh, sf;
+    if (!make(sc, &mh, &sh))
+        return;
+    if (!make(sc, &mf, &sf)) {
+        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+        return;
+    }
+    if (z_off_m != 0.0) {
+        double sign = 0.0;
+        mh.magnet.center_m[2] = mf.magnet.center_m[2] = z_off_m;
+        mh.mirror = mf.mirror = cpd_model_mirror_detect(&mh, &sign);
+        CHECK(mh.mirror == 0, "%s: the magnetics is not symmetric", what);
+    }
+    CHECK(mh.thermal_mirror == 1 && cpd_thermal_mirror_unknowns(sh.thermal) == mh.mirror_nhalf,
+          "%s: the thermal half (%d unknowns, the model's half %d)", what,
+          cpd_thermal_mirror_unknowns(sh.thermal), mh.mirror_nhalf);
+    mf.thermal_mirror = 0; /* the whole bob's thermal solve */
+    cpd_status st = cpd_ok();
+    double dT = 0.0, dth = 0.0, Fz = 0.0;
+    for (int i = 0; i < steps && !st.code; i++) {
+        st = cpd_step(&mh, &sh);
+        if (!st.code)
+            st = cpd_step(&mf, &sf);
+        dT = fmax(dT, T_rel_diff(&mf, &sh, &sf));
+        dth = fmax(dth, fabs(sh.theta_rad - sf.theta_rad));
+        Fz = fmax(Fz, fabs(sf.diag.F_mag_N[2]));
+    }
+    CHECK(st.code == 0, "%s: %s", what, st.msg);
+    const cpd_diag *a = &sh.diag, *b = &sf.diag;
+    /* the heat turned over: the scale of every ledger term (E_stored may pass through 0) */
+    const double Q = fabs(b->Q_in_J) + fabs(b->Q_conv_J) + fabs(b->Q_rad_J);
+    const double dQ = fmax(fmax(fabs(a->Q_in_J - b->Q_in_J), fabs(a->Q_conv_J - b->Q_conv_J)),
+                           fmax(fabs(a->Q_rad_J - b->Q_rad_J), fabs(a->E_stored_J - b->E_stored_J)));
+    printf(
+        "%s, %d steps: thermal half vs whole: T %.2e (rel., worst node and step), theta %.2e rad, ledger "
+        "%.2e of %.4g J turned over; residuals %.2e, %.2e J; CG iterations %d, %d; whole thermal steps %ld; "
+        "whole's F_z up to %.3g N\n",
+        what, steps, dT, dth, dQ / Q, Q, a->energy_residual_J, b->energy_residual_J, a->cg_iterations,
+        b->cg_iterations, a->thermal_full_solves, Fz);
+    CHECK(dT <= 1e-12, "%s: T differs by %g of itself", what, dT);
+    CHECK(dth <= 1e-12, "%s: theta differs by %g rad", what, dth);
+    CHECK(dQ <= 1e-12 * Q, "%s: the ledger differs by %g J of %g J", what, dQ, Q);
+    CHECK(fabs(a->energy_residual_J) <= 1e-12 * Q && fabs(b->energy_residual_J) <= 1e-12 * Q,
+          "%s: the balance closes: %g, %g J", what, a->energy_residual_J, b->energy_residual_J);
+    CHECK(a->thermal_full_solves == 0, "%s: %ld thermal steps solved whole", what, a->thermal_full_solves);
+    CHECK(Q > 1.0, "%s: heat flows (%g J)", what, Q);
+    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
+    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+}
+
+static void test_thermal_half(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    compare_thermal("thermal, paper's case", &sc, 1000, 0.0);
+    sc.picard_max = 3; /* radiation re-linearized about the iterate */
+    sc.picard_tol_K = 1e-12;
+    compare_thermal("thermal, picard_max = 3", &sc, 200, 0.0);
+    cpd_scenario_defaults(&sc);
+    sc.ngamma = 12, sc.nphi = 16; /* no equator ring: the middle rings' edge joins images */
+    compare_thermal("thermal, ngamma = 12", &sc, 300, 0.0);
+    cpd_scenario_defaults(&sc);
+    sc.nr = 5, sc.ngamma = 9, sc.nphi = 72; /* above CPD_THERMAL_DENSE_MAX_NPHI: FFTW */
+    compare_thermal("thermal, FFTW (nphi = 72)", &sc, 200, 0.0);
+    cpd_scenario_defaults(&sc);
+    compare_thermal("thermal, magnet 5 mm off the plane", &sc, 500, 5e-3);
+}
+
+/* the data check of cpd_thermal_step itself: symmetric data on the half, anything else whole
+ * and bit for bit the whole solve */
+static void test_thermal_data_check(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model m;
+    cpd_state s;
+    if (!make(&sc, &m, &s))
+        return;
+    const int n = m.grid.n, ns = m.grid.nsurf, fs = m.grid.first_surface;
+    double *T0 = malloc(sizeof(double) * n), *Th = malloc(sizeof(double) * n),
+           *Tf = malloc(sizeof(double) * n);
+    double *h = malloc(sizeof(double) * ns);
+    for (int i = 0; i < n; i++) /* symmetric in z, not uniform */
+        T0[i] =
+            630.0 + 40.0 * m.grid.pos0_m[3 * i] + 900.0 * m.grid.pos0_m[3 * i + 2] * m.grid.pos0_m[3 * i + 2];
+    for (int i = 0; i < n; i++)
+        T0[i] = fmax(T0[i], T0[m.mirror_of[i]]); /* the images' positions differ by rounding */
+    for (int l = 0; l < ns; l++) {
+        const double *x = m.grid.pos0_m + 3 * (fs + l), *y = m.grid.pos0_m + 3 * m.mirror_of[fs + l];
+        h[l] = 10.0 + 300.0 * fabs(fmax(x[0], y[0]));
+    }
+    cpd_thermal_bc bc = {
+        .h_W_m2K = h, .q_in_W_m2 = 17683.9, .T_inf_K = 298.15, .emissivity = 0.8, .picard_max = 1, .mirror = 1
+    };
+    const int k = m.mirror_of[fs + 5] - fs; /* a south surface node */
+    struct {
+        const char *what;
+        double h_factor, T_ulps;
+        int half;
+    } cases[] = { { "symmetric data", 1.0, 0.0, 1 },
+                  { "h x (1 + 1e-14) at one node (rounding)", 1.0 + 1e-14, 0.0, 1 },
+                  { "h x (1 + 1e-9) at one node", 1.0 + 1e-9, 0.0, 0 },
+                  { "T_old one ulp higher at one node", 1.0, 1.0, 0 } };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const double h_k = h[k], T_k = T0[fs + k];
+        h[k] *= cases[c].h_factor;
+        if (cases[c].T_ulps > 0.0)
+            T0[fs + k] = nextafter(T0[fs + k], INFINITY);
+        cpd_thermal_energy eh, ef;
+        bc.mirror = 1;
+        cpd_status st = cpd_thermal_step(s.thermal, &bc, T0, Th, &eh);
+        bc.mirror = 0;
+        if (!st.code)
+            st = cpd_thermal_step(s.thermal, &bc, T0, Tf, &ef);
+        CHECK(st.code == 0, "%s: %s", cases[c].what, st.msg);
+        double d = 0.0, asym = 0.0;
+        for (int i = 0; i < n; i++) {
+            d = fmax(d, fabs(Th[i] - Tf[i]));
+            asym = fmax(asym, fabs(Th[i] - Th[m.mirror_of[i]]));
+        }
+        printf("data check, %s: %s; |T_half - T_whole| %.2e K, T asymmetry %.2e K, CG %d, %d\n",
+               cases[c].what, eh.mirror_half ? "on the half" : "whole", d, asym, eh.cg_iterations,
+               ef.cg_iterations);
+        CHECK(eh.mirror_half == cases[c].half && ef.mirror_half == 0, "%s: half %d", cases[c].what,
+              eh.mirror_half);
+        if (cases[c].half)
+            CHECK(d <= 1e-12 * 630.0 && asym == 0.0, "%s: %g K, asymmetry %g K", cases[c].what, d, asym);
+        else
+            CHECK(memcmp(Th, Tf, sizeof(double) * n) == 0 && eh.residual_J == ef.residual_J,
+                  "%s: not the whole solve bit for bit (%g K)", cases[c].what, d);
+        h[k] = h_k, T0[fs + k] = T_k;
+    }
+    free(T0), free(Th), free(Tf), free(h);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
 }
 
 static void test_runs(void)
@@ -201,6 +365,7 @@ static void test_asymmetric_T(void)
         return;
     }
     mf.mirror = 0;
+    mf.thermal_mirror = 0;
     /* warm a south-pole node of the surface by 1 mK in both */
     const int k = cpd_grid_pole(&mh.grid, mh.grid.nr - 1, 1);
     sh.T_K[k] += 1e-3;
@@ -213,13 +378,17 @@ static void test_asymmetric_T(void)
     }
     CHECK(st.code == 0, "steps: %s", st.msg);
     CHECK(sh.diag.mirror_full_evals == 20, "every step solved whole: %ld of 20", sh.diag.mirror_full_evals);
+    CHECK(sh.diag.thermal_full_solves == 20 &&
+              memcmp(sh.T_K, sf.T_K, sizeof(double) * (size_t)mh.grid.n) == 0,
+          "every thermal step solved whole, bit for bit: %ld of 20", sh.diag.thermal_full_solves);
     CHECK(sh.diag.mirror_T_asym_K > CPD_MIRROR_T_TOL_K, "asymmetry seen: %g K", sh.diag.mirror_T_asym_K);
     CHECK(sh.theta_rad == sf.theta_rad && sh.omega_rad_s == sf.omega_rad_s &&
               sh.diag.tau_mag_Nm == sf.diag.tau_mag_Nm && sh.diag.F_mag_N[2] == sf.diag.F_mag_N[2] &&
               memcmp(sh.M_A_m, sf.M_A_m, sizeof(double) * 3 * (size_t)mh.grid.n) == 0,
           "the whole-bob result, bit for bit (tau %.17g vs %.17g)", sh.diag.tau_mag_Nm, sf.diag.tau_mag_Nm);
-    printf("asymmetric T (1 mK at a south-pole node): %ld of 20 steps solved whole, asymmetry %.3g K\n",
-           sh.diag.mirror_full_evals, sh.diag.mirror_T_asym_K);
+    printf("asymmetric T (1 mK at a south-pole node): %ld of 20 steps solved whole (thermal %ld), asymmetry "
+           "%.3g K\n",
+           sh.diag.mirror_full_evals, sh.diag.thermal_full_solves, sh.diag.mirror_T_asym_K);
     cpd_state_destroy(&sh), cpd_model_destroy(&mh);
     cpd_state_destroy(&sf), cpd_model_destroy(&mf);
 }
@@ -309,6 +478,8 @@ int main(void)
     test_field_symmetry();
     test_runs();
     test_asymmetric_T();
+    test_thermal_half();
+    test_thermal_data_check();
     test_broken_forced();
     compare_threads("threads, mirror half", 1, 0);
     compare_threads("threads, whole bob", 0, 0);

@@ -2,14 +2,28 @@
  * CG on the true matrix) against an independent direct solve of the same step with a
  * fresh 3-D CHOLMOD factorization: same temperatures to round-off, for non-uniform
  * surface h (which breaks the rotational symmetry the preconditioner relies on), the
- * heater and linearized radiation, small and large steps. */
+ * heater and linearized radiation, small and large steps; and the solve on the mirror half
+ * (docs/model.md §5 "Mirror symmetry") for h and T symmetric about z = 0, odd and even ngamma. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "check.h"
 #include "curiepend/thermal_direct.h"
 
-static void compare(int nr, int ng, int nphi, double dt)
+/* the node at gamma -> pi - gamma (grid.h numbering) */
+static int image_of(const cpd_grid *g, int i)
+{
+    if (i == 0)
+        return 0;
+    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
+    if (l == 0 || l == g->nshell - 1)
+        return cpd_grid_pole(g, sh, l == 0);
+    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
+    return cpd_grid_ring(g, sh, g->ngamma - 1 - j, k);
+}
+
+/* mirror: h and T0 made symmetric about z = 0 and the half solve asked for */
+static void compare(int nr, int ng, int nphi, double dt, int mirror)
 {
     cpd_grid g;
     memset(&g, 0, sizeof g);
@@ -33,14 +47,21 @@ static void compare(int nr, int ng, int nphi, double dt)
     }
     for (int i = 0; i < g.n; i++) {
         const double *x = g.pos0_m + 3 * i;
-        T0[i] = 600.0 + 2000.0 * x[0] * x[1] + 300.0 * x[2]; /* non-uniform start */
+        T0[i] =
+            600.0 + 2000.0 * x[0] * x[1] + 300.0 * (mirror ? x[2] * x[2] * 100.0 : x[2]); /* non-uniform */
     }
+    for (int i = 0; i < g.n && mirror; i++) /* the images' positions differ by rounding */
+        T0[i] = T0[image_of(&g, i)] = fmax(T0[i], T0[image_of(&g, i)]);
+    for (int q = 0; q < g.nsurf && mirror; q++)
+        h[q] = h[image_of(&g, g.first_surface + q) - g.first_surface] =
+            fmax(h[q], h[image_of(&g, g.first_surface + q) - g.first_surface]);
     const cpd_thermal_bc bc = { .h_W_m2K = h,
                                 .q_in_W_m2 = 17683.9,
                                 .T_inf_K = 298.15,
                                 .emissivity = 0.8,
                                 .picard_max = 1,
-                                .picard_tol_K = 1e-6 };
+                                .picard_tol_K = 1e-6,
+                                .mirror = mirror };
     cpd_thermal *th = NULL;
     st = cpd_thermal_create(&g, &p, &th);
     CHECK(st.code == 0, "create: %s", st.msg);
@@ -56,9 +77,11 @@ static void compare(int nr, int ng, int nphi, double dt)
         dmax = fmax(dmax, fabs(T2[i] - T0[i]));
         emax = fmax(emax, fabs(T1[i] - T2[i]));
     }
-    printf("mesh %2dx%2dx%2d dt %-5g: max |T_cg - T_direct| = %.3e K for a largest step change of %.4g K "
+    printf("mesh %2dx%2dx%2d dt %-5g%s: max |T_cg - T_direct| = %.3e K for a largest step change of %.4g K "
            "(relative %.2e; CG iterations %d; 3-D factor nnz %.0f)\n",
-           nr, ng, nphi, dt, emax, dmax, emax / dmax, e.cg_iterations, ds.nnz_L);
+           nr, ng, nphi, dt, mirror ? " (mirror half)" : "", emax, dmax, emax / dmax, e.cg_iterations,
+           ds.nnz_L);
+    CHECK(e.mirror_half == mirror, "solved on the half: %d, asked %d", e.mirror_half, mirror);
     /* the direct solve computes T' itself, so its rounding is ~1e-13 of |T| (~600 K);
      * a wrong preconditioner or a loose CG shows as errors of order 1e-3 of the change */
     CHECK(emax <= 1e-10 * dmax + 1e-13 * 600.0, "solvers agree: %g K of %g K", emax, dmax);
@@ -69,9 +92,12 @@ static void compare(int nr, int ng, int nphi, double dt)
 
 int main(void)
 {
-    compare(9, 13, 24, 1e-3);
-    compare(9, 13, 24, 0.5);
-    compare(6, 9, 15, 0.05); /* odd nphi */
-    compare(12, 17, 32, 2.0);
+    compare(9, 13, 24, 1e-3, 0);
+    compare(9, 13, 24, 0.5, 0);
+    compare(6, 9, 15, 0.05, 0); /* odd nphi */
+    compare(12, 17, 32, 2.0, 0);
+    compare(9, 13, 24, 0.5, 1);
+    compare(6, 10, 15, 0.05, 1); /* even ngamma, odd nphi */
+    compare(5, 7, 80, 0.5, 1);   /* FFTW */
     return check_exit("test_thermal_direct");
 }
