@@ -21,8 +21,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* The partly filled trace chunk is rewritten in place (journaled, checksummed again) at
+ * every snapshot, so it is kept small: 16 KiB (~2 snapshots of the paper's trace) instead
+ * of 64 KiB cuts the instructions per snapshot by 7 % (README "Speed"). Scalar chunks of
+ * 32 rows would cut 6 % more, but then a short run has too few in-place writes that cross
+ * a page for the torn-write tests (cli_resume.sh, archive_tear:N up to 151: 94 with them,
+ * 280 with 256 rows). Readers do not depend on the chunk sizes. */
 #define SCALAR_CHUNK 256
-#define TRACE_CHUNK 65536
+#define TRACE_CHUNK 16384
 /* level 1: 18 % fewer instructions per snapshot than level 4 for a file 0.7 % larger
  * (callgrind, README "Speed"); readers do not depend on the level */
 #define DEFLATE_LEVEL 1
