@@ -2,7 +2,8 @@
  * pass (counting from 1) through cpdio_fault_point("SITE") kills the process with
  * SIGKILL: how the tests kill a run at an exact moment (a given step, inside an archive
  * write, between a frame's temporary file and its rename). Without the variable a call
- * costs one getenv. Sites: "step" (run loop, after each step), "archive_rows" (a
+ * costs one getenv. Sites: "step" (run loop, after each step, once the archive's writer
+ * thread has written every snapshot handed to it), "archive_rows" (a
  * snapshot's rows written, not flushed), "archive_commit" (rows flushed, commit mark not
  * written), "frame_write" (PNG temporary written, not renamed), "frame_draw" (a frame
  * drawn from the archive after the simulation, ranges = run), "archive_tear" (an

@@ -73,7 +73,9 @@ static void run_usage(void)
            "unchanged, even after kill -9. One run at a time may use DIR.\n"
            "\n"
            "Environment: CURIEPEND_GL_BACKEND=osmesa|egl|dummy (default osmesa; dummy draws\n"
-           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR.\n");
+           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR,\n"
+           "CURIEPEND_ARCHIVE_WRITER=sync writes run.h5 on the run loop's thread (default thread:\n"
+           "the same bytes, written on a thread of its own).\n");
 }
 
 typedef struct run_ctx {

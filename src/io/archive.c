@@ -352,7 +352,9 @@ cpd_status cpdio_archive_create(const char *path, const cpd_model *m, const char
     }
     snprintf(a->program, sizeof a->program, "%s", program);
     /* bound on one snapshot: its fields uncompressed, a trace chunk, metadata */
-    a->reserve_len = 2 * TRACE_CHUNK + (1 << 18);
+    /* 128 KiB for the trace as when its chunks were 64 KiB: the reserve, and so where a
+     * nearly full disk stops the run, stays as it was (cli_resume.sh) */
+    a->reserve_len = 2 * 65536 + (1 << 18);
     for (int i = 0; i < a->nfields; i++)
         a->reserve_len += 2 * 8 * (long long)a->field[i].count + 64;
     *out = a;
