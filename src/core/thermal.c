@@ -813,8 +813,9 @@ static void solve0(const tsys *S)
     }
 }
 
-/* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once */
-static void solveb(const tsys *S, int B)
+/* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once (inlined where B
+ * is a constant, so the loops over the modes unroll) */
+CPD_INLINE void solveb(const tsys *S, int B)
 {
     const int n = S->nrr;
     const int *restrict Lp = S->Lpb, *restrict Li = S->Lib;
@@ -823,11 +824,13 @@ static void solveb(const tsys *S, int B)
     for (int j = 0; j < n; j++) {
         v2d *yj = y + (size_t)j * B;
         const v2d *dj = Linv + (size_t)j * B;
+#pragma GCC unroll 16
         for (int m = 0; m < B; m++)
             yj[m] *= dj[m];
         for (int pp = Lp[j]; pp < Lp[j + 1]; pp++) {
             v2d *yi = y + (size_t)Li[pp] * B;
             const v2d *lx = Lx + (size_t)pp * B;
+#pragma GCC unroll 16
             for (int m = 0; m < B; m++)
                 yi[m] -= lx[m] * yj[m];
         }
@@ -838,9 +841,11 @@ static void solveb(const tsys *S, int B)
         for (int pp = Lp[j]; pp < Lp[j + 1]; pp++) {
             const v2d *yi = y + (size_t)Li[pp] * B;
             const v2d *lx = Lx + (size_t)pp * B;
+#pragma GCC unroll 16
             for (int m = 0; m < B; m++)
                 yj[m] -= lx[m] * yi[m];
         }
+#pragma GCC unroll 16
         for (int m = 0; m < B; m++)
             yj[m] *= dj[m];
     }
@@ -854,9 +859,9 @@ static void solveb(const tsys *S, int B)
  * instead of the N^2 of the plain DFT.  On the half (rw, sw the weights of the mode
  * unknowns) the coefficients are weighted before the solves: (W F) y = W x. */
 CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const double *rw, const double *sw,
-                                   const double *restrict r, double *restrict z)
+                                   int Nc, const double *restrict r, double *restrict z)
 {
-    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = S->nrr, even = (N % 2 == 0);
+    const int N = Nc ? Nc : th->nphi, H = (N - 1) / 2, B = N / 2, nrr = S->nrr, even = (N % 2 == 0);
     const int M = N / 2, K2 = even ? (M - 1) / 2 : H, mid = even && M % 2 == 0 ? M / 2 - 1 : -1;
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
     const v2d *restrict W = th->W;
@@ -883,6 +888,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H, *g = (m % 2) ? gm : gp;
                 v2d acc = { s2N * (x0 + (m % 2 ? -xh : xh)), 0.0 };
+#pragma GCC unroll 16
                 for (int k = 0; k < K2; k++)
                     acc += g[k] * Wm[k];
                 if (mid >= 0)
@@ -895,6 +901,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H;
                 v2d acc = { s2N * x0, 0.0 };
+#pragma GCC unroll 16
                 for (int k = 0; k < H; k++)
                     acc += f[k] * Wm[k];
                 yr[m - 1] = rw ? wr * acc : acc;
@@ -915,6 +922,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
         if (even) {                /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
             v2d fm = { 0.0, 0.0 };
+#pragma GCC unroll 16
             for (int k = 0; k < K2; k++)
                 gp[k] = gm[k] = (v2d){ 0.0, 0.0 };
             for (int m = 1; m <= H; m++) {
@@ -922,6 +930,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
                 v2d *g = (m % 2) ? gm : gp;
                 sa += ab[0];
                 aa += (m % 2) ? -ab[0] : ab[0];
+#pragma GCC unroll 16
                 for (int k = 0; k < K2; k++)
                     g[k] += ab * Wm[k];
                 if (mid >= 0)
@@ -940,6 +949,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
                 sa += ab[0];
+#pragma GCC unroll 16
                 for (int k = 0; k < H; k++)
                     f[k] += ab * Wm[k];
             }
@@ -1011,15 +1021,30 @@ CPD_INLINE void precond_fft_impl(const cpd_thermal *th, const tsys *S, const dou
         z[S->single[s]] = S->y0[S->pinv0[nrr + s]];
 }
 
-/* half: 1 for the mirror half's weights (S->ring_wt, single_wt), 0 for the whole bob */
+/* half: 1 for the mirror half's weights (S->ring_wt, single_wt), 0 for the whole bob.  The
+ * default mesh's nphi = 24 has its own copy with the sizes constant (the short loops over
+ * k and m unroll; the same operations in the same order, so the same bits): it is most of
+ * the step's preconditioner cost. */
 CPD_INLINE void precond_impl(const cpd_thermal *th, const tsys *S, int half, const double *restrict r,
                              double *restrict z)
 {
     const double *rw = half ? S->ring_wt : NULL, *sw = half ? S->single_wt : NULL;
     if (th->use_fft)
         precond_fft_impl(th, S, rw, sw, r, z);
+    else if (th->nphi == 24)
+        precond_dense_impl(th, S, rw, sw, 24, r, z);
     else
-        precond_dense_impl(th, S, rw, sw, r, z);
+        precond_dense_impl(th, S, rw, sw, 0, r, z);
+}
+
+static void precond_whole(const cpd_thermal *th, const tsys *S, const double *restrict r, double *restrict z)
+{
+    precond_impl(th, S, 0, r, z);
+}
+
+static void precond_half(const cpd_thermal *th, const tsys *S, const double *restrict r, double *restrict z)
+{
+    precond_impl(th, S, 1, r, z);
 }
 
 /* y = K x in difference form, so that sum_i (K x)_i vanishes to the round-off of the
@@ -1068,7 +1093,7 @@ CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict w
     double rr = dot_impl(n, wt, r, r);
     int it = 0;
     if (rr > tol2) {
-        precond_impl(th, S, half, r, z);
+        (half ? precond_half : precond_whole)(th, S, r, z);
         memcpy(p, z, sizeof(double) * (size_t)n);
         memcpy(w, r, sizeof(double) * (size_t)n);
         double rz = dot_impl(n, wt, r, z), pw = rz;
@@ -1093,7 +1118,7 @@ CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict w
             it++;
             if (rr <= tol2)
                 break;
-            precond_impl(th, S, half, r, z);
+            (half ? precond_half : precond_whole)(th, S, r, z);
             const double rz1 = dot_impl(n, wt, r, z), beta = rz1 / rz;
             rz = rz1;
             pw = 0.0;
@@ -1344,7 +1369,7 @@ CPD_INLINE double inversion_error(cpd_thermal *th, tsys *S, int half)
     conduct(S, x, y);
     for (int i = 0; i < n; i++)
         y[i] += (S->Cdt[i] + (i >= S->fs ? S->area[i - S->fs] * th->sref : 0.0)) * x[i];
-    precond_impl(th, S, half, y, zz);
+    (half ? precond_half : precond_whole)(th, S, y, zz);
     for (int i = 0; i < n; i++)
         ex += WT(i) * ((zz[i] - x[i]) * (zz[i] - x[i])), xx += WT(i) * (x[i] * x[i]);
     return ex <= 1e-20 * xx ? 0.0 : (xx > 0.0 ? sqrt(ex / xx) : INFINITY);
