@@ -1093,10 +1093,9 @@ CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict w
     double rr = dot_impl(n, wt, r, r);
     int it = 0;
     if (rr > tol2) {
-        (half ? precond_half : precond_whole)(th, S, r, z);
-        memcpy(p, z, sizeof(double) * (size_t)n);
+        (half ? precond_half : precond_whole)(th, S, r, p); /* p = z, the first direction */
         memcpy(w, r, sizeof(double) * (size_t)n);
-        double rz = dot_impl(n, wt, r, z), pw = rz;
+        double rz = dot_impl(n, wt, r, p), pw = rz;
         while (it < th->p.cg_max_iter) {
             double pq = pw;
             for (int i = fs; i < n; i++)
