@@ -653,41 +653,44 @@ static cpd_status whole_setup(cpd_thermal *th, const cpd_grid *g)
     return cpd_ok();
 }
 
-/* 1 if the conduction entry a-b of the whole bob has an image entry image(a)-image(b) of
- * the same conductance */
-static int image_entry_ok(const tsys *S, const int *img, int a, double w, int b, double rtol)
-{
-    const int ia = img[a], ib = img[b];
-    for (int pp = S->rp[ia]; pp < S->rp[ia + 1]; pp++)
-        if (S->ci[pp] == ib)
-            return fabs(S->w[pp] - w) <= rtol * w;
-    return 0;
-}
-
 /* The grid's images (docs/model.md §5 "Mirror symmetry"): every node's image at (x, y, -z)
  * to 4 eps R (as cpd_model_mirror_detect), with its volume, surface area and every
- * conductance equal to rounding. Checked once; the half exists only if it holds. */
+ * conductance equal to rounding. Checked once; the half exists only if it holds (1; 0 if
+ * not, -1 out of memory). */
 static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img)
 {
     const double tol = 4.0 * 2.220446049250313e-16 * g->R_m, rtol = 1e-12, *p = g->pos0_m;
-    for (int i = 0; i < g->n; i++) {
+    int *at = malloc(sizeof(int) * (size_t)g->n); /* entry of the image row by column, -1 */
+    if (!at)
+        return -1;
+    for (int i = 0; i < g->n; i++)
+        at[i] = -1;
+    int ok = 1;
+    for (int i = 0; i < g->n && ok; i++) {
         const int k = img[i];
-        if (k < 0 || img[k] != i)
-            return 0;
+        if (k < 0 || img[k] != i) {
+            ok = 0;
+            break;
+        }
         const double *a = p + 3 * i, *b = p + 3 * k;
-        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol) || !(fabs(a[2] + b[2]) <= tol) ||
-            !(fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i]))
-            return 0;
-        if (i >= g->first_surface &&
-            !(fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]))
-            return 0;
-        if (S->rp[i + 1] - S->rp[i] != S->rp[k + 1] - S->rp[k])
-            return 0;
-        for (int pp = S->rp[i]; pp < S->rp[i + 1]; pp++)
-            if (!image_entry_ok(S, img, i, S->w[pp], S->ci[pp], rtol))
-                return 0;
+        ok = fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol &&
+             fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i] &&
+             (i < g->first_surface ||
+              fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]) &&
+             S->rp[i + 1] - S->rp[i] == S->rp[k + 1] - S->rp[k];
+        /* every conductance i-c has its image img(i)-img(c), equal to rounding: one pass over
+         * each row (a cap's row holds nphi entries) */
+        for (int pp = S->rp[k]; ok && pp < S->rp[k + 1]; pp++)
+            at[S->ci[pp]] = pp;
+        for (int pp = S->rp[i]; ok && pp < S->rp[i + 1]; pp++) {
+            const int q = at[img[S->ci[pp]]];
+            ok = q >= 0 && fabs(S->w[q] - S->w[pp]) <= rtol * S->w[pp];
+        }
+        for (int pp = S->rp[k]; pp < S->rp[k + 1]; pp++)
+            at[S->ci[pp]] = -1;
     }
-    return 1;
+    free(at);
+    return ok;
 }
 
 /* the half's unknowns (grid.h numbering): the centre, then per shell the north cap and
@@ -731,10 +734,13 @@ static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
         img[H->node[u]] = H->image[u], img[H->image[u]] = H->node[u];
         hidx[H->node[u]] = hidx[H->image[u]] = u;
     }
-    if (!grid_is_mirrored(g, S, img)) {
+    const int mirrored = grid_is_mirrored(g, S, img);
+    if (mirrored != 1) {
         free(img), free(hidx);
         tsys_free(H);
-        return cpd_ok();
+        return mirrored == 0 ? cpd_ok()
+                             : cpd_error(CPD_ERR_RUNTIME,
+                                         "thermal: out of memory checking the mirror half (%d nodes)", g->n);
     }
     free(img);
     const int n = H->n, ns = H->ns;
