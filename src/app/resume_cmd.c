@@ -41,7 +41,8 @@ typedef struct resume_ctx {
     int frames, redraw_all;
     int draw; /* draw missing frames now (not with ranges = run: the run draws them all at its end) */
     cpd_frame_writer fw;
-    cpdio_video *video; /* output.video: re-encoded from frame 0, as the run encoded it */
+    cpdio_video *video;       /* output.video: re-encoded from frame 0, as the run encoded it */
+    cpd_run_range *run_range; /* the extremes of the snapshots replayed (ranges = run) */
 } resume_ctx;
 
 static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
@@ -49,6 +50,8 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
     resume_ctx *r = ctx;
     const size_t from = k ? (size_t)r->ends[k - 1] : 0, to = (size_t)r->ends[k];
     cpd_status st = cpdio_archive_append(r->out, r->m, s, r->trace + from, to - from);
+    if (!st.code)
+        cpd_run_range_add(r->run_range, r->m, s);
     if (st.code || !r->draw)
         return st;
     char path[4200];
@@ -159,7 +162,8 @@ static cpd_status rebuild(resume_job *j, long K)
 {
     j->frames = cpdio_archive_frames(j->in);
     const char *work = cpdio_run_folder_work(j->rs.folder);
-    resume_ctx r = { .m = &j->m, .work = work, .frames = j->frames };
+    cpd_run_range_init(&j->rs.run_range);
+    resume_ctx r = { .m = &j->m, .work = work, .frames = j->frames, .run_range = &j->rs.run_range };
     r.redraw_all = j->m.nsteps != j->m0.nsteps;
     r.draw = r.frames && !cpd_frames_after_run(&j->m.sc);
     char *text = NULL;

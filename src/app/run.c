@@ -16,6 +16,7 @@
 #include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
+#include "curiepend/run_range.h"
 #include "curiepend/text_ft.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/video_pipe.h"
@@ -97,6 +98,7 @@ typedef struct run_ctx {
     int after;        /* ranges = run: the frames are drawn from the archive after the loop */
     int ranges_known; /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
     float range_T_C[2], range_M_A_m[2];
+    cpd_run_range run_range; /* extremes of the snapshots written so far (ranges = run) */
 } run_ctx;
 
 /* into dir (the staging folder); the comment names where it will be: final_dir */
@@ -240,7 +242,9 @@ static cpd_status draw_after(run_ctx *c, cpd_status loop_st)
     c->frames_written = 0;
     cpd_status st = cpd_state_create_static(c->m, &s2);
     if (!st.code) {
-        st = cpd_archive_run_ranges(c->archive, &scn);
+        /* the extremes gathered as the snapshots were written: the archive's own
+         * (curiepend/run_range.h), without reading it a second time */
+        st = cpd_run_range_to_scene(&c->run_range, &scn);
         if (!st.code)
             st = cpd_replay(c->archive, cpdio_archive_count(c->archive) - 1, c->m, &s2, &scn, draw_visit, c);
         cpd_state_destroy(&s2);
@@ -271,6 +275,8 @@ static cpd_status frame_time(run_ctx *c)
         size_t len;
         cpdio_trace_take_pending(&c->trace, &rows, &len);
         st = cpdio_archive_append(c->archive, c->m, c->s, rows, len);
+        if (!st.code)
+            cpd_run_range_add(&c->run_range, c->m, c->s);
     }
     c->frame_k++;
     return st;
@@ -352,6 +358,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     char path[4096];
     snprintf(path, sizeof path, "%s/trace.csv", c->out_dir);
     c->trace.mirror = c->m->sc.archive;
+    cpd_run_range_init(&c->run_range);
     if (!resume) {
         st = cpdio_trace_open(&c->trace, path);
         return st.code ? st : cpd_run_archive_create(c->m, c->out_dir, c->frames, &c->archive);
@@ -359,6 +366,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     c->resumed = 1;
     c->archive = resume->archive, resume->archive = NULL;
     c->scene = resume->scene, memset(&resume->scene, 0, sizeof resume->scene);
+    c->run_range = resume->run_range; /* of the snapshots before the one it continues from */
     c->frame_k = c->frames_written = resume->frame_k;
     if (c->frames && c->after) /* resume drew none: count what an earlier process left */
         c->frames_written = count_frames(c->out_dir, c->frame_k);

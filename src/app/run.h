@@ -5,6 +5,7 @@
 
 #include "curiepend/archive.h"
 #include "curiepend/model.h"
+#include "curiepend/run_range.h"
 #include "curiepend/scene.h"
 
 #include "curiepend/version.h"
@@ -16,6 +17,7 @@ typedef struct cpd_run_resume {
     cpdio_archive *archive;          /* open for appending, holding snapshots 0..frame_k-1 (taken over) */
     cpd_scene scene;                 /* the strip-chart history up to the snapshot (taken over) */
     long frame_k;                    /* frame times done = snapshots in the archive */
+    cpd_run_range run_range;         /* the extremes of those snapshots (read back by the replay) */
     char *trace_rows;                /* the trace's rows up to the snapshot (taken over, freed) */
     size_t trace_len;
     struct cpdio_video *video; /* output.video: the encoder, fed frames 0..frame_k-1 (taken over) */

@@ -14,6 +14,7 @@ add_library(curiepend_core STATIC
   state.c
   step.c
   scene.c
+  run_range.c
   snapshot.c
   grid_cells.c
   sweep.c
