@@ -1,5 +1,7 @@
-/* A queue of frames encoded by one worker thread (curiepend/png_write.h per frame),
- * so the renderer draws the next frame while the previous one is compressed. */
+/* A queue of frames encoded by worker threads (curiepend/png_write.h per frame), so
+ * the renderer draws the next frame while earlier ones are compressed. With several
+ * threads the frames are encoded at the same time and their files written in the
+ * order submitted, so the bytes and the files on disk do not depend on the timing. */
 #ifndef CURIEPEND_PNG_QUEUE_H
 #define CURIEPEND_PNG_QUEUE_H
 
@@ -17,6 +19,9 @@ extern "C" {
  * before the failing one. */
 typedef struct cpdio_png_queue cpdio_png_queue;
 cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts *o, cpdio_png_queue **out);
+/* The same with `threads` encoders (1..64); depth 0 = threads + 1. */
+cpd_status cpdio_png_queue_create_threads(int w, int h, int depth, int threads, const cpdio_png_opts *o,
+                                          cpdio_png_queue **out);
 cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba);
 /* Wait for all pending frames; returns the first error any frame had. Frees q. */
 cpd_status cpdio_png_queue_finish(cpdio_png_queue *q);

@@ -4,6 +4,7 @@
 #ifndef CURIEPEND_PNG_WRITE_H
 #define CURIEPEND_PNG_WRITE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "curiepend/status.h"
@@ -22,6 +23,13 @@ cpd_status cpdio_png_opts_resolve(const cpdio_png_opts *o, cpdio_png_opts *out);
 
 /* Write RGBA8 (top row first) to path atomically; o = NULL for the defaults. */
 cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, const cpdio_png_opts *o);
+
+/* The two halves of cpdio_png_write, for encoders on several threads whose files
+ * appear in order (curiepend/png_queue.h): the bytes it would write (malloc'ed into
+ * *png, *len bytes; free them), and those bytes written to path atomically. */
+cpd_status cpdio_png_encode(const uint8_t *rgba, int w, int h, const cpdio_png_opts *o, uint8_t **png,
+                            size_t *len);
+cpd_status cpdio_png_write_bytes(const char *path, const uint8_t *png, size_t len);
 
 #ifdef __cplusplus
 }

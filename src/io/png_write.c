@@ -7,6 +7,8 @@
 #include <errno.h>
 #include <limits.h>
 #include <setjmp.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "curiepend/atomic_file.h"
@@ -111,6 +113,57 @@ static int encode_png(cpdio_png_ctx *c, const uint8_t *rgba, int w, int h, const
     png_write_end(png, info);
     png_destroy_write_struct(&png, &info);
     return 0;
+}
+
+cpd_status cpdio_png_encode(const uint8_t *rgba, int w, int h, const cpdio_png_opts *o, uint8_t **png,
+                            size_t *len)
+{
+    *png = NULL;
+    *len = 0;
+    if (!rgba)
+        return cpd_error(CPD_ERR_INPUT, "png encode: null pixels");
+    if (cpdio_png_rgba_bytes(w, h) == 0 || w > INT_MAX / 4)
+        return cpd_error(CPD_ERR_INPUT, "png encode: bad size %dx%d", w, h);
+    cpdio_png_opts opts;
+    cpd_status st = cpdio_png_opts_resolve(o, &opts);
+    if (st.code)
+        return st;
+    /* the same encoder into memory: the bytes are those cpdio_png_write puts in a file */
+    char *buf = NULL;
+    size_t n = 0;
+    cpdio_png_ctx c = { .fp = open_memstream(&buf, &n) };
+    if (!c.fp)
+        return cpd_error(CPD_ERR_RUNTIME, "png encode: out of memory");
+    const int bad = encode_png(&c, rgba, w, h, &opts) != 0;
+    if (fclose(c.fp) != 0 || bad) {
+        free(buf);
+        return cpd_error(CPD_ERR_RUNTIME, "png encode %dx%d: %s", w, h, bad ? c.msg : "out of memory");
+    }
+    *png = (uint8_t *)buf;
+    *len = n;
+    return cpd_ok();
+}
+
+cpd_status cpdio_png_write_bytes(const char *path, const uint8_t *png, size_t len)
+{
+    if (!path || !*path || !png)
+        return cpd_error(CPD_ERR_INPUT, "png write: null path or bytes");
+    cpdio_afile a;
+    cpd_status st = cpdio_afile_open(&a, path);
+    if (st.code)
+        return cpd_error(st.code, "writing PNG %s", st.msg);
+    if (fwrite(png, 1, len, a.f) != len) {
+        char et[128];
+        const int e = errno ? errno : EIO;
+        cpdio_afile_abort(&a);
+        return cpd_error(CPD_ERR_RUNTIME, "writing PNG '%s': %s", path,
+                         cpdio_png_errno_text(e, et, sizeof et));
+    }
+    cpdio_fault_point("frame_write"); /* tests: killed with the temporary written, not renamed */
+    st = cpdio_afile_commit(&a);
+    if (st.code)
+        return cpd_error(st.code, "writing PNG %s", st.msg);
+    return cpd_ok();
 }
 
 cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, const cpdio_png_opts *o)

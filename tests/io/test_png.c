@@ -590,14 +590,15 @@ static uint8_t *frame_pixels(int w, int h, int k)
     return p;
 }
 
-static void test_queue(void)
+/* threads encoders: the same files as one, every frame; the last of one path wins */
+static void test_queue_threads(int threads)
 {
     const int w = 40, h = 30, nframes = 9;
     const int depths[] = { 1, 2, 0 };
     for (int di = 0; di < 3; di++) {
         cpdio_png_queue *q = NULL;
-        cpd_status st = cpdio_png_queue_create(w, h, depths[di], NULL, &q);
-        CHECK(st.code == CPD_OK && q, "create depth %d: %s", depths[di], st.msg);
+        cpd_status st = cpdio_png_queue_create_threads(w, h, depths[di], threads, NULL, &q);
+        CHECK(st.code == CPD_OK && q, "create depth %d threads %d: %s", depths[di], threads, st.msg);
         if (!q)
             continue;
         char name[64];
@@ -635,15 +636,15 @@ static void test_queue(void)
         free(b);
         free(last);
         CHECK(count_temporaries(tmpdir) == 0, "temporaries left by the queue");
-        printf("queue depth %d: %d frames + %d same-path frames, %ld wrong\n", depths[di], nframes, nframes,
-               bad);
+        printf("queue depth %d, %d threads: %d frames + %d same-path frames, %ld wrong\n", depths[di],
+               threads, nframes, nframes, bad);
     }
 
     /* a bad path in the middle: finish reports it, frames before it are written,
-     * frames after it are not */
+     * frames after it are not (with several threads they were encoded before it failed) */
     cpdio_png_queue *q = NULL;
     cpdio_png_opts o = { .level = 3, .filter = 2 };
-    CHECK(cpdio_png_queue_create(w, h, 2, &o, &q).code == CPD_OK, "create");
+    CHECK(cpdio_png_queue_create_threads(w, h, 0, threads, &o, &q).code == CPD_OK, "create");
     char bad_path[1100];
     snprintf(bad_path, sizeof bad_path, "%s/no_such_dir/f2.png", tmpdir);
     for (int k = 0; q && k < 6; k++) {
@@ -663,7 +664,34 @@ static void test_queue(void)
     CHECK(!exists(tpath("e_3.png")) && !exists(tpath("e_4.png")) && !exists(tpath("e_5.png")),
           "frames after the failure were written");
     CHECK(count_temporaries(tmpdir) == 0, "temporaries left by the failing queue");
+    for (int k = 0; k < 6; k++) { /* the next thread count starts clean */
+        char name[64];
+        snprintf(name, sizeof name, "e_%d.png", k);
+        remove(tpath(name));
+    }
+}
 
+static void test_queue(void)
+{
+    const int threads[] = { 1, 3 };
+    for (int t = 0; t < 2; t++)
+        test_queue_threads(threads[t]);
+    /* the encoder's bytes are the file's */
+    const int w = 40, h = 30;
+    uint8_t *px = frame_pixels(w, h, 7), *png = NULL;
+    size_t n = 0, nf = 0;
+    cpd_status st = cpdio_png_encode(px, w, h, NULL, &png, &n);
+    CHECK(!st.code && png && n > 0, "encode: %s", st.msg);
+    cpdio_png_write(tpath("enc_ref.png"), px, w, h, NULL);
+    uint8_t *f = slurp(tpath("enc_ref.png"), &nf);
+    CHECK(f && png && nf == n && memcmp(f, png, n) == 0, "encoded bytes (%zu) differ from the file (%zu)", n,
+          nf);
+    free(f);
+    free(png);
+    free(px);
+    cpdio_png_queue *q = NULL;
+    CHECK(cpdio_png_queue_create_threads(4, 5, 0, 0, NULL, &q).code == CPD_ERR_INPUT && q == NULL,
+          "0 threads accepted");
     CHECK(cpdio_png_queue_finish(NULL).code != CPD_OK, "finish(NULL) ok");
     CHECK(cpdio_png_queue_create(0, 5, 2, NULL, &q).code == CPD_ERR_INPUT && q == NULL, "width 0 accepted");
     cpdio_png_opts bad = { .level = 12, .filter = 1 };
