@@ -90,6 +90,11 @@ typedef struct cpd_scene {
 /* Free the arrays (safe on a zeroed scene). */
 void cpd_scene_destroy(cpd_scene *s);
 
+/* dst = a deep copy of src (dst's arrays reused, dst zeroed or a scene): what a frame
+ * drawn on another thread reads while the caller updates src. A new array in cpd_scene
+ * must be added there. On failure dst is destroyed. */
+cpd_status cpd_scene_copy(const cpd_scene *src, cpd_scene *dst);
+
 /* Fill a scene snapshot from (model, state): copies the fields, appends to the history,
  * allocates on first use (free with cpd_scene_destroy). */
 struct cpd_model;

@@ -220,6 +220,47 @@ cpd_status cpd_scene_update(const cpd_model *m, const cpd_state *s, cpd_scene *s
     return st;
 }
 
+/* n floats of src into *dst (reallocated; NULL src: NULL) */
+static cpd_status copy_floats(float **dst, const float *src, size_t n)
+{
+    if (!src) {
+        free(*dst);
+        *dst = NULL;
+        return cpd_ok();
+    }
+    cpd_status st = ensure(dst, n);
+    if (!st.code)
+        memcpy(*dst, src, sizeof(float) * n);
+    return st;
+}
+
+cpd_status cpd_scene_copy(const cpd_scene *src, cpd_scene *dst)
+{
+    /* every array of the struct, with its length; the rest are plain values */
+    float **mine[8] = { &dst->surface_T_C, &dst->surface_M_A_m, &dst->slice_T_C, &dst->slice_M_A_m,
+                        &dst->volume_T_C,  &dst->volume_M_A_m,  &dst->hist_t_s,  &dst->hist_theta_deg };
+    float *keep[8];
+    for (int i = 0; i < 8; i++)
+        keep[i] = *mine[i];
+    *dst = *src;
+    for (int i = 0; i < 8; i++)
+        *mine[i] = keep[i];
+    const size_t ns = (size_t)src->ngamma * src->nphi, nsl = (size_t)src->nr * src->nphi;
+    const float *theirs[8] = { src->surface_T_C, src->surface_M_A_m, src->slice_T_C, src->slice_M_A_m,
+                               src->volume_T_C,  src->volume_M_A_m,  src->hist_t_s,  src->hist_theta_deg };
+    const size_t n[8] = {
+        ns, ns, nsl, nsl, ns * src->nr, ns * src->nr, (size_t)src->nhist, (size_t)src->nhist
+    };
+    cpd_status st = cpd_ok();
+    for (int i = 0; i < 8 && !st.code; i++)
+        st = copy_floats(mine[i], theirs[i], n[i]);
+    /* the history holds nhist rows; the next update of the copy grows it from there */
+    dst->hist_cap = dst->hist_t_s ? (src->nhist ? src->nhist : 1) : 0;
+    if (st.code)
+        cpd_scene_destroy(dst);
+    return st;
+}
+
 void cpd_scene_destroy(cpd_scene *s)
 {
     if (!s)

@@ -243,9 +243,72 @@ static void test_range_modes(void)
     cpd_model_destroy(&m);
 }
 
+/* a and b hold the same values and arrays of the same contents, not the same memory */
+static int same_scene(const cpd_scene *a, const cpd_scene *b)
+{
+    const size_t ns = (size_t)a->ngamma * a->nphi, nsl = (size_t)a->nr * a->nphi;
+    const float *fa[8] = { a->surface_T_C, a->surface_M_A_m, a->slice_T_C, a->slice_M_A_m,
+                           a->volume_T_C,  a->volume_M_A_m,  a->hist_t_s,  a->hist_theta_deg };
+    const float *fb[8] = { b->surface_T_C, b->surface_M_A_m, b->slice_T_C, b->slice_M_A_m,
+                           b->volume_T_C,  b->volume_M_A_m,  b->hist_t_s,  b->hist_theta_deg };
+    const size_t n[8] = { ns, ns, nsl, nsl, ns * a->nr, ns * a->nr, (size_t)a->nhist, (size_t)a->nhist };
+    int ok = a->nhist == b->nhist && a->ngamma == b->ngamma && a->nphi == b->nphi && a->nr == b->nr &&
+             a->theta_rad == b->theta_rad && a->t_s == b->t_s && a->run_set == b->run_set &&
+             memcmp(a->T_range_C, b->T_range_C, sizeof a->T_range_C) == 0 &&
+             memcmp(a->theta_range_deg, b->theta_range_deg, sizeof a->theta_range_deg) == 0 &&
+             memcmp(a->bob_center_m, b->bob_center_m, sizeof a->bob_center_m) == 0;
+    for (int i = 0; i < 8; i++)
+        ok = ok && fa[i] != fb[i] && memcmp(fa[i], fb[i], sizeof(float) * n[i]) == 0;
+    return ok;
+}
+
+/* cpd_scene_copy: a deep copy (the frame writer draws copies on its threads) */
+static void test_copy(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    sc.nr = 4, sc.ngamma = 7, sc.nphi = 10;
+    cpd_model m;
+    cpd_state s;
+    if (!make(&sc, &m, &s))
+        return;
+    set_fields(&m, &s);
+    cpd_state_summarize(&m, &s);
+    cpd_scene a, b, c;
+    memset(&a, 0, sizeof a), memset(&b, 0, sizeof b), memset(&c, 0, sizeof c);
+    cpd_status st = cpd_scene_copy(&a, &b);
+    CHECK(!st.code && !b.surface_T_C && !b.hist_t_s, "copy of an empty scene: %s", st.msg);
+    for (int k = 0; k < 3; k++) {
+        s.theta_rad = 0.1 * k, s.t_s = 0.5 * k;
+        cpd_scene_update(&m, &s, &a);
+    }
+    st = cpd_scene_copy(&a, &b);
+    CHECK(!st.code && same_scene(&a, &b), "copy differs: %s", st.msg);
+    /* the source goes on; the copy keeps what it was given */
+    const float t_before = b.hist_t_s[2], T_before = b.surface_T_C[15];
+    s.T_K[cpd_grid_ring(&m.grid, m.grid.nr - 1, 1, 5)] += 10.0;
+    s.t_s = 9.0;
+    cpd_scene_update(&m, &s, &a);
+    CHECK(b.nhist == 3 && b.hist_t_s[2] == t_before && b.surface_T_C[15] == T_before && a.nhist == 4 &&
+              a.surface_T_C[15] != T_before,
+          "the copy changed with its source: nhist %d T %g", b.nhist, b.surface_T_C[15]);
+    /* into a scene that holds another one, and grown by an update of its own */
+    st = cpd_scene_copy(&a, &b);
+    CHECK(!st.code && same_scene(&a, &b), "second copy differs: %s", st.msg);
+    for (int k = 0; k < 1100; k++) /* past the copy's capacity */
+        cpd_scene_update(&m, &s, &b), cpd_scene_update(&m, &s, &a);
+    CHECK(same_scene(&a, &b), "the copy updated as its source differs (nhist %d, %d)", a.nhist, b.nhist);
+    st = cpd_scene_copy(&b, &c);
+    CHECK(!st.code && same_scene(&b, &c), "copy of a copy differs: %s", st.msg);
+    cpd_scene_destroy(&a), cpd_scene_destroy(&b), cpd_scene_destroy(&c);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
+}
+
 int main(void)
 {
     test_range_modes();
+    test_copy();
     check_fields(13); /* odd: the slice is the equator ring */
     check_fields(8);  /* even: the mean of the two rings beside the plane */
     test_ranges();
