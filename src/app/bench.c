@@ -298,10 +298,11 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
     sc.width_px = w, sc.height_px = h;
     cpd_model m;
     cpd_state s;
-    cpd_frame_writer fw;
+    cpdr_glctx *ctx = NULL;
+    cpdr_renderer *r = NULL;
+    uint8_t *rgba = NULL;
     cpd_scene scn;
     memset(&scn, 0, sizeof scn);
-    memset(&fw, 0, sizeof fw);
     cpd_status st = cpd_model_create(&sc, &m);
     if (st.code)
         return st;
@@ -309,7 +310,9 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
         cpd_model_destroy(&m);
         return st;
     }
-    st = cpd_frame_writer_open(&m, &fw);
+    st = cpd_frame_renderer_open(&m, NULL, &ctx, &r);
+    if (!st.code && !(rgba = malloc((size_t)w * h * 4)))
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", w, h);
     const long every = lround(1.0 / (sc.fps * m.dt_s)) > 0 ? lround(1.0 / (sc.fps * m.dt_s)) : 1;
     double draw_cpu = 0.0, draw_wall = 0.0, png_cpu = 0.0, bytes = 0.0, first_cpu = 0.0;
     char path[4096];
@@ -321,12 +324,12 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
             st = cpd_scene_update(&m, &s, &scn);
         const double c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w0 = cpd_wall_s();
         if (!st.code)
-            st = cpdr_draw(fw.renderer, &scn, fw.rgba);
+            st = cpdr_draw(r, &scn, rgba);
         const double c1 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w1 = cpd_wall_s();
         const cpdio_png_opts po = { .level = sc.png_level, .filter = 0 }; /* as run.c */
         const double p0 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
         if (!st.code)
-            st = cpdio_png_write(path, fw.rgba, w, h, &po);
+            st = cpdio_png_write(path, rgba, w, h, &po);
         const double p1 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
         struct stat sb;
         if (k == 0) { /* the first frame compiles the shaders: reported apart */
@@ -343,9 +346,10 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
                w, h, 1e3 * draw_cpu / nframes, 1e3 * draw_wall / nframes, 1e3 * png_cpu / nframes,
                1e3 * (draw_cpu + png_cpu) / nframes, bytes / nframes / 1024.0, nframes, 1e3 * first_cpu);
     remove(path);
-    const cpd_status fc = cpd_frame_writer_close(&fw);
-    if (!st.code)
-        st = fc;
+    if (r)
+        cpdr_destroy(r);
+    cpdr_glctx_destroy(ctx); /* after the renderer that draws in it */
+    free(rgba);
     cpd_scene_destroy(&scn);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);

@@ -1,11 +1,14 @@
-/* Frames from archived snapshots (frame_writer.h): the same renderer options, scene
- * fill and PNG settings as `run`, so a frame drawn again is the same file. */
+/* Frames drawn on threads of their own (frame_writer.h), and frames from archived
+ * snapshots: the same renderer options, scene fill and PNG settings everywhere, so a
+ * frame drawn again is the same file. */
 #include "frame_writer.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "curiepend/atomic_file.h"
 #include "curiepend/glctx.h"
@@ -14,51 +17,308 @@
 #include "preflight.h"
 #include "run.h"
 
-cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw)
+/* ---- the renderer of one drawing thread ---------------------------------------- */
+
+cpd_status cpd_frame_renderer_open(const cpd_model *m, const char *font_path, cpdr_glctx **ctx,
+                                   cpdr_renderer **r)
 {
     const cpd_scenario *sc = &m->sc;
-    memset(fw, 0, sizeof *fw);
+    *ctx = NULL;
+    *r = NULL;
     if (!cpdr_available())
         return cpd_error(CPD_ERR_RUNTIME, "frames need OSMesa: this curiepend was built without it (install "
                                           "libosmesa6-dev and rebuild)");
-    const cpdr_options o = cpd_preflight_render_options(m, NULL);
+    const cpdr_options o = cpd_preflight_render_options(m, font_path);
     cpdr_glctx_kind kind;
     cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
     if (!st.code)
-        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &fw->glctx);
+        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, ctx);
     if (!st.code)
-        st = cpdr_create(&o, fw->glctx, &fw->renderer);
-    if (st.code)
-        return st;
-    fw->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
-    if (!fw->rgba)
-        return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
+        st = cpdr_create(&o, *ctx, r);
+    if (st.code) {
+        cpdr_glctx_destroy(*ctx);
+        *ctx = NULL;
+    }
+    return st;
+}
+
+/* ---- pipeline settings from the environment ------------------------------------- */
+
+/* a whole number lo..hi from the variable name, or dflt when it is unset or empty */
+static cpd_status env_count(const char *name, int lo, int hi, int dflt, int *out)
+{
+    const char *v = getenv(name);
+    *out = dflt;
+    if (!v || !*v)
+        return cpd_ok();
+    char *end = NULL;
+    const long n = strtol(v, &end, 10);
+    if (*end || n < lo || n > hi)
+        return cpd_error(CPD_ERR_INPUT, "%s=%s: need a whole number %d..%d", name, v, lo, hi);
+    *out = (int)n;
+    return cpd_ok();
+}
+
+cpd_status cpd_frame_writer_opts_env(cpd_frame_writer_opts *o)
+{
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    cores = cores < 1 ? 1 : cores > CPD_FRAME_THREADS_MAX ? CPD_FRAME_THREADS_MAX : cores;
+    cpd_status st = env_count("CURIEPEND_DRAW_THREADS", 1, CPD_FRAME_THREADS_MAX, 1, &o->draw_threads);
+    if (!st.code)
+        st = env_count("CURIEPEND_PNG_THREADS", 1, CPD_FRAME_THREADS_MAX, (int)cores, &o->png_threads);
+    return st;
+}
+
+/* ---- the pipeline: drawing threads, frames handed on in order ------------------- */
+
+enum { JOB_FREE, JOB_FILLING, JOB_READY, JOB_DRAWING };
+
+typedef struct fw_job {
+    cpd_scene scn; /* the frame's own copy */
+    char *path;    /* its PNG, NULL for none */
+    long seq;      /* frame number in submission order */
+    int state;
+} fw_job;
+
+typedef struct fw_drawer {
+    struct cpd_frame_writer *fw;
+    pthread_t thread;
+    int started;
+    int ready; /* 0 starting, 1 drawing, -1 failed to start (init) */
+    cpd_status init;
+    cpdr_glctx *ctx;
+    cpdr_renderer *r;
+    uint8_t *rgba;
+} fw_drawer;
+
+struct cpd_frame_writer {
+    const cpd_model *m;
+    const char *font_path;
+    cpdio_png_queue *queue;
+    cpdio_video *video;
+    int ndraw, njobs;
+    fw_drawer drawer[CPD_FRAME_THREADS_MAX];
+    fw_job job[CPD_FRAME_THREADS_MAX + 1];
+    long next_seq;  /* the next frame submitted gets this number */
+    long next_emit; /* the frame whose turn it is to go to the PNG queue and the video */
+    int closing, failed;
+    cpd_status first_err;
+    char gl[256];
+    pthread_mutex_t mu;
+    pthread_cond_t ready;   /* a job is ready to draw, or closing */
+    pthread_cond_t free_cv; /* a job slot is free */
+    pthread_cond_t turn;    /* next_emit moved */
+    pthread_cond_t init_cv; /* a drawer started or failed to */
+};
+
+/* the ready job with the smallest number, or NULL (lock held) */
+static fw_job *next_job(cpd_frame_writer *fw)
+{
+    fw_job *best = NULL;
+    for (int i = 0; i < fw->njobs; i++)
+        if (fw->job[i].state == JOB_READY && (!best || fw->job[i].seq < best->seq))
+            best = &fw->job[i];
+    return best;
+}
+
+/* frame `job` drawn into d->rgba: its PNG (the queue copies the pixels) and video frame */
+static cpd_status emit(cpd_frame_writer *fw, const fw_job *job, const uint8_t *rgba)
+{
+    cpd_status st = job->path ? cpdio_png_queue_submit(fw->queue, job->path, rgba) : cpd_ok();
+    if (!st.code && fw->video)
+        st = cpdio_video_frame(fw->video, rgba);
+    return st;
+}
+
+/* draw one job, then wait for its turn and hand it on; lock held on entry and exit */
+static void draw_job(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
+{
+    job->state = JOB_DRAWING;
+    const long seq = job->seq;
+    int skip = fw->failed; /* after a failure later frames are dropped, as the PNG queue does */
+    pthread_mutex_unlock(&fw->mu);
+    cpd_status st = skip ? cpd_ok() : cpdr_draw(d->r, &job->scn, d->rgba);
+    pthread_mutex_lock(&fw->mu);
+    while (fw->next_emit != seq)
+        pthread_cond_wait(&fw->turn, &fw->mu);
+    skip = fw->failed || st.code;
+    pthread_mutex_unlock(&fw->mu);
+    if (!skip)
+        st = emit(fw, job, d->rgba);
+    pthread_mutex_lock(&fw->mu);
+    if (st.code && !fw->failed)
+        fw->failed = 1, fw->first_err = st;
+    free(job->path);
+    job->path = NULL;
+    job->state = JOB_FREE;
+    fw->next_emit++;
+    pthread_cond_broadcast(&fw->turn);
+    pthread_cond_signal(&fw->free_cv);
+}
+
+/* a drawing thread: its own GL context and renderer, made and freed on this thread
+ * (a context is current on one thread at a time) */
+static void *drawer_main(void *arg)
+{
+    fw_drawer *d = arg;
+    cpd_frame_writer *fw = d->fw;
+    const cpd_scenario *sc = &fw->m->sc;
+    cpd_status st = cpd_frame_renderer_open(fw->m, fw->font_path, &d->ctx, &d->r);
+    if (!st.code && !(d->rgba = malloc((size_t)sc->width_px * sc->height_px * 4)))
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
+    pthread_mutex_lock(&fw->mu);
+    d->init = st;
+    d->ready = st.code ? -1 : 1;
+    pthread_cond_broadcast(&fw->init_cv);
+    while (!st.code) {
+        fw_job *job;
+        while (!(job = next_job(fw)) && !fw->closing)
+            pthread_cond_wait(&fw->ready, &fw->mu);
+        if (!job)
+            break; /* closing, every frame drawn */
+        draw_job(fw, d, job);
+    }
+    pthread_mutex_unlock(&fw->mu);
+    if (d->r)
+        cpdr_destroy(d->r);
+    cpdr_glctx_destroy(d->ctx); /* after the renderer that draws in it */
+    free(d->rgba);
+    d->r = NULL, d->ctx = NULL, d->rgba = NULL;
+    return NULL;
+}
+
+/* start the drawers and wait until each has its renderer; the first failure */
+static cpd_status start_drawers(cpd_frame_writer *fw)
+{
+    for (int i = 0; i < fw->ndraw; i++) {
+        fw->drawer[i].fw = fw;
+        const int e = pthread_create(&fw->drawer[i].thread, NULL, drawer_main, &fw->drawer[i]);
+        if (e != 0)
+            return cpd_error(CPD_ERR_RUNTIME, "cannot start a drawing thread: %s", strerror(e));
+        fw->drawer[i].started = 1;
+    }
+    cpd_status st = cpd_ok();
+    pthread_mutex_lock(&fw->mu);
+    for (int i = 0; i < fw->ndraw; i++) {
+        while (fw->drawer[i].ready == 0)
+            pthread_cond_wait(&fw->init_cv, &fw->mu);
+        if (!st.code && fw->drawer[i].ready < 0)
+            st = fw->drawer[i].init;
+    }
+    pthread_mutex_unlock(&fw->mu);
+    if (!st.code)
+        snprintf(fw->gl, sizeof fw->gl, "%s", cpdr_info(fw->drawer[0].r));
+    return st;
+}
+
+cpd_status cpd_frame_writer_open(const cpd_model *m, const cpd_frame_writer_opts *o, cpd_frame_writer **out)
+{
+    const cpd_scenario *sc = &m->sc;
+    *out = NULL;
+    const int ndraw = o && o->draw_threads > 0 ? o->draw_threads : 1;
+    const int npng = o && o->png_threads > 0 ? o->png_threads : 1;
+    if (ndraw > CPD_FRAME_THREADS_MAX || npng > CPD_FRAME_THREADS_MAX)
+        return cpd_error(CPD_ERR_INPUT, "frames: %d drawing and %d PNG threads, at most %d each", ndraw, npng,
+                         CPD_FRAME_THREADS_MAX);
+    cpd_frame_writer *fw = calloc(1, sizeof *fw);
+    if (!fw)
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    fw->m = m;
+    fw->font_path = o ? o->font_path : NULL;
+    fw->video = o ? o->video : NULL;
+    fw->ndraw = ndraw;
+    fw->njobs = ndraw + 1; /* one filled by the caller while every drawer draws */
+    fw->first_err = cpd_ok();
+    pthread_mutex_init(&fw->mu, NULL);
+    pthread_cond_init(&fw->ready, NULL);
+    pthread_cond_init(&fw->free_cv, NULL);
+    pthread_cond_init(&fw->turn, NULL);
+    pthread_cond_init(&fw->init_cv, NULL);
     /* no PNG filter for frames: their flat regions compress as well unfiltered, and
      * 1280 x 720 frames encode in 7.2 ms instead of 8.1 (UP), 5 % smaller (README "Speed") */
     const cpdio_png_opts po = { .level = sc->png_level, .filter = 0 };
-    return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &fw->queue);
+    cpd_status st =
+        cpdio_png_queue_create_threads(sc->width_px, sc->height_px, 2 * npng + 2, npng, &po, &fw->queue);
+    if (!st.code)
+        st = start_drawers(fw);
+    if (st.code) {
+        cpd_frame_writer_close(fw);
+        return st;
+    }
+    *out = fw;
+    return cpd_ok();
 }
 
-cpd_status cpd_frame_writer_draw(cpd_frame_writer *fw, const cpd_scene *scn, const char *path)
+void cpd_frame_writer_set_video(cpd_frame_writer *fw, cpdio_video *video)
 {
-    cpd_status st = cpdr_draw(fw->renderer, scn, fw->rgba);
-    if (!st.code)
-        st = cpdio_png_queue_submit(fw->queue, path, fw->rgba);
-    if (!st.code)
-        fw->written++;
+    fw->video = video;
+}
+
+const char *cpd_frame_writer_gl(const cpd_frame_writer *fw)
+{
+    return fw->gl;
+}
+
+cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, const char *png_path)
+{
+    pthread_mutex_lock(&fw->mu);
+    fw_job *job = NULL;
+    while (!fw->failed && !job) {
+        for (int i = 0; i < fw->njobs && !job; i++)
+            if (fw->job[i].state == JOB_FREE)
+                job = &fw->job[i];
+        if (!job && !fw->failed)
+            pthread_cond_wait(&fw->free_cv, &fw->mu);
+    }
+    if (fw->failed) { /* report early so the caller stops producing frames */
+        const cpd_status st = fw->first_err;
+        pthread_mutex_unlock(&fw->mu);
+        return st;
+    }
+    job->state = JOB_FILLING;
+    pthread_mutex_unlock(&fw->mu);
+    cpd_status st = cpd_scene_copy(scn, &job->scn);
+    char *path = NULL;
+    if (!st.code && png_path && !(path = strdup(png_path)))
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
+    pthread_mutex_lock(&fw->mu);
+    if (st.code) {
+        job->state = JOB_FREE;
+    } else {
+        job->path = path;
+        job->seq = fw->next_seq++;
+        job->state = JOB_READY;
+        pthread_cond_signal(&fw->ready);
+    }
+    pthread_mutex_unlock(&fw->mu);
     return st;
 }
 
 cpd_status cpd_frame_writer_close(cpd_frame_writer *fw)
 {
-    cpd_status st = fw->queue ? cpdio_png_queue_finish(fw->queue) : cpd_ok();
-    if (fw->renderer)
-        cpdr_destroy(fw->renderer);
-    cpdr_glctx_destroy(fw->glctx); /* after the renderer that draws in it */
-    free(fw->rgba);
-    const long n = fw->written;
-    memset(fw, 0, sizeof *fw);
-    fw->written = n;
+    if (!fw)
+        return cpd_ok();
+    pthread_mutex_lock(&fw->mu);
+    fw->closing = 1;
+    pthread_cond_broadcast(&fw->ready);
+    pthread_mutex_unlock(&fw->mu);
+    for (int i = 0; i < fw->ndraw; i++)
+        if (fw->drawer[i].started)
+            pthread_join(fw->drawer[i].thread, NULL);
+    cpd_status st = fw->first_err;
+    const cpd_status q = fw->queue ? cpdio_png_queue_finish(fw->queue) : cpd_ok();
+    if (!st.code)
+        st = q;
+    for (int i = 0; i < fw->njobs; i++) {
+        cpd_scene_destroy(&fw->job[i].scn);
+        free(fw->job[i].path);
+    }
+    pthread_cond_destroy(&fw->init_cv);
+    pthread_cond_destroy(&fw->turn);
+    pthread_cond_destroy(&fw->free_cv);
+    pthread_cond_destroy(&fw->ready);
+    pthread_mutex_destroy(&fw->mu);
+    free(fw);
     return st;
 }
 

@@ -1,5 +1,6 @@
-/* Frames drawn from scenes into PNG files (renderer + pixel buffer + encoder queue), as
- * `run` draws them: for `resume` and `render`, which draw from archived snapshots. */
+/* Frames drawn from scenes into PNG files and a video on threads of their own (the
+ * frame pipeline of `run`, `render` and `resume`), and the walk over archived
+ * snapshots that `render` and `resume` draw from. */
 #ifndef CPD_FRAME_WRITER_H
 #define CPD_FRAME_WRITER_H
 
@@ -10,22 +11,48 @@
 #include "curiepend/glctx.h"
 #include "curiepend/render.h"
 #include "curiepend/scenario.h"
+#include "curiepend/video_pipe.h"
 
-typedef struct cpd_frame_writer {
-    cpdr_glctx *glctx; /* the program's GL context; the renderer draws in it */
-    cpdr_renderer *renderer;
-    cpdio_png_queue *queue;
-    uint8_t *rgba;
-    long written;
-} cpd_frame_writer;
+#define CPD_FRAME_THREADS_MAX 16
 
-/* Renderer and queue for the output keys of m (size, layout, cut-away, PNG level), as
- * the run opens them. */
-cpd_status cpd_frame_writer_open(const cpd_model *m, cpd_frame_writer *fw);
-/* Draw scn and queue it for path. */
-cpd_status cpd_frame_writer_draw(cpd_frame_writer *fw, const cpd_scene *scn, const char *path);
-/* Wait for the queued frames (first error) and free everything. */
+/* The frame pipeline of run, render and resume: the caller submits scenes in frame
+ * order and goes on (reading the next snapshot, or simulating); `draw_threads` threads,
+ * each with its own GL context and renderer, draw copies of them; each drawn frame goes,
+ * in submission order, to the PNG queue (`png_threads` encoders, files in order) and to
+ * the video. The PNG bytes and the video do not depend on the thread counts. After a
+ * failure, later frames are dropped: the files are the frames before it. */
+typedef struct cpd_frame_writer cpd_frame_writer;
+
+typedef struct cpd_frame_writer_opts {
+    const char *font_path;     /* NULL: the default font */
+    struct cpdio_video *video; /* every frame also goes to it (not owned; NULL: none) */
+    int draw_threads;          /* drawing threads (0: 1) */
+    int png_threads;           /* PNG encoders (0: 1) */
+} cpd_frame_writer_opts;
+
+/* The thread counts from CURIEPEND_DRAW_THREADS (default 1) and CURIEPEND_PNG_THREADS
+ * (default: the cores), each 1..CPD_FRAME_THREADS_MAX; CPD_ERR_INPUT naming a bad one. */
+cpd_status cpd_frame_writer_opts_env(cpd_frame_writer_opts *o);
+
+/* Start the pipeline for the output keys of m (size, layout, cut-away, PNG level), as
+ * the run draws them: every drawing thread has its renderer when this returns, or the
+ * first one's error is returned. */
+cpd_status cpd_frame_writer_open(const cpd_model *m, const cpd_frame_writer_opts *o, cpd_frame_writer **out);
+/* The video for the frames submitted from now on (before the first, NULL: none). */
+void cpd_frame_writer_set_video(cpd_frame_writer *fw, struct cpdio_video *video);
+/* The GL renderer's name and version (run_info.ini). */
+const char *cpd_frame_writer_gl(const cpd_frame_writer *fw);
+/* Queue scn (copied) as the next frame, with its PNG at png_path (NULL: none); blocks
+ * while every drawing thread is busy. An earlier frame's failure comes back here. */
+cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, const char *png_path);
+/* Wait until every frame submitted is drawn, written and in the video; free fw (NULL
+ * is fine). The first failure of any frame, or ok. */
 cpd_status cpd_frame_writer_close(cpd_frame_writer *fw);
+
+/* One renderer in its own GL context (CURIEPEND_GL_BACKEND) for the output keys of m,
+ * current on the calling thread; the caller destroys both (the renderer first). */
+cpd_status cpd_frame_renderer_open(const cpd_model *m, const char *font_path, cpdr_glctx **ctx,
+                                   cpdr_renderer **r);
 
 /* Walk snapshots 0..last of a: restore each into s (a state of model m), append it to
  * the scene's history (cpd_scene_update, as the run did at every frame time) and call

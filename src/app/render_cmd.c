@@ -19,32 +19,32 @@
 
 static void render_usage(void)
 {
-    printf(
-        "usage: curiepend render DIR --out DIR2 [--set output.KEY=VALUE ...] [--from T0_s] [--to T1_s]\n"
-        "                        [--every N] [--quiet]\n"
-        "\n"
-        "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png\n"
-        "and, with --set output.video=NAME.mp4 (or .webm), into the video DIR2/NAME.mp4 at\n"
-        "output.fps / N frames per second (ffmpeg; output.video_crf); output.frames=false: the\n"
-        "video only, no PNGs.\n"
-        "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, isotherms_C,\n"
-        "                      T_range (run, frame, span, fixed with T_min_C, T_max_C), M_range\n"
-        "                      (M_min_A_m, M_max_A_m), png_level, frames, video, video_crf (other keys\n"
-        "                      are refused: the run is fixed)\n"
-        "  --from, --to        the simulated time range [s] (default: the whole run)\n"
-        "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
-        "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
-        "disjoint ranges write into one folder. With the run's own output keys the PNGs are the\n"
-        "run's frames byte for byte. DIR is only read; DIR2 may not be DIR.\n");
+    printf("usage: curiepend render DIR --out DIR2 [--set output.KEY=VALUE ...] [--from T0_s] [--to T1_s]\n"
+           "                        [--every N] [--quiet]\n"
+           "\n"
+           "Draws frames from the archive DIR/run.h5 without simulating, into DIR2/frame_NNNNN.png\n"
+           "and, with --set output.video=NAME.mp4 (or .webm), into the video DIR2/NAME.mp4 at\n"
+           "output.fps / N frames per second (ffmpeg; output.video_crf); output.frames=false: the\n"
+           "video only, no PNGs.\n"
+           "  --set output.KEY=V  any output key: width_px, height_px, layout, cutaway, isotherms_C,\n"
+           "                      T_range (run, frame, span, fixed with T_min_C, T_max_C), M_range\n"
+           "                      (M_min_A_m, M_max_A_m), png_level, frames, video, video_crf (other keys\n"
+           "                      are refused: the run is fixed)\n"
+           "  --from, --to        the simulated time range [s] (default: the whole run)\n"
+           "  --every N           every N-th snapshot (output.fps / N frames per simulated second)\n"
+           "Frame k / N shows snapshot k (t = k / output.fps): numbers are global, so jobs rendering\n"
+           "disjoint ranges write into one folder. With the run's own output keys the PNGs are the\n"
+           "run's frames byte for byte. DIR is only read; DIR2 may not be DIR.\n");
 }
 
 typedef struct render_job {
     const char *dir, *out;
     double from_s, to_s;
     long every;
-    cpd_frame_writer fw;
-    cpdio_video *video; /* output.video: ffmpeg encoding the frames as they are drawn */
-    int pngs;           /* output.frames */
+    cpd_frame_writer *fw; /* drawing threads, PNG encoders and the video, in frame order */
+    long written;         /* frames submitted */
+    cpdio_video *video;   /* output.video: ffmpeg encoding the frames as they are drawn */
+    int pngs;             /* output.frames */
     const double *t_s;
 } render_job;
 
@@ -56,12 +56,10 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
         return cpd_ok();
     char path[4200];
     snprintf(path, sizeof path, "%s/frame_%05ld.png", j->out, k / j->every);
-    /* the PNG queue copies the pixels, so the video gets the same frame after it */
-    cpd_status st = j->pngs ? cpd_frame_writer_draw(&j->fw, scn, path) : cpdr_draw(j->fw.renderer, scn, j->fw.rgba);
-    if (!st.code && !j->pngs)
-        j->fw.written++;
-    if (!st.code && j->video)
-        st = cpdio_video_frame(j->video, j->fw.rgba);
+    /* drawn on the writer's threads while the next snapshot is read */
+    cpd_status st = cpd_frame_writer_submit(j->fw, scn, j->pngs ? path : NULL);
+    if (!st.code)
+        j->written++;
     return st;
 }
 
@@ -70,8 +68,11 @@ static cpdio_video_opts video_opts(const render_job *j, const cpd_scenario *sc, 
 {
     snprintf(path, n, "%s/%s", j->out, sc->video);
     const cpdio_video_opts vo = {
-        .path = path, .width_px = sc->width_px, .height_px = sc->height_px,
-        .fps = sc->fps / (double)j->every, .crf = sc->video_crf,
+        .path = path,
+        .width_px = sc->width_px,
+        .height_px = sc->height_px,
+        .fps = sc->fps / (double)j->every,
+        .crf = sc->video_crf,
     };
     return vo;
 }
@@ -128,8 +129,11 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
         st = cpdio_video_open(&vo, &j->video);
     if (!st.code)
         st = cpd_state_create_static(&m, &s);
+    cpd_frame_writer_opts fo = { .video = j->video };
     if (!st.code)
-        st = cpd_frame_writer_open(&m, &j->fw);
+        st = cpd_frame_writer_opts_env(&fo);
+    if (!st.code)
+        st = cpd_frame_writer_open(&m, &fo, &j->fw);
     long last = n - 1; /* the history needs every snapshot up to the last one drawn */
     while (last > 0 && t[last] > j->to_s)
         last--;
@@ -141,14 +145,15 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
         st = cpd_archive_run_ranges(a, &scn);
     if (!st.code)
         st = cpd_replay(a, last, &m, &s, &scn, visit, j);
+    cpd_status fc = cpd_frame_writer_close(j->fw); /* every frame drawn, written, in the video */
+    j->fw = NULL;
+    if (!st.code)
+        st = fc;
     if (j->video && st.code)
         cpdio_video_abort(j->video); /* no partial video under the final name */
     else if (j->video)
         st = cpdio_video_close(j->video);
     j->video = NULL;
-    cpd_status fc = cpd_frame_writer_close(&j->fw);
-    if (!st.code)
-        st = fc;
     const cpd_range_mode Tr = m.sc.T_range, Mr = m.sc.M_range;
     char m_video[sizeof m.sc.video];
     snprintf(m_video, sizeof m_video, "%s", m.sc.video);
@@ -164,7 +169,7 @@ static int render_run(render_job *j, const cpd_cli *cli, int quiet)
     if (st.code)
         return cpd_cli_fail("render", st);
     if (!quiet)
-        fprintf(stderr, "curiepend render: %ld frames -> %s/%s%s (colour ranges: %s%s)\n", j->fw.written, j->out,
+        fprintf(stderr, "curiepend render: %ld frames -> %s/%s%s (colour ranges: %s%s)\n", j->written, j->out,
                 m_video[0] ? " and " : "", m_video, used,
                 Tr == CPD_RANGE_FRAME || Mr == CPD_RANGE_FRAME ? "; frame ranges: the last frame's" : "");
     return 0;

@@ -40,7 +40,7 @@ typedef struct resume_ctx {
     const double *ends;
     int frames, redraw_all;
     int draw; /* draw missing frames now (not with ranges = run: the run draws them all at its end) */
-    cpd_frame_writer fw;
+    cpd_frame_writer *fw;     /* drawing threads, PNG encoders and the video, in frame order */
     cpdio_video *video;       /* output.video: re-encoded from frame 0, as the run encoded it */
     cpd_run_range *run_range; /* the extremes of the snapshots replayed (ranges = run) */
 } resume_ctx;
@@ -60,11 +60,7 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
      * gets every frame again, in order, so the encoder sees what it saw in the run */
     const int png = r->m->sc.frames && (r->redraw_all || access(path, F_OK) != 0);
     if (png || r->video)
-        st = cpdr_draw(r->fw.renderer, scn, r->fw.rgba);
-    if (!st.code && png)
-        st = cpdio_png_queue_submit(r->fw.queue, path, r->fw.rgba);
-    if (!st.code && r->video)
-        st = cpdio_video_frame(r->video, r->fw.rgba);
+        st = cpd_frame_writer_submit(r->fw, scn, png ? path : NULL);
     return st;
 }
 
@@ -181,17 +177,22 @@ static cpd_status rebuild(resume_job *j, long K)
     if (!st.code)
         st = cpdio_archive_create(j->tmp, &j->m, stext, CPD_PROGRAM, r.frames, &j->rs.archive);
     free(stext);
+    cpd_frame_writer_opts fo = { 0 };
     if (!st.code && r.draw)
-        st = cpd_frame_writer_open(&j->m, &r.fw);
+        st = cpd_frame_writer_opts_env(&fo);
+    if (!st.code && r.draw)
+        st = cpd_frame_writer_open(&j->m, &fo, &r.fw);
     if (!st.code && r.frames && j->m.sc.video[0])
         st = open_video(&j->m, work, &j->rs.video);
     r.video = j->rs.video;
+    if (r.fw)
+        cpd_frame_writer_set_video(r.fw, r.video);
     r.out = j->rs.archive;
     r.trace = text;
     r.ends = j->ends;
     if (!st.code)
         st = cpd_replay(j->in, K, &j->m, &j->s, &j->rs.scene, visit, &r);
-    cpd_status fc = cpd_frame_writer_close(&r.fw);
+    cpd_status fc = cpd_frame_writer_close(r.fw); /* every frame drawn, written, in the video */
     if (!st.code)
         st = fc;
     j->rs.trace_rows = text;

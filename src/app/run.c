@@ -84,11 +84,9 @@ typedef struct run_ctx {
     cpdio_run_folder *folder;
     int frames;
     const char *font_path;
-    cpdr_glctx *glctx;
-    cpdr_renderer *renderer;
-    cpdio_png_queue *queue;
+    cpd_frame_writer *fw; /* the frame pipeline: drawing threads, PNG encoders */
+    char gl[256];         /* its GL renderer, for run_info.ini ("": frames off) */
     cpd_scene scene;
-    uint8_t *rgba;
     long frames_written; /* frames drawn (PNGs when output.frames, video frames when output.video) */
     cpdio_video *video;  /* output.video: ffmpeg encoding the frames as they are drawn */
     cpdio_trace trace;
@@ -159,51 +157,38 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
                 c->frame_k - c->frames_written);
     if (c->m->sc.video[0])
         fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);
-    fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
+    fprintf(a.f, "gl = %s\n", c->gl[0] ? c->gl : "none (frames off)");
     write_ranges(c, a.f);
     if (error)
         fprintf(a.f, "error = %s\n", error);
     return cpdio_afile_commit(&a);
 }
 
-/* the program, not the renderer, reads the environment and decides the font */
+/* the program, not the renderer, reads the environment and decides the font; the
+ * drawing threads have their GL contexts before any file is written */
 static cpd_status open_renderer(run_ctx *c)
 {
-    const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = cpd_preflight_render_options(c->m, c->font_path);
-    cpdr_glctx_kind kind;
-    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    cpd_frame_writer_opts o = { .font_path = c->font_path };
+    cpd_status st = cpd_frame_writer_opts_env(&o);
     if (!st.code)
-        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &c->glctx);
+        st = cpd_frame_writer_open(c->m, &o, &c->fw);
     if (!st.code)
-        st = cpdr_create(&o, c->glctx, &c->renderer);
-    if (st.code)
-        return st;
-    c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
-    if (!c->rgba)
-        return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
-    /* no PNG filter for frames: their flat regions compress as well unfiltered, and
-     * 1280 x 720 frames encode in 7.2 ms instead of 8.1 (UP), 5 % smaller (README "Speed") */
-    const cpdio_png_opts po = { .level = sc->png_level, .filter = 0 };
-    return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &c->queue);
+        snprintf(c->gl, sizeof c->gl, "%s", cpd_frame_writer_gl(c->fw));
+    return st;
 }
 
-/* draw scn as frame k: its PNG (output.frames) and its video frame */
+/* scn as frame k: drawn on the pipeline's threads while the caller goes on, into its
+ * PNG (output.frames) and its video frame */
 static cpd_status draw_scene(run_ctx *c, const cpd_scene *scn, long k)
 {
     char path[4096];
-    cpd_status st = cpdr_draw(c->renderer, scn, c->rgba);
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
+    cpd_status st = cpd_frame_writer_submit(c->fw, scn, c->m->sc.frames ? path : NULL);
     if (st.code)
         return st;
     memcpy(c->range_T_C, scn->T_range_C, sizeof c->range_T_C);
     memcpy(c->range_M_A_m, scn->M_range_A_m, sizeof c->range_M_A_m);
     c->ranges_known = 1;
-    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
-    st = c->m->sc.frames ? cpdio_png_queue_submit(c->queue, path, c->rgba) : cpd_ok();
-    if (!st.code && c->video)
-        st = cpdio_video_frame(c->video, c->rgba);
-    if (st.code)
-        return st;
     c->frames_written++;
     return cpd_ok();
 }
@@ -354,6 +339,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
             st = cpdio_video_open(&vo, &c->video);
         if (st.code)
             return st;
+        cpd_frame_writer_set_video(c->fw, c->video);
     }
     char path[4096];
     snprintf(path, sizeof path, "%s/trace.csv", c->out_dir);
@@ -380,8 +366,8 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
  * says which), otherwise it is dropped and --out keeps the previous run whole. */
 static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 {
-    cpd_status q = c->queue ? cpdio_png_queue_finish(c->queue) : cpd_ok();
-    c->queue = NULL;
+    cpd_status q = cpd_frame_writer_close(c->fw); /* every frame submitted drawn and written */
+    c->fw = NULL;
     if (c->video && q.code)
         cpdio_video_abort(c->video);
     else if (c->video)
@@ -482,8 +468,8 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     const double t0 = cpd_wall_s();
     st = setup(&c, out_dir, frames, resume);
     if (st.code) {
-        if (c.queue)
-            cpdio_png_queue_finish(c.queue);
+        cpd_frame_writer_close(c.fw);
+        c.fw = NULL;
         cpdio_trace_abort(&c.trace);
         cpdio_archive_close(c.archive);
     } else {
@@ -493,10 +479,6 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     }
     cpdio_video_abort(c.video); /* only when setup or finish did not close it */
     const long steps_done = s->step, frames_done = c.frames_written;
-    if (c.renderer)
-        cpdr_destroy(c.renderer);
-    cpdr_glctx_destroy(c.glctx); /* after the renderer that draws in it */
-    free(c.rgba);
     cpd_scene_destroy(&c.scene);
     cpdio_run_folder_close(c.folder);
     if (st.code)
