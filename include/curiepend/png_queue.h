@@ -23,6 +23,9 @@ cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts 
 cpd_status cpdio_png_queue_create_threads(int w, int h, int depth, int threads, const cpdio_png_opts *o,
                                           cpdio_png_queue **out);
 cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba);
+/* A frame encoded before (cpdio_png_encode's bytes, malloc'ed; taken over, freed on
+ * failure too), written in its turn among the others. */
+cpd_status cpdio_png_queue_submit_png(cpdio_png_queue *q, const char *path, uint8_t *png, size_t len);
 /* Wait for all pending frames; returns the first error any frame had. Frees q. */
 cpd_status cpdio_png_queue_finish(cpdio_png_queue *q);
 

@@ -20,6 +20,8 @@
 typedef struct png_slot {
     uint8_t *rgba; /* w*h*4 copy of the submitted pixels */
     char *path;    /* malloc'ed destination */
+    uint8_t *png;  /* or the file's bytes, encoded before (malloc'ed, taken over) */
+    size_t png_len;
 } png_slot;
 
 struct cpdio_png_queue {
@@ -67,9 +69,12 @@ static void *queue_worker(void *arg)
 
         /* after a failure, frames behind it are dropped: the files on disk are then
          * exactly the frames before the failing one, whatever the timing */
-        size_t len = 0;
+        size_t len = q->slots[i].png_len;
         cpd_status st = cpd_ok();
-        uint8_t *png = skip ? NULL : encode_slot(q, i, &len, &st);
+        uint8_t *png = q->slots[i].png;
+        q->slots[i].png = NULL;
+        if (!png && !skip)
+            png = encode_slot(q, i, &len, &st);
 
         pthread_mutex_lock(&q->mu);
         while (q->head != i)
@@ -102,6 +107,7 @@ static void queue_free(cpdio_png_queue *q)
     for (int i = 0; i < q->depth; i++) {
         free(q->slots[i].rgba);
         free(q->slots[i].path);
+        free(q->slots[i].png);
     }
     free(q->slots);
     free(q);
@@ -187,33 +193,69 @@ cpd_status cpdio_png_queue_create_threads(int w, int h, int depth, int threads, 
     return cpd_ok();
 }
 
-cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba)
+/* the next free slot for path (blocking while the queue is full), lock held on success;
+ * NULL with *st set after an earlier failure */
+static png_slot *take_slot(cpdio_png_queue *q, const char *path, cpd_status *st)
 {
-    if (!q || !path || !*path || !rgba)
-        return cpd_error(CPD_ERR_INPUT, "png queue submit: null queue, path or pixels");
     char *p = malloc(strlen(path) + 1);
-    if (!p)
-        return cpd_error(CPD_ERR_RUNTIME, "png queue submit '%s': out of memory", path);
+    if (!p) {
+        *st = cpd_error(CPD_ERR_RUNTIME, "png queue submit '%s': out of memory", path);
+        return NULL;
+    }
     strcpy(p, path);
-
     pthread_mutex_lock(&q->mu);
     while (q->count == q->depth && !q->failed)
         pthread_cond_wait(&q->not_full, &q->mu);
     if (q->failed) {
         /* report early so the caller can stop producing frames */
-        cpd_status st = q->first_err;
+        *st = q->first_err;
         pthread_mutex_unlock(&q->mu);
         free(p);
-        return st;
+        return NULL;
     }
-    /* the copy happens under the lock; the worker only takes the lock briefly
-     * between frames, so this does not stall encoding */
     png_slot *s = &q->slots[(q->head + q->count) % q->depth];
-    memcpy(s->rgba, rgba, (size_t)q->w * (size_t)q->h * 4);
     s->path = p;
+    return s;
+}
+
+/* the slot filled: hand it to the workers and drop the lock */
+static void queue_slot(cpdio_png_queue *q)
+{
     q->count++;
     pthread_cond_signal(&q->not_empty);
     pthread_mutex_unlock(&q->mu);
+}
+
+cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba)
+{
+    if (!q || !path || !*path || !rgba)
+        return cpd_error(CPD_ERR_INPUT, "png queue submit: null queue, path or pixels");
+    cpd_status st = cpd_ok();
+    png_slot *s = take_slot(q, path, &st);
+    if (!s)
+        return st;
+    /* the copy happens under the lock; the workers only take the lock briefly
+     * between frames, so this does not stall encoding */
+    memcpy(s->rgba, rgba, (size_t)q->w * (size_t)q->h * 4);
+    queue_slot(q);
+    return cpd_ok();
+}
+
+cpd_status cpdio_png_queue_submit_png(cpdio_png_queue *q, const char *path, uint8_t *png, size_t len)
+{
+    if (!q || !path || !*path || !png) {
+        free(png);
+        return cpd_error(CPD_ERR_INPUT, "png queue submit: null queue, path or bytes");
+    }
+    cpd_status st = cpd_ok();
+    png_slot *s = take_slot(q, path, &st);
+    if (!s) {
+        free(png);
+        return st;
+    }
+    s->png = png;
+    s->png_len = len;
+    queue_slot(q);
     return cpd_ok();
 }
 

@@ -687,9 +687,23 @@ static void test_queue(void)
     CHECK(f && png && nf == n && memcmp(f, png, n) == 0, "encoded bytes (%zu) differ from the file (%zu)", n,
           nf);
     free(f);
-    free(png);
-    free(px);
+    /* encoded bytes handed to the queue among pixel frames: written in their turn, as is */
     cpdio_png_queue *q = NULL;
+    CHECK(cpdio_png_queue_create_threads(w, h, 0, 2, NULL, &q).code == CPD_OK, "create");
+    uint8_t *p0 = frame_pixels(w, h, 20), *p2 = frame_pixels(w, h, 22);
+    st = q ? cpdio_png_queue_submit(q, tpath("mix_0.png"), p0) : st;
+    CHECK(!st.code, "submit pixels: %s", st.msg);
+    st = q ? cpdio_png_queue_submit_png(q, tpath("mix_1.png"), png, n) : st; /* taken over */
+    CHECK(!st.code, "submit bytes: %s", st.msg);
+    st = q ? cpdio_png_queue_submit(q, tpath("mix_2.png"), p2) : st;
+    CHECK(!st.code && q && cpdio_png_queue_finish(q).code == CPD_OK, "mixed queue: %s", st.msg);
+    uint8_t *f1 = slurp(tpath("mix_1.png"), &nf);
+    uint8_t *ref = slurp(tpath("enc_ref.png"), &n);
+    CHECK(f1 && ref && nf == n && memcmp(f1, ref, n) == 0, "the bytes frame is not the encoder's bytes");
+    read_and_compare("pixels before the bytes frame", tpath("mix_0.png"), w, h, p0);
+    read_and_compare("pixels after the bytes frame", tpath("mix_2.png"), w, h, p2);
+    free(f1), free(ref), free(p0), free(p2), free(px);
+    q = NULL;
     CHECK(cpdio_png_queue_create_threads(4, 5, 0, 0, NULL, &q).code == CPD_ERR_INPUT && q == NULL,
           "0 threads accepted");
     CHECK(cpdio_png_queue_finish(NULL).code != CPD_OK, "finish(NULL) ok");
