@@ -66,19 +66,41 @@ cpd_status cpd_frame_writer_opts_env(cpd_frame_writer_opts *o)
     cpd_status st = env_count("CURIEPEND_DRAW_THREADS", 1, CPD_FRAME_THREADS_MAX, 1, &o->draw_threads);
     if (!st.code)
         st = env_count("CURIEPEND_PNG_THREADS", 1, CPD_FRAME_THREADS_MAX, (int)cores, &o->png_threads);
+    const char *e = getenv("CURIEPEND_EARLY_FRAMES");
+    o->early = !e || !*e || strcmp(e, "1") == 0 ? 1
+               : strcmp(e, "0") == 0            ? 0
+               : strcmp(e, "wait") == 0         ? 2
+                                                : -1;
+    if (!st.code && o->early < 0)
+        st = cpd_error(CPD_ERR_INPUT, "CURIEPEND_EARLY_FRAMES=%s: need 0, 1 or wait", e);
     return st;
 }
 
 /* ---- the pipeline: drawing threads, frames handed on in order ------------------- */
 
-enum { JOB_FREE, JOB_FILLING, JOB_READY, JOB_DRAWING };
+enum { JOB_FREE, JOB_FILLING, JOB_READY, JOB_SPEC, JOB_DRAWING };
 
 typedef struct fw_job {
     cpd_scene scn; /* the frame's own copy */
     char *path;    /* its PNG, NULL for none */
-    long seq;      /* frame number in submission order */
+    uint8_t *png;  /* or its PNG's bytes, drawn early (no drawing then) */
+    size_t png_len;
+    long seq;   /* frame number in submission order */
+    long frame; /* a JOB_SPEC job: the frame it is drawn early for */
     int state;
 } fw_job;
+
+/* the run ranges a scene was filled with (cpd_scene_set_run_ranges): equal keys and
+ * equal states give equal scenes, so equal frames */
+typedef struct fw_key {
+    double v[6];
+} fw_key;
+
+/* a frame drawn during the simulation (ranges = run) with the ranges known then */
+typedef struct fw_early {
+    uint8_t *png; /* its PNG's bytes, NULL: none */
+    size_t len;
+} fw_early;
 
 typedef struct fw_drawer {
     struct cpd_frame_writer *fw;
@@ -99,8 +121,16 @@ struct cpd_frame_writer {
     int ndraw, njobs;
     fw_drawer drawer[CPD_FRAME_THREADS_MAX];
     fw_job job[CPD_FRAME_THREADS_MAX + 1];
-    long next_seq;  /* the next frame submitted gets this number */
-    long next_emit; /* the frame whose turn it is to go to the PNG queue and the video */
+    cpdio_png_opts png_opts;
+    fw_early *early;    /* (nearly) frames drawn early, all with the ranges `key` */
+    long nearly;        /* frames of the run: the size of early */
+    size_t early_bytes; /* their PNG bytes, at most early_limit */
+    size_t early_limit;
+    fw_key key;      /* the ranges of the early frames */
+    long early_used; /* early frames handed on by submit */
+    int early_wait;  /* tests: speculate waits until the frame is drawn */
+    long next_seq;   /* the next frame submitted gets this number */
+    long next_emit;  /* the frame whose turn it is to go to the PNG queue and the video */
     int closing, failed;
     cpd_status first_err;
     char gl[256];
@@ -111,14 +141,62 @@ struct cpd_frame_writer {
     pthread_cond_t init_cv; /* a drawer started or failed to */
 };
 
-/* the ready job with the smallest number, or NULL (lock held) */
+/* the ready job with the smallest number, else an early frame, or NULL (lock held) */
 static fw_job *next_job(cpd_frame_writer *fw)
 {
     fw_job *best = NULL;
     for (int i = 0; i < fw->njobs; i++)
         if (fw->job[i].state == JOB_READY && (!best || fw->job[i].seq < best->seq))
             best = &fw->job[i];
+    for (int i = 0; i < fw->njobs && !best; i++)
+        if (fw->job[i].state == JOB_SPEC)
+            best = &fw->job[i];
     return best;
+}
+
+static fw_key key_of(const cpd_scene *scn)
+{
+    const fw_key k = { { scn->run_T_C[0], scn->run_T_C[1], scn->run_M_A_m[0], scn->run_M_A_m[1],
+                         scn->run_theta_deg[0], scn->run_theta_deg[1] } };
+    return k;
+}
+
+static int same_key(const fw_key *a, const fw_key *b)
+{
+    return memcmp(a, b, sizeof *a) == 0;
+}
+
+/* forget every early frame (lock held): they were drawn with other ranges */
+static void drop_early(cpd_frame_writer *fw)
+{
+    for (long k = 0; k < fw->nearly; k++)
+        free(fw->early[k].png), fw->early[k].png = NULL;
+    fw->early_bytes = 0;
+}
+
+/* an early frame: drawn and encoded now, kept if its ranges are still the newest
+ * (lock held on entry and exit) */
+static void draw_early(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
+{
+    job->state = JOB_DRAWING;
+    const fw_key key = key_of(&job->scn);
+    pthread_mutex_unlock(&fw->mu);
+    uint8_t *png = NULL;
+    size_t len = 0;
+    cpd_status st = cpdr_draw(d->r, &job->scn, d->rgba);
+    if (!st.code)
+        st = cpdio_png_encode(d->rgba, fw->m->sc.width_px, fw->m->sc.height_px, &fw->png_opts, &png, &len);
+    pthread_mutex_lock(&fw->mu);
+    /* a failure here is not the run's: the frame is drawn again after the run */
+    fw_early *e = &fw->early[job->frame];
+    if (!st.code && same_key(&key, &fw->key) && !e->png && fw->early_bytes + len <= fw->early_limit) {
+        e->png = png, e->len = len;
+        fw->early_bytes += len;
+        png = NULL;
+    }
+    free(png);
+    job->state = JOB_FREE;
+    pthread_cond_broadcast(&fw->free_cv);
 }
 
 /* frame `job` drawn into d->rgba: its PNG (the queue copies the pixels) and video frame */
@@ -137,14 +215,20 @@ static void draw_job(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
     const long seq = job->seq;
     int skip = fw->failed; /* after a failure later frames are dropped, as the PNG queue does */
     pthread_mutex_unlock(&fw->mu);
-    cpd_status st = skip ? cpd_ok() : cpdr_draw(d->r, &job->scn, d->rgba);
+    cpd_status st = skip || job->png ? cpd_ok() : cpdr_draw(d->r, &job->scn, d->rgba);
     pthread_mutex_lock(&fw->mu);
     while (fw->next_emit != seq)
         pthread_cond_wait(&fw->turn, &fw->mu);
     skip = fw->failed || st.code;
     pthread_mutex_unlock(&fw->mu);
-    if (!skip)
+    if (!skip && job->png) { /* drawn early: its bytes, as drawing it now would give them */
+        st = cpdio_png_queue_submit_png(fw->queue, job->path, job->png, job->png_len);
+        job->png = NULL;
+    } else if (!skip) {
         st = emit(fw, job, d->rgba);
+    }
+    free(job->png);
+    job->png = NULL;
     pthread_mutex_lock(&fw->mu);
     if (st.code && !fw->failed)
         fw->failed = 1, fw->first_err = st;
@@ -153,7 +237,7 @@ static void draw_job(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
     job->state = JOB_FREE;
     fw->next_emit++;
     pthread_cond_broadcast(&fw->turn);
-    pthread_cond_signal(&fw->free_cv);
+    pthread_cond_broadcast(&fw->free_cv);
 }
 
 /* a drawing thread: its own GL context and renderer, made and freed on this thread
@@ -176,7 +260,10 @@ static void *drawer_main(void *arg)
             pthread_cond_wait(&fw->ready, &fw->mu);
         if (!job)
             break; /* closing, every frame drawn */
-        draw_job(fw, d, job);
+        if (job->state == JOB_SPEC)
+            draw_early(fw, d, job);
+        else
+            draw_job(fw, d, job);
     }
     pthread_mutex_unlock(&fw->mu);
     if (d->r)
@@ -237,6 +324,7 @@ cpd_status cpd_frame_writer_open(const cpd_model *m, const cpd_frame_writer_opts
     /* no PNG filter for frames: their flat regions compress as well unfiltered, and
      * 1280 x 720 frames encode in 7.2 ms instead of 8.1 (UP), 5 % smaller (README "Speed") */
     const cpdio_png_opts po = { .level = sc->png_level, .filter = 0 };
+    fw->png_opts = po;
     cpd_status st =
         cpdio_png_queue_create_threads(sc->width_px, sc->height_px, 2 * npng + 2, npng, &po, &fw->queue);
     if (!st.code)
@@ -259,7 +347,8 @@ const char *cpd_frame_writer_gl(const cpd_frame_writer *fw)
     return fw->gl;
 }
 
-cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, const char *png_path)
+cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, long frame, const cpd_scene *scn,
+                                   const char *png_path)
 {
     pthread_mutex_lock(&fw->mu);
     fw_job *job = NULL;
@@ -276,13 +365,23 @@ cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, c
         return st;
     }
     job->state = JOB_FILLING;
+    /* drawn early with these very ranges: the same scene, so the same bytes */
+    fw_early *e = png_path && frame >= 0 && frame < fw->nearly ? &fw->early[frame] : NULL;
+    const fw_key key = key_of(scn);
+    if (e && e->png && same_key(&key, &fw->key)) {
+        job->png = e->png, job->png_len = e->len;
+        fw->early_bytes -= e->len;
+        e->png = NULL;
+        fw->early_used++;
+    }
     pthread_mutex_unlock(&fw->mu);
-    cpd_status st = cpd_scene_copy(scn, &job->scn);
+    cpd_status st = job->png ? cpd_ok() : cpd_scene_copy(scn, &job->scn);
     char *path = NULL;
     if (!st.code && png_path && !(path = strdup(png_path)))
         st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
     pthread_mutex_lock(&fw->mu);
     if (st.code) {
+        free(job->png), job->png = NULL;
         job->state = JOB_FREE;
     } else {
         job->path = path;
@@ -292,6 +391,57 @@ cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, c
     }
     pthread_mutex_unlock(&fw->mu);
     return st;
+}
+
+cpd_status cpd_frame_writer_early(cpd_frame_writer *fw, long nframes, size_t max_bytes, int wait)
+{
+    pthread_mutex_lock(&fw->mu);
+    drop_early(fw);
+    free(fw->early);
+    fw->early = nframes > 0 ? calloc((size_t)nframes, sizeof *fw->early) : NULL;
+    fw->nearly = fw->early ? nframes : 0;
+    fw->early_limit = max_bytes;
+    fw->early_wait = wait;
+    pthread_mutex_unlock(&fw->mu);
+    return nframes > 0 && !fw->early ? cpd_error(CPD_ERR_RUNTIME, "out of memory") : cpd_ok();
+}
+
+void cpd_frame_writer_speculate(cpd_frame_writer *fw, long frame, const cpd_scene *scn)
+{
+    pthread_mutex_lock(&fw->mu);
+    const fw_key key = key_of(scn);
+    if (frame < 0 || frame >= fw->nearly || fw->video || fw->failed) {
+        pthread_mutex_unlock(&fw->mu);
+        return;
+    }
+    if (!same_key(&key, &fw->key)) { /* the ranges grew: the frames drawn so far are not the run's */
+        drop_early(fw);
+        fw->key = key;
+    }
+    fw_job *job = NULL;
+    for (int i = 0; i < fw->njobs && !job; i++)
+        if (fw->job[i].state == JOB_FREE)
+            job = &fw->job[i];
+    /* only with a drawer to spare: the simulation never waits for an early frame */
+    if (!job || fw->early_bytes >= fw->early_limit) {
+        pthread_mutex_unlock(&fw->mu);
+        return;
+    }
+    job->state = JOB_FILLING;
+    pthread_mutex_unlock(&fw->mu);
+    const cpd_status st = cpd_scene_copy(scn, &job->scn);
+    pthread_mutex_lock(&fw->mu);
+    job->frame = frame;
+    job->state = st.code ? JOB_FREE : JOB_SPEC;
+    pthread_cond_signal(&fw->ready);
+    while (fw->early_wait && job->state != JOB_FREE)
+        pthread_cond_wait(&fw->free_cv, &fw->mu);
+    pthread_mutex_unlock(&fw->mu);
+}
+
+long cpd_frame_writer_early_used(const cpd_frame_writer *fw)
+{
+    return fw->early_used;
 }
 
 cpd_status cpd_frame_writer_close(cpd_frame_writer *fw)
@@ -312,7 +462,10 @@ cpd_status cpd_frame_writer_close(cpd_frame_writer *fw)
     for (int i = 0; i < fw->njobs; i++) {
         cpd_scene_destroy(&fw->job[i].scn);
         free(fw->job[i].path);
+        free(fw->job[i].png);
     }
+    drop_early(fw);
+    free(fw->early);
     pthread_cond_destroy(&fw->init_cv);
     pthread_cond_destroy(&fw->turn);
     pthread_cond_destroy(&fw->free_cv);

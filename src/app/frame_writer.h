@@ -28,10 +28,15 @@ typedef struct cpd_frame_writer_opts {
     struct cpdio_video *video; /* every frame also goes to it (not owned; NULL: none) */
     int draw_threads;          /* drawing threads (0: 1) */
     int png_threads;           /* PNG encoders (0: 1) */
+    int early;                 /* frames drawn early (ranges = run): 0 off, 1 on, 2 waiting (tests) */
 } cpd_frame_writer_opts;
 
+/* the PNG bytes of frames drawn early, at most [MiB] (~700 frames of 1280 x 720) */
+#define CPD_FRAME_EARLY_MIB 64
+
 /* The thread counts from CURIEPEND_DRAW_THREADS (default 1) and CURIEPEND_PNG_THREADS
- * (default: the cores), each 1..CPD_FRAME_THREADS_MAX; CPD_ERR_INPUT naming a bad one. */
+ * (default: the cores), each 1..CPD_FRAME_THREADS_MAX, and CURIEPEND_EARLY_FRAMES
+ * (0, 1 = the default, or "wait"); CPD_ERR_INPUT naming a bad one. */
 cpd_status cpd_frame_writer_opts_env(cpd_frame_writer_opts *o);
 
 /* Start the pipeline for the output keys of m (size, layout, cut-away, PNG level), as
@@ -42,9 +47,26 @@ cpd_status cpd_frame_writer_open(const cpd_model *m, const cpd_frame_writer_opts
 void cpd_frame_writer_set_video(cpd_frame_writer *fw, struct cpdio_video *video);
 /* The GL renderer's name and version (run_info.ini). */
 const char *cpd_frame_writer_gl(const cpd_frame_writer *fw);
-/* Queue scn (copied) as the next frame, with its PNG at png_path (NULL: none); blocks
- * while every drawing thread is busy. An earlier frame's failure comes back here. */
-cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, const cpd_scene *scn, const char *png_path);
+/* Queue scn (copied) as the next frame, number `frame` of the run, with its PNG at
+ * png_path (NULL: none); blocks while every drawing thread is busy. An earlier frame's
+ * failure comes back here. A frame drawn early (below) with the same run ranges is
+ * not drawn again: its bytes are written in its turn. */
+cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, long frame, const cpd_scene *scn,
+                                   const char *png_path);
+
+/* Frames drawn early, for ranges = run (README "Speed"): while the run simulates, the
+ * drawing threads are idle; speculate hands them the scene of frame `frame` with the
+ * ranges so far, only when a thread is free (never waiting), and keeps its PNG bytes
+ * (at most max_bytes in all) while the ranges stay the same; frames drawn with ranges
+ * that later grew are dropped. After the run, submit uses a frame whose ranges are the
+ * final ones instead of drawing it: the same scene gives the same bytes, so the files
+ * do not depend on how many were drawn early. Not with a video (it needs the pixels).
+ * early() sets it up for nframes frames; wait = 1 (tests) makes speculate wait until
+ * the frame is drawn, so which frames are drawn early does not depend on the timing. */
+cpd_status cpd_frame_writer_early(cpd_frame_writer *fw, long nframes, size_t max_bytes, int wait);
+void cpd_frame_writer_speculate(cpd_frame_writer *fw, long frame, const cpd_scene *scn);
+/* Frames submit took from the early ones. */
+long cpd_frame_writer_early_used(const cpd_frame_writer *fw);
 /* Wait until every frame submitted is drawn, written and in the video; free fw (NULL
  * is fine). The first failure of any frame, or ok. */
 cpd_status cpd_frame_writer_close(cpd_frame_writer *fw);

@@ -57,7 +57,7 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
     char path[4200];
     snprintf(path, sizeof path, "%s/frame_%05ld.png", j->out, k / j->every);
     /* drawn on the writer's threads while the next snapshot is read */
-    cpd_status st = cpd_frame_writer_submit(j->fw, scn, j->pngs ? path : NULL);
+    cpd_status st = cpd_frame_writer_submit(j->fw, k / j->every, scn, j->pngs ? path : NULL);
     if (!st.code)
         j->written++;
     return st;

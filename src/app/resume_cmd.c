@@ -60,7 +60,7 @@ static cpd_status visit(void *ctx, long k, cpd_state *s, const cpd_scene *scn)
      * gets every frame again, in order, so the encoder sees what it saw in the run */
     const int png = r->m->sc.frames && (r->redraw_all || access(path, F_OK) != 0);
     if (png || r->video)
-        st = cpd_frame_writer_submit(r->fw, scn, png ? path : NULL);
+        st = cpd_frame_writer_submit(r->fw, k, scn, png ? path : NULL);
     return st;
 }
 

@@ -97,6 +97,8 @@ typedef struct run_ctx {
     int ranges_known; /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
     float range_T_C[2], range_M_A_m[2];
     cpd_run_range run_range; /* extremes of the snapshots written so far (ranges = run) */
+    int early;               /* ranges = run: frames drawn early with the ranges so far */
+    long frames_early;       /* frames written from those */
 } run_ctx;
 
 /* into dir (the staging folder); the comment names where it will be: final_dir */
@@ -151,6 +153,10 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     fprintf(a.f, "t_end_s = %.10g\nt_reached_s = %.10g\n", c->m->sc.t_end_s, c->s->t_s);
     fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows,
             c->m->sc.frames ? c->frames_written : 0, wall_s);
+    if (c->early)
+        fprintf(a.f,
+                "; frames drawn while the run simulated, with its final colour ranges\nframes_early = %ld\n",
+                c->frames_early);
     if (c->frames && c->frames_written < c->frame_k)
         fprintf(a.f,
                 "; stopped while drawing the frames: 'curiepend resume' draws them\nframes_missing = %ld\n",
@@ -174,6 +180,13 @@ static cpd_status open_renderer(run_ctx *c)
         st = cpd_frame_writer_open(c->m, &o, &c->fw);
     if (!st.code)
         snprintf(c->gl, sizeof c->gl, "%s", cpd_frame_writer_gl(c->fw));
+    /* ranges = run: the drawing threads would idle until the simulation ends; they draw
+     * frames early with the ranges so far (frame_writer.h), PNGs only */
+    const cpd_scenario *sc = &c->m->sc;
+    c->early = !st.code && o.early && c->after && sc->frames && !sc->video[0] && sc->archive;
+    if (c->early)
+        st = cpd_frame_writer_early(c->fw, (long)floor(sc->t_end_s * sc->fps + 1e-9) + 1,
+                                    CPD_FRAME_EARLY_MIB << 20, o.early == 2);
     return st;
 }
 
@@ -183,7 +196,7 @@ static cpd_status draw_scene(run_ctx *c, const cpd_scene *scn, long k)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
-    cpd_status st = cpd_frame_writer_submit(c->fw, scn, c->m->sc.frames ? path : NULL);
+    cpd_status st = cpd_frame_writer_submit(c->fw, k, scn, c->m->sc.frames ? path : NULL);
     if (st.code)
         return st;
     memcpy(c->range_T_C, scn->T_range_C, sizeof c->range_T_C);
@@ -262,6 +275,13 @@ static cpd_status frame_time(run_ctx *c)
         st = cpdio_archive_append(c->archive, c->m, c->s, rows, len);
         if (!st.code)
             cpd_run_range_add(&c->run_range, c->m, c->s);
+    }
+    if (!st.code && c->early) { /* c->scene is free: the frames are drawn after the run */
+        st = cpd_run_range_to_scene(&c->run_range, &c->scene);
+        if (!st.code)
+            st = cpd_scene_update(c->m, c->s, &c->scene);
+        if (!st.code)
+            cpd_frame_writer_speculate(c->fw, c->frame_k, &c->scene);
     }
     c->frame_k++;
     return st;
@@ -366,6 +386,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
  * says which), otherwise it is dropped and --out keeps the previous run whole. */
 static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 {
+    c->frames_early = c->fw ? cpd_frame_writer_early_used(c->fw) : 0;
     cpd_status q = cpd_frame_writer_close(c->fw); /* every frame submitted drawn and written */
     c->fw = NULL;
     if (c->video && q.code)
