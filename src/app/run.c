@@ -74,7 +74,11 @@ static void run_usage(void)
            "unchanged, even after kill -9. One run at a time may use DIR.\n"
            "\n"
            "Environment: CURIEPEND_GL_BACKEND=osmesa|egl|dummy (default osmesa; dummy draws\n"
-           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR.\n");
+           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR,\n"
+           "CURIEPEND_DRAW_THREADS=N drawing threads with a GL context each (default 1),\n"
+           "CURIEPEND_PNG_THREADS=N PNG encoders (default: the cores), CURIEPEND_EARLY_FRAMES=0\n"
+           "draws no frame while a ranges = run run simulates (default 1). The frames' bytes do\n"
+           "not depend on them.\n");
 }
 
 typedef struct run_ctx {
