@@ -82,7 +82,9 @@ double cpd_preflight_memory_MiB(const cpd_model *m, int frames, char *why, size_
     const double nodes = (double)m->grid.n;
     const double mesh = nodes * NODE_BYTES / MiB; /* the azimuthal transform is an FFT: O(nphi) */
     const double px = (double)sc->width_px * sc->height_px;
-    const double fr = frames ? GL_BASE_MIB + px * FRAME_BYTES_PER_PX / MiB : 0.0;
+    /* ranges = run: the PNG bytes of frames drawn early (frame_writer.h), at most */
+    const double early = cpd_frames_after_run(sc) && sc->frames && !sc->video[0] ? CPD_FRAME_EARLY_MIB : 0.0;
+    const double fr = frames ? GL_BASE_MIB + px * FRAME_BYTES_PER_PX / MiB + early : 0.0;
     if (why)
         snprintf(why, n, "program %.0f MiB + mesh %.0f nodes %.0f MiB + frames %s%dx%d %.0f MiB", BASE_MIB,
                  nodes, mesh, frames ? "" : "off, ", sc->width_px, sc->height_px, fr);
