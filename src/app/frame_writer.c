@@ -127,6 +127,7 @@ struct cpd_frame_writer {
     size_t early_bytes; /* their PNG bytes, at most early_limit */
     size_t early_limit;
     fw_key key;      /* the ranges of the early frames */
+    long key_frame;  /* the frame at which they were last extended */
     long early_used; /* early frames handed on by submit */
     int early_wait;  /* tests: speculate waits until the frame is drawn */
     long next_seq;   /* the next frame submitted gets this number */
@@ -417,6 +418,13 @@ void cpd_frame_writer_speculate(cpd_frame_writer *fw, long frame, const cpd_scen
     if (!same_key(&key, &fw->key)) { /* the ranges grew: the frames drawn so far are not the run's */
         drop_early(fw);
         fw->key = key;
+        fw->key_frame = frame;
+    }
+    /* while the ranges still grow frame after frame (the start of a run), an early frame
+     * would mostly be drawn for nothing: wait until they have held for a while */
+    if (frame - fw->key_frame < CPD_FRAME_EARLY_SETTLE) {
+        pthread_mutex_unlock(&fw->mu);
+        return;
     }
     fw_job *job = NULL;
     for (int i = 0; i < fw->njobs && !job; i++)

@@ -33,6 +33,8 @@ typedef struct cpd_frame_writer_opts {
 
 /* the PNG bytes of frames drawn early, at most [MiB] (~700 frames of 1280 x 720) */
 #define CPD_FRAME_EARLY_MIB 64
+/* frames drawn early only once the ranges have held for this many frame times */
+#define CPD_FRAME_EARLY_SETTLE 6
 
 /* The thread counts from CURIEPEND_DRAW_THREADS (default 1) and CURIEPEND_PNG_THREADS
  * (default: the cores), each 1..CPD_FRAME_THREADS_MAX, and CURIEPEND_EARLY_FRAMES
@@ -56,7 +58,8 @@ cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, long frame, const cpd_s
 
 /* Frames drawn early, for ranges = run (README "Speed"): while the run simulates, the
  * drawing threads are idle; speculate hands them the scene of frame `frame` with the
- * ranges so far, only when a thread is free (never waiting), and keeps its PNG bytes
+ * ranges so far once they have held for CPD_FRAME_EARLY_SETTLE frames, only when a
+ * thread is free (never waiting), and keeps its PNG bytes
  * (at most max_bytes in all) while the ranges stay the same; frames drawn with ranges
  * that later grew are dropped. After the run, submit uses a frame whose ranges are the
  * final ones instead of drawing it: the same scene gives the same bytes, so the files

@@ -12,7 +12,7 @@ tmp=$3
 rm -rf "$tmp"
 mkdir -p "$tmp" || exit 1
 . "$(dirname "$0")/../support/lib_check.sh"
-small=(--quiet --set output.width_px=320 --set output.height_px=180 --set time.t_end_s=1.8)
+small=(--quiet --set output.width_px=320 --set output.height_px=180 --set time.t_end_s=2.2)
 
 # same FOLDER_A FOLDER_B: trace, archive and every frame byte for byte
 same() {
