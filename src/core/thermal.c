@@ -653,41 +653,44 @@ static cpd_status whole_setup(cpd_thermal *th, const cpd_grid *g)
     return cpd_ok();
 }
 
-/* 1 if the conduction entry a-b of the whole bob has an image entry image(a)-image(b) of
- * the same conductance */
-static int image_entry_ok(const tsys *S, const int *img, int a, double w, int b, double rtol)
-{
-    const int ia = img[a], ib = img[b];
-    for (int pp = S->rp[ia]; pp < S->rp[ia + 1]; pp++)
-        if (S->ci[pp] == ib)
-            return fabs(S->w[pp] - w) <= rtol * w;
-    return 0;
-}
-
 /* The grid's images (docs/model.md §5 "Mirror symmetry"): every node's image at (x, y, -z)
  * to 4 eps R (as cpd_model_mirror_detect), with its volume, surface area and every
- * conductance equal to rounding. Checked once; the half exists only if it holds. */
+ * conductance equal to rounding. Checked once; the half exists only if it holds (1; 0 if
+ * not, -1 out of memory). */
 static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img)
 {
     const double tol = 4.0 * 2.220446049250313e-16 * g->R_m, rtol = 1e-12, *p = g->pos0_m;
-    for (int i = 0; i < g->n; i++) {
+    int *at = malloc(sizeof(int) * (size_t)g->n); /* entry of the image row by column, -1 */
+    if (!at)
+        return -1;
+    for (int i = 0; i < g->n; i++)
+        at[i] = -1;
+    int ok = 1;
+    for (int i = 0; i < g->n && ok; i++) {
         const int k = img[i];
-        if (k < 0 || img[k] != i)
-            return 0;
+        if (k < 0 || img[k] != i) {
+            ok = 0;
+            break;
+        }
         const double *a = p + 3 * i, *b = p + 3 * k;
-        if (!(fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol) || !(fabs(a[2] + b[2]) <= tol) ||
-            !(fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i]))
-            return 0;
-        if (i >= g->first_surface &&
-            !(fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]))
-            return 0;
-        if (S->rp[i + 1] - S->rp[i] != S->rp[k + 1] - S->rp[k])
-            return 0;
-        for (int pp = S->rp[i]; pp < S->rp[i + 1]; pp++)
-            if (!image_entry_ok(S, img, i, S->w[pp], S->ci[pp], rtol))
-                return 0;
+        ok = fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol &&
+             fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i] &&
+             (i < g->first_surface ||
+              fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]) &&
+             S->rp[i + 1] - S->rp[i] == S->rp[k + 1] - S->rp[k];
+        /* every conductance i-c has its image img(i)-img(c), equal to rounding: one pass over
+         * each row (a cap's row holds nphi entries) */
+        for (int pp = S->rp[k]; ok && pp < S->rp[k + 1]; pp++)
+            at[S->ci[pp]] = pp;
+        for (int pp = S->rp[i]; ok && pp < S->rp[i + 1]; pp++) {
+            const int q = at[img[S->ci[pp]]];
+            ok = q >= 0 && fabs(S->w[q] - S->w[pp]) <= rtol * S->w[pp];
+        }
+        for (int pp = S->rp[k]; pp < S->rp[k + 1]; pp++)
+            at[S->ci[pp]] = -1;
     }
-    return 1;
+    free(at);
+    return ok;
 }
 
 /* the half's unknowns (grid.h numbering): the centre, then per shell the north cap and
@@ -731,10 +734,13 @@ static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
         img[H->node[u]] = H->image[u], img[H->image[u]] = H->node[u];
         hidx[H->node[u]] = hidx[H->image[u]] = u;
     }
-    if (!grid_is_mirrored(g, S, img)) {
+    const int mirrored = grid_is_mirrored(g, S, img);
+    if (mirrored != 1) {
         free(img), free(hidx);
         tsys_free(H);
-        return cpd_ok();
+        return mirrored == 0 ? cpd_ok()
+                             : cpd_error(CPD_ERR_RUNTIME,
+                                         "thermal: out of memory checking the mirror half (%d nodes)", g->n);
     }
     free(img);
     const int n = H->n, ns = H->ns;
@@ -813,8 +819,9 @@ static void solve0(const tsys *S)
     }
 }
 
-/* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once */
-static void solveb(const tsys *S, int B)
+/* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once (inlined where B
+ * is a constant, so the loops over the modes unroll) */
+CPD_INLINE void solveb(const tsys *S, int B)
 {
     const int n = S->nrr;
     const int *restrict Lp = S->Lpb, *restrict Li = S->Lib;
@@ -823,11 +830,13 @@ static void solveb(const tsys *S, int B)
     for (int j = 0; j < n; j++) {
         v2d *yj = y + (size_t)j * B;
         const v2d *dj = Linv + (size_t)j * B;
+#pragma GCC unroll 16
         for (int m = 0; m < B; m++)
             yj[m] *= dj[m];
         for (int pp = Lp[j]; pp < Lp[j + 1]; pp++) {
             v2d *yi = y + (size_t)Li[pp] * B;
             const v2d *lx = Lx + (size_t)pp * B;
+#pragma GCC unroll 16
             for (int m = 0; m < B; m++)
                 yi[m] -= lx[m] * yj[m];
         }
@@ -838,9 +847,11 @@ static void solveb(const tsys *S, int B)
         for (int pp = Lp[j]; pp < Lp[j + 1]; pp++) {
             const v2d *yi = y + (size_t)Li[pp] * B;
             const v2d *lx = Lx + (size_t)pp * B;
+#pragma GCC unroll 16
             for (int m = 0; m < B; m++)
                 yj[m] -= lx[m] * yi[m];
         }
+#pragma GCC unroll 16
         for (int m = 0; m < B; m++)
             yj[m] *= dj[m];
     }
@@ -854,9 +865,9 @@ static void solveb(const tsys *S, int B)
  * instead of the N^2 of the plain DFT.  On the half (rw, sw the weights of the mode
  * unknowns) the coefficients are weighted before the solves: (W F) y = W x. */
 CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const double *rw, const double *sw,
-                                   const double *restrict r, double *restrict z)
+                                   int Nc, const double *restrict r, double *restrict z)
 {
-    const int N = th->nphi, H = th->npair, B = th->nblk, nrr = S->nrr, even = (N % 2 == 0);
+    const int N = Nc ? Nc : th->nphi, H = (N - 1) / 2, B = N / 2, nrr = S->nrr, even = (N % 2 == 0);
     const int M = N / 2, K2 = even ? (M - 1) / 2 : H, mid = even && M % 2 == 0 ? M / 2 - 1 : -1;
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
     const v2d *restrict W = th->W;
@@ -883,6 +894,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H, *g = (m % 2) ? gm : gp;
                 v2d acc = { s2N * (x0 + (m % 2 ? -xh : xh)), 0.0 };
+#pragma GCC unroll 16
                 for (int k = 0; k < K2; k++)
                     acc += g[k] * Wm[k];
                 if (mid >= 0)
@@ -895,6 +907,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d *Wm = W + (size_t)(m - 1) * H;
                 v2d acc = { s2N * x0, 0.0 };
+#pragma GCC unroll 16
                 for (int k = 0; k < H; k++)
                     acc += f[k] * Wm[k];
                 yr[m - 1] = rw ? wr * acc : acc;
@@ -915,6 +928,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
         if (even) {                /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
             v2d fm = { 0.0, 0.0 };
+#pragma GCC unroll 16
             for (int k = 0; k < K2; k++)
                 gp[k] = gm[k] = (v2d){ 0.0, 0.0 };
             for (int m = 1; m <= H; m++) {
@@ -922,6 +936,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
                 v2d *g = (m % 2) ? gm : gp;
                 sa += ab[0];
                 aa += (m % 2) ? -ab[0] : ab[0];
+#pragma GCC unroll 16
                 for (int k = 0; k < K2; k++)
                     g[k] += ab * Wm[k];
                 if (mid >= 0)
@@ -940,6 +955,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
             for (int m = 1; m <= H; m++) {
                 const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
                 sa += ab[0];
+#pragma GCC unroll 16
                 for (int k = 0; k < H; k++)
                     f[k] += ab * Wm[k];
             }
@@ -1011,15 +1027,30 @@ CPD_INLINE void precond_fft_impl(const cpd_thermal *th, const tsys *S, const dou
         z[S->single[s]] = S->y0[S->pinv0[nrr + s]];
 }
 
-/* half: 1 for the mirror half's weights (S->ring_wt, single_wt), 0 for the whole bob */
+/* half: 1 for the mirror half's weights (S->ring_wt, single_wt), 0 for the whole bob.  The
+ * default mesh's nphi = 24 has its own copy with the sizes constant (the short loops over
+ * k and m unroll; the same operations in the same order, so the same bits): it is most of
+ * the step's preconditioner cost. */
 CPD_INLINE void precond_impl(const cpd_thermal *th, const tsys *S, int half, const double *restrict r,
                              double *restrict z)
 {
     const double *rw = half ? S->ring_wt : NULL, *sw = half ? S->single_wt : NULL;
     if (th->use_fft)
         precond_fft_impl(th, S, rw, sw, r, z);
+    else if (th->nphi == 24)
+        precond_dense_impl(th, S, rw, sw, 24, r, z);
     else
-        precond_dense_impl(th, S, rw, sw, r, z);
+        precond_dense_impl(th, S, rw, sw, 0, r, z);
+}
+
+static void precond_whole(const cpd_thermal *th, const tsys *S, const double *restrict r, double *restrict z)
+{
+    precond_impl(th, S, 0, r, z);
+}
+
+static void precond_half(const cpd_thermal *th, const tsys *S, const double *restrict r, double *restrict z)
+{
+    precond_impl(th, S, 1, r, z);
 }
 
 /* y = K x in difference form, so that sum_i (K x)_i vanishes to the round-off of the
@@ -1068,10 +1099,9 @@ CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict w
     double rr = dot_impl(n, wt, r, r);
     int it = 0;
     if (rr > tol2) {
-        precond_impl(th, S, half, r, z);
-        memcpy(p, z, sizeof(double) * (size_t)n);
+        (half ? precond_half : precond_whole)(th, S, r, p); /* p = z, the first direction */
         memcpy(w, r, sizeof(double) * (size_t)n);
-        double rz = dot_impl(n, wt, r, z), pw = rz;
+        double rz = dot_impl(n, wt, r, p), pw = rz;
         while (it < th->p.cg_max_iter) {
             double pq = pw;
             for (int i = fs; i < n; i++)
@@ -1093,7 +1123,7 @@ CPD_INLINE int pcg_impl(const cpd_thermal *th, tsys *S, const double *restrict w
             it++;
             if (rr <= tol2)
                 break;
-            precond_impl(th, S, half, r, z);
+            (half ? precond_half : precond_whole)(th, S, r, z);
             const double rz1 = dot_impl(n, wt, r, z), beta = rz1 / rz;
             rz = rz1;
             pw = 0.0;
@@ -1344,7 +1374,7 @@ CPD_INLINE double inversion_error(cpd_thermal *th, tsys *S, int half)
     conduct(S, x, y);
     for (int i = 0; i < n; i++)
         y[i] += (S->Cdt[i] + (i >= S->fs ? S->area[i - S->fs] * th->sref : 0.0)) * x[i];
-    precond_impl(th, S, half, y, zz);
+    (half ? precond_half : precond_whole)(th, S, y, zz);
     for (int i = 0; i < n; i++)
         ex += WT(i) * ((zz[i] - x[i]) * (zz[i] - x[i])), xx += WT(i) * (x[i] * x[i]);
     return ex <= 1e-20 * xx ? 0.0 : (xx > 0.0 ? sqrt(ex / xx) : INFINITY);
