@@ -2,8 +2,9 @@
 # The archive's writer thread (README "The run archive", "Writer thread"): a run whose
 # snapshots are written on the thread gives run.h5, trace.csv and every frame byte for
 # byte as one writing them on the run loop (CURIEPEND_ARCHIVE_WRITER=sync); a full disk
-# (a file-size limit) met on the thread gives the same exit status, the same message and
-# the same run.h5 (every snapshot before the failing one) as met synchronously; SIGTERM
+# (a file-size limit) met on the thread gives the same exit status, the same message, the
+# same run.h5 (every snapshot before the failing one) and the same frames as met
+# synchronously; SIGTERM
 # writes every snapshot handed over before the file is closed; a bad value is refused
 # before any file exists.
 # usage: bash cli_archive_writer.sh CURIEPEND_EXE TESTS_DIR TMP_DIR
@@ -40,7 +41,7 @@ done
 # 2. a full disk met on the writer thread: the error of the synchronous writer
 for lim in 300 700; do
     for mode in sync thread; do # into the same --out, so the messages name the same file
-        (trap '' XFSZ; ulimit -f $lim; CURIEPEND_ARCHIVE_WRITER=$mode "$exe" run --quiet --no-frames "${small[@]}" \
+        (trap '' XFSZ; ulimit -f $lim; CURIEPEND_ARCHIVE_WRITER=$mode "$exe" run --quiet $nf "${small[@]}" \
             --set time.t_end_s=0.6 --out "$tmp/f" 2>&1) | sed 's/\.run\.tmp\.[0-9]*/.run.tmp.PID/' >"$tmp/err_$mode.txt"
         echo "${PIPESTATUS[0]}" >"$tmp/rc_$mode.txt"
         mv "$tmp/f" "$tmp/f_$mode"
@@ -50,8 +51,10 @@ for lim in 300 700; do
         grep -q "File too large" "$tmp/err_thread.txt" &&
         ok "full disk at $lim blocks: exit 1 and the same message: $(head -c 160 "$tmp/err_thread.txt")" ||
         fail "full disk at $lim blocks: sync exit $rs '$(cat "$tmp/err_sync.txt")', thread exit $rt '$(cat "$tmp/err_thread.txt")'"
-    cmp -s "$tmp/f_sync/run.h5" "$tmp/f_thread/run.h5" &&
-        ok "full disk at $lim blocks: run.h5 byte-identical ($(stat -c %s "$tmp/f_thread/run.h5") bytes)" ||
+    # the frames of the snapshots before the failure are drawn from the archive, with its
+    # extremes (not those of snapshots handed to the thread and dropped)
+    cmp -s "$tmp/f_sync/run.h5" "$tmp/f_thread/run.h5" && diff -r "$tmp/f_sync/frames" "$tmp/f_thread/frames" >/dev/null 2>&1 &&
+        ok "full disk at $lim blocks: run.h5 ($(stat -c %s "$tmp/f_thread/run.h5") bytes) and $(ls "$tmp/f_thread/frames" 2>/dev/null | wc -l) frames byte-identical" ||
         fail "full disk at $lim blocks: run.h5 differs: $(ls -l "$tmp/f_sync/run.h5" "$tmp/f_thread/run.h5" 2>&1)"
     rm -rf "$tmp"/f_*
 done
