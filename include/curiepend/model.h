@@ -69,6 +69,7 @@ typedef struct cpd_model {
     int mirror_nhalf;     /* nodes in the half */
     int thermal_mirror;   /* 1: the thermal step may be solved on the half when its data are symmetric
                            * (every scenario's grid; cpd_thermal checks T_old and h each step) */
+    int thermal_quarter;  /* 1: and on the quarter (x -> -x in the material frame too, docs/model.md §5) */
     /* time */
     double dt_s;
     long nsteps; /* round(t_end / dt) */

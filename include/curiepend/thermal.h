@@ -66,6 +66,8 @@ typedef struct cpd_thermal_bc {
     int picard_max;        /* radiation re-linearizations per step (>= 1; 1 = linearize about T^n) */
     double picard_tol_K;   /* stop Picard when max |T change| below this */
     int mirror;            /* 1: solve on the mirror half when T_old and h are symmetric */
+    int quarter;           /* with mirror, 1: on the quarter when they are also symmetric in x
+                            * (material frame, docs/model.md §5); 0: the half at most */
 } cpd_thermal_bc;
 
 /* The half's data check: T_old at a node and its image bit for bit equal (the half solve
@@ -82,6 +84,7 @@ typedef struct cpd_thermal_energy { /* one step, all in J */
     int cg_iterations;              /* total CG iterations in the step */
     int picard_iterations;
     int mirror_half; /* 1: solved on the mirror half (bc.mirror and the data symmetric) */
+    int mirror_quarter; /* 1: solved on the quarter (bc.quarter too; mirror_half is then 1 as well) */
 } cpd_thermal_energy;
 
 /* Assemble and factor the reference matrix. */
@@ -103,6 +106,10 @@ double cpd_thermal_factor_nnz(const cpd_thermal *th);
 /* Unknowns of the mirror half (centre, north caps, rings up to the equator), 0 if the grid
  * failed the symmetry check at create and every step is solved whole. */
 int cpd_thermal_mirror_unknowns(const cpd_thermal *th);
+
+/* Unknowns of the quarter (the half's x >= 0 side in the bob's material frame), 0 if there is
+ * no half, nphi is odd or the grid failed the x -> -x check at create. */
+int cpd_thermal_quarter_unknowns(const cpd_thermal *th);
 
 void cpd_thermal_destroy(cpd_thermal *th);
 

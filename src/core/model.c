@@ -269,6 +269,9 @@ static cpd_status mirror_setup(cpd_model *m)
     /* uniform T0 and heater flux, h from |theta'| r_perp: the thermal problem has the
      * symmetry whenever the grid has (docs/model.md §5 "Mirror symmetry") */
     m->thermal_mirror = grid_mirrored(m);
+    /* the rod lies along the material y axis, so the same holds for x -> -x (thermal.c
+     * quarter_setup checks the grid; the step checks the data) */
+    m->thermal_quarter = m->thermal_mirror;
     return cpd_ok();
 }
 
@@ -324,6 +327,7 @@ void cpd_model_destroy(cpd_model *m)
     m->mirror_wV_m3 = NULL;
     m->mirror = 0;
     m->thermal_mirror = 0;
+    m->thermal_quarter = 0;
 }
 
 void cpd_model_write_derived(const cpd_model *m, FILE *f)

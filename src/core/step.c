@@ -271,6 +271,7 @@ static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
         .picard_max = m->picard_max,
         .picard_tol_K = m->picard_tol_K,
         .mirror = m->thermal_mirror,
+        .quarter = m->thermal_quarter,
     };
     cpd_thermal_energy e;
     cpd_status st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
@@ -288,6 +289,7 @@ static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
     d->cg_iterations = e.cg_iterations;
     if (m->thermal_mirror && !e.mirror_half)
         d->thermal_full_solves++;
+    d->thermal_quarter_solves += e.mirror_quarter;
     return cpd_ok();
 }
 

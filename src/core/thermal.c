@@ -115,6 +115,12 @@ typedef struct tsys {
     double *kTs;                       /* (K T_old) on the surface */
     double *Ts;                        /* linearization point */
     double *To, *Tn, *h;               /* half: T_old, T_new (n) and h (ns) gathered; whole NULL */
+    /* quarter only (NULL otherwise): each unknown's orbit under z -> -z and x -> -x, as
+     * (node, z image, x image, both), repeats where a node is its own image (4n); the
+     * half's unknown of each quarter unknown (n) and the quarter's of each half unknown
+     * (half n); the preconditioner's vectors on the half (half n each) */
+    int *orb, *hof, *qof;
+    double *xh, *zh;
 } tsys;
 
 struct cpd_thermal {
@@ -132,6 +138,7 @@ struct cpd_thermal {
     int use_fft;                  /* 1: FFTW real transforms over all rings at once, no W table */
     tsys whole;                   /* the bob */
     tsys half;                    /* the mirror half; n = 0 if the grid failed the symmetry check */
+    tsys quarter;                 /* the half's x >= 0 side (material frame); n = 0 if none */
 };
 
 /* FFTW's planner is not thread-safe (its execution is): plans are made and destroyed
@@ -185,6 +192,7 @@ static void tsys_free(tsys *S)
     fft_release(S);
     free(S->rhs), free(S->d), free(S->r), free(S->z), free(S->pv), free(S->wv), free(S->kTs), free(S->Ts);
     free(S->To), free(S->Tn), free(S->h);
+    free(S->orb), free(S->hof), free(S->qof), free(S->xh), free(S->zh);
     memset(S, 0, sizeof *S);
 }
 
@@ -194,6 +202,7 @@ static void thermal_free(cpd_thermal *th)
         return;
     tsys_free(&th->whole);
     tsys_free(&th->half);
+    tsys_free(&th->quarter);
     free(th->W), free(th->fold);
     free(th);
 }
@@ -653,13 +662,15 @@ static cpd_status whole_setup(cpd_thermal *th, const cpd_grid *g)
     return cpd_ok();
 }
 
-/* The grid's images (docs/model.md §5 "Mirror symmetry"): every node's image at (x, y, -z)
- * to 4 eps R (as cpd_model_mirror_detect), with its volume, surface area and every
- * conductance equal to rounding. Checked once; the half exists only if it holds (1; 0 if
- * not, -1 out of memory). */
-static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img)
+/* The grid's images (docs/model.md §5 "Mirror symmetry"): every node's image at
+ * (sx x, sy y, sz z) (sgn: (1, 1, -1) for the half's z -> -z, (-1, 1, 1) for the quarter's
+ * x -> -x) to tol_eps eps R, with its volume, surface area and every conductance equal to
+ * rounding. Checked once; the half (quarter) exists only if it holds (1; 0 if not, -1 out
+ * of memory). */
+static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img, const double sgn[3],
+                            double tol_eps)
 {
-    const double tol = 4.0 * 2.220446049250313e-16 * g->R_m, rtol = 1e-12, *p = g->pos0_m;
+    const double tol = tol_eps * 2.220446049250313e-16 * g->R_m, rtol = 1e-12, *p = g->pos0_m;
     int *at = malloc(sizeof(int) * (size_t)g->n); /* entry of the image row by column, -1 */
     if (!at)
         return -1;
@@ -673,7 +684,8 @@ static int grid_is_mirrored(const cpd_grid *g, const tsys *S, const int *img)
             break;
         }
         const double *a = p + 3 * i, *b = p + 3 * k;
-        ok = fabs(a[0] - b[0]) <= tol && fabs(a[1] - b[1]) <= tol && fabs(a[2] + b[2]) <= tol &&
+        ok = fabs(a[0] - sgn[0] * b[0]) <= tol && fabs(a[1] - sgn[1] * b[1]) <= tol &&
+             fabs(a[2] - sgn[2] * b[2]) <= tol &&
              fabs(g->volume_m3[i] - g->volume_m3[k]) <= rtol * g->volume_m3[i] &&
              (i < g->first_surface ||
               fabs(S->area[i - S->fs] - S->area[k - S->fs]) <= rtol * S->area[i - S->fs]) &&
@@ -734,7 +746,9 @@ static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
         img[H->node[u]] = H->image[u], img[H->image[u]] = H->node[u];
         hidx[H->node[u]] = hidx[H->image[u]] = u;
     }
-    const int mirrored = grid_is_mirrored(g, S, img);
+    /* 4 eps R, as cpd_model_mirror_detect: the images share sin, cos of phi_k */
+    static const double zsgn[3] = { 1.0, 1.0, -1.0 };
+    const int mirrored = grid_is_mirrored(g, S, img, zsgn, 4.0);
     if (mirrored != 1) {
         free(img), free(hidx);
         tsys_free(H);
@@ -795,6 +809,164 @@ static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
         H->single_wt[s] = 2.0;
     }
     H->single[th->nsh] = 0, H->single_wt[th->nsh] = 1.0;
+    return cpd_ok();
+}
+
+/* The quarter (docs/model.md §5 "Mirror symmetry", the second reflection).  In the bob's
+ * material frame the rod runs along +y from the centre to the pivot (c(theta) =
+ * Rz(theta) (0, -L)), so a surface point's distance from the pivot axis is
+ * r_perp^2 = x0^2 + (y0 - L)^2: h (every convection model), the uniform heater, radiation,
+ * T0 and the conduction operator are all invariant under x0 -> -x0 as well, i.e.
+ * phi -> pi - phi, k -> (nphi/2 - k) mod nphi, a map of the grid when nphi is even.  With
+ * both reflections the unknowns are the half's with k in the fundamental domain
+ * k <= (nphi/2 - k) mod nphi; a node's orbit has 1, 2 or 4 members, which is its weight in
+ * the whole bob's inner product.  The operator is built as the half's (columns read at the
+ * orbit's unknown, an edge inside an orbit carries nothing).  A_ref^{-1} commutes with both
+ * reflections, so on a symmetric vector it is the half's, applied to the vector spread onto
+ * the half and read back at the quarter's unknowns (the mode systems are not folded a
+ * second time: the preconditioner costs what the half's does). */
+
+/* a node's image under z -> -z (ring j <-> ngamma-1-j, north cap <-> south cap) */
+static int z_image(const cpd_thermal *th, const cpd_grid *g, int node)
+{
+    int rho = 0, k = 0;
+    const int s = classify(th, node, &rho, &k);
+    if (s == 2 * th->nsh)
+        return node;
+    if (s >= 0)
+        return cpd_grid_pole(g, 1 + s / 2, s % 2 == 0);
+    return cpd_grid_ring(g, 1 + rho / th->nring, g->ngamma - 1 - (1 + rho % th->nring), k);
+}
+
+/* the azimuthal index of the image under x -> -x (phi -> pi - phi; nphi even) */
+static int x_image_k(const cpd_thermal *th, int k)
+{
+    return (th->nphi / 2 - k + th->nphi) % th->nphi;
+}
+
+/* a node's image under x -> -x: caps and the centre are their own */
+static int x_image(const cpd_thermal *th, const cpd_grid *g, int node)
+{
+    int rho = 0, k = 0;
+    if (classify(th, node, &rho, &k) >= 0)
+        return node;
+    return cpd_grid_ring(g, 1 + rho / th->nring, 1 + rho % th->nring, x_image_k(th, k));
+}
+
+/* the quarter's unknowns: the half's order with k restricted to the domain */
+static int quarter_layout(const cpd_thermal *th, const cpd_grid *g, tsys *Q)
+{
+    int nq = 0;
+    for (int k = 0; k < th->nphi; k++)
+        nq += k <= x_image_k(th, k);
+    const int nsh_q = 1 + th->jh * nq;
+    Q->n = 1 + th->nsh * nsh_q, Q->fs = 1 + (th->nsh - 1) * nsh_q, Q->ns = nsh_q;
+    Q->orb = malloc(sizeof(int) * 4 * (size_t)Q->n), Q->wt = malloc(sizeof(double) * (size_t)Q->n);
+    Q->node = malloc(sizeof(int) * (size_t)Q->n);
+    if (!Q->orb || !Q->wt || !Q->node)
+        return -1;
+    int u = 0;
+    Q->node[u++] = 0;
+    for (int i = 1; i <= th->nsh; i++) {
+        Q->node[u++] = cpd_grid_pole(g, i, 0);
+        for (int j = 1; j <= th->jh; j++)
+            for (int k = 0; k < th->nphi; k++)
+                if (k <= x_image_k(th, k))
+                    Q->node[u++] = cpd_grid_ring(g, i, j, k);
+    }
+    for (u = 0; u < Q->n; u++) {
+        int *o = Q->orb + 4 * u;
+        o[0] = Q->node[u], o[1] = z_image(th, g, o[0]), o[2] = x_image(th, g, o[0]), o[3] = z_image(th, g, o[2]);
+        int distinct = 1;
+        for (int a = 1; a < 4; a++) {
+            int seen = 0;
+            for (int b = 0; b < a; b++)
+                seen |= o[a] == o[b];
+            distinct += !seen;
+        }
+        Q->wt[u] = (double)distinct;
+    }
+    return 0;
+}
+
+static cpd_status quarter_oom(int n)
+{
+    return cpd_error(CPD_ERR_RUNTIME, "thermal: out of memory for the quarter (%d nodes)", n);
+}
+
+/* the quarter's system from the whole's and the half's; Q->n = 0 (no quarter) when there is
+ * no half, nphi is odd or the grid fails the x -> -x check */
+static cpd_status quarter_setup(cpd_thermal *th, const cpd_grid *g)
+{
+    const tsys *S = &th->whole, *H = &th->half;
+    tsys *Q = &th->quarter;
+    if (!H->n || th->nphi % 2 != 0)
+        return cpd_ok();
+    int *img = malloc(sizeof(int) * (size_t)g->n), *qidx = malloc(sizeof(int) * (size_t)g->n),
+        *hidx = malloc(sizeof(int) * (size_t)g->n);
+    if (!img || !qidx || !hidx) {
+        free(img), free(qidx), free(hidx);
+        return quarter_oom(g->n);
+    }
+    for (int i = 0; i < g->n; i++)
+        img[i] = x_image(th, g, i);
+    /* the images' cos, sin are of two angles k dphi and (nphi/2 - k) dphi, each rounded
+     * (<= 2 pi eps) before cos, sin round again: their sum is below 2 (2 pi + 1) eps R
+     * < 16 eps R (the default mesh: 5.6 eps R); the node spacing is ~1e13 times larger */
+    static const double xsgn[3] = { -1.0, 1.0, 1.0 };
+    const int mirrored = grid_is_mirrored(g, S, img, xsgn, 16.0);
+    free(img);
+    if (mirrored != 1 || quarter_layout(th, g, Q) != 0) {
+        free(qidx), free(hidx);
+        tsys_free(Q);
+        /* mirrored == 1 here means the layout ran out of memory */
+        return mirrored == 0 ? cpd_ok() : quarter_oom(g->n);
+    }
+    const int n = Q->n, ns = Q->ns;
+    for (int i = 0; i < g->n; i++)
+        qidx[i] = hidx[i] = -1;
+    for (int u = 0; u < n; u++)
+        for (int a = 0; a < 4; a++)
+            qidx[Q->orb[4 * u + a]] = u;
+    for (int v = 0; v < H->n; v++)
+        hidx[H->node[v]] = hidx[H->image[v]] = v;
+    Q->C = malloc(sizeof(double) * (size_t)n), Q->Cdt = malloc(sizeof(double) * (size_t)n);
+    Q->area = malloc(sizeof(double) * (size_t)ns);
+    Q->rp = calloc((size_t)n + 1, sizeof(int));
+    Q->hof = malloc(sizeof(int) * (size_t)n), Q->qof = malloc(sizeof(int) * (size_t)H->n);
+    Q->xh = malloc(sizeof(double) * (size_t)H->n), Q->zh = malloc(sizeof(double) * (size_t)H->n);
+    size_t nent = 0;
+    for (int u = 0; u < n; u++)
+        nent += (size_t)(S->rp[Q->node[u] + 1] - S->rp[Q->node[u]]);
+    Q->ci = malloc(sizeof(int) * (nent ? nent : 1)), Q->w = malloc(sizeof(double) * (nent ? nent : 1));
+    if (!Q->C || !Q->Cdt || !Q->area || !Q->rp || !Q->hof || !Q->qof || !Q->xh || !Q->zh || !Q->ci || !Q->w ||
+        tsys_alloc_work(Q, 1) != 0) {
+        free(qidx), free(hidx);
+        return quarter_oom(g->n);
+    }
+    for (int u = 0; u < n; u++) {
+        Q->C[u] = S->C[Q->node[u]];
+        Q->Cdt[u] = S->Cdt[Q->node[u]];
+        Q->hof[u] = hidx[Q->node[u]];
+    }
+    for (int v = 0; v < H->n; v++)
+        Q->qof[v] = qidx[H->node[v]];
+    for (int l = 0; l < ns; l++) {
+        Q->area[l] = S->area[Q->node[Q->fs + l] - S->fs];
+        Q->area_total += Q->wt[Q->fs + l] * Q->area[l];
+    }
+    size_t q = 0;
+    for (int u = 0; u < n; u++) {
+        const int i = Q->node[u];
+        for (int pp = S->rp[i]; pp < S->rp[i + 1]; pp++) {
+            const int c = qidx[S->ci[pp]];
+            if (c == u)
+                continue;
+            Q->ci[q] = c, Q->w[q++] = S->w[pp];
+        }
+        Q->rp[u + 1] = (int)q;
+    }
+    free(qidx), free(hidx);
     return cpd_ok();
 }
 
@@ -1048,9 +1220,25 @@ static void precond_whole(const cpd_thermal *th, const tsys *S, const double *re
     precond_impl(th, S, 0, r, z);
 }
 
+/* the quarter's: r spread onto the half, the half's A_ref^{-1}, read back (quarter_setup) */
+static void precond_quarter(const cpd_thermal *th, const tsys *Q, const double *restrict r, double *restrict z)
+{
+    const tsys *H = &th->half;
+    double *restrict xh = Q->xh, *restrict zh = Q->zh;
+    for (int v = 0; v < H->n; v++)
+        xh[v] = r[Q->qof[v]];
+    precond_impl(th, H, 1, xh, zh);
+    for (int u = 0; u < Q->n; u++)
+        z[u] = zh[Q->hof[u]];
+}
+
+/* the half's, or the quarter's (S->hof set) */
 static void precond_half(const cpd_thermal *th, const tsys *S, const double *restrict r, double *restrict z)
 {
-    precond_impl(th, S, 1, r, z);
+    if (S->hof)
+        precond_quarter(th, S, r, z);
+    else
+        precond_impl(th, S, 1, r, z);
 }
 
 /* y = K x in difference form, so that sum_i (K x)_i vanishes to the round-off of the
@@ -1273,6 +1461,40 @@ static void scatter_half(const cpd_thermal *th, double *T_new_K)
         T_new_K[H->node[u]] = T_new_K[H->image[u]] = H->Tn[u];
 }
 
+/* T_old and h onto the quarter: 0 unless T_old is equal on every orbit bit for bit and h
+ * to CPD_THERMAL_MIRROR_H_RTOL (the half's check, for both reflections at once) */
+static int gather_quarter(cpd_thermal *th, const double *h, const double *T_old_K)
+{
+    tsys *Q = &th->quarter;
+    const int fs = th->first_surface;
+    for (int u = 0; u < Q->n; u++) {
+        const int *o = Q->orb + 4 * u;
+        const double T = T_old_K[o[0]];
+        if (!(T == T_old_K[o[1]] && T == T_old_K[o[2]] && T == T_old_K[o[3]]))
+            return 0;
+        Q->To[u] = T;
+    }
+    for (int l = 0; l < Q->ns; l++) {
+        const int *o = Q->orb + 4 * (Q->fs + l);
+        const double a = h[o[0] - fs];
+        for (int b = 1; b < 4; b++) {
+            const double c = h[o[b] - fs];
+            if (!(fabs(a - c) <= CPD_THERMAL_MIRROR_H_RTOL * fmax(a, c)))
+                return 0;
+        }
+        Q->h[l] = a;
+    }
+    return 1;
+}
+
+static void scatter_quarter(const cpd_thermal *th, double *T_new_K)
+{
+    const tsys *Q = &th->quarter;
+    for (int u = 0; u < Q->n; u++)
+        for (int a = 0; a < 4; a++)
+            T_new_K[Q->orb[4 * u + a]] = Q->Tn[u];
+}
+
 cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const double *T_old_K, double *T_new_K,
                             cpd_thermal_energy *e)
 {
@@ -1290,6 +1512,15 @@ cpd_status cpd_thermal_step(cpd_thermal *th, const cpd_thermal_bc *bc, const dou
         if (!(h[l] >= 0.0) || !isfinite(h[l]))
             return cpd_error(CPD_ERR_INPUT,
                              "thermal step: h = %g W/(m^2 K) at surface node %d, need finite >= 0", h[l], l);
+    if (bc->mirror && bc->quarter && th->quarter.n && gather_quarter(th, h, T_old_K)) {
+        tsys *Q = &th->quarter;
+        const cpd_status st = step_impl(th, Q, Q->wt, bc, Q->To, Q->h, Q->Tn, e);
+        if (st.code)
+            return st;
+        scatter_quarter(th, T_new_K);
+        e->mirror_half = e->mirror_quarter = 1;
+        return st;
+    }
     if (bc->mirror && th->half.n && gather_half(th, h, T_old_K)) {
         const cpd_status st = step_half(th, bc, e);
         if (st.code)
@@ -1325,6 +1556,11 @@ double cpd_thermal_factor_nnz(const cpd_thermal *th)
 int cpd_thermal_mirror_unknowns(const cpd_thermal *th)
 {
     return th->half.n;
+}
+
+int cpd_thermal_quarter_unknowns(const cpd_thermal *th)
+{
+    return th->quarter.n;
 }
 
 /* the DFT tables (or the FFTW plans) and every mode factor, for the whole and the half */
@@ -1413,19 +1649,22 @@ cpd_status cpd_thermal_create(const cpd_grid *g, const cpd_thermal_params *p, cp
     th->jh = (g->ngamma - 1) / 2;
     th->npair = (g->nphi - 1) / 2;
     th->nblk = g->nphi / 2;
-    if ((st = whole_setup(th, g)).code || (st = half_setup(th, g)).code || (st = build_modes(th, g)).code) {
+    if ((st = whole_setup(th, g)).code || (st = half_setup(th, g)).code || (st = quarter_setup(th, g)).code ||
+        (st = build_modes(th, g)).code) {
         thermal_free(th);
         return st;
     }
     const double ew = inversion_error(th, &th->whole, 0),
-                 eh = th->half.n ? inversion_error(th, &th->half, 1) : 0.0;
-    if (ew != 0.0 || eh != 0.0) {
+                 eh = th->half.n ? inversion_error(th, &th->half, 1) : 0.0,
+                 eq = th->quarter.n ? inversion_error(th, &th->quarter, 1) : 0.0;
+    if (ew != 0.0 || eh != 0.0 || eq != 0.0) {
         thermal_free(th);
         return cpd_error(
             CPD_ERR_RUNTIME,
             "thermal: the azimuthal factorization does not invert the reference matrix "
-            "(relative error %g whole, %g mirror half): the grid is not rotation-invariant in phi",
-            ew, eh);
+            "(relative error %g whole, %g mirror half, %g quarter): the grid is not rotation-invariant "
+            "in phi",
+            ew, eh, eq);
     }
     *out = th;
     return cpd_ok();

@@ -3,7 +3,9 @@
  * fresh 3-D CHOLMOD factorization: same temperatures to round-off, for non-uniform
  * surface h (which breaks the rotational symmetry the preconditioner relies on), the
  * heater and linearized radiation, small and large steps; and the solve on the mirror half
- * (docs/model.md §5 "Mirror symmetry") for h and T symmetric about z = 0, odd and even ngamma. */
+ * (docs/model.md §5 "Mirror symmetry") for h and T symmetric about z = 0, odd and even ngamma,
+ * and on the quarter for h and T symmetric about z = 0 and x = 0 too (nphi a multiple of 4,
+ * with nodes on x = 0, or not, with edges across it; FFTW). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -22,7 +24,20 @@ static int image_of(const cpd_grid *g, int i)
     return cpd_grid_ring(g, sh, g->ngamma - 1 - j, k);
 }
 
-/* mirror: h and T0 made symmetric about z = 0 and the half solve asked for */
+/* the node at phi -> pi - phi, i.e. x -> -x (nphi even) */
+static int x_image_of(const cpd_grid *g, int i)
+{
+    if (i == 0)
+        return 0;
+    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
+    if (l == 0 || l == g->nshell - 1)
+        return i;
+    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
+    return cpd_grid_ring(g, sh, j, (g->nphi / 2 - k + g->nphi) % g->nphi);
+}
+
+/* mirror: h and T0 made symmetric about z = 0 and the half solve asked for (1), or symmetric
+ * about x = 0 as well and the quarter asked for (2) */
 static void compare(int nr, int ng, int nphi, double dt, int mirror)
 {
     cpd_grid g;
@@ -47,9 +62,14 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
     }
     for (int i = 0; i < g.n; i++) {
         const double *x = g.pos0_m + 3 * i;
-        T0[i] =
-            600.0 + 2000.0 * x[0] * x[1] + 300.0 * (mirror ? x[2] * x[2] * 100.0 : x[2]); /* non-uniform */
+        T0[i] = 600.0 + 2000.0 * (mirror == 2 ? 100.0 * x[0] * x[0] : x[0] * x[1]) +
+                300.0 * (mirror ? x[2] * x[2] * 100.0 : x[2]); /* non-uniform */
     }
+    for (int i = 0; i < g.n && mirror == 2; i++) /* pairs (i, x(i)) and their z images alike */
+        T0[i] = T0[x_image_of(&g, i)] = fmax(T0[i], T0[x_image_of(&g, i)]);
+    for (int q = 0; q < g.nsurf && mirror == 2; q++)
+        h[q] = h[x_image_of(&g, g.first_surface + q) - g.first_surface] =
+            fmax(h[q], h[x_image_of(&g, g.first_surface + q) - g.first_surface]);
     for (int i = 0; i < g.n && mirror; i++) /* the images' positions differ by rounding */
         T0[i] = T0[image_of(&g, i)] = fmax(T0[i], T0[image_of(&g, i)]);
     for (int q = 0; q < g.nsurf && mirror; q++)
@@ -61,7 +81,8 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
                                 .emissivity = 0.8,
                                 .picard_max = 1,
                                 .picard_tol_K = 1e-6,
-                                .mirror = mirror };
+                                .mirror = mirror != 0,
+                                .quarter = mirror == 2 };
     cpd_thermal *th = NULL;
     st = cpd_thermal_create(&g, &p, &th);
     CHECK(st.code == 0, "create: %s", st.msg);
@@ -79,9 +100,15 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
     }
     printf("mesh %2dx%2dx%2d dt %-5g%s: max |T_cg - T_direct| = %.3e K for a largest step change of %.4g K "
            "(relative %.2e; CG iterations %d; 3-D factor nnz %.0f)\n",
-           nr, ng, nphi, dt, mirror ? " (mirror half)" : "", emax, dmax, emax / dmax, e.cg_iterations,
+           nr, ng, nphi, dt, mirror == 2 ? " (quarter)" : mirror ? " (mirror half)" : "", emax, dmax, emax / dmax, e.cg_iterations,
            ds.nnz_L);
-    CHECK(e.mirror_half == mirror, "solved on the half: %d, asked %d", e.mirror_half, mirror);
+    CHECK(e.mirror_half == (mirror != 0) && e.mirror_quarter == (mirror == 2),
+          "solved on the half: %d, on the quarter %d, asked %d", e.mirror_half, e.mirror_quarter, mirror);
+    if (mirror == 2)
+        CHECK(cpd_thermal_quarter_unknowns(th) > 0 &&
+                  4 * cpd_thermal_quarter_unknowns(th) < 2 * cpd_thermal_mirror_unknowns(th) + g.n,
+              "the quarter has %d unknowns (half %d, whole %d)", cpd_thermal_quarter_unknowns(th),
+              cpd_thermal_mirror_unknowns(th), g.n);
     /* the direct solve computes T' itself, so its rounding is ~1e-13 of |T| (~600 K);
      * a wrong preconditioner or a loose CG shows as errors of order 1e-3 of the change */
     CHECK(emax <= 1e-10 * dmax + 1e-13 * 600.0, "solvers agree: %g K of %g K", emax, dmax);
@@ -99,5 +126,8 @@ int main(void)
     compare(9, 13, 24, 0.5, 1);
     compare(6, 10, 15, 0.05, 1); /* even ngamma, odd nphi */
     compare(5, 7, 80, 0.5, 1);   /* FFTW */
+    compare(9, 13, 24, 0.5, 2);  /* the quarter: nodes on x = 0 */
+    compare(6, 10, 18, 0.05, 2); /* even ngamma, nphi = 2 mod 4: edges across x = 0 */
+    compare(5, 7, 80, 0.5, 2);   /* FFTW */
     return check_exit("test_thermal_direct");
 }
