@@ -20,7 +20,11 @@
  *   plane, so h and the heater stay symmetric);
  * - data that break the thermal symmetry are solved whole and counted (diag.thermal_full_solves):
  *   an asymmetric T gives the whole solve bit for bit, as does an h changed at one node by
- *   1e-9 of itself; an h off by rounding (1e-14) or T by nothing stays on the half. */
+ *   1e-9 of itself; an h off by rounding (1e-14) or T by nothing stays on the half;
+ * - the thermal solve on the quarter (x -> -x in the bob's material frame as well, the rod
+ *   along material y) equals the whole bob's the same way, on the same cases and nphi = 18
+ *   (no nodes on x = 0); data symmetric in z but not in x go to the half (bit for bit the
+ *   half solve), data symmetric in neither whole. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -194,7 +198,7 @@ static double T_rel_diff(const cpd_model *m, const cpd_state *a, const cpd_state
 
 /* the thermal solve on the half against the whole bob's, the magnetics the same path in both;
  * z_off_m moves the magnet off the plane (then the magnetics is whole in both) */
-static void compare_thermal(const char *what, const cpd_scenario *sc, int steps, double z_off_m)
+static void compare_thermal(const char *what, const cpd_scenario *sc, int steps, double z_off_m, int quarter)
 {
     cpd_model mh, mf;
     cpd_state sh, sf;
@@ -213,6 +217,8 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
     CHECK(mh.thermal_mirror == 1 && cpd_thermal_mirror_unknowns(sh.thermal) == mh.mirror_nhalf,
           "%s: the thermal half (%d unknowns, the model's half %d)", what,
           cpd_thermal_mirror_unknowns(sh.thermal), mh.mirror_nhalf);
+    mh.thermal_quarter = quarter; /* 0: the half at most */
+    CHECK(!quarter || cpd_thermal_quarter_unknowns(sh.thermal) > 0, "%s: no quarter", what);
     mf.thermal_mirror = 0; /* the whole bob's thermal solve */
     cpd_status st = cpd_ok();
     double dT = 0.0, dth = 0.0, Fz = 0.0;
@@ -231,10 +237,10 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
     const double dQ = fmax(fmax(fabs(a->Q_in_J - b->Q_in_J), fabs(a->Q_conv_J - b->Q_conv_J)),
                            fmax(fabs(a->Q_rad_J - b->Q_rad_J), fabs(a->E_stored_J - b->E_stored_J)));
     printf(
-        "%s, %d steps: thermal half vs whole: T %.2e (rel., worst node and step), theta %.2e rad, ledger "
+        "%s, %d steps: thermal %s vs whole: T %.2e (rel., worst node and step), theta %.2e rad, ledger "
         "%.2e of %.4g J turned over; residuals %.2e, %.2e J; CG iterations %d, %d; whole thermal steps %ld; "
         "whole's F_z up to %.3g N\n",
-        what, steps, dT, dth, dQ / Q, Q, a->energy_residual_J, b->energy_residual_J, a->cg_iterations,
+        what, steps, quarter ? "quarter" : "half", dT, dth, dQ / Q, Q, a->energy_residual_J, b->energy_residual_J, a->cg_iterations,
         b->cg_iterations, a->thermal_full_solves, Fz);
     CHECK(dT <= 1e-12, "%s: T differs by %g of itself", what, dT);
     CHECK(dth <= 1e-12, "%s: theta differs by %g rad", what, dth);
@@ -242,27 +248,137 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
     CHECK(fabs(a->energy_residual_J) <= 1e-12 * Q && fabs(b->energy_residual_J) <= 1e-12 * Q,
           "%s: the balance closes: %g, %g J", what, a->energy_residual_J, b->energy_residual_J);
     CHECK(a->thermal_full_solves == 0, "%s: %ld thermal steps solved whole", what, a->thermal_full_solves);
+    CHECK(a->thermal_quarter_solves == (quarter ? steps : 0) && b->thermal_quarter_solves == 0,
+          "%s: %ld of %d steps on the quarter (asked %d)", what, a->thermal_quarter_solves, steps, quarter);
     CHECK(Q > 1.0, "%s: heat flows (%g J)", what, Q);
     cpd_state_destroy(&sh), cpd_model_destroy(&mh);
     cpd_state_destroy(&sf), cpd_model_destroy(&mf);
 }
 
-static void test_thermal_half(void)
+/* quarter 0: the half (the quarter turned off), 1: the quarter */
+static void thermal_cases(int quarter)
 {
     cpd_scenario sc;
     cpd_scenario_defaults(&sc);
-    compare_thermal("thermal, paper's case", &sc, 1000, 0.0);
+    compare_thermal("thermal, paper's case", &sc, 1000, 0.0, quarter);
     sc.picard_max = 3; /* radiation re-linearized about the iterate */
     sc.picard_tol_K = 1e-12;
-    compare_thermal("thermal, picard_max = 3", &sc, 200, 0.0);
+    compare_thermal("thermal, picard_max = 3", &sc, 200, 0.0, quarter);
     cpd_scenario_defaults(&sc);
     sc.ngamma = 12, sc.nphi = 16; /* no equator ring: the middle rings' edge joins images */
-    compare_thermal("thermal, ngamma = 12", &sc, 300, 0.0);
+    compare_thermal("thermal, ngamma = 12", &sc, 300, 0.0, quarter);
     cpd_scenario_defaults(&sc);
     sc.nr = 5, sc.ngamma = 9, sc.nphi = 72; /* above CPD_THERMAL_DENSE_MAX_NPHI: FFTW */
-    compare_thermal("thermal, FFTW (nphi = 72)", &sc, 200, 0.0);
+    compare_thermal("thermal, FFTW (nphi = 72)", &sc, 200, 0.0, quarter);
     cpd_scenario_defaults(&sc);
-    compare_thermal("thermal, magnet 5 mm off the plane", &sc, 500, 5e-3);
+    compare_thermal("thermal, magnet 5 mm off the plane", &sc, 500, 5e-3, quarter);
+    if (quarter) {
+        cpd_scenario_defaults(&sc);
+        sc.nphi = 18; /* no nodes on x = 0: the edges across it join images */
+        compare_thermal("thermal, nphi = 18", &sc, 300, 0.0, quarter);
+    }
+}
+
+static void test_thermal_half(void)
+{
+    thermal_cases(0);
+    thermal_cases(1);
+}
+
+/* the node at phi -> pi - phi, x -> -x in the material frame (nphi even) */
+static int x_image_of(const cpd_grid *g, int i)
+{
+    if (i == 0)
+        return 0;
+    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
+    if (l == 0 || l == g->nshell - 1)
+        return i;
+    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
+    return cpd_grid_ring(g, sh, j, (g->nphi / 2 - k + g->nphi) % g->nphi);
+}
+
+/* the quarter's data check: symmetric in z and x on the quarter (rounding of h too), in z
+ * only on the half and bit for bit the half solve, in neither whole and bit for bit the whole */
+static void test_quarter_data_check(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model m;
+    cpd_state s;
+    if (!make(&sc, &m, &s))
+        return;
+    const cpd_grid *g = &m.grid;
+    const int n = g->n, ns = g->nsurf, fs = g->first_surface;
+    double *T0 = malloc(sizeof(double) * n), *Tq = malloc(sizeof(double) * n),
+           *Th = malloc(sizeof(double) * n), *Tf = malloc(sizeof(double) * n);
+    double *h = malloc(sizeof(double) * ns);
+    for (int i = 0; i < n; i++) { /* symmetric in z and x, not uniform */
+        const double *x = g->pos0_m + 3 * i;
+        T0[i] = 630.0 + 4e4 * x[0] * x[0] + 300.0 * x[1] + 900.0 * x[2] * x[2];
+    }
+    for (int i = 0; i < n; i++) /* the images' positions differ by rounding */
+        T0[i] = T0[m.mirror_of[i]] = fmax(T0[i], T0[m.mirror_of[i]]);
+    for (int i = 0; i < n; i++)
+        T0[i] = T0[x_image_of(g, i)] = fmax(T0[i], T0[x_image_of(g, i)]);
+    for (int l = 0; l < ns; l++) { /* r_perp-like: symmetric in x and z to rounding */
+        const double *x = g->pos0_m + 3 * (fs + l);
+        h[l] = 10.0 + 3e5 * (x[0] * x[0] + (x[1] - 0.1) * (x[1] - 0.1));
+    }
+    cpd_thermal_bc bc = {
+        .h_W_m2K = h, .q_in_W_m2 = 17683.9, .T_inf_K = 298.15, .emissivity = 0.8, .picard_max = 1, .mirror = 1
+    };
+    const int a = fs + 5, ax = x_image_of(g, a), az = m.mirror_of[a]; /* a surface node, k = 5 */
+    CHECK(ax != a && az != a, "the node has both images (%d, %d, %d)", a, ax, az);
+    struct {
+        const char *what;
+        double h_factor, T_ulps;
+        int z_too, where; /* the change at a and, if z_too, at its z image too; where: 2 quarter, 1 half, 0 whole */
+    } cases[] = { { "symmetric data", 1.0, 0.0, 0, 2 },
+                  { "h x (1 + 1e-14) at one node (rounding)", 1.0 + 1e-14, 0.0, 0, 2 },
+                  { "h x (1 + 1e-9) at a node and its z image", 1.0 + 1e-9, 0.0, 1, 1 },
+                  { "T_old one ulp higher at a node and its z image", 1.0, 1.0, 1, 1 },
+                  { "T_old one ulp higher at one node", 1.0, 1.0, 0, 0 } };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const double h_a = h[a - fs], h_az = h[az - fs], T_a = T0[a], T_az = T0[az];
+        h[a - fs] *= cases[c].h_factor;
+        if (cases[c].z_too)
+            h[az - fs] = h[a - fs];
+        if (cases[c].T_ulps > 0.0) {
+            T0[a] = nextafter(T0[a], INFINITY);
+            if (cases[c].z_too)
+                T0[az] = T0[a];
+        }
+        cpd_thermal_energy eq, eh, ef;
+        bc.mirror = 1, bc.quarter = 1;
+        cpd_status st = cpd_thermal_step(s.thermal, &bc, T0, Tq, &eq);
+        bc.quarter = 0;
+        if (!st.code)
+            st = cpd_thermal_step(s.thermal, &bc, T0, Th, &eh);
+        bc.mirror = 0;
+        if (!st.code)
+            st = cpd_thermal_step(s.thermal, &bc, T0, Tf, &ef);
+        CHECK(st.code == 0, "%s: %s", cases[c].what, st.msg);
+        double d = 0.0, asym = 0.0;
+        for (int i = 0; i < n; i++) {
+            d = fmax(d, fabs(Tq[i] - Tf[i]));
+            asym = fmax(asym, fmax(fabs(Tq[i] - Tq[m.mirror_of[i]]), fabs(Tq[i] - Tq[x_image_of(g, i)])));
+        }
+        const int where = eq.mirror_quarter ? 2 : eq.mirror_half;
+        printf("quarter data check, %s: %s; |T_quarter - T_whole| %.2e K, T asymmetry %.2e K, CG %d, %d, %d\n",
+               cases[c].what, where == 2 ? "on the quarter" : where ? "on the half" : "whole", d, asym,
+               eq.cg_iterations, eh.cg_iterations, ef.cg_iterations);
+        CHECK(where == cases[c].where, "%s: solved on %d, expected %d", cases[c].what, where, cases[c].where);
+        if (cases[c].where == 2)
+            CHECK(d <= 1e-12 * 630.0 && asym == 0.0, "%s: %g K, asymmetry %g K", cases[c].what, d, asym);
+        else
+            CHECK(memcmp(Tq, cases[c].where ? Th : Tf, sizeof(double) * n) == 0 &&
+                      eq.residual_J == (cases[c].where ? eh : ef).residual_J,
+                  "%s: not the %s solve bit for bit", cases[c].what, cases[c].where ? "half" : "whole");
+        h[a - fs] = h_a, h[az - fs] = h_az, T0[a] = T_a, T0[az] = T_az;
+    }
+    free(T0), free(Tq), free(Th), free(Tf), free(h);
+    cpd_state_destroy(&s);
+    cpd_model_destroy(&m);
 }
 
 /* the data check of cpd_thermal_step itself: symmetric data on the half, anything else whole
@@ -479,6 +595,7 @@ int main(void)
     test_runs();
     test_asymmetric_T();
     test_thermal_half();
+    test_quarter_data_check();
     test_thermal_data_check();
     test_broken_forced();
     compare_threads("threads, mirror half", 1, 0);
