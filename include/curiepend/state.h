@@ -34,7 +34,8 @@ typedef struct cpd_diag {
     long mirror_full_evals;
     long
         thermal_full_solves; /* thermal steps solved whole although m->thermal_mirror (T_old or h asymmetric) */
-    long thermal_quarter_solves; /* thermal steps solved on the quarter (m->thermal_quarter, data symmetric in x too) */
+    long
+        thermal_quarter_solves; /* thermal steps solved on the quarter (m->thermal_quarter, data symmetric in x too) */
 } cpd_diag;
 
 typedef struct cpd_state {

@@ -83,7 +83,7 @@ typedef struct cpd_thermal_energy { /* one step, all in J */
     double residual_J;              /* dE - (Q_in - Q_conv - Q_rad) */
     int cg_iterations;              /* total CG iterations in the step */
     int picard_iterations;
-    int mirror_half; /* 1: solved on the mirror half (bc.mirror and the data symmetric) */
+    int mirror_half;    /* 1: solved on the mirror half (bc.mirror and the data symmetric) */
     int mirror_quarter; /* 1: solved on the quarter (bc.quarter too; mirror_half is then 1 as well) */
 } cpd_thermal_energy;
 
@@ -107,7 +107,7 @@ double cpd_thermal_factor_nnz(const cpd_thermal *th);
  * failed the symmetry check at create and every step is solved whole. */
 int cpd_thermal_mirror_unknowns(const cpd_thermal *th);
 
-/* Unknowns of the quarter (the half's x >= 0 side in the bob's material frame), 0 if there is
+/* Unknowns of the quarter (the half folded again by x -> -x in the bob's material frame), 0 if there is
  * no half, nphi is odd or the grid failed the x -> -x check at create. */
 int cpd_thermal_quarter_unknowns(const cpd_thermal *th);
 

@@ -40,7 +40,8 @@ static void bench_usage(void)
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
         "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
-        "and the thermal solve on the mirror half; also on solver.threads = 2)\n"
+        "and the thermal solve on the mirror half; also on solver.threads = 2), and that with the\n"
+        "thermal solve on the quarter (x -> -x in the bob's frame too)\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
         "process, and prints their times and the largest difference in the trace\n"
         "columns. Then (unless --no-full-run):\n"
@@ -199,16 +200,18 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    enum { NRUN = 5 };
+    enum { NRUN = 6 };
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
                          { .name = "mirror half, thermal whole, 1 thread" },
                          { .name = "new: mirror half, thermal on the half" },
-                         { .name = "new, solver.threads = 2" } };
+                         { .name = "new, solver.threads = 2" },
+                         { .name = "new: thermal on the quarter, 1 thread" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
         sc.threads = k == 4 ? 2 : 1;
+        /* k = 5: the thermal step on the quarter (docs/model.md §5); the others the half at most */
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
                 r[k].m.magnet.fast_axis = 0;
@@ -216,6 +219,8 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
             if (k <= 2)
                 r[k].m.thermal_mirror = 0; /* the thermal solve on the whole bob */
+            if (k != 5)
+                r[k].m.thermal_quarter = 0;
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
                 cpd_model_destroy(&r[k].m);
@@ -225,7 +230,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
@@ -238,7 +243,9 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         done += n;
         if (!st.code) {
             const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
-                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s);
+                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s),
+                         d4 = trace_diff(&r[3].s, &r[5].s);
+            dmax4 = d4 > dmax4 || d4 != d4 ? d4 : dmax4;
             dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
             dmax = d > dmax || d != d ? d : dmax;
             dmax1 = d1 > dmax1 || d1 != d1 ? d1 : dmax1;
@@ -255,6 +262,8 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",
                dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
+        printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax4,
+               r[5].s.diag.thermal_quarter_solves, steps);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {

@@ -55,7 +55,9 @@
  * PCG with these three is the whole solve's PCG on symmetric vectors, the same iterates
  * up to rounding (the sums run in another order), at about half the work.  T_old must be
  * symmetric bit for bit and h to CPD_THERMAL_MIRROR_H_RTOL, checked every step; the half's
- * result is copied to the images, so a symmetric run stays symmetric exactly. */
+ * result is copied to the images, so a symmetric run stays symmetric exactly.
+ *
+ * The quarter: the same for x -> -x (material frame) on top, see quarter_setup. */
 #include "curiepend/thermal.h"
 
 #include <cholmod.h>
@@ -138,7 +140,7 @@ struct cpd_thermal {
     int use_fft;                  /* 1: FFTW real transforms over all rings at once, no W table */
     tsys whole;                   /* the bob */
     tsys half;                    /* the mirror half; n = 0 if the grid failed the symmetry check */
-    tsys quarter;                 /* the half's x >= 0 side (material frame); n = 0 if none */
+    tsys quarter;                 /* the half folded again by x -> -x (material frame); n = 0 if none */
 };
 
 /* FFTW's planner is not thread-safe (its execution is): plans are made and destroyed
@@ -876,7 +878,8 @@ static int quarter_layout(const cpd_thermal *th, const cpd_grid *g, tsys *Q)
     }
     for (u = 0; u < Q->n; u++) {
         int *o = Q->orb + 4 * u;
-        o[0] = Q->node[u], o[1] = z_image(th, g, o[0]), o[2] = x_image(th, g, o[0]), o[3] = z_image(th, g, o[2]);
+        o[0] = Q->node[u], o[1] = z_image(th, g, o[0]), o[2] = x_image(th, g, o[0]),
+        o[3] = z_image(th, g, o[2]);
         int distinct = 1;
         for (int a = 1; a < 4; a++) {
             int seen = 0;
@@ -1221,7 +1224,8 @@ static void precond_whole(const cpd_thermal *th, const tsys *S, const double *re
 }
 
 /* the quarter's: r spread onto the half, the half's A_ref^{-1}, read back (quarter_setup) */
-static void precond_quarter(const cpd_thermal *th, const tsys *Q, const double *restrict r, double *restrict z)
+static void precond_quarter(const cpd_thermal *th, const tsys *Q, const double *restrict r,
+                            double *restrict z)
 {
     const tsys *H = &th->half;
     double *restrict xh = Q->xh, *restrict zh = Q->zh;

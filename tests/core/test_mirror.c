@@ -240,8 +240,8 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
         "%s, %d steps: thermal %s vs whole: T %.2e (rel., worst node and step), theta %.2e rad, ledger "
         "%.2e of %.4g J turned over; residuals %.2e, %.2e J; CG iterations %d, %d; whole thermal steps %ld; "
         "whole's F_z up to %.3g N\n",
-        what, steps, quarter ? "quarter" : "half", dT, dth, dQ / Q, Q, a->energy_residual_J, b->energy_residual_J, a->cg_iterations,
-        b->cg_iterations, a->thermal_full_solves, Fz);
+        what, steps, quarter ? "quarter" : "half", dT, dth, dQ / Q, Q, a->energy_residual_J,
+        b->energy_residual_J, a->cg_iterations, b->cg_iterations, a->thermal_full_solves, Fz);
     CHECK(dT <= 1e-12, "%s: T differs by %g of itself", what, dT);
     CHECK(dth <= 1e-12, "%s: theta differs by %g rad", what, dth);
     CHECK(dQ <= 1e-12 * Q, "%s: the ledger differs by %g J of %g J", what, dQ, Q);
@@ -332,7 +332,8 @@ static void test_quarter_data_check(void)
     struct {
         const char *what;
         double h_factor, T_ulps;
-        int z_too, where; /* the change at a and, if z_too, at its z image too; where: 2 quarter, 1 half, 0 whole */
+        int z_too,
+            where; /* the change at a and, if z_too, at its z image too; where: 2 quarter, 1 half, 0 whole */
     } cases[] = { { "symmetric data", 1.0, 0.0, 0, 2 },
                   { "h x (1 + 1e-14) at one node (rounding)", 1.0 + 1e-14, 0.0, 0, 2 },
                   { "h x (1 + 1e-9) at a node and its z image", 1.0 + 1e-9, 0.0, 1, 1 },
@@ -364,9 +365,13 @@ static void test_quarter_data_check(void)
             asym = fmax(asym, fmax(fabs(Tq[i] - Tq[m.mirror_of[i]]), fabs(Tq[i] - Tq[x_image_of(g, i)])));
         }
         const int where = eq.mirror_quarter ? 2 : eq.mirror_half;
-        printf("quarter data check, %s: %s; |T_quarter - T_whole| %.2e K, T asymmetry %.2e K, CG %d, %d, %d\n",
-               cases[c].what, where == 2 ? "on the quarter" : where ? "on the half" : "whole", d, asym,
-               eq.cg_iterations, eh.cg_iterations, ef.cg_iterations);
+        printf(
+            "quarter data check, %s: %s; |T_quarter - T_whole| %.2e K, T asymmetry %.2e K, CG %d, %d, %d\n",
+            cases[c].what,
+            where == 2 ? "on the quarter"
+            : where    ? "on the half"
+                       : "whole",
+            d, asym, eq.cg_iterations, eh.cg_iterations, ef.cg_iterations);
         CHECK(where == cases[c].where, "%s: solved on %d, expected %d", cases[c].what, where, cases[c].where);
         if (cases[c].where == 2)
             CHECK(d <= 1e-12 * 630.0 && asym == 0.0, "%s: %g K, asymmetry %g K", cases[c].what, d, asym);

@@ -100,8 +100,11 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
     }
     printf("mesh %2dx%2dx%2d dt %-5g%s: max |T_cg - T_direct| = %.3e K for a largest step change of %.4g K "
            "(relative %.2e; CG iterations %d; 3-D factor nnz %.0f)\n",
-           nr, ng, nphi, dt, mirror == 2 ? " (quarter)" : mirror ? " (mirror half)" : "", emax, dmax, emax / dmax, e.cg_iterations,
-           ds.nnz_L);
+           nr, ng, nphi, dt,
+           mirror == 2 ? " (quarter)"
+           : mirror    ? " (mirror half)"
+                       : "",
+           emax, dmax, emax / dmax, e.cg_iterations, ds.nnz_L);
     CHECK(e.mirror_half == (mirror != 0) && e.mirror_quarter == (mirror == 2),
           "solved on the half: %d, on the quarter %d, asked %d", e.mirror_half, e.mirror_quarter, mirror);
     if (mirror == 2)
