@@ -57,6 +57,8 @@ typedef struct cpd_state {
     double *half_T_K;            /* the half's T, |M| and M, compact (mirror_nhalf, 3 mirror_nhalf) */
     double *half_Mabs_A_m;
     double *half_M_A_m;
+    double *f_terms; /* per evaluated node: f_x, f_y, f_z [N] and its tau_z [N m] (4n), summed in order */
+    int *node_id;    /* 0 .. n-1, the node list of a whole-bob evaluation (n) */
 } cpd_state;
 
 /* Allocate the state (thermal solver, workers, workspace) and cpd_state_init it. */

@@ -55,6 +55,10 @@ static int alloc_arrays(const cpd_model *m, cpd_state *s)
     s->half_T_K = xcalloc(n, sizeof(double), &fail);
     s->half_Mabs_A_m = xcalloc(n, sizeof(double), &fail);
     s->half_M_A_m = xcalloc(3 * n, sizeof(double), &fail);
+    s->f_terms = xcalloc(4 * n, sizeof(double), &fail);
+    s->node_id = xcalloc(n, sizeof(int), &fail);
+    for (size_t i = 0; !fail && i < n; i++)
+        s->node_id[i] = (int)i;
     return !fail;
 }
 
@@ -149,5 +153,7 @@ void cpd_state_destroy(cpd_state *s)
     free(s->half_T_K);
     free(s->half_Mabs_A_m);
     free(s->half_M_A_m);
+    free(s->f_terms);
+    free(s->node_id);
     memset(s, 0, sizeof *s);
 }

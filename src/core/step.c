@@ -5,199 +5,302 @@
 #include "workers.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-/* one node range of the magnetization update (field, gradient, |M|, M) over the arrays
- * below: the whole bob in node order, or the half z >= 0 compacted (mirror) */
-typedef struct mag_job {
-    const cpd_model *m;
-    const double *pos_m, *T_K;
-    double *B_T, *G_T_m, *H_A_m, *Mabs_A_m, *M_A_m;
-    int field_done;             /* B and grad B are already in B_T, G_T_m (computed early) */
-    int iters[CPD_THREADS_MAX]; /* per part */
-} mag_job;
+/* ---- the step's magnetics in chunks of nodes (README "Speed", two cores) ----
+ *
+ * A plan is one evaluation of the field, |M|, M and the force terms over n nodes: the
+ * mirror half (compacted, then copied to the images) or the whole bob. The nodes are cut
+ * into chunks that the threads claim from counters; every node's results depend on that
+ * node alone, and the force is summed afterwards by one thread over the nodes in order,
+ * so the values are the same bits whoever computed which chunk and however many threads
+ * there are. Chunks are multiples of 4 nodes (the field kernel's block and the vector
+ * width of the magnetization solve), so a node meets the same vector code in every split.
+ *
+ * With helpers (solver.threads > 1) the field job is posted at the start of the step: the
+ * field at theta_n depends on theta alone (docs/model.md §5 step 3), so a helper computes it
+ * chunk by chunk while the caller does the convection and the thermal solve. When T^{n+1}
+ * is there the caller posts the magnetization job and every thread claims chunks of it
+ * (computing a chunk's field first if nobody has). The caller never waits for a helper to
+ * wake up (a late helper finds the work done); it waits only for a chunk a helper is in the
+ * middle of, and at the close for a helper still inside its last chunk. */
+#define CHUNK_MIN 64   /* nodes: ~2 us of work, so the last chunk waited for is short */
+#define CHUNKS_MAX 256 /* larger meshes get larger chunks */
 
-/* the field and its gradient alone (it depends on theta only, not on T) */
-static void field_range(void *ctx, int part, int lo, int hi)
+enum { CH_FREE, CH_FIELD, CH_READY }; /* a chunk's field: nobody, being computed, done */
+
+typedef struct mag_plan {
+    const cpd_model *m;
+    cpd_state *s;
+    double theta_rad;
+    const double *T_K; /* the temperatures, node order; set before the magnetization job */
+    int n;             /* nodes evaluated (mirror_nhalf or grid.n) */
+    int half;          /* 1: the mirror half, compacted, copied to the images */
+    int force;         /* 1: the force terms too */
+    const int *node;   /* node of each index: mirror_node or the identity */
+    int chunk, nchunks;
+    atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
+    cpd_gate progress;      /* bumped when a chunk's field is ready */
+    atomic_int next_field, next_mag;
+    atomic_int field_state[CHUNKS_MAX];
+    int iters[CPD_THREADS_MAX]; /* per thread: the largest Newton count */
+} mag_plan;
+
+static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double theta_rad, int half, int force)
 {
-    const mag_job *j = ctx;
-    (void)part;
-    cpd_magnet_field_grad_n(&j->m->magnet, hi - lo, j->pos_m + 3 * (size_t)lo, j->B_T + 3 * (size_t)lo,
-                            j->G_T_m + 9 * (size_t)lo);
+    p->m = m;
+    p->s = s;
+    p->theta_rad = theta_rad;
+    p->T_K = NULL;
+    p->half = half;
+    p->force = force;
+    p->n = half ? m->mirror_nhalf : m->grid.n;
+    p->node = half ? m->mirror_node : s->node_id;
+    const int per = (p->n + CHUNKS_MAX - 1) / CHUNKS_MAX;
+    p->chunk = per > CHUNK_MIN ? 4 * ((per + 3) / 4) : CHUNK_MIN;
+    p->nchunks = (p->n + p->chunk - 1) / p->chunk;
+    atomic_init(&p->field_phase, 1);
+    cpd_gate_init(&p->progress, 0);
+    atomic_init(&p->next_field, 0);
+    atomic_init(&p->next_mag, 0);
+    for (int k = 0; k < p->nchunks; k++)
+        atomic_init(&p->field_state[k], CH_FREE);
+    memset(p->iters, 0, sizeof p->iters);
 }
 
-static void magnetize_range(void *ctx, int part, int lo, int hi)
+static void chunk_range(const mag_plan *p, int k, int *lo, int *hi)
 {
-    mag_job *j = ctx;
-    const cpd_model *m = j->m;
-    const int n = hi - lo;
-    if (!j->field_done)
-        field_range(ctx, part, lo, hi);
-    double *H = j->H_A_m;
-    for (int i = lo; i < hi; i++) {
-        const double *B = j->B_T + 3 * i;
-        H[i] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
+    *lo = k * p->chunk;
+    *hi = *lo + p->chunk < p->n ? *lo + p->chunk : p->n;
+}
+
+/* positions at theta, B and grad B of chunk k (they depend on theta alone) */
+static void field_chunk(const mag_plan *p, int k)
+{
+    int lo, hi;
+    chunk_range(p, k, &lo, &hi);
+    cpd_state *s = p->s;
+    cpd_model_node_positions_of(p->m, p->theta_rad, hi - lo, p->node + lo, s->pos_m + 3 * (size_t)lo);
+    cpd_magnet_field_grad_n(&p->m->magnet, hi - lo, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
+                            s->G_T_m + 9 * (size_t)lo);
+}
+
+/* compute chunk k's field unless another thread has claimed it */
+static int try_field(mag_plan *p, int k)
+{
+    int expect = CH_FREE;
+    if (!atomic_compare_exchange_strong(&p->field_state[k], &expect, CH_FIELD))
+        return 0;
+    field_chunk(p, k);
+    atomic_store(&p->field_state[k], CH_READY);
+    cpd_gate_bump(&p->progress);
+    return 1;
+}
+
+static void ensure_field(mag_plan *p, int k)
+{
+    if (atomic_load(&p->field_state[k]) == CH_READY || try_field(p, k))
+        return;
+    for (;;) { /* another thread is computing it */
+        const unsigned v = cpd_gate_get(&p->progress);
+        if (atomic_load(&p->field_state[k]) == CH_READY)
+            return;
+        cpd_gate_wait_change(&p->progress, v);
     }
-    /* eq:tanh_approx, self-consistent along H_ext (docs/model.md §4); the previous |M| is
-     * the warm start */
-    cpd_magnetization_solve_n(&m->law, n, j->T_K + lo, H + lo, j->Mabs_A_m + lo, &j->iters[part]);
-    for (int i = lo; i < hi; i++) {
-        const double *B = j->B_T + 3 * i;
-        const double Bmag = H[i] * CPD_MU0;
-        const double sc = Bmag > 0.0 ? j->Mabs_A_m[i] / Bmag : 0.0;
-        double *M = j->M_A_m + 3 * i;
+}
+
+/* |M| (eq:tanh_approx, self-consistent along H_ext, docs/model.md §4; the previous |M| is
+ * the warm start), M along B, and the force terms of chunk k; on the half, |M| and M are
+ * copied to the images (M' = sign R M, R = diag(1, 1, -1)) */
+static void mag_chunk(mag_plan *p, int k, int part)
+{
+    const cpd_model *m = p->m;
+    cpd_state *s = p->s;
+    int lo, hi;
+    chunk_range(p, k, &lo, &hi);
+    const double *T = p->T_K;
+    double *Mabs = s->Mabs_A_m, *Mv = s->M_A_m;
+    if (p->half) {
+        for (int u = lo; u < hi; u++) {
+            const int i = p->node[u];
+            s->half_T_K[u] = p->T_K[i];
+            s->half_Mabs_A_m[u] = s->Mabs_A_m[i];
+        }
+        T = s->half_T_K;
+        Mabs = s->half_Mabs_A_m;
+        Mv = s->half_M_A_m;
+    }
+    double *H = s->H_A_m;
+    for (int u = lo; u < hi; u++) {
+        const double *B = s->B_T + 3 * u;
+        H[u] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
+    }
+    int it = 0;
+    cpd_magnetization_solve_n(&m->law, hi - lo, T + lo, H + lo, Mabs + lo, &it);
+    if (it > p->iters[part])
+        p->iters[part] = it;
+    const double *V = p->half ? m->mirror_wV_m3 : m->grid.volume_m3;
+    const double sg = m->mirror_sign;
+    for (int u = lo; u < hi; u++) {
+        const double *B = s->B_T + 3 * u;
+        const double Bmag = H[u] * CPD_MU0;
+        const double sc = Bmag > 0.0 ? Mabs[u] / Bmag : 0.0;
+        double *M = Mv + 3 * u;
         M[0] = sc * B[0];
         M[1] = sc * B[1];
         M[2] = sc * B[2];
+        if (p->force) {
+            /* force density f = (M . grad) B_ext, f_i = sum_j M_j dB_i/dx_j, times the CV
+             * volume (on the half: doubled off the plane, the image's f' = R f at the same
+             * (x, y)); eq:torque about the pivot: (c(theta) + Rz r0) x f, z component */
+            const double *G = s->G_T_m + 9 * u, *pp = s->pos_m + 3 * u;
+            const double fx = V[u] * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
+            const double fy = V[u] * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
+            double *f = s->f_terms + 4 * u;
+            f[0] = fx;
+            f[1] = fy;
+            f[2] = p->half ? 0.0 : V[u] * (G[6] * M[0] + G[7] * M[1] + G[8] * M[2]);
+            f[3] = pp[0] * fy - pp[1] * fx;
+        }
+        if (p->half) {
+            const int i = p->node[u], kk = m->mirror_of[i];
+            double *Mi = s->M_A_m + 3 * i, *Mk = s->M_A_m + 3 * kk;
+            s->Mabs_A_m[i] = s->Mabs_A_m[kk] = Mabs[u];
+            Mi[0] = M[0], Mi[1] = M[1], Mi[2] = M[2];
+            if (kk != i)
+                Mk[0] = sg * M[0], Mk[1] = sg * M[1], Mk[2] = -sg * M[2];
+        }
     }
 }
 
-/* every node depends on itself alone: the split over threads changes no bit */
-static void run_job(cpd_state *s, int n, mag_job *job)
+static void run_mag(mag_plan *p, int part)
 {
+    int k;
+    while ((k = atomic_fetch_add(&p->next_mag, 1)) < p->nchunks) {
+        ensure_field(p, k);
+        mag_chunk(p, k, part);
+    }
+}
+
+/* the helpers' jobs: the field alone (until the magnetization job is posted), and the rest */
+static void field_job(void *ctx, int part)
+{
+    mag_plan *p = ctx;
+    (void)part;
+    while (atomic_load(&p->field_phase)) {
+        const int k = atomic_fetch_add(&p->next_field, 1);
+        if (k >= p->nchunks)
+            break;
+        try_field(p, k);
+    }
+}
+
+static void mag_job(void *ctx, int part)
+{
+    run_mag(ctx, part);
+}
+
+/* the magnetization once T is set (with the helpers, if any), then the close; F and tau
+ * summed in node order */
+static void finish_plan(mag_plan *p, const double *T_K, double F_N[3], double *tau_z_Nm)
+{
+    cpd_state *s = p->s;
+    p->T_K = T_K;
+    atomic_store(&p->field_phase, 0);
     if (s->workers)
-        cpd_workers_run(s->workers, n, magnetize_range, job);
-    else
-        magnetize_range(job, 0, 0, n);
+        cpd_workers_post(s->workers, mag_job, p);
+    run_mag(p, 0);
+    if (s->workers)
+        cpd_workers_close(s->workers);
     int itmax = 0;
-    for (int p = 0; p < cpd_workers_count(s->workers); p++)
-        if (job->iters[p] > itmax)
-            itmax = job->iters[p];
+    for (int t = 0; t < cpd_workers_count(s->workers); t++)
+        itmax = p->iters[t] > itmax ? p->iters[t] : itmax;
     s->diag.mag_iterations_max = itmax;
+    if (!p->force)
+        return;
+    double Fx = 0.0, Fy = 0.0, Fz = 0.0, tz = 0.0;
+    for (int u = 0; u < p->n; u++) {
+        const double *f = s->f_terms + 4 * u;
+        Fx += f[0];
+        Fy += f[1];
+        Fz += f[2];
+        tz += f[3];
+    }
+    F_N[0] = Fx;
+    F_N[1] = Fy;
+    F_N[2] = p->half ? 0.0 : Fz;
+    *tau_z_Nm = tz;
 }
 
-/* what the step has computed before the thermal solve (solver.threads > 1): nothing,
- * the field on the mirror half, or the field on the whole bob */
-enum { FIELD_NONE, FIELD_HALF, FIELD_ALL };
-
-static void magnetize_all(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                          int field_done)
+/* a plan started and finished here (no field computed early) */
+static void run_plan(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K, int half,
+                     int force, double F_N[3], double *tau_z_Nm)
 {
-    const int n = m->grid.n;
-    if (!m->magnet_on) {
-        memset(s->M_A_m, 0, sizeof(double) * 3 * (size_t)n);
-        memset(s->Mabs_A_m, 0, sizeof(double) * (size_t)n);
-        s->diag.mag_iterations_max = 0;
-        return;
-    }
-    if (!field_done)
-        cpd_model_node_positions(m, theta_rad, s->pos_m);
-    mag_job job = { .m = m,
-                    .field_done = field_done,
-                    .pos_m = s->pos_m,
-                    .T_K = T_K,
-                    .B_T = s->B_T,
-                    .G_T_m = s->G_T_m,
-                    .H_A_m = s->H_A_m,
-                    .Mabs_A_m = s->Mabs_A_m,
-                    .M_A_m = s->M_A_m };
-    run_job(s, n, &job);
+    mag_plan p;
+    plan_init(&p, m, s, theta_rad, half, force);
+    finish_plan(&p, T_K, F_N, tau_z_Nm);
+}
+
+static void magnet_off(const cpd_model *m, cpd_state *s, double F_N[3], double *tau_z_Nm)
+{
+    const size_t n = (size_t)m->grid.n;
+    memset(s->M_A_m, 0, sizeof(double) * 3 * n);
+    memset(s->Mabs_A_m, 0, sizeof(double) * n);
+    s->diag.mag_iterations_max = 0;
+    F_N[0] = F_N[1] = F_N[2] = 0.0;
+    *tau_z_Nm = 0.0;
 }
 
 void cpd_step_magnetize(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K)
 {
-    magnetize_all(m, s, theta_rad, T_K, 0);
+    double F[3], tau;
+    if (!m->magnet_on)
+        magnet_off(m, s, F, &tau);
+    else
+        run_plan(m, s, theta_rad, T_K, 0, 0, F, &tau);
 }
 
-/* gather the half's T and warm start; the largest |T_i - T_mirror(i)| */
-static double gather_half(const cpd_model *m, cpd_state *s, const double *T_K)
+/* docs/model.md §5 "Mirror symmetry": 1 when the model is mirror-symmetric and T is too
+ * (every node's T within CPD_MIRROR_T_TOL_K of its image's), so the half suffices */
+static int mirror_holds(const cpd_model *m, cpd_state *s, const double *T_K)
 {
+    if (!m->mirror)
+        return 0;
     double asym = 0.0;
     for (int u = 0; u < m->mirror_nhalf; u++) {
         const int i = m->mirror_node[u];
         const double d = fabs(T_K[i] - T_K[m->mirror_of[i]]);
         asym = d > asym || d != d ? d : asym;
-        s->half_T_K[u] = T_K[i];
-        s->half_Mabs_A_m[u] = s->Mabs_A_m[i];
     }
-    return asym;
-}
-
-/* the half's |M| and M to its nodes and their images: M' = sign R M, R = diag(1, 1, -1) */
-static void scatter_half(const cpd_model *m, cpd_state *s)
-{
-    const double sg = m->mirror_sign;
-    for (int u = 0; u < m->mirror_nhalf; u++) {
-        const int i = m->mirror_node[u], k = m->mirror_of[i];
-        const double *hM = s->half_M_A_m + 3 * u;
-        double *Mi = s->M_A_m + 3 * i, *Mk = s->M_A_m + 3 * k;
-        s->Mabs_A_m[i] = s->Mabs_A_m[k] = s->half_Mabs_A_m[u];
-        Mi[0] = hM[0], Mi[1] = hM[1], Mi[2] = hM[2];
-        if (k != i)
-            Mk[0] = sg * hM[0], Mk[1] = sg * hM[1], Mk[2] = -sg * hM[2];
-    }
-}
-
-/* docs/model.md §5 "Mirror symmetry": the half z >= 0 alone, when T has the symmetry too;
- * 0 (nothing done) when it does not */
-static int magnetics_half(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                          double F_N[3], double *tau_z_Nm, int field_done)
-{
-    const double asym = gather_half(m, s, T_K);
     if (asym > s->diag.mirror_T_asym_K || asym != asym)
         s->diag.mirror_T_asym_K = asym;
     if (!(asym <= CPD_MIRROR_T_TOL_K)) {
         s->diag.mirror_full_evals++;
         return 0;
     }
-    const int nh = m->mirror_nhalf;
-    if (!field_done)
-        cpd_model_node_positions_of(m, theta_rad, nh, m->mirror_node, s->pos_m);
-    mag_job job = { .m = m,
-                    .field_done = field_done,
-                    .pos_m = s->pos_m,
-                    .T_K = s->half_T_K,
-                    .B_T = s->B_T,
-                    .G_T_m = s->G_T_m,
-                    .H_A_m = s->H_A_m,
-                    .Mabs_A_m = s->half_Mabs_A_m,
-                    .M_A_m = s->half_M_A_m };
-    run_job(s, nh, &job);
-    scatter_half(m, s);
-    /* the image of a node off the plane carries f' = R f at the same (x, y): F_z and the
-     * in-plane torque cancel, F_x, F_y and tau_z double (the weights in mirror_wV_m3) */
-    double Fx = 0.0, Fy = 0.0, tz = 0.0;
-    for (int u = 0; u < nh; u++) {
-        const double *M = s->half_M_A_m + 3 * u, *G = s->G_T_m + 9 * u, *p = s->pos_m + 3 * u;
-        const double V = m->mirror_wV_m3[u];
-        const double fx = V * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
-        const double fy = V * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
-        Fx += fx;
-        Fy += fy;
-        tz += p[0] * fy - p[1] * fx;
-    }
-    F_N[0] = Fx;
-    F_N[1] = Fy;
-    F_N[2] = 0.0;
-    *tau_z_Nm = tz;
     return 1;
 }
 
-/* the step's magnetics: on the half when the model and T are mirror-symmetric */
+/* the step's magnetics at theta with T: on the half when the model and T are
+ * mirror-symmetric; early is the plan posted at the start of the step, or NULL */
 static void step_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
-                           double F_N[3], double *tau_z_Nm, int field)
+                           double F_N[3], double *tau_z_Nm, mag_plan *early)
 {
-    if (m->mirror && m->magnet_on && magnetics_half(m, s, theta_rad, T_K, F_N, tau_z_Nm, field == FIELD_HALF))
+    if (!m->magnet_on) {
+        magnet_off(m, s, F_N, tau_z_Nm);
         return;
-    /* (a field computed early on the half is of no use here: recomputed whole) */
-    magnetize_all(m, s, theta_rad, T_K, field == FIELD_ALL);
-    cpd_step_force_torque(m, s, F_N, tau_z_Nm);
-}
-
-/* With workers, the field at theta_n (it depends on theta alone, docs/model.md §5 step 3)
- * runs on them while this thread does the thermal solve: the same values in the same
- * arrays as when computed after it. Returns what was started; cpd_workers_wait before use. */
-static int start_field(const cpd_model *m, cpd_state *s, double theta_rad, mag_job *job)
-{
-    if (!s->workers || !m->magnet_on)
-        return FIELD_NONE;
-    const int half = m->mirror != 0, n = half ? m->mirror_nhalf : m->grid.n;
-    cpd_model_node_positions_of(m, theta_rad, n, half ? m->mirror_node : NULL, s->pos_m);
-    *job = (mag_job){ .m = m, .pos_m = s->pos_m, .B_T = s->B_T, .G_T_m = s->G_T_m };
-    cpd_workers_start(s->workers, n, field_range, job);
-    return half ? FIELD_HALF : FIELD_ALL;
+    }
+    const int half = mirror_holds(m, s, T_K);
+    if (early && early->half == half) {
+        finish_plan(early, T_K, F_N, tau_z_Nm);
+        return;
+    }
+    if (early) /* a field computed early on the half is of no use here: recomputed whole */
+        cpd_workers_close(s->workers);
+    run_plan(m, s, theta_rad, T_K, half, 1, F_N, tau_z_Nm);
 }
 
 void cpd_step_force_torque(const cpd_model *m, const cpd_state *s, double F_N[3], double *tau_z_Nm)
@@ -293,21 +396,28 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     const double t0 = now_s(s);
     const double th = s->theta_rad, om = s->omega_rad_s;
     cpd_diag *d = &s->diag;
-    mag_job fjob;
-    const int field = start_field(m, s, th, &fjob);
+    /* with helpers, the field at theta_n on them while this thread solves T (file comment
+     * of the chunks above); the plan lives until the magnetics below have closed it */
+    mag_plan early;
+    const int posted = s->workers && m->magnet_on;
+    if (posted) {
+        plan_init(&early, m, s, th, m->mirror, 1);
+        cpd_workers_post(s->workers, field_job, &early);
+    }
     /* 1. heater and convection from (theta_n, omega_n) */
     d->heater_on = cpd_model_heater_on(m, th);
     cpd_status st = cpd_convection_update(m, th, om, s->h_W_m2K, &d->h_mean_W_m2K, &d->Re_max);
     /* 2. implicit thermal solve: T^{n+1} */
     if (!st.code)
         st = thermal_part(m, s);
-    if (field != FIELD_NONE)
-        cpd_workers_wait(s->workers); /* also on failure: the workers write the state */
-    if (st.code)
+    if (st.code) {
+        if (posted) /* the helpers write the state: closed also on failure */
+            cpd_workers_close(s->workers);
         return st;
+    }
     const double t1 = now_s(s);
     /* 3. magnetization at theta_n with T^{n+1}, force and torque */
-    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm, field);
+    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm, posted ? &early : NULL);
     const double t2 = now_s(s), t3 = t2;
     /* 4. mechanical update with the torque held over the step */
     if (!m->locked) {
@@ -317,7 +427,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
             double F1[3], tau1;
-            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1, FIELD_NONE);
+            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1, NULL);
             d->tau_mag_Nm = 0.5 * (d->tau_mag_Nm + tau1);
             for (int i = 0; i < 3; i++)
                 d->F_mag_N[i] = 0.5 * (d->F_mag_N[i] + F1[i]);

@@ -1,17 +1,27 @@
+#define _DEFAULT_SOURCE /* syscall (futex) */
 #include "workers.h"
 
 #include "curiepend/model.h"
 
+#include <limits.h>
 #include <pthread.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <time.h>
+#if defined(__linux__)
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #define MAX_THREADS CPD_THREADS_MAX
-/* A wake-up through a condition variable costs tens of microseconds here, about as
- * much as a step's share of the work, so both sides spin this long before they sleep
- * (the gap between two jobs is one thermal solve, ~60 us). */
-#define SPIN_S 300e-6
+/* How long a waiter spins before it sleeps. A futex wake-up costs the waker a system call
+ * and the sleeper tens of microseconds before it runs again, so short waits are spun: the
+ * gap between two steps of a run without frames (mechanics, the trace row) and a helper's
+ * wait for the thermal solve are a few to a few tens of microseconds. Longer waits sleep,
+ * so that a helper holds no core while the caller draws a frame or is descheduled (the
+ * earlier 300 us spin on both sides made two threads slower than one on a loaded machine,
+ * README "Speed"). */
+#define SPIN_S 50e-6
 
 typedef struct worker_arg {
     struct cpd_workers *w;
@@ -23,16 +33,14 @@ struct cpd_workers {
     pthread_t threads[MAX_THREADS];
     worker_arg args[MAX_THREADS];
     int nstarted;
-    pthread_mutex_t mu;
-    pthread_cond_t go, done;
-    atomic_ulong generation; /* bumped per job (release), read by workers (acquire) */
-    atomic_int pending;      /* parts not finished */
+    cpd_gate job;                   /* generation: bumped per post */
+    atomic_uint open;               /* the generation helpers may enter, 0 after a close */
+    atomic_int inside[MAX_THREADS]; /* 1 while helper t is inside a job */
+    cpd_gate left;                  /* bumped when a helper leaves a job */
     atomic_int quit;
-    /* the current job, written before generation is bumped */
-    cpd_range_fn fn;
-    void *ctx;
-    int n;
-    int first; /* 0: the caller takes part 0 (run); 1: the workers alone (start) */
+    /* the jobs, by generation parity (two posts between closes), written before the bump */
+    cpd_job_fn fn[2];
+    void *ctx[2];
 };
 
 static double now_s(void)
@@ -49,53 +57,107 @@ static void relax(void)
 #endif
 }
 
-static void range_of(const struct cpd_workers *w, int part, int *lo, int *hi)
+/* sleep while *a == v (the kernel checks it atomically); spurious returns are fine */
+static void sleep_while(atomic_uint *a, unsigned v)
 {
-    /* equal parts rounded to blocks of 4 nodes, over parts first .. nthreads-1 */
-    const int blocks = (w->n + 3) / 4, np = w->nthreads - w->first, q = part - w->first;
-    const int b0 = (int)((long)blocks * q / np), b1 = (int)((long)blocks * (q + 1) / np);
-    *lo = 4 * b0 < w->n ? 4 * b0 : w->n;
-    *hi = 4 * b1 < w->n ? 4 * b1 : w->n;
+#if defined(__linux__)
+    syscall(SYS_futex, (unsigned *)a, FUTEX_WAIT_PRIVATE, v, NULL, NULL, 0);
+#else
+    (void)a, (void)v;
+    const struct timespec ts = { 0, 20000 }; /* no futex: poll every 20 us */
+    nanosleep(&ts, NULL);
+#endif
 }
 
-/* wait for a job newer than seen (or quit): spin, then sleep */
-static unsigned long wait_job(struct cpd_workers *w, unsigned long seen)
+static void wake_all(atomic_uint *a)
 {
-    const double t0 = now_s();
-    unsigned long g;
+#if defined(__linux__)
+    syscall(SYS_futex, (unsigned *)a, FUTEX_WAKE_PRIVATE, INT_MAX, NULL, NULL, 0);
+#else
+    (void)a;
+#endif
+}
+
+void cpd_gate_init(cpd_gate *g, unsigned v)
+{
+    atomic_init(&g->value, v);
+    atomic_init(&g->sleepers, 0);
+}
+
+/* the store and the load of sleepers are sequentially consistent, as are the waiter's
+ * increment of sleepers and its load of the value: one of the two sees the other */
+static void wake_sleepers(cpd_gate *g)
+{
+    if (atomic_load(&g->sleepers) > 0)
+        wake_all(&g->value);
+}
+
+void cpd_gate_set(cpd_gate *g, unsigned v)
+{
+    atomic_store(&g->value, v);
+    wake_sleepers(g);
+}
+
+static unsigned gate_add(cpd_gate *g, unsigned d)
+{
+    const unsigned v = atomic_fetch_add(&g->value, d) + d;
+    wake_sleepers(g);
+    return v;
+}
+
+unsigned cpd_gate_bump(cpd_gate *g)
+{
+    return gate_add(g, 1u);
+}
+
+unsigned cpd_gate_get(cpd_gate *g)
+{
+    return atomic_load_explicit(&g->value, memory_order_acquire);
+}
+
+unsigned cpd_gate_wait_change(cpd_gate *g, unsigned seen)
+{
+    unsigned v;
+    double t0 = 0.0;
     for (int k = 0;; k++) {
-        g = atomic_load_explicit(&w->generation, memory_order_acquire);
-        if (g != seen || atomic_load(&w->quit))
-            return g;
+        if ((v = cpd_gate_get(g)) != seen)
+            return v;
         relax();
-        if ((k & 63) == 63 && now_s() - t0 > SPIN_S)
-            break;
+        if ((k & 63) == 63) {
+            const double t = now_s();
+            if (k == 63)
+                t0 = t;
+            else if (t - t0 > SPIN_S)
+                break;
+        }
     }
-    pthread_mutex_lock(&w->mu);
-    while ((g = atomic_load_explicit(&w->generation, memory_order_acquire)) == seen && !atomic_load(&w->quit))
-        pthread_cond_wait(&w->go, &w->mu);
-    pthread_mutex_unlock(&w->mu);
-    return g;
+    for (;;) {
+        atomic_fetch_add(&g->sleepers, 1);
+        if ((v = atomic_load(&g->value)) == seen)
+            sleep_while(&g->value, seen);
+        atomic_fetch_sub(&g->sleepers, 1);
+        if ((v = cpd_gate_get(g)) != seen)
+            return v;
+    }
 }
 
+/* Enter job g only while it is open: inside is raised before open is read and the close
+ * lowers open before it reads inside (all sequentially consistent), so either the close
+ * waits for this helper or this helper sees the job closed and leaves ctx alone. */
 static void *worker_main(void *p)
 {
     const worker_arg *a = p;
     struct cpd_workers *w = a->w;
-    unsigned long seen = 0;
+    unsigned seen = 0;
     for (;;) {
-        seen = wait_job(w, seen);
+        seen = cpd_gate_wait_change(&w->job, seen);
         if (atomic_load(&w->quit))
             break;
-        int lo, hi;
-        range_of(w, a->part, &lo, &hi);
-        if (hi > lo)
-            w->fn(w->ctx, a->part, lo, hi);
-        if (atomic_fetch_sub_explicit(&w->pending, 1, memory_order_acq_rel) == 1) {
-            pthread_mutex_lock(&w->mu);
-            pthread_cond_signal(&w->done);
-            pthread_mutex_unlock(&w->mu);
-        }
+        atomic_store(&w->inside[a->part], 1);
+        if (atomic_load(&w->open) == seen)
+            w->fn[seen & 1](w->ctx[seen & 1], a->part);
+        atomic_store(&w->inside[a->part], 0); /* the job's writes before it */
+        cpd_gate_bump(&w->left);
     }
     return NULL;
 }
@@ -110,12 +172,12 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out)
     if (!w)
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for worker threads");
     w->nthreads = nthreads;
-    atomic_init(&w->generation, 0);
-    atomic_init(&w->pending, 0);
+    cpd_gate_init(&w->job, 0);
+    cpd_gate_init(&w->left, 0);
+    atomic_init(&w->open, 0);
+    for (int t = 0; t < MAX_THREADS; t++)
+        atomic_init(&w->inside[t], 0);
     atomic_init(&w->quit, 0);
-    pthread_mutex_init(&w->mu, NULL);
-    pthread_cond_init(&w->go, NULL);
-    pthread_cond_init(&w->done, NULL);
     for (int t = 1; t < nthreads; t++) {
         w->args[t].w = w;
         w->args[t].part = t;
@@ -129,46 +191,32 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out)
     return cpd_ok();
 }
 
-static void post(cpd_workers *w, int n, cpd_range_fn fn, void *ctx, int first)
+void cpd_workers_post(cpd_workers *w, cpd_job_fn fn, void *ctx)
 {
-    w->fn = fn;
-    w->ctx = ctx;
-    w->n = n;
-    w->first = first;
-    atomic_store_explicit(&w->pending, w->nthreads - 1, memory_order_relaxed);
-    pthread_mutex_lock(&w->mu); /* so that a sleeping worker cannot miss the bump */
-    atomic_fetch_add_explicit(&w->generation, 1, memory_order_release);
-    pthread_cond_broadcast(&w->go);
-    pthread_mutex_unlock(&w->mu);
+    const unsigned g = cpd_gate_get(&w->job) + 1;
+    w->fn[g & 1] = fn;
+    w->ctx[g & 1] = ctx;
+    atomic_store(&w->open, g);
+    cpd_gate_bump(&w->job); /* release: the job before it */
 }
 
-void cpd_workers_run(cpd_workers *w, int n, cpd_range_fn fn, void *ctx)
+static int anyone_inside(struct cpd_workers *w)
 {
-    post(w, n, fn, ctx, 0);
-    int lo, hi;
-    range_of(w, 0, &lo, &hi);
-    if (hi > lo)
-        fn(ctx, 0, lo, hi);
-    cpd_workers_wait(w);
+    for (int t = 1; t < w->nthreads; t++)
+        if (atomic_load(&w->inside[t]))
+            return 1;
+    return 0;
 }
 
-void cpd_workers_start(cpd_workers *w, int n, cpd_range_fn fn, void *ctx)
+void cpd_workers_close(cpd_workers *w)
 {
-    post(w, n, fn, ctx, 1);
-}
-
-void cpd_workers_wait(cpd_workers *w)
-{
-    const double t0 = now_s();
-    for (int k = 0; atomic_load_explicit(&w->pending, memory_order_acquire) > 0; k++) {
-        relax();
-        if ((k & 63) == 63 && now_s() - t0 > SPIN_S)
-            break;
+    atomic_store(&w->open, 0);
+    for (;;) {
+        const unsigned v = cpd_gate_get(&w->left);
+        if (!anyone_inside(w))
+            return;
+        cpd_gate_wait_change(&w->left, v);
     }
-    pthread_mutex_lock(&w->mu);
-    while (atomic_load_explicit(&w->pending, memory_order_acquire) > 0)
-        pthread_cond_wait(&w->done, &w->mu);
-    pthread_mutex_unlock(&w->mu);
 }
 
 int cpd_workers_count(const cpd_workers *w)
@@ -180,14 +228,9 @@ void cpd_workers_destroy(cpd_workers *w)
 {
     if (!w)
         return;
-    pthread_mutex_lock(&w->mu);
     atomic_store(&w->quit, 1);
-    pthread_cond_broadcast(&w->go);
-    pthread_mutex_unlock(&w->mu);
+    cpd_gate_bump(&w->job);
     for (int t = 1; t <= w->nstarted; t++)
         pthread_join(w->threads[t], NULL);
-    pthread_cond_destroy(&w->go);
-    pthread_cond_destroy(&w->done);
-    pthread_mutex_destroy(&w->mu);
     free(w);
 }

@@ -1,31 +1,54 @@
-/* A fork-join over node ranges for the per-node parts of the coupled step (field,
- * gradient, magnetization): every node's result depends on that node alone, so the
- * split changes no bit of the output. nthreads - 1 threads wait between calls. */
+/* Helper threads for the coupled step (solver.threads > 1) and the flags they wait on.
+ *
+ * A team has nthreads - 1 helpers. The caller posts a job and goes on with its own work;
+ * a helper that is free calls fn(ctx, part) (part 1 .. nthreads-1) for the newest job
+ * posted. Help is optional: a job must get done by the caller alone (step.c claims chunks
+ * of nodes from counters, so results do not depend on who computed what), and the caller
+ * never waits for a helper to wake up: cpd_workers_close waits only for helpers already
+ * inside a job, which are working.
+ *
+ * Waiting (a helper for the next job, a thread for a flag) spins for a few tens of
+ * microseconds, then sleeps on a futex: a helper with nothing to do does not hold a core
+ * (README "Speed", two cores). */
 #ifndef CPD_WORKERS_H
 #define CPD_WORKERS_H
 
 #include "curiepend/status.h"
 
-typedef void (*cpd_range_fn)(void *ctx, int part, int lo, int hi);
+#include <stdatomic.h>
+
+typedef void (*cpd_job_fn)(void *ctx, int part);
 
 typedef struct cpd_workers cpd_workers;
 
-/* nthreads >= 2 (1 needs no workers: call fn directly). */
+/* A word threads wait on until it changes: a generation count or a phase. */
+typedef struct cpd_gate {
+    atomic_uint value;
+    atomic_int sleepers; /* threads in (or entering) the futex wait */
+} cpd_gate;
+
+/* nthreads >= 2 (1 needs no workers). */
 cpd_status cpd_workers_create(int nthreads, cpd_workers **out);
 
-/* Run fn over [0, n) split into nthreads parts (boundaries at multiples of 4, the
- * field kernel's block); part 0 runs on the caller. Returns when all parts are done. */
-void cpd_workers_run(cpd_workers *w, int n, cpd_range_fn fn, void *ctx);
+/* Offer fn(ctx, part) to the helpers and return at once; a helper inside the previous job
+ * finishes it first (a job should return when a newer one is posted). At most two posts
+ * between two closes; ctx must stay valid until the close. */
+void cpd_workers_post(cpd_workers *w, cpd_job_fn fn, void *ctx);
+/* No helper enters a posted job after this; returns when none is inside one (their writes
+ * are then visible). */
+void cpd_workers_close(cpd_workers *w);
 
-/* Start fn over [0, n) split into nthreads - 1 parts (parts 1 .. nthreads-1) on the
- * workers alone and return at once, so the caller can do other work meanwhile; then
- * cpd_workers_wait. No other call on w in between. */
-void cpd_workers_start(cpd_workers *w, int n, cpd_range_fn fn, void *ctx);
-/* Return when the parts of the last start (or run) are done. */
-void cpd_workers_wait(cpd_workers *w);
-
-int cpd_workers_count(const cpd_workers *w);
+int cpd_workers_count(const cpd_workers *w); /* 1 for NULL */
 
 void cpd_workers_destroy(cpd_workers *w);
+
+void cpd_gate_init(cpd_gate *g, unsigned v);
+/* Store v (release) and wake the sleepers. */
+void cpd_gate_set(cpd_gate *g, unsigned v);
+/* Add 1 (release) and wake the sleepers; returns the new value. */
+unsigned cpd_gate_bump(cpd_gate *g);
+unsigned cpd_gate_get(cpd_gate *g); /* acquire */
+/* Return the value once it differs from seen: spin, then sleep. */
+unsigned cpd_gate_wait_change(cpd_gate *g, unsigned seen);
 
 #endif
