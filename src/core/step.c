@@ -32,8 +32,12 @@
 
 enum { CH_FREE, CH_FIELD, CH_READY }; /* a chunk's field: nobody, being computed, done */
 
+/* the fields the threads write get cache lines of their own, apart from the read-only
+ * ones and from the caller's stack (no false sharing) */
+#define CPD_LINE _Alignas(64)
+
 typedef struct mag_plan {
-    const cpd_model *m;
+    CPD_LINE const cpd_model *m;
     cpd_state *s;
     double theta_rad;
     const double *T_K; /* the temperatures, node order; set before the magnetization job */
@@ -42,11 +46,15 @@ typedef struct mag_plan {
     int force;         /* 1: the force terms too */
     const int *node;   /* node of each index: mirror_node or the identity */
     int chunk, nchunks;
-    atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
-    cpd_gate progress;      /* bumped when a chunk's field is ready */
-    atomic_int next_field, next_mag;
-    atomic_int field_state[CHUNKS_MAX];
-    int iters[CPD_THREADS_MAX]; /* per thread: the largest Newton count */
+    CPD_LINE atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
+    CPD_LINE cpd_gate progress;      /* bumped when a chunk's field is ready */
+    int nhelpers;                    /* solver.threads - 1 */
+    CPD_LINE atomic_int field_state[CHUNKS_MAX]; /* CH_FREE, CH_FIELD, CH_READY */
+    CPD_LINE atomic_int mag_taken[CHUNKS_MAX];   /* 1 once a thread has taken the chunk's |M| */
+    CPD_LINE struct {
+        CPD_LINE int iters; /* the largest Newton count of this thread's chunks */
+    } part[CPD_THREADS_MAX];
+    CPD_LINE char end; /* nothing of the caller's stack shares the last line */
 } mag_plan;
 
 static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double theta_rad, int half, int force)
@@ -64,11 +72,13 @@ static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double thet
     p->nchunks = (p->n + p->chunk - 1) / p->chunk;
     atomic_init(&p->field_phase, 1);
     cpd_gate_init(&p->progress, 0);
-    atomic_init(&p->next_field, 0);
-    atomic_init(&p->next_mag, 0);
-    for (int k = 0; k < p->nchunks; k++)
+    p->nhelpers = cpd_workers_count(s->workers) - 1;
+    for (int k = 0; k < p->nchunks; k++) {
         atomic_init(&p->field_state[k], CH_FREE);
-    memset(p->iters, 0, sizeof p->iters);
+        atomic_init(&p->mag_taken[k], 0);
+    }
+    for (int t = 0; t < CPD_THREADS_MAX; t++)
+        p->part[t].iters = 0;
 }
 
 static void chunk_range(const mag_plan *p, int k, int *lo, int *hi)
@@ -140,8 +150,8 @@ static void mag_chunk(mag_plan *p, int k, int part)
     }
     int it = 0;
     cpd_magnetization_solve_n(&m->law, hi - lo, T + lo, H + lo, Mabs + lo, &it);
-    if (it > p->iters[part])
-        p->iters[part] = it;
+    if (it > p->part[part].iters)
+        p->part[part].iters = it;
     const double *V = p->half ? m->mirror_wV_m3 : m->grid.volume_m3;
     const double sg = m->mirror_sign;
     for (int u = lo; u < hi; u++) {
@@ -176,26 +186,44 @@ static void mag_chunk(mag_plan *p, int k, int part)
     }
 }
 
+static int take_mag(mag_plan *p, int k)
+{
+    int expect = 0;
+    return atomic_compare_exchange_strong(&p->mag_taken[k], &expect, 1);
+}
+
+/* The caller takes chunks from the front, helpers from the back, until they meet: a
+ * helper magnetizes the chunks whose field it computed during the thermal solve, so their
+ * B, grad B and positions (15 doubles a node) stay in its core's cache, and each side
+ * keeps about the same chunks step after step. */
 static void run_mag(mag_plan *p, int part)
 {
-    int k;
-    while ((k = atomic_fetch_add(&p->next_mag, 1)) < p->nchunks) {
+    if (part == 0) {
+        for (int k = 0; k < p->nchunks && take_mag(p, k); k++) {
+            ensure_field(p, k);
+            mag_chunk(p, k, part);
+        }
+        return;
+    }
+    for (int k = p->nchunks - 1; k >= 0; k--) {
+        if (!take_mag(p, k)) {
+            if (p->nhelpers == 1)
+                break; /* the caller's side from here down */
+            continue;  /* perhaps another helper's */
+        }
         ensure_field(p, k);
         mag_chunk(p, k, part);
     }
 }
 
-/* the helpers' jobs: the field alone (until the magnetization job is posted), and the rest */
+/* the helpers' jobs: the field alone, from the back, until the magnetization job is
+ * posted; the magnetization */
 static void field_job(void *ctx, int part)
 {
     mag_plan *p = ctx;
     (void)part;
-    while (atomic_load(&p->field_phase)) {
-        const int k = atomic_fetch_add(&p->next_field, 1);
-        if (k >= p->nchunks)
-            break;
+    for (int k = p->nchunks - 1; k >= 0 && atomic_load(&p->field_phase); k--)
         try_field(p, k);
-    }
 }
 
 static void mag_job(void *ctx, int part)
@@ -217,7 +245,7 @@ static void finish_plan(mag_plan *p, const double *T_K, double F_N[3], double *t
         cpd_workers_close(s->workers);
     int itmax = 0;
     for (int t = 0; t < cpd_workers_count(s->workers); t++)
-        itmax = p->iters[t] > itmax ? p->iters[t] : itmax;
+        itmax = p->part[t].iters > itmax ? p->part[t].iters : itmax;
     s->diag.mag_iterations_max = itmax;
     if (!p->force)
         return;
