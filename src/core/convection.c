@@ -4,16 +4,21 @@
 
 #include <math.h>
 
-double cpd_convection_nusselt(double Re, double Pr)
+/* eq:Nusselt with Pr^(1/3) given (the per-node loop below computes it once) */
+static double nusselt_pr3(double Re, double pr3)
 {
     /* eq:Nusselt as the paper writes it: the two branches do not meet at Re = 200
      * (Nu drops from 9.570 to 7.929 with Pr = 0.71; tests/core/test_convection.c); kept as written, docs/model.md §3 */
     if (!(Re >= 0.0) || Re >= CPD_CONVECTION_RE_MAX)
         return NAN;
-    const double pr3 = cbrt(Pr);
     if (Re < 200.0)
         return 2.0 + 0.6 * sqrt(Re) * pr3;
     return 0.37 * pow(Re, 0.6) * pr3;
+}
+
+double cpd_convection_nusselt(double Re, double Pr)
+{
+    return nusselt_pr3(Re, cbrt(Pr));
 }
 
 cpd_status cpd_convection_update(const cpd_model *m, double theta_rad, double omega_rad_s, double *h_W_m2K,
@@ -24,6 +29,7 @@ cpd_status cpd_convection_update(const cpd_model *m, double theta_rad, double om
     const double c = cos(theta_rad), s = sin(theta_rad);
     const double cx = m->L_m * s, cy = -m->L_m * c;
     double hA = 0.0, A = 0.0, remax = 0.0;
+    const double pr3 = cbrt(m->Pr);
     for (int q = 0; q < g->nsurf; q++) {
         double h;
         if (m->conv_model == CPD_CONV_FIXED) {
@@ -47,7 +53,7 @@ cpd_status cpd_convection_update(const cpd_model *m, double theta_rad, double om
                     "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
                     "(Re < 1e5, docs/model.md §3); not extrapolated",
                     Re, omega_rad_s);
-            h = cpd_convection_nusselt(Re, m->Pr) * kD;
+            h = nusselt_pr3(Re, pr3) * kD;
         }
         h_W_m2K[q] = h;
         hA += h * g->area_m2[q];

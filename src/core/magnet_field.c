@@ -511,10 +511,18 @@ static void far_sums(const double half_m[3], double x, double y, double z, int g
     }
 }
 
-/* replace the far lanes of a block by the quadrature */
+/* replace the far lanes of a block by the quadrature; first one branch-free test of the
+ * whole block (the same comparison as is_far), since near the magnet no lane is far */
 static void block_far_fix(const double half_m[3], const double *px, const double *py, const double *pz,
                           int grad, double *sums)
 {
+    const double h2 = half_m[0] * half_m[0] + half_m[1] * half_m[1] + half_m[2] * half_m[2];
+    int any = 0;
+    for (int l = 0; l < CPD_FIELD_LANES; l++)
+        any |=
+            px[l] * px[l] + py[l] * py[l] + pz[l] * pz[l] >= CPD_FIELD_FAR_RATIO * CPD_FIELD_FAR_RATIO * h2;
+    if (!any)
+        return;
     for (int l = 0; l < CPD_FIELD_LANES; l++)
         if (is_far(half_m, px[l], py[l], pz[l]))
             far_sums(half_m, px[l], py[l], pz[l], grad, sums + l);
