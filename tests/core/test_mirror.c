@@ -9,9 +9,11 @@
  *   whole, bit for bit the whole-bob result;
  * - the detection matters: with the magnet off the plane, forcing the half solve gives a
  *   clearly wrong force (this test can fail);
- * - with solver.threads = 2 the field, computed on the workers during the thermal solve, gives
- *   the one-thread states bit for bit: on the half, on the whole bob, and when an asymmetric T
- *   sends a step whose field was computed on the half to the whole-bob path;
+ * - with solver.threads = 2 (the field on a helper during the thermal solve, the chunks of the
+ *   magnetization shared) the one-thread states bit for bit: on the half, on the whole bob,
+ *   when an asymmetric T sends a step whose field was computed on the half to the whole-bob
+ *   path, with heun's second evaluation, with 3 and 4 threads, and on a mesh whose chunks
+ *   are larger than 64 nodes;
  * - the thermal solve on the half (operator and mode systems folded, the whole bob's inner
  *   product) equals the whole bob's to rounding: T at every node within 1e-12 of T, the
  *   ledger terms within 1e-12 of the heat turned over, on the paper's case, with radiation
@@ -429,14 +431,21 @@ static void test_broken_forced(void)
     cpd_model_destroy(&m);
 }
 
-/* threads = 1 against 2 for n steps; perturb: 1 mK at a south-pole node in both */
-static void compare_threads(const char *what, int mirror, int perturb)
+/* threads = 1 against nthreads for some steps; perturb: 1 mK at a south-pole node in both;
+ * heun: the second magnetics of the step too; big: a mesh whose chunks are larger than the
+ * smallest (17 697 nodes, more than 256 chunks of 64) */
+static void compare_threads(const char *what, int mirror, int perturb, int nthreads, int heun, int big)
 {
     cpd_scenario sc, sc2;
     cpd_scenario_defaults(&sc);
     sc.nr = 6, sc.ngamma = 9, sc.nphi = 16;
+    if (big)
+        sc.nr = 17, sc.ngamma = 25, sc.nphi = 48;
+    if (heun)
+        sc.scheme = CPD_SCHEME_HEUN;
     sc2 = sc;
-    sc2.threads = 2;
+    sc2.threads = nthreads;
+    const int nsteps = big ? 20 : 200;
     cpd_model m1, m2;
     cpd_state s1, s2;
     if (!make(&sc, &m1, &s1))
@@ -452,7 +461,7 @@ static void compare_threads(const char *what, int mirror, int perturb)
         s2.T_K[k] += 1e-3;
     }
     cpd_status st = cpd_ok();
-    for (int i = 0; i < 200 && !st.code; i++) {
+    for (int i = 0; i < nsteps && !st.code; i++) {
         st = cpd_step(&m1, &s1);
         if (!st.code)
             st = cpd_step(&m2, &s2);
@@ -463,11 +472,11 @@ static void compare_threads(const char *what, int mirror, int perturb)
               memcmp(&s1.diag, &s2.diag, sizeof s1.diag) == 0 &&
               memcmp(s1.T_K, s2.T_K, sizeof(double) * n) == 0 &&
               memcmp(s1.M_A_m, s2.M_A_m, sizeof(double) * 3 * n) == 0,
-          "%s: 1 and 2 threads differ (theta %.17g vs %.17g)", what, s1.theta_rad, s2.theta_rad);
-    CHECK(!perturb || s2.diag.mirror_full_evals == 200, "%s: %ld steps solved whole", what,
-          s2.diag.mirror_full_evals);
-    printf("%s: 1 vs 2 threads bit-identical after 200 steps (whole-bob steps %ld)\n", what,
-           s2.diag.mirror_full_evals);
+          "%s: 1 and %d threads differ (theta %.17g vs %.17g)", what, nthreads, s1.theta_rad, s2.theta_rad);
+    CHECK(!perturb || s2.diag.mirror_full_evals == (heun ? 2 : 1) * nsteps, "%s: %ld steps solved whole",
+          what, s2.diag.mirror_full_evals);
+    printf("%s: 1 vs %d threads bit-identical after %d steps (whole-bob evaluations %ld)\n", what, nthreads,
+           nsteps, s2.diag.mirror_full_evals);
     cpd_state_destroy(&s1), cpd_model_destroy(&m1);
     cpd_state_destroy(&s2), cpd_model_destroy(&m2);
 }
@@ -481,8 +490,13 @@ int main(void)
     test_thermal_half();
     test_thermal_data_check();
     test_broken_forced();
-    compare_threads("threads, mirror half", 1, 0);
-    compare_threads("threads, whole bob", 0, 0);
-    compare_threads("threads, asymmetric T", 1, 1);
+    compare_threads("threads, mirror half", 1, 0, 2, 0, 0);
+    compare_threads("threads, whole bob", 0, 0, 2, 0, 0);
+    compare_threads("threads, asymmetric T", 1, 1, 2, 0, 0);
+    compare_threads("threads, heun", 1, 0, 2, 1, 0);
+    compare_threads("threads, heun, asymmetric T", 1, 1, 2, 1, 0);
+    compare_threads("3 threads, mirror half", 1, 0, 3, 0, 0);
+    compare_threads("4 threads, whole bob", 0, 0, 4, 0, 0);
+    compare_threads("threads, 17x25x48 whole bob", 0, 0, 2, 0, 1);
     return check_exit("test_mirror");
 }
