@@ -110,16 +110,26 @@ static int try_field(mag_plan *p, int k)
     return 1;
 }
 
-static void ensure_field(mag_plan *p, int k)
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void ensure_field(mag_plan *p, int k, int part)
 {
     if (atomic_load(&p->field_state[k]) == CH_READY || try_field(p, k))
         return;
+    const double t0 = part == 0 ? wall_s() : 0.0;
     for (;;) { /* another thread is computing it */
         const unsigned v = cpd_gate_get(&p->progress);
         if (atomic_load(&p->field_state[k]) == CH_READY)
-            return;
+            break;
         cpd_gate_wait_change(&p->progress, v);
     }
+    if (part == 0)
+        cpd_workers_waited(p->s->workers, wall_s() - t0);
 }
 
 /* |M| (eq:tanh_approx, self-consistent along H_ext, docs/model.md §4; the previous |M| is
@@ -200,7 +210,7 @@ static void run_mag(mag_plan *p, int part)
 {
     if (part == 0) {
         for (int k = 0; k < p->nchunks && take_mag(p, k); k++) {
-            ensure_field(p, k);
+            ensure_field(p, k, part);
             mag_chunk(p, k, part);
         }
         return;
@@ -211,7 +221,7 @@ static void run_mag(mag_plan *p, int part)
                 break; /* the caller's side from here down */
             continue;  /* perhaps another helper's */
         }
-        ensure_field(p, k);
+        ensure_field(p, k, part);
         mag_chunk(p, k, part);
     }
 }

@@ -22,6 +22,16 @@
  * earlier 300 us spin on both sides made two threads slower than one on a loaded machine,
  * README "Speed"). */
 #define SPIN_S 50e-6
+/* A loaded machine: a helper descheduled inside a chunk makes the caller wait (for that
+ * chunk or at the close) for a time slice, milliseconds against ~100 us of work in a step,
+ * and waking a helper that went to sleep can cost the caller its core. When the caller
+ * waits longer than 50 us 4 times in 128 closes, the team stops offering jobs for the next 8192 posts (about 4000
+ * steps, 0.5 s) and the caller works alone; then it tries again. Only who computes what
+ * changes, never a result. */
+#define SLOW_CLOSE_S 50e-6
+#define CLOSE_WINDOW 128
+#define SLOW_CLOSES_MAX 4
+#define PAUSE_POSTS 8192
 
 typedef struct worker_arg {
     struct cpd_workers *w;
@@ -41,6 +51,9 @@ struct cpd_workers {
     /* the jobs, by generation parity (two posts between closes), written before the bump */
     cpd_job_fn fn[2];
     void *ctx[2];
+    /* the caller's own (see SLOW_CLOSE_S) */
+    int closes, slow_closes;
+    long paused_posts; /* posts left to skip */
 };
 
 static double now_s(void)
@@ -193,11 +206,23 @@ cpd_status cpd_workers_create(int nthreads, cpd_workers **out)
 
 void cpd_workers_post(cpd_workers *w, cpd_job_fn fn, void *ctx)
 {
+    if (w->paused_posts > 0) {
+        w->paused_posts--;
+        return;
+    }
     const unsigned g = cpd_gate_get(&w->job) + 1;
     w->fn[g & 1] = fn;
     w->ctx[g & 1] = ctx;
     atomic_store(&w->open, g);
-    cpd_gate_bump(&w->job); /* release: the job before it */
+    if (atomic_load(&w->job.sleepers) == 0) {
+        cpd_gate_bump(&w->job); /* release: the job before it */
+        return;
+    }
+    /* waking a sleeper can hand it this core at once (the scheduler's wake-up preemption):
+     * on a loaded machine ~90 us per post, measured, so it counts as a wait */
+    const double t0 = now_s();
+    cpd_gate_bump(&w->job);
+    cpd_workers_waited(w, now_s() - t0);
 }
 
 static int anyone_inside(struct cpd_workers *w)
@@ -208,15 +233,37 @@ static int anyone_inside(struct cpd_workers *w)
     return 0;
 }
 
+void cpd_workers_waited(cpd_workers *w, double wait_s)
+{
+    w->slow_closes += wait_s > SLOW_CLOSE_S;
+}
+
+/* one close and its wait, against SLOW_CLOSE_S */
+static void count_close(cpd_workers *w, double wait_s)
+{
+    cpd_workers_waited(w, wait_s);
+    if (++w->closes < CLOSE_WINDOW)
+        return;
+    if (w->slow_closes >= SLOW_CLOSES_MAX)
+        w->paused_posts = PAUSE_POSTS;
+    w->closes = w->slow_closes = 0;
+}
+
 void cpd_workers_close(cpd_workers *w)
 {
     atomic_store(&w->open, 0);
+    if (!anyone_inside(w)) {
+        count_close(w, 0.0);
+        return;
+    }
+    const double t0 = now_s();
     for (;;) {
         const unsigned v = cpd_gate_get(&w->left);
         if (!anyone_inside(w))
-            return;
+            break;
         cpd_gate_wait_change(&w->left, v);
     }
+    count_close(w, now_s() - t0);
 }
 
 int cpd_workers_count(const cpd_workers *w)

@@ -38,6 +38,10 @@ void cpd_workers_post(cpd_workers *w, cpd_job_fn fn, void *ctx);
  * are then visible). */
 void cpd_workers_close(cpd_workers *w);
 
+/* The caller waited wait_s for a helper inside a job (the close counts its own waits):
+ * long waits make the team pause (workers.c, SLOW_CLOSE_S). Caller's thread only. */
+void cpd_workers_waited(cpd_workers *w, double wait_s);
+
 int cpd_workers_count(const cpd_workers *w); /* 1 for NULL */
 
 void cpd_workers_destroy(cpd_workers *w);
