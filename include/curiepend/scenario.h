@@ -101,7 +101,7 @@ typedef struct cpd_scenario {
     int picard_max; /* radiation re-linearizations per step */
     double picard_tol_K;
     double cg_rtol;
-    int threads; /* threads for the per-node field and magnetization work */
+    int threads; /* threads for the step, 0 = auto (decided by the program: run.c) */
     /* [output] */
     int trace_every; /* write a trace row every N steps */
     double fps;      /* frames per simulated second */

@@ -168,11 +168,14 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
  * kernel, on one thread and on solver.threads = 2.  The runs advance in turns of a
  * chunk of steps each, so that the load of a shared machine falls on all of them
  * alike, and after every chunk their trace columns are compared. */
+static double cpu_s(clockid_t id);
+
 typedef struct path_run {
     const char *name;
     cpd_model m;
     cpd_state s;
     double wall_s;
+    double cpu_s; /* process CPU during its turns: its helper threads too */
     int ok;
 } path_run;
 
@@ -221,6 +224,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 cpd_model_destroy(&r[k].m);
             else
                 r[k].ok = 1;
+            r[k].s.profile = k >= 3; /* the caller's thermal and magnetics apart */
         }
     }
     if (steps > r[0].m.nsteps && r[0].ok)
@@ -230,10 +234,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
         for (int k = 0; k < NRUN && !st.code; k++) {
-            const double t0 = cpd_wall_s();
+            const double t0 = cpd_wall_s(), c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
             for (long i = 0; i < n && !st.code; i++)
                 st = cpd_step(&r[k].m, &r[k].s);
             r[k].wall_s += cpd_wall_s() - t0;
+            r[k].cpu_s += cpu_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         }
         done += n;
         if (!st.code) {
@@ -249,8 +254,12 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("today's path vs the new one, %ld steps of the scenario each, in turns of %ld steps:\n", steps,
                chunk);
         for (int k = 0; k < NRUN; k++)
-            printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
-                   r[0].wall_s / r[k].wall_s);
+            printf("  %-42s %8.1f us/step  (%.2fx today), CPU %6.1f us/step\n", r[k].name,
+                   1e6 * r[k].wall_s / steps, r[0].wall_s / r[k].wall_s, 1e6 * r[k].cpu_s / steps);
+        for (int k = 3; k < NRUN; k++)
+            printf(
+                "  %-42s the caller's step: thermal (with convection) %.1f us, then the magnetics %.1f us\n",
+                r[k].name, 1e6 * r[k].s.prof_s[0] / steps, 1e6 * r[k].s.prof_s[1] / steps);
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",

@@ -412,6 +412,19 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
     return st.code ? st : cm;
 }
 
+/* solver.threads = 0 (auto): both cores for the step when nothing else of the run wants
+ * one: no frames or video (llvmpipe's threads and the PNG encoder) and no archive (its
+ * writer); else one thread (README "Speed", two cores). A map point is always 1 (map_cmd.c
+ * runs one point per process, --jobs N of them). */
+static int run_threads(const cpd_model *m, int frames)
+{
+    if (m->sc.threads > 0)
+        return m->sc.threads;
+    const int draws = frames && (m->sc.frames || m->sc.video[0]);
+    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    return !draws && !m->sc.archive && ncpu >= 2 ? 2 : 1;
+}
+
 int cpd_cmd_run(int argc, char **argv)
 {
     const char *out_dir = "out";
@@ -450,6 +463,7 @@ int cpd_cmd_run(int argc, char **argv)
         cpd_model_destroy(&m);
         return cpd_cli_fail("run", st);
     }
+    m.threads = run_threads(&m, frames);
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {

@@ -176,8 +176,8 @@ static const key_def keys[] = {
       "Picard stop when max |dT| falls below this"),
     D("solver", "cg_rtol", cg_rtol, 1e-11, 1e-16, 1e-6, 0, "",
       "relative residual tolerance of iterative solves"),
-    I("solver", "threads", threads, 1, 1, CPD_THREADS_MAX, 0, "",
-      "threads for the per-node field + magnetization (results do not depend on it)"),
+    I("solver", "threads", threads, 0, 0, CPD_THREADS_MAX, 0, "",
+      "threads for the step, results unchanged; 0 = auto: 2 if run has no frames/video/archive"),
     /* [output] */
     I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps", "write a trace row every N steps"),
     D("output", "fps", fps, 30, 0, 1000, KF_MIN_OPEN, "1/s", "frames per simulated second"),

@@ -9,6 +9,7 @@ add_library(curiepend_io STATIC
   csv_compare.c
   ini_compare.c
   trace_csv.c
+  decimal.c
   atomic_file.c
   run_folder.c
   trace_read.c

@@ -1,5 +1,7 @@
 #include "curiepend/trace_csv.h"
 
+#include "curiepend/decimal.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -64,21 +66,45 @@ cpd_status cpdio_trace_row(cpdio_trace *t, const cpd_model *m, const cpd_state *
 {
     const cpd_diag *d = &s->diag;
     (void)m;
-    /* %.10g: ten significant digits, deterministic for a given build */
+    /* "%.10g" each (ten significant digits, deterministic for a given build), heater_on as
+     * "%d", the energy residual "%.6e": cpdio_decimal writes printf's bytes ~4x faster */
+    const double v[] = { s->t_s,
+                         s->theta_rad * 180.0 / M_PI,
+                         s->omega_rad_s,
+                         d->tau_mag_Nm,
+                         d->tau_gravity_Nm,
+                         d->F_mag_N[0],
+                         d->F_mag_N[1],
+                         d->F_mag_N[2],
+                         d->T_min_K - KELVIN,
+                         d->T_mean_K - KELVIN,
+                         d->T_max_K - KELVIN,
+                         d->T_center_K - KELVIN,
+                         d->M_mean_A_m,
+                         d->h_mean_W_m2K,
+                         d->Re_max,
+                         d->Q_in_J,
+                         d->Q_conv_J,
+                         d->Q_rad_J,
+                         d->E_stored_J };
+    enum { NV = sizeof v / sizeof v[0], HEATER_AFTER = 13 }; /* heater_on follows M_mean_A_m */
     char row[1024];
-    const int n =
-        snprintf(row, sizeof row,
-                 "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,"
-                 "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6e\n",
-                 s->t_s, s->theta_rad * 180.0 / M_PI, s->omega_rad_s, d->tau_mag_Nm, d->tau_gravity_Nm,
-                 d->F_mag_N[0], d->F_mag_N[1], d->F_mag_N[2], d->T_min_K - KELVIN, d->T_mean_K - KELVIN,
-                 d->T_max_K - KELVIN, d->T_center_K - KELVIN, d->M_mean_A_m, d->heater_on, d->h_mean_W_m2K,
-                 d->Re_max, d->Q_in_J, d->Q_conv_J, d->Q_rad_J, d->E_stored_J, d->energy_residual_J);
-    if (n < 0 || (size_t)n >= sizeof row || fwrite(row, 1, (size_t)n, t->file.f) != (size_t)n)
+    size_t n = 0;
+    for (int i = 0; i < NV; i++) {
+        if (i == HEATER_AFTER && d->heater_on >= 0 && d->heater_on <= 9)
+            row[n++] = (char)('0' + d->heater_on), row[n++] = ',';
+        else if (i == HEATER_AFTER)
+            n += (size_t)snprintf(row + n, sizeof row - n, "%d,", d->heater_on);
+        n += (size_t)cpdio_decimal_g10(v[i], row + n);
+        row[n++] = ',';
+    }
+    n += (size_t)cpdio_decimal_e6(d->energy_residual_J, row + n);
+    row[n++] = '\n';
+    if (fwrite(row, 1, n, t->file.f) != n)
         return cpd_error(CPD_ERR_RUNTIME, "%s: write failed: %s (the previous file, if any, is kept)",
                          t->file.path, strerror(errno));
     t->rows++;
-    return t->mirror ? keep_pending(t, row, (size_t)n) : cpd_ok();
+    return t->mirror ? keep_pending(t, row, n) : cpd_ok();
 }
 
 cpd_status cpdio_trace_close(cpdio_trace *t)
