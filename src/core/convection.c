@@ -4,7 +4,7 @@
 
 #include <math.h>
 
-/* eq:Nusselt with Pr^(1/3) given (the per-node loop below computes it once) */
+/* eq:Nusselt with pr3 = Pr^(1/3), which a step computes once for all its nodes */
 static double nusselt_pr3(double Re, double pr3)
 {
     /* eq:Nusselt as the paper writes it: the two branches do not meet at Re = 200
@@ -27,9 +27,8 @@ cpd_status cpd_convection_update(const cpd_model *m, double theta_rad, double om
     const cpd_grid *g = &m->grid;
     const double nu_coef = m->Re_per_speed_s_m, kD = m->k_air_per_D_W_m2K;
     const double c = cos(theta_rad), s = sin(theta_rad);
-    const double cx = m->L_m * s, cy = -m->L_m * c;
+    const double cx = m->L_m * s, cy = -m->L_m * c, pr3 = cbrt(m->Pr);
     double hA = 0.0, A = 0.0, remax = 0.0;
-    const double pr3 = cbrt(m->Pr);
     for (int q = 0; q < g->nsurf; q++) {
         double h;
         if (m->conv_model == CPD_CONV_FIXED) {
