@@ -169,11 +169,14 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
  * kernel, on one thread and on solver.threads = 2.  The runs advance in turns of a
  * chunk of steps each, so that the load of a shared machine falls on all of them
  * alike, and after every chunk their trace columns are compared. */
+static double cpu_s(clockid_t id);
+
 typedef struct path_run {
     const char *name;
     cpd_model m;
     cpd_state s;
     double wall_s;
+    double cpu_s; /* process CPU during its turns: its helper threads too */
     int ok;
 } path_run;
 
@@ -226,6 +229,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 cpd_model_destroy(&r[k].m);
             else
                 r[k].ok = 1;
+            r[k].s.profile = k >= 3; /* the caller's thermal and magnetics apart */
         }
     }
     if (steps > r[0].m.nsteps && r[0].ok)
@@ -235,10 +239,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
         for (int k = 0; k < NRUN && !st.code; k++) {
-            const double t0 = cpd_wall_s();
+            const double t0 = cpd_wall_s(), c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
             for (long i = 0; i < n && !st.code; i++)
                 st = cpd_step(&r[k].m, &r[k].s);
             r[k].wall_s += cpd_wall_s() - t0;
+            r[k].cpu_s += cpu_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         }
         done += n;
         if (!st.code) {
@@ -256,8 +261,12 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("today's path vs the new one, %ld steps of the scenario each, in turns of %ld steps:\n", steps,
                chunk);
         for (int k = 0; k < NRUN; k++)
-            printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
-                   r[0].wall_s / r[k].wall_s);
+            printf("  %-42s %8.1f us/step  (%.2fx today), CPU %6.1f us/step\n", r[k].name,
+                   1e6 * r[k].wall_s / steps, r[0].wall_s / r[k].wall_s, 1e6 * r[k].cpu_s / steps);
+        for (int k = 3; k < NRUN; k++)
+            printf(
+                "  %-42s the caller's step: thermal (with convection) %.1f us, then the magnetics %.1f us\n",
+                r[k].name, 1e6 * r[k].s.prof_s[0] / steps, 1e6 * r[k].s.prof_s[1] / steps);
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",
@@ -313,10 +322,11 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
     sc.width_px = w, sc.height_px = h;
     cpd_model m;
     cpd_state s;
-    cpd_frame_writer fw;
+    cpdr_glctx *ctx = NULL;
+    cpdr_renderer *r = NULL;
+    uint8_t *rgba = NULL;
     cpd_scene scn;
     memset(&scn, 0, sizeof scn);
-    memset(&fw, 0, sizeof fw);
     cpd_status st = cpd_model_create(&sc, &m);
     if (st.code)
         return st;
@@ -324,7 +334,9 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
         cpd_model_destroy(&m);
         return st;
     }
-    st = cpd_frame_writer_open(&m, &fw);
+    st = cpd_frame_renderer_open(&m, NULL, &ctx, &r);
+    if (!st.code && !(rgba = malloc((size_t)w * h * 4)))
+        st = cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", w, h);
     const long every = lround(1.0 / (sc.fps * m.dt_s)) > 0 ? lround(1.0 / (sc.fps * m.dt_s)) : 1;
     double draw_cpu = 0.0, draw_wall = 0.0, png_cpu = 0.0, bytes = 0.0, first_cpu = 0.0;
     char path[4096];
@@ -336,12 +348,12 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
             st = cpd_scene_update(&m, &s, &scn);
         const double c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w0 = cpd_wall_s();
         if (!st.code)
-            st = cpdr_draw(fw.renderer, &scn, fw.rgba);
+            st = cpdr_draw(r, &scn, rgba);
         const double c1 = cpu_s(CLOCK_PROCESS_CPUTIME_ID), w1 = cpd_wall_s();
         const cpdio_png_opts po = { .level = sc.png_level, .filter = 0 }; /* as run.c */
         const double p0 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
         if (!st.code)
-            st = cpdio_png_write(path, fw.rgba, w, h, &po);
+            st = cpdio_png_write(path, rgba, w, h, &po);
         const double p1 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
         struct stat sb;
         if (k == 0) { /* the first frame compiles the shaders: reported apart */
@@ -358,9 +370,10 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
                w, h, 1e3 * draw_cpu / nframes, 1e3 * draw_wall / nframes, 1e3 * png_cpu / nframes,
                1e3 * (draw_cpu + png_cpu) / nframes, bytes / nframes / 1024.0, nframes, 1e3 * first_cpu);
     remove(path);
-    const cpd_status fc = cpd_frame_writer_close(&fw);
-    if (!st.code)
-        st = fc;
+    if (r)
+        cpdr_destroy(r);
+    cpdr_glctx_destroy(ctx); /* after the renderer that draws in it */
+    free(rgba);
     cpd_scene_destroy(&scn);
     cpd_state_destroy(&s);
     cpd_model_destroy(&m);

@@ -16,6 +16,7 @@
 #include "curiepend/png_queue.h"
 #include "curiepend/render.h"
 #include "curiepend/run_folder.h"
+#include "curiepend/run_range.h"
 #include "curiepend/text_ft.h"
 #include "curiepend/trace_csv.h"
 #include "curiepend/video_pipe.h"
@@ -73,7 +74,11 @@ static void run_usage(void)
            "unchanged, even after kill -9. One run at a time may use DIR.\n"
            "\n"
            "Environment: CURIEPEND_GL_BACKEND=osmesa|egl|dummy (default osmesa; dummy draws\n"
-           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR.\n");
+           "nothing), CURIEPEND_SHADER_DIR=DIR reads shaders/*.vert|frag from DIR,\n"
+           "CURIEPEND_DRAW_THREADS=N drawing threads with a GL context each (default 1),\n"
+           "CURIEPEND_PNG_THREADS=N PNG encoders (default: the cores), CURIEPEND_EARLY_FRAMES=0\n"
+           "draws no frame while a ranges = run run simulates (default 1). The frames' bytes do\n"
+           "not depend on them.\n");
 }
 
 typedef struct run_ctx {
@@ -83,11 +88,9 @@ typedef struct run_ctx {
     cpdio_run_folder *folder;
     int frames;
     const char *font_path;
-    cpdr_glctx *glctx;
-    cpdr_renderer *renderer;
-    cpdio_png_queue *queue;
+    cpd_frame_writer *fw; /* the frame pipeline: drawing threads, PNG encoders */
+    char gl[256];         /* its GL renderer, for run_info.ini ("": frames off) */
     cpd_scene scene;
-    uint8_t *rgba;
     long frames_written; /* frames drawn (PNGs when output.frames, video frames when output.video) */
     cpdio_video *video;  /* output.video: ffmpeg encoding the frames as they are drawn */
     cpdio_trace trace;
@@ -97,6 +100,9 @@ typedef struct run_ctx {
     int after;        /* ranges = run: the frames are drawn from the archive after the loop */
     int ranges_known; /* range_T_C, range_M_A_m hold the ranges drawn (not for = frame) */
     float range_T_C[2], range_M_A_m[2];
+    cpd_run_range run_range; /* extremes of the snapshots written so far (ranges = run) */
+    int early;               /* ranges = run: frames drawn early with the ranges so far */
+    long frames_early;       /* frames written from those */
 } run_ctx;
 
 /* into dir (the staging folder); the comment names where it will be: final_dir */
@@ -151,57 +157,55 @@ static cpd_status write_run_info(const run_ctx *c, int complete, double wall_s, 
     fprintf(a.f, "t_end_s = %.10g\nt_reached_s = %.10g\n", c->m->sc.t_end_s, c->s->t_s);
     fprintf(a.f, "trace_rows = %ld\nframes = %ld\nwall_s = %.3f\n", c->trace.rows,
             c->m->sc.frames ? c->frames_written : 0, wall_s);
+    if (c->early)
+        fprintf(a.f,
+                "; frames drawn while the run simulated, with its final colour ranges\nframes_early = %ld\n",
+                c->frames_early);
     if (c->frames && c->frames_written < c->frame_k)
         fprintf(a.f,
                 "; stopped while drawing the frames: 'curiepend resume' draws them\nframes_missing = %ld\n",
                 c->frame_k - c->frames_written);
     if (c->m->sc.video[0])
         fprintf(a.f, "video = %s\nvideo_frames = %ld\n", c->m->sc.video, c->frames ? c->frames_written : 0);
-    fprintf(a.f, "gl = %s\n", c->renderer ? cpdr_info(c->renderer) : "none (frames off)");
+    fprintf(a.f, "gl = %s\n", c->gl[0] ? c->gl : "none (frames off)");
     write_ranges(c, a.f);
     if (error)
         fprintf(a.f, "error = %s\n", error);
     return cpdio_afile_commit(&a);
 }
 
-/* the program, not the renderer, reads the environment and decides the font */
+/* the program, not the renderer, reads the environment and decides the font; the
+ * drawing threads have their GL contexts before any file is written */
 static cpd_status open_renderer(run_ctx *c)
 {
+    cpd_frame_writer_opts o = { .font_path = c->font_path };
+    cpd_status st = cpd_frame_writer_opts_env(&o);
+    if (!st.code)
+        st = cpd_frame_writer_open(c->m, &o, &c->fw);
+    if (!st.code)
+        snprintf(c->gl, sizeof c->gl, "%s", cpd_frame_writer_gl(c->fw));
+    /* ranges = run: the drawing threads would idle until the simulation ends; they draw
+     * frames early with the ranges so far (frame_writer.h), PNGs only */
     const cpd_scenario *sc = &c->m->sc;
-    const cpdr_options o = cpd_preflight_render_options(c->m, c->font_path);
-    cpdr_glctx_kind kind;
-    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
-    if (!st.code)
-        st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, &c->glctx);
-    if (!st.code)
-        st = cpdr_create(&o, c->glctx, &c->renderer);
-    if (st.code)
-        return st;
-    c->rgba = malloc((size_t)sc->width_px * sc->height_px * 4);
-    if (!c->rgba)
-        return cpd_error(CPD_ERR_RUNTIME, "out of memory for a %d x %d frame", sc->width_px, sc->height_px);
-    /* no PNG filter for frames: their flat regions compress as well unfiltered, and
-     * 1280 x 720 frames encode in 7.2 ms instead of 8.1 (UP), 5 % smaller (README "Speed") */
-    const cpdio_png_opts po = { .level = sc->png_level, .filter = 0 };
-    return cpdio_png_queue_create(sc->width_px, sc->height_px, 4, &po, &c->queue);
+    c->early = !st.code && o.early && c->after && sc->frames && !sc->video[0] && sc->archive;
+    if (c->early)
+        st = cpd_frame_writer_early(c->fw, (long)floor(sc->t_end_s * sc->fps + 1e-9) + 1,
+                                    CPD_FRAME_EARLY_MIB << 20, o.early == 2);
+    return st;
 }
 
-/* draw scn as frame k: its PNG (output.frames) and its video frame */
+/* scn as frame k: drawn on the pipeline's threads while the caller goes on, into its
+ * PNG (output.frames) and its video frame */
 static cpd_status draw_scene(run_ctx *c, const cpd_scene *scn, long k)
 {
     char path[4096];
-    cpd_status st = cpdr_draw(c->renderer, scn, c->rgba);
+    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
+    cpd_status st = cpd_frame_writer_submit(c->fw, k, scn, c->m->sc.frames ? path : NULL);
     if (st.code)
         return st;
     memcpy(c->range_T_C, scn->T_range_C, sizeof c->range_T_C);
     memcpy(c->range_M_A_m, scn->M_range_A_m, sizeof c->range_M_A_m);
     c->ranges_known = 1;
-    snprintf(path, sizeof path, "%s/frames/frame_%05ld.png", c->out_dir, k);
-    st = c->m->sc.frames ? cpdio_png_queue_submit(c->queue, path, c->rgba) : cpd_ok();
-    if (!st.code && c->video)
-        st = cpdio_video_frame(c->video, c->rgba);
-    if (st.code)
-        return st;
     c->frames_written++;
     return cpd_ok();
 }
@@ -240,7 +244,9 @@ static cpd_status draw_after(run_ctx *c, cpd_status loop_st)
     c->frames_written = 0;
     cpd_status st = cpd_state_create_static(c->m, &s2);
     if (!st.code) {
-        st = cpd_archive_run_ranges(c->archive, &scn);
+        /* the extremes gathered as the snapshots were written: the archive's own
+         * (curiepend/run_range.h), without reading it a second time */
+        st = cpd_run_range_to_scene(&c->run_range, &scn);
         if (!st.code)
             st = cpd_replay(c->archive, cpdio_archive_count(c->archive) - 1, c->m, &s2, &scn, draw_visit, c);
         cpd_state_destroy(&s2);
@@ -271,6 +277,15 @@ static cpd_status frame_time(run_ctx *c)
         size_t len;
         cpdio_trace_take_pending(&c->trace, &rows, &len);
         st = cpdio_archive_append(c->archive, c->m, c->s, rows, len);
+        if (!st.code)
+            cpd_run_range_add(&c->run_range, c->m, c->s);
+    }
+    if (!st.code && c->early) { /* c->scene is free: the frames are drawn after the run */
+        st = cpd_run_range_to_scene(&c->run_range, &c->scene);
+        if (!st.code)
+            st = cpd_scene_update(c->m, c->s, &c->scene);
+        if (!st.code)
+            cpd_frame_writer_speculate(c->fw, c->frame_k, &c->scene);
     }
     c->frame_k++;
     return st;
@@ -348,10 +363,12 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
             st = cpdio_video_open(&vo, &c->video);
         if (st.code)
             return st;
+        cpd_frame_writer_set_video(c->fw, c->video);
     }
     char path[4096];
     snprintf(path, sizeof path, "%s/trace.csv", c->out_dir);
     c->trace.mirror = c->m->sc.archive;
+    cpd_run_range_init(&c->run_range);
     if (!resume) {
         st = cpdio_trace_open(&c->trace, path);
         return st.code ? st : cpd_run_archive_create(c->m, c->out_dir, c->frames, &c->archive);
@@ -359,6 +376,7 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
     c->resumed = 1;
     c->archive = resume->archive, resume->archive = NULL;
     c->scene = resume->scene, memset(&resume->scene, 0, sizeof resume->scene);
+    c->run_range = resume->run_range; /* of the snapshots before the one it continues from */
     c->frame_k = c->frames_written = resume->frame_k;
     if (c->frames && c->after) /* resume drew none: count what an earlier process left */
         c->frames_written = count_frames(c->out_dir, c->frame_k);
@@ -372,8 +390,9 @@ static cpd_status setup(run_ctx *c, const char *out_dir, int frames, cpd_run_res
  * says which), otherwise it is dropped and --out keeps the previous run whole. */
 static cpd_status finish(run_ctx *c, cpd_status st, double t0)
 {
-    cpd_status q = c->queue ? cpdio_png_queue_finish(c->queue) : cpd_ok();
-    c->queue = NULL;
+    c->frames_early = c->fw ? cpd_frame_writer_early_used(c->fw) : 0;
+    cpd_status q = cpd_frame_writer_close(c->fw); /* every frame submitted drawn and written */
+    c->fw = NULL;
     if (c->video && q.code)
         cpdio_video_abort(c->video);
     else if (c->video)
@@ -410,6 +429,19 @@ static cpd_status finish(run_ctx *c, cpd_status st, double t0)
                          cpdio_run_folder_dir(c->folder));
     cpd_status cm = cpdio_run_folder_commit(c->folder);
     return st.code ? st : cm;
+}
+
+/* solver.threads = 0 (auto): both cores for the step when nothing else of the run wants
+ * one: no frames or video (llvmpipe's threads and the PNG encoder) and no archive (its
+ * writer); else one thread (README "Speed", two cores). A map point is always 1 (map_cmd.c
+ * runs one point per process, --jobs N of them). */
+static int run_threads(const cpd_model *m, int frames)
+{
+    if (m->sc.threads > 0)
+        return m->sc.threads;
+    const int draws = frames && (m->sc.frames || m->sc.video[0]);
+    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    return !draws && !m->sc.archive && ncpu >= 2 ? 2 : 1;
 }
 
 int cpd_cmd_run(int argc, char **argv)
@@ -450,6 +482,7 @@ int cpd_cmd_run(int argc, char **argv)
         cpd_model_destroy(&m);
         return cpd_cli_fail("run", st);
     }
+    m.threads = run_threads(&m, frames);
     cpd_state s;
     st = cpd_state_create(&m, &s);
     if (st.code) {
@@ -474,8 +507,8 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     const double t0 = cpd_wall_s();
     st = setup(&c, out_dir, frames, resume);
     if (st.code) {
-        if (c.queue)
-            cpdio_png_queue_finish(c.queue);
+        cpd_frame_writer_close(c.fw);
+        c.fw = NULL;
         cpdio_trace_abort(&c.trace);
         cpdio_archive_close(c.archive);
     } else {
@@ -485,10 +518,6 @@ int cpd_run_execute(const cpd_model *m, cpd_state *s, const char *out_dir, int q
     }
     cpdio_video_abort(c.video); /* only when setup or finish did not close it */
     const long steps_done = s->step, frames_done = c.frames_written;
-    if (c.renderer)
-        cpdr_destroy(c.renderer);
-    cpdr_glctx_destroy(c.glctx); /* after the renderer that draws in it */
-    free(c.rgba);
     cpd_scene_destroy(&c.scene);
     cpdio_run_folder_close(c.folder);
     if (st.code)
