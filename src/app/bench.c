@@ -40,7 +40,8 @@ static void bench_usage(void)
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
         "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
-        "and the thermal solve on the mirror half; also on solver.threads = 2)\n"
+        "and the thermal solve on the mirror half; also on solver.threads = 2), and that with the\n"
+        "thermal solve on the quarter (x -> -x in the bob's frame too)\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
         "process, and prints their times and the largest difference in the trace\n"
         "columns. Then (unless --no-full-run):\n"
@@ -168,11 +169,14 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
  * kernel, on one thread and on solver.threads = 2.  The runs advance in turns of a
  * chunk of steps each, so that the load of a shared machine falls on all of them
  * alike, and after every chunk their trace columns are compared. */
+static double cpu_s(clockid_t id);
+
 typedef struct path_run {
     const char *name;
     cpd_model m;
     cpd_state s;
     double wall_s;
+    double cpu_s; /* process CPU during its turns: its helper threads too */
     int ok;
 } path_run;
 
@@ -199,16 +203,18 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    enum { NRUN = 5 };
+    enum { NRUN = 6 };
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
                          { .name = "mirror half, thermal whole, 1 thread" },
                          { .name = "new: mirror half, thermal on the half" },
-                         { .name = "new, solver.threads = 2" } };
+                         { .name = "new, solver.threads = 2" },
+                         { .name = "new: thermal on the quarter, 1 thread" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
         sc.threads = k == 4 ? 2 : 1;
+        /* k = 5: the thermal step on the quarter (docs/model.md §5); the others the half at most */
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
                 r[k].m.magnet.fast_axis = 0;
@@ -216,29 +222,35 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
             if (k <= 2)
                 r[k].m.thermal_mirror = 0; /* the thermal solve on the whole bob */
+            if (k != 5)
+                r[k].m.thermal_quarter = 0;
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
                 cpd_model_destroy(&r[k].m);
             else
                 r[k].ok = 1;
+            r[k].s.profile = k >= 3; /* the caller's thermal and magnetics apart */
         }
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
         for (int k = 0; k < NRUN && !st.code; k++) {
-            const double t0 = cpd_wall_s();
+            const double t0 = cpd_wall_s(), c0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
             for (long i = 0; i < n && !st.code; i++)
                 st = cpd_step(&r[k].m, &r[k].s);
             r[k].wall_s += cpd_wall_s() - t0;
+            r[k].cpu_s += cpu_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         }
         done += n;
         if (!st.code) {
             const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
-                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s);
+                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s),
+                         d4 = trace_diff(&r[3].s, &r[5].s);
+            dmax4 = d4 > dmax4 || d4 != d4 ? d4 : dmax4;
             dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
             dmax = d > dmax || d != d ? d : dmax;
             dmax1 = d1 > dmax1 || d1 != d1 ? d1 : dmax1;
@@ -249,12 +261,18 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("today's path vs the new one, %ld steps of the scenario each, in turns of %ld steps:\n", steps,
                chunk);
         for (int k = 0; k < NRUN; k++)
-            printf("  %-42s %8.1f us/step  (%.2fx today)\n", r[k].name, 1e6 * r[k].wall_s / steps,
-                   r[0].wall_s / r[k].wall_s);
+            printf("  %-42s %8.1f us/step  (%.2fx today), CPU %6.1f us/step\n", r[k].name,
+                   1e6 * r[k].wall_s / steps, r[0].wall_s / r[k].wall_s, 1e6 * r[k].cpu_s / steps);
+        for (int k = 3; k < NRUN; k++)
+            printf(
+                "  %-42s the caller's step: thermal (with convection) %.1f us, then the magnetics %.1f us\n",
+                r[k].name, 1e6 * r[k].s.prof_s[0] / steps, 1e6 * r[k].s.prof_s[1] / steps);
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",
                dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
+        printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax4,
+               r[5].s.diag.thermal_quarter_solves, steps);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {
