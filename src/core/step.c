@@ -132,6 +132,38 @@ static void ensure_field(mag_plan *p, int k, int part)
         cpd_workers_waited(p->s->workers, wall_s() - t0);
 }
 
+/* M along B and the force terms of nodes [lo, hi): force density f = (M . grad) B_ext,
+ * f_i = sum_j M_j dB_i/dx_j, times the CV volume (on the half: doubled off the plane, the
+ * image's f' = R f at the same (x, y), so no f_z); eq:torque about the pivot:
+ * (c(theta) + Rz r0) x f, z component. The flags are constants where it is inlined, and
+ * the arrays do not overlap (restrict), so each variant is straight-line code. */
+static inline __attribute__((always_inline)) void
+m_and_force(const int half, const int force, int lo, int hi, const double *restrict B,
+            const double *restrict H, const double *restrict Mabs, const double *restrict G,
+            const double *restrict pos, const double *restrict V, double *restrict Mv, double *restrict f)
+{
+    for (int u = lo; u < hi; u++) {
+        const double *b = B + 3 * u;
+        const double Bmag = H[u] * CPD_MU0;
+        const double sc = Bmag > 0.0 ? Mabs[u] / Bmag : 0.0;
+        const double M0 = sc * b[0], M1 = sc * b[1], M2 = sc * b[2];
+        double *M = Mv + 3 * u;
+        M[0] = M0;
+        M[1] = M1;
+        M[2] = M2;
+        if (force) {
+            const double *g = G + 9 * u, *pp = pos + 3 * u;
+            const double fx = V[u] * (g[0] * M0 + g[1] * M1 + g[2] * M2);
+            const double fy = V[u] * (g[3] * M0 + g[4] * M1 + g[5] * M2);
+            double *fu = f + 4 * u;
+            fu[0] = fx;
+            fu[1] = fy;
+            fu[2] = half ? 0.0 : V[u] * (g[6] * M0 + g[7] * M1 + g[8] * M2);
+            fu[3] = pp[0] * fy - pp[1] * fx;
+        }
+    }
+}
+
 /* |M| (eq:tanh_approx, self-consistent along H_ext, docs/model.md §4; the previous |M| is
  * the warm start), M along B, and the force terms of chunk k; on the half, |M| and M are
  * copied to the images (M' = sign R M, R = diag(1, 1, -1)) */
@@ -163,36 +195,24 @@ static void mag_chunk(mag_plan *p, int k, int part)
     if (it > p->part[part].iters)
         p->part[part].iters = it;
     const double *V = p->half ? m->mirror_wV_m3 : m->grid.volume_m3;
+    const double *B = s->B_T, *G = s->G_T_m, *pos = s->pos_m;
+    if (p->half && p->force)
+        m_and_force(1, 1, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+    else if (p->force)
+        m_and_force(0, 1, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+    else
+        m_and_force(p->half, 0, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+    if (!p->half)
+        return;
     const double sg = m->mirror_sign;
     for (int u = lo; u < hi; u++) {
-        const double *B = s->B_T + 3 * u;
-        const double Bmag = H[u] * CPD_MU0;
-        const double sc = Bmag > 0.0 ? Mabs[u] / Bmag : 0.0;
-        double *M = Mv + 3 * u;
-        M[0] = sc * B[0];
-        M[1] = sc * B[1];
-        M[2] = sc * B[2];
-        if (p->force) {
-            /* force density f = (M . grad) B_ext, f_i = sum_j M_j dB_i/dx_j, times the CV
-             * volume (on the half: doubled off the plane, the image's f' = R f at the same
-             * (x, y)); eq:torque about the pivot: (c(theta) + Rz r0) x f, z component */
-            const double *G = s->G_T_m + 9 * u, *pp = s->pos_m + 3 * u;
-            const double fx = V[u] * (G[0] * M[0] + G[1] * M[1] + G[2] * M[2]);
-            const double fy = V[u] * (G[3] * M[0] + G[4] * M[1] + G[5] * M[2]);
-            double *f = s->f_terms + 4 * u;
-            f[0] = fx;
-            f[1] = fy;
-            f[2] = p->half ? 0.0 : V[u] * (G[6] * M[0] + G[7] * M[1] + G[8] * M[2]);
-            f[3] = pp[0] * fy - pp[1] * fx;
-        }
-        if (p->half) {
-            const int i = p->node[u], kk = m->mirror_of[i];
-            double *Mi = s->M_A_m + 3 * i, *Mk = s->M_A_m + 3 * kk;
-            s->Mabs_A_m[i] = s->Mabs_A_m[kk] = Mabs[u];
-            Mi[0] = M[0], Mi[1] = M[1], Mi[2] = M[2];
-            if (kk != i)
-                Mk[0] = sg * M[0], Mk[1] = sg * M[1], Mk[2] = -sg * M[2];
-        }
+        const int i = p->node[u], kk = m->mirror_of[i];
+        const double *M = Mv + 3 * u;
+        double *Mi = s->M_A_m + 3 * i, *Mk = s->M_A_m + 3 * kk;
+        s->Mabs_A_m[i] = s->Mabs_A_m[kk] = Mabs[u];
+        Mi[0] = M[0], Mi[1] = M[1], Mi[2] = M[2];
+        if (kk != i)
+            Mk[0] = sg * M[0], Mk[1] = sg * M[1], Mk[2] = -sg * M[2];
     }
 }
 
