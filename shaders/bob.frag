@@ -1,6 +1,6 @@
 #version 330 core
-// The bob as a ray-cast sphere impostor (u_mode 0: surface field over (gamma, phi))
-// or as a slice through its centre (u_mode 1, 2, 3: the plane xy, xz, yz of the bob's
+// The bob as a ray-cast sphere impostor (CPD_MODE 0: surface field over (gamma, phi))
+// or as a slice through its centre (CPD_MODE 1, 2, 3: the plane xy, xz, yz of the bob's
 // material axes, README "Slices", sampled from the whole nodal field over (r, gamma, phi)).
 // The nodal field (columns = phi_k = 2 pi k / nphi, wrapping; rows = gamma_j = j pi / (ng-1);
 // for the volume, ng rows per shell r_i = i R / (nr-1)) is interpolated per fragment from
@@ -9,15 +9,18 @@
 // then mapped to the NEAREST of the 256 colour-map entries (the rule of colormap.c);
 // values below/above the range get the distinct under/over colours.
 // The material frame is Rz(theta) (docs/model.md §1): material = Rz(-theta) * global.
-// u_shade 1 (the small bob in the scene): hue-preserving shading colour * (0.75 + 0.25 n.v)
-// and a light rim that keeps a black bob visible; u_shade 0 (the quantitative inset):
+// CPD_SHADE 1 (the small bob in the scene): hue-preserving shading colour * (0.75 + 0.25 n.v)
+// and a light rim that keeps a black bob visible; CPD_SHADE 0 (the quantitative inset):
 // no lighting at all, a point's colour is the map's colour of its value, except on the
-// contour lines (isotherms of T, on the |M| view too): where the interpolated T is within u_line_px / 2 pixels
-// of a level (its distance |v - level| / |grad v| in pixels, the gradient by central
-// differences one pixel either way), the line colour, blended over the last half pixel.
+// contour lines (isotherms of T, on the |M| view too; CPD_CONTOUR 1: T is the shown field,
+// 2: T is u_contour, 0: no lines): where the interpolated T is within u_line_px / 2 pixels
+// of a level (its distance |v - level| / |grad v| in pixels, with the exact gradient of the
+// interpolant at the fragment: README "Slices and isotherms"), the line colour, blended over
+// the last half pixel.
+// render_gl.c compiles one program per (CPD_MODE, CPD_SHADE, CPD_CONTOUR) it draws with,
+// defining the three after the #version line: llvmpipe runs both sides of a branch, so
+// variants chosen by uniforms would pay for every path in every fragment.
 in vec2 v_local;
-uniform int u_mode;
-uniform int u_shade;
 uniform float u_theta_rad;
 uniform float u_radius_px;
 uniform vec2 u_range;        // (lo, hi) of the colour bar
@@ -63,68 +66,90 @@ void columns(float gx, out int k0, out int k1, out float fx)
     k1 = k0 + 1 == nphi ? 0 : k0 + 1;
 }
 
-// bilinear on the surface grid: gy = gamma row coordinate
-float surface_at(sampler2D f, float gx, float gy)
+// the bilinear value of one block of ngamma rows (the surface, or shell i of the volume:
+// rows i * ngamma + j) and its derivatives along the grid coordinates gx and gy, from
+// the same four texels
+vec3 bilinear(sampler2D f, int base, int k0, int k1, float fx, vec2 jy)
+{
+    int j0 = base + int(jy.x), j1 = j0 + 1;
+    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
+    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
+    float lo = mix(a, b, fx), hi = mix(c, d, fx);
+    return vec3(mix(lo, hi, jy.y), mix(b - a, d - c, jy.y), hi - lo);
+}
+
+// the interpolated field at grid point g = (gx, gy, gr): (value, d/dgx, d/dgy, d/dgr)
+vec4 field_at(sampler2D f, vec3 g)
 {
     int k0, k1;
     float fx;
-    columns(gx, k0, k1, fx);
-    vec2 jy = axis(gy, int(u_grid.y));
-    int j0 = int(jy.x), j1 = j0 + 1;
-    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
-    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
-    return mix(mix(a, b, fx), mix(c, d, fx), jy.y);
-}
-
-// one shell's bilinear value in the volume texture (rows i * ngamma + j)
-float shell_at(sampler2D f, int i, int k0, int k1, float fx, vec2 jy)
-{
+    columns(g.x, k0, k1, fx);
+    vec2 jy = axis(g.y, int(u_grid.y));
+#if CPD_MODE == 0
+    return vec4(bilinear(f, 0, k0, k1, fx, jy), 0.0);
+#else
+    // trilinear in (phi, gamma, r)
     int ng = int(u_grid.y);
-    int j0 = i * ng + int(jy.x), j1 = j0 + 1;
-    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
-    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
-    return mix(mix(a, b, fx), mix(c, d, fx), jy.y);
-}
-
-// trilinear in (phi, gamma, r) grid coordinates
-float volume_at(sampler2D f, float gx, float gy, float gr)
-{
-    int k0, k1;
-    float fx;
-    columns(gx, k0, k1, fx);
-    vec2 jy = axis(gy, int(u_grid.y));
-    vec2 ir = axis(gr, int(u_grid.z));
+    vec2 ir = axis(g.z, int(u_grid.z));
     int i0 = int(ir.x);
-    return mix(shell_at(f, i0, k0, k1, fx, jy), shell_at(f, i0 + 1, k0, k1, fx, jy), ir.y);
+    vec3 s0 = bilinear(f, i0 * ng, k0, k1, fx, jy), s1 = bilinear(f, (i0 + 1) * ng, k0, k1, fx, jy);
+    return vec4(mix(s0, s1, ir.y), s1.x - s0.x);
+#endif
 }
 
-// the field value at local disc coordinates q (|q| <= 1 on the disc; outside, the rim's);
-// nz = the surface normal's z (the shading)
-float value_at(sampler2D f, vec2 q, out float nz)
+// The grid point g that local disc coordinates q show (|q| <= 1 on the disc; outside, the
+// rim's), and w = the lengths of the gradients of (gx, gy, gr) with respect to q: the
+// coordinates that vary are polar ones about the disc centre (an angle and a radius), so
+// their gradients are orthogonal and |grad v| = |(dv/dg) * w|. nz = the surface normal's z.
+void locate(vec2 q, out vec3 g, out vec3 w, out float nz)
 {
     float rr = length(q);
     vec2 p = q / max(rr, 1.0);
     float c = cos(u_theta_rad), s = sin(u_theta_rad);
-    nz = 1.0;
-    if (u_mode == 0) {
-        vec3 n = vec3(p, sqrt(max(1.0 - dot(p, p), 0.0)));
-        vec3 m = vec3(c * n.x + s * n.y, -s * n.x + c * n.y, n.z);
-        // atan, not acos: accurate near the poles
-        float gamma = atan(length(m.xy), m.z);
-        float phi = atan(m.y, m.x);
-        nz = n.z;
-        return surface_at(f, phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0));
-    }
+#if CPD_MODE == 0
+    vec3 n = vec3(p, sqrt(max(1.0 - dot(p, p), 0.0)));
+    vec3 m = vec3(c * n.x + s * n.y, -s * n.x + c * n.y, n.z);
+    // atan, not acos: accurate near the poles
+    float gamma = atan(length(m.xy), m.z);
+    float phi = atan(m.y, m.x);
+    nz = n.z;
+    g = vec3(phi / (2.0 * PI) * u_grid.x, gamma / PI * (u_grid.y - 1.0), 0.0);
+    // phi = (polar angle of p) - theta: |grad phi| = 1 / rho; gamma = asin(rho):
+    // |grad gamma| = 1 / nz, which grows without bound at the rim, so it is held at its
+    // value half a pixel inside (nz = sqrt(1 / R_px)); dv/dgx vanishes at the pole
+    // (rho = 0: one node), so the floor of rho only avoids 0 / 0
+    float rho = min(rr, 1.0);
+    w = vec3(u_grid.x / (2.0 * PI) / max(rho, 1e-20),
+             (u_grid.y - 1.0) / PI / max(nz, inversesqrt(u_radius_px)), 0.0);
+#else
     // screen point -> material: (a, b) are its components along the material x and y
     // axes as the scene shows them (rotated by theta); the xz and yz slices are turned
     // into the screen about their line in the plane of motion, +z taking the place of
     // the material +y (xz) or +x (yz) axis
     float a = c * p.x + s * p.y, b = -s * p.x + c * p.y;
-    vec3 m = u_mode == 1 ? vec3(a, b, 0.0) : (u_mode == 2 ? vec3(a, 0.0, b) : vec3(0.0, b, a));
+#if CPD_MODE == 1
+    vec3 m = vec3(a, b, 0.0);
+#elif CPD_MODE == 2
+    vec3 m = vec3(a, 0.0, b);
+#else
+    vec3 m = vec3(0.0, b, a);
+#endif
     float r = min(length(m), 1.0);
-    float gy = u_mode == 1 ? 0.5 * (u_grid.y - 1.0) : atan(length(m.xy), m.z) / PI * (u_grid.y - 1.0);
     float phi = r > 0.0 ? atan(m.y, m.x) : 0.0; // atan(0, 0) is undefined; the centre is one value
-    return volume_at(f, phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
+    nz = 1.0;
+    // r = |p|, gr = r (nr - 1); the angle in the plane is phi (xy: the equator row) or
+    // gamma (xz, yz: phi is 0 or pi on either side of the z axis), |grad| = 1 / r; at the
+    // centre dv/d(angle) vanishes with the interpolation weight of the first shell
+    float rinv = 1.0 / max(r, 1e-20);
+#if CPD_MODE == 1
+    float gy = 0.5 * (u_grid.y - 1.0);
+    w = vec3(u_grid.x / (2.0 * PI) * rinv, 0.0, u_grid.z - 1.0);
+#else
+    float gy = atan(length(m.xy), m.z) / PI * (u_grid.y - 1.0);
+    w = vec3(0.0, (u_grid.y - 1.0) / PI * rinv, u_grid.z - 1.0);
+#endif
+    g = vec3(phi / (2.0 * PI) * u_grid.x, gy, r * (u_grid.z - 1.0));
+#endif
 }
 
 void main()
@@ -133,30 +158,33 @@ void main()
     // analytic coverage of the rim (one pixel wide), so the edge is smooth with or without MSAA
     float alpha = clamp((1.0 - rr) * u_radius_px + 0.5, 0.0, 1.0);
     if (alpha <= 0.0) discard;
+    vec3 g, w;
     float nz;
-    vec3 col = cmap(value_at(u_field, v_local, nz));
-    if (u_nlevels > 0) {
-        // the contour field (T, also on the |M| view); |grad t| per pixel by central
-        // differences one pixel either way (second order, and the same everywhere: the
-        // screen derivatives of a 2x2 quad are one-sided)
-        float h = 1.0 / u_radius_px, dummy;
-        float t = value_at(u_contour, v_local, dummy);
-        float gx = value_at(u_contour, v_local + vec2(h, 0.0), dummy) - value_at(u_contour, v_local - vec2(h, 0.0), dummy);
-        float gy = value_at(u_contour, v_local + vec2(0.0, h), dummy) - value_at(u_contour, v_local - vec2(0.0, h), dummy);
-        float g = 0.5 * length(vec2(gx, gy));
-        for (int l = 0; l < u_nlevels; l++) {
-            if (g > 0.0) {
-                float d = abs(t - u_levels[l]) / g;
-                col = mix(col, u_level_rgb[l], clamp(0.5 * u_line_px - d + 0.5, 0.0, 1.0));
-            }
+    locate(v_local, g, w, nz);
+    vec4 f = field_at(u_field, g);
+    vec3 col = cmap(f.x);
+#if CPD_CONTOUR != 0
+    // the contour field (T, also on the |M| view) and |grad T| per pixel (q changes by
+    // 1 / R_px per pixel), at the same grid point
+#if CPD_CONTOUR == 1
+    vec4 t = f;
+#else
+    vec4 t = field_at(u_contour, g);
+#endif
+    float gpx = length(t.yzw * w) / u_radius_px;
+    for (int l = 0; l < u_nlevels; l++) {
+        if (gpx > 0.0) {
+            float d = abs(t.x - u_levels[l]) / gpx;
+            col = mix(col, u_level_rgb[l], clamp(0.5 * u_line_px - d + 0.5, 0.0, 1.0));
         }
     }
-    if (u_shade != 0) {
-        col *= 0.75 + 0.25 * nz;
-        // a light rim in the outermost 1.5 px keeps a black (cold, inferno) bob visible on
-        // the dark background; it never reaches the centre
-        float rim = smoothstep(1.0 - 1.5 / u_radius_px, 1.0 - 0.5 / u_radius_px, rr);
-        col = mix(col, vec3(0.62, 0.64, 0.70), 0.85 * rim);
-    }
+#endif
+#if CPD_SHADE
+    col *= 0.75 + 0.25 * nz;
+    // a light rim in the outermost 1.5 px keeps a black (cold, inferno) bob visible on
+    // the dark background; it never reaches the centre
+    float rim = smoothstep(1.0 - 1.5 / u_radius_px, 1.0 - 0.5 / u_radius_px, rr);
+    col = mix(col, vec3(0.62, 0.64, 0.70), 0.85 * rim);
+#endif
     o_color = vec4(col, alpha);
 }

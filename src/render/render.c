@@ -63,6 +63,7 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt, cpdr_
     const cpdr_gl_opts go = { .width_px = r->w,
                               .height_px = r->h,
                               .msaa_samples = r->samples,
+                              .cutaway = r->cutaway,
                               .shader_dir = opt->shader_dir,
                               .font = r->font,
                               .flat_cap = r->batch.flat_cap,

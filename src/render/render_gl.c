@@ -96,9 +96,17 @@ extern const cpdr_shader_entry cpdr_shader_table[];
 extern const int cpdr_shader_count;
 
 typedef struct prog_bob_loc {
-    GLint viewport, mode, shade, theta, radius, range, grid, under, over, field, cmap;
+    GLint viewport, theta, radius, range, grid, under, over, field, cmap;
     GLint nlevels, levels, level_rgb, line_px, contour;
 } prog_bob_loc;
+
+/* The bob programs: shaders/bob.frag compiled with its variant #defines (the branches
+ * are resolved at compile time; llvmpipe would run every side of a uniform branch):
+ * the scene's small bob (the surface, shaded, no contour lines), and the inset (the
+ * renderer's cutaway) without contour lines, with the lines of the shown field (T), or
+ * with the lines of another field (T on the |M| inset). */
+enum { BOB_SCENE = 0, BOB_INSET_PLAIN = 1, BOB_INSET_OWN = 2, BOB_INSET_OTHER = 3 };
+#define BOB_NPROG 4
 
 struct cpdr_gl {
     cpdr_glctx *ctx; /* not owned */
@@ -109,9 +117,10 @@ struct cpdr_gl {
     char info[384];
     GLuint fbo_ms, rb_color_ms, rb_depth_ms; /* multisampled target (samples > 1) */
     GLuint fbo_rs, rb_color_rs, rb_depth_rs; /* single-sampled resolve / direct target */
-    GLuint prog_flat, prog_text, prog_bob;
+    int cutaway;                             /* the insets' mode (cpd_cutaway) */
+    GLuint prog_flat, prog_text, prog_bob[BOB_NPROG];
     GLint flat_viewport, text_viewport, text_atlas;
-    prog_bob_loc bob_loc;
+    prog_bob_loc bob_loc[BOB_NPROG];
     GLuint vao[3], vbo[3]; /* flat, text, bob */
     GLuint tex_cmap[2], tex_atlas, tex_field[CPDR_N_FIELD_TEX];
     int field_cols[CPDR_N_FIELD_TEX], field_rows[CPDR_N_FIELD_TEX];
@@ -182,7 +191,8 @@ static cpd_status read_shader_file(const char *dir, const char *name, char *path
     return cpd_ok();
 }
 
-static cpd_status compile_shader(cpdr_gl *r, GLenum type, const char *name, GLuint *out)
+/* defines (may be "") go after the source's first line, its #version */
+static cpd_status compile_shader(cpdr_gl *r, GLenum type, const char *name, const char *defines, GLuint *out)
 {
     char path[512];
     char *owned = NULL;
@@ -199,8 +209,12 @@ static cpd_status compile_shader(cpdr_gl *r, GLenum type, const char *name, GLui
         if (!src)
             return cpd_error(CPD_ERR_RUNTIME, "shader %s is not embedded in this build", path);
     }
+    const char *eol = strchr(src, '\n');
+    const size_t nfirst = eol ? (size_t)(eol - src) + 1 : strlen(src);
+    const GLchar *parts[3] = { src, defines, src + nfirst };
+    const GLint lens[3] = { (GLint)nfirst, (GLint)strlen(defines), -1 };
     const GLuint sh = r->gl.CreateShader(type);
-    r->gl.ShaderSource(sh, 1, &src, NULL);
+    r->gl.ShaderSource(sh, 3, parts, lens);
     r->gl.CompileShader(sh);
     free(owned);
     GLint ok = 0;
@@ -215,13 +229,14 @@ static cpd_status compile_shader(cpdr_gl *r, GLenum type, const char *name, GLui
     return cpd_ok();
 }
 
-static cpd_status build_program(cpdr_gl *r, const char *vs_name, const char *fs_name, GLuint *out)
+static cpd_status build_program(cpdr_gl *r, const char *vs_name, const char *fs_name, const char *fs_defines,
+                                GLuint *out)
 {
     GLuint vs = 0, fs = 0;
-    cpd_status st = compile_shader(r, GL_VERTEX_SHADER, vs_name, &vs);
+    cpd_status st = compile_shader(r, GL_VERTEX_SHADER, vs_name, "", &vs);
     if (st.code)
         return st;
-    st = compile_shader(r, GL_FRAGMENT_SHADER, fs_name, &fs);
+    st = compile_shader(r, GL_FRAGMENT_SHADER, fs_name, fs_defines, &fs);
     if (st.code) {
         r->gl.DeleteShader(vs);
         return st;
@@ -373,36 +388,25 @@ static void upload_field(cpdr_gl *r, int slot, const float *data, int cols, int 
     }
 }
 
-static cpd_status locate_uniforms(cpdr_gl *r)
+/* a bob program's uniforms, and its constant ones: viewport, texture units, under/over */
+static void locate_bob_uniforms(cpdr_gl *r, GLuint prog, prog_bob_loc *b)
 {
     gl_fns *gl = &r->gl;
-    r->flat_viewport = gl->GetUniformLocation(r->prog_flat, "u_viewport_px");
-    r->text_viewport = gl->GetUniformLocation(r->prog_text, "u_viewport_px");
-    r->text_atlas = gl->GetUniformLocation(r->prog_text, "u_atlas");
-    prog_bob_loc *b = &r->bob_loc;
-    b->viewport = gl->GetUniformLocation(r->prog_bob, "u_viewport_px");
-    b->mode = gl->GetUniformLocation(r->prog_bob, "u_mode");
-    b->shade = gl->GetUniformLocation(r->prog_bob, "u_shade");
-    b->under = gl->GetUniformLocation(r->prog_bob, "u_under");
-    b->over = gl->GetUniformLocation(r->prog_bob, "u_over");
-    b->theta = gl->GetUniformLocation(r->prog_bob, "u_theta_rad");
-    b->radius = gl->GetUniformLocation(r->prog_bob, "u_radius_px");
-    b->range = gl->GetUniformLocation(r->prog_bob, "u_range");
-    b->grid = gl->GetUniformLocation(r->prog_bob, "u_grid");
-    b->field = gl->GetUniformLocation(r->prog_bob, "u_field");
-    b->cmap = gl->GetUniformLocation(r->prog_bob, "u_cmap");
-    b->nlevels = gl->GetUniformLocation(r->prog_bob, "u_nlevels");
-    b->levels = gl->GetUniformLocation(r->prog_bob, "u_levels");
-    b->level_rgb = gl->GetUniformLocation(r->prog_bob, "u_level_rgb");
-    b->line_px = gl->GetUniformLocation(r->prog_bob, "u_line_px");
-    b->contour = gl->GetUniformLocation(r->prog_bob, "u_contour");
-    /* constant uniforms: viewport, texture units */
-    gl->UseProgram(r->prog_flat);
-    gl->Uniform2f(r->flat_viewport, (float)r->w, (float)r->h);
-    gl->UseProgram(r->prog_text);
-    gl->Uniform2f(r->text_viewport, (float)r->w, (float)r->h);
-    gl->Uniform1i(r->text_atlas, 0);
-    gl->UseProgram(r->prog_bob);
+    b->viewport = gl->GetUniformLocation(prog, "u_viewport_px");
+    b->under = gl->GetUniformLocation(prog, "u_under");
+    b->over = gl->GetUniformLocation(prog, "u_over");
+    b->theta = gl->GetUniformLocation(prog, "u_theta_rad");
+    b->radius = gl->GetUniformLocation(prog, "u_radius_px");
+    b->range = gl->GetUniformLocation(prog, "u_range");
+    b->grid = gl->GetUniformLocation(prog, "u_grid");
+    b->field = gl->GetUniformLocation(prog, "u_field");
+    b->cmap = gl->GetUniformLocation(prog, "u_cmap");
+    b->nlevels = gl->GetUniformLocation(prog, "u_nlevels");
+    b->levels = gl->GetUniformLocation(prog, "u_levels");
+    b->level_rgb = gl->GetUniformLocation(prog, "u_level_rgb");
+    b->line_px = gl->GetUniformLocation(prog, "u_line_px");
+    b->contour = gl->GetUniformLocation(prog, "u_contour");
+    gl->UseProgram(prog);
     gl->Uniform2f(b->viewport, (float)r->w, (float)r->h);
     gl->Uniform1i(b->field, 0);
     gl->Uniform1i(b->cmap, 1);
@@ -410,6 +414,21 @@ static cpd_status locate_uniforms(cpdr_gl *r)
     static const int under[3] = { CPDR_RGB_UNDER }, over[3] = { CPDR_RGB_OVER };
     gl->Uniform3f(b->under, under[0] / 255.0f, under[1] / 255.0f, under[2] / 255.0f);
     gl->Uniform3f(b->over, over[0] / 255.0f, over[1] / 255.0f, over[2] / 255.0f);
+}
+
+static cpd_status locate_uniforms(cpdr_gl *r)
+{
+    gl_fns *gl = &r->gl;
+    r->flat_viewport = gl->GetUniformLocation(r->prog_flat, "u_viewport_px");
+    r->text_viewport = gl->GetUniformLocation(r->prog_text, "u_viewport_px");
+    r->text_atlas = gl->GetUniformLocation(r->prog_text, "u_atlas");
+    gl->UseProgram(r->prog_flat);
+    gl->Uniform2f(r->flat_viewport, (float)r->w, (float)r->h);
+    gl->UseProgram(r->prog_text);
+    gl->Uniform2f(r->text_viewport, (float)r->w, (float)r->h);
+    gl->Uniform1i(r->text_atlas, 0);
+    for (int i = 0; i < BOB_NPROG; i++)
+        locate_bob_uniforms(r, r->prog_bob[i], &r->bob_loc[i]);
     gl->UseProgram(0);
     return gl_check(r, "setting up the shaders");
 }
@@ -430,12 +449,18 @@ static cpd_status gl_init(cpdr_gl *r, const cpdr_gl_opts *o)
     const char *version = (const char *)r->gl.GetString(GL_VERSION);
     snprintf(r->info, sizeof r->info, "%s | %s | %s", renderer ? renderer : "?", version ? version : "?",
              cpdr_glctx_name(r->ctx));
-    if ((st = build_program(r, "flat.vert", "flat.frag", &r->prog_flat)).code)
+    if ((st = build_program(r, "flat.vert", "flat.frag", "", &r->prog_flat)).code)
         return st;
-    if ((st = build_program(r, "text.vert", "text.frag", &r->prog_text)).code)
+    if ((st = build_program(r, "text.vert", "text.frag", "", &r->prog_text)).code)
         return st;
-    if ((st = build_program(r, "bob.vert", "bob.frag", &r->prog_bob)).code)
-        return st;
+    for (int i = 0; i < BOB_NPROG; i++) {
+        char defines[96];
+        snprintf(defines, sizeof defines,
+                 "#define CPD_MODE %d\n#define CPD_SHADE %d\n#define CPD_CONTOUR %d\n",
+                 i == BOB_SCENE ? 0 : r->cutaway, i == BOB_SCENE, i == BOB_SCENE ? 0 : i - BOB_INSET_PLAIN);
+        if ((st = build_program(r, "bob.vert", "bob.frag", defines, &r->prog_bob[i])).code)
+            return st;
+    }
     if ((st = locate_uniforms(r)).code)
         return st;
     if ((st = create_targets(r)).code)
@@ -458,6 +483,7 @@ cpd_status cpdr_gl_create(cpdr_glctx *ctx, const cpdr_gl_opts *o, cpdr_gl **out)
     r->w = o->width_px;
     r->h = o->height_px;
     r->samples = o->msaa_samples;
+    r->cutaway = o->cutaway;
     r->flat_cap = o->flat_cap;
     r->text_cap = o->text_cap;
     r->shader_dir = o->shader_dir && *o->shader_dir ? o->shader_dir : NULL;
@@ -506,9 +532,22 @@ static cpd_status upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene
     return cpd_ok();
 }
 
-static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
+/* the program of a bob draw (BOB_*): the draws are the scene's bob (mode 0, shaded) and
+ * the insets (the renderer's cutaway), render_scene_batch.c */
+static int bob_program(const cpdr_gl *r, const cpdr_bob_draw *d)
+{
+    if (d->shade)
+        return d->mode == 0 && d->nlevels == 0 ? BOB_SCENE : -1;
+    if (d->mode != r->cutaway)
+        return -1;
+    return d->nlevels == 0 ? BOB_INSET_PLAIN : d->contour_slot == d->slot ? BOB_INSET_OWN : BOB_INSET_OTHER;
+}
+
+static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
 {
     gl_fns *gl = &r->gl;
+    const prog_bob_loc *loc = &r->bob_loc[prog];
+    gl->UseProgram(r->prog_bob[prog]);
     gl->ActiveTexture(GL_TEXTURE0);
     gl->BindTexture(GL_TEXTURE_2D, r->tex_field[d->slot]);
     gl->ActiveTexture(GL_TEXTURE1);
@@ -516,18 +555,16 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d)
     gl->ActiveTexture(GL_TEXTURE2);
     gl->BindTexture(GL_TEXTURE_2D, r->tex_field[d->nlevels > 0 ? d->contour_slot : d->slot]);
     gl->ActiveTexture(GL_TEXTURE0);
-    gl->Uniform1i(r->bob_loc.mode, d->mode);
-    gl->Uniform1i(r->bob_loc.shade, d->shade);
-    gl->Uniform1f(r->bob_loc.theta, d->theta_rad);
-    gl->Uniform1f(r->bob_loc.radius, d->radius_px);
-    gl->Uniform2f(r->bob_loc.range, d->range[0], d->range[1]);
-    gl->Uniform3f(r->bob_loc.grid, d->grid[0], d->grid[1], d->grid[2]);
-    gl->Uniform1i(r->bob_loc.nlevels, d->nlevels);
+    gl->Uniform1f(loc->theta, d->theta_rad);
+    gl->Uniform1f(loc->radius, d->radius_px);
+    gl->Uniform2f(loc->range, d->range[0], d->range[1]);
+    gl->Uniform3f(loc->grid, d->grid[0], d->grid[1], d->grid[2]);
+    gl->Uniform1i(loc->nlevels, d->nlevels);
     if (d->nlevels > 0) {
-        gl->Uniform1fv(r->bob_loc.levels, d->nlevels, d->levels);
-        gl->Uniform3fv(r->bob_loc.level_rgb, d->nlevels, &d->level_rgb[0][0]);
+        gl->Uniform1fv(loc->levels, d->nlevels, d->levels);
+        gl->Uniform3fv(loc->level_rgb, d->nlevels, &d->level_rgb[0][0]);
     }
-    gl->Uniform1f(r->bob_loc.line_px, d->line_px);
+    gl->Uniform1f(loc->line_px, d->line_px);
     gl->DrawArrays(GL_TRIANGLES, 6 * d->quad, 6);
 }
 
@@ -551,12 +588,11 @@ static void draw_passes(cpdr_gl *r, const cpdr_batch *b)
     gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)(b->flat_n * sizeof(cpdr_flat_vtx)), b->flat);
     gl->DrawArrays(GL_TRIANGLES, 0, b->flat_under);
 
-    gl->UseProgram(r->prog_bob);
     gl->BindVertexArray(r->vao[2]);
     gl->BindBuffer(GL_ARRAY_BUFFER, r->vbo[2]);
     gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)(6 * b->nbob * sizeof(cpdr_bob_vtx)), b->bob);
     for (int i = 0; i < b->nbob; i++)
-        draw_bob(r, &b->bob_draw[i]);
+        draw_bob(r, &b->bob_draw[i], bob_program(r, &b->bob_draw[i]));
 
     gl->UseProgram(r->prog_flat);
     gl->BindVertexArray(r->vao[0]);
@@ -583,6 +619,11 @@ cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uin
     cpd_status st = cpdr_glctx_make_current(r->ctx);
     if (st.code)
         return st;
+    for (int i = 0; i < b->nbob; i++)
+        if (bob_program(r, &b->bob_draw[i]) < 0)
+            return cpd_error(CPD_ERR_RUNTIME,
+                             "render: bob draw %d (mode %d, shade %d) has no program (a bug)", i,
+                             b->bob_draw[i].mode, b->bob_draw[i].shade);
     if ((st = upload_fields(r, b, s)).code)
         return st;
     draw_passes(r, b);
@@ -609,7 +650,8 @@ void cpdr_gl_destroy(cpdr_gl *r)
         gl_fns *gl = &r->gl;
         gl->DeleteProgram(r->prog_flat);
         gl->DeleteProgram(r->prog_text);
-        gl->DeleteProgram(r->prog_bob);
+        for (int i = 0; i < BOB_NPROG; i++)
+            gl->DeleteProgram(r->prog_bob[i]);
         gl->DeleteBuffers(3, r->vbo);
         gl->DeleteVertexArrays(3, r->vao);
         gl->DeleteTextures(2, r->tex_cmap);

@@ -18,6 +18,7 @@ typedef struct cpdr_gl cpdr_gl;
 typedef struct cpdr_gl_opts {
     int width_px, height_px;
     int msaa_samples;       /* 0 = off; clamped to GL_MAX_SAMPLES */
+    int cutaway;            /* the insets' slice (cpd_cutaway; 0: the surface) */
     const char *shader_dir; /* NULL = the embedded shaders */
     const cpdr_font *font;  /* its atlas becomes a texture */
     int flat_cap, text_cap; /* vertex buffer sizes */

@@ -110,7 +110,9 @@ int main(void)
     cpdr_renderer *r = NULL;
     st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK && strstr(cpdr_info(r), "| dummy"), "info '%s'", cpdr_info(r));
-    CHECK(cpdr_glctx_dummy_log(ctx)->shaders == 6, "six shaders compiled (%ld)",
+    /* flat, text and four bob programs (the scene's bob; the inset without lines, with
+     * the lines of its own field, of another: render_gl.c), a vertex and a fragment shader each */
+    CHECK(cpdr_glctx_dummy_log(ctx)->shaders == 12, "twelve shaders compiled (%ld)",
           cpdr_glctx_dummy_log(ctx)->shaders);
     cpdr_destroy(r);
     cpdr_glctx_destroy(ctx);

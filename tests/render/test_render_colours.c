@@ -146,6 +146,68 @@ static double inset_value(const cpd_scene *s, const cpdr_view *v, int cutaway, c
     return trilinear(s, field, phi / (2.0 * PI_D) * s->nphi, gy, r * (s->nr - 1));
 }
 
+/* the bilinear rule's derivatives along the grid coordinates gx and gy, in the cell the
+ * value comes from (shaders/bob.frag "bilinear") */
+static void bilinear_d(const float *f, int nphi, int rows, int base, double gx, double gy, double *dgx,
+                       double *dgy)
+{
+    int k0, k1, j0;
+    double fx, fy;
+    columns(gx, nphi, &k0, &k1, &fx);
+    axis(gy, rows, &j0, &fy);
+    const long r0 = (long)(base + j0) * nphi, r1 = r0 + nphi;
+    const double a = f[r0 + k0], b = f[r0 + k1], c = f[r1 + k0], d = f[r1 + k1];
+    *dgx = (b - a) + ((d - c) - (b - a)) * fy;
+    *dgy = (c + (d - c) * fx) - (a + (b - a) * fx);
+}
+
+/* |grad v| in value per pixel at the continuous pixel position (x, y), the contour rule
+ * (README "Slices and isotherms"): the exact gradient of the interpolant there, i.e. its
+ * derivatives along the grid coordinates (phi, gamma, r) times the lengths of those
+ * coordinates' screen gradients. Derived here from the inset's geometry: on the surface
+ * phi = polar angle - theta (|grad| = 1 / rho) and gamma = asin(rho) (|grad| = 1 / nz,
+ * held at nz >= sqrt(1 / R_px)); on a slice the in-plane angle (phi on xy, gamma on xz
+ * and yz) has |grad| = 1 / r and r has 1; the two coordinates that vary are polar, so
+ * their gradients are orthogonal. */
+static double inset_grad_px(const cpd_scene *s, const cpdr_view *v, int cutaway, const float *field, double x,
+                            double y)
+{
+    const double R = v->inset_r_px;
+    double lx = (x - v->inset_c_px[0]) / R, ly = -(y - v->inset_c_px[1]) / R;
+    const double rr = hypot(lx, ly);
+    if (rr > 1.0)
+        lx /= rr, ly /= rr;
+    const double c = cos(s->theta_rad), sn = sin(s->theta_rad);
+    double dgx, dgy;
+    if (!cutaway) {
+        const double rho = fmin(rr, 1.0), nz = sqrt(fmax(1.0 - lx * lx - ly * ly, 0.0));
+        const double mx = c * lx + sn * ly, my = -sn * lx + c * ly;
+        const double gamma = acos(fmin(fmax(nz, -1.0), 1.0)), phi = atan2(my, mx);
+        bilinear_d(field, s->nphi, s->ngamma, 0, phi / (2.0 * PI_D) * s->nphi, gamma / PI_D * (s->ngamma - 1),
+                   &dgx, &dgy);
+        const double wx = s->nphi / (2.0 * PI_D) / fmax(rho, 1e-20),
+                     wy = (s->ngamma - 1) / PI_D / fmax(nz, 1.0 / sqrt(R));
+        return hypot(dgx * wx, dgy * wy) / R;
+    }
+    double m[3];
+    slice_point(cutaway, s->theta_rad, lx, ly, m);
+    const double r = fmin(sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]), 1.0);
+    const double gy = cutaway == 1
+                          ? 0.5 * (s->ngamma - 1)
+                          : acos(fmin(fmax(m[2] / fmax(r, 1e-300), -1.0), 1.0)) / PI_D * (s->ngamma - 1);
+    const double gx = (r > 0.0 ? atan2(m[1], m[0]) : 0.0) / (2.0 * PI_D) * s->nphi;
+    int i0;
+    double fr, d0x, d0y, d1x, d1y;
+    axis(r * (s->nr - 1), s->nr, &i0, &fr);
+    bilinear_d(field, s->nphi, s->ngamma, i0 * s->ngamma, gx, gy, &d0x, &d0y);
+    bilinear_d(field, s->nphi, s->ngamma, (i0 + 1) * s->ngamma, gx, gy, &d1x, &d1y);
+    const double dgr = bilinear(field, s->nphi, s->ngamma, (i0 + 1) * s->ngamma, gx, gy) -
+                       bilinear(field, s->nphi, s->ngamma, i0 * s->ngamma, gx, gy);
+    const double dang = cutaway == 1 ? d0x + (d1x - d0x) * fr : d0y + (d1y - d0y) * fr;
+    const double wang = (cutaway == 1 ? s->nphi / (2.0 * PI_D) : (s->ngamma - 1) / PI_D) / fmax(r, 1e-20);
+    return hypot(dang * wang, dgr * (s->nr - 1)) / R;
+}
+
 /* contour levels (of T) the insets must show (the renderer's rule, README
  * "Isotherms"): Tc when inside the range, then the extra ones */
 typedef struct levels {
@@ -202,13 +264,9 @@ static inset_stats check_inset_levels(const cpd_scene *s, const cpdr_view *v, in
             const double val = inset_value(s, v, cutaway, field, x + 0.5, y + 0.5, &rr);
             if (rr > 0.97)
                 continue;
-            /* the level nearest in pixels: |T - L| / |grad T| (central differences) */
+            /* the level nearest in pixels: |T - L| / |grad T| (the interpolant's gradient) */
             const double tv = inset_value(s, v, cutaway, tf, x + 0.5, y + 0.5, &r2);
-            const double gxp = inset_value(s, v, cutaway, tf, x + 1.5, y + 0.5, &r2),
-                         gxm = inset_value(s, v, cutaway, tf, x - 0.5, y + 0.5, &r2),
-                         gyp = inset_value(s, v, cutaway, tf, x + 0.5, y + 1.5, &r2),
-                         gym = inset_value(s, v, cutaway, tf, x + 0.5, y - 0.5, &r2);
-            const double g = hypot(0.5 * (gxp - gxm), 0.5 * (gyp - gym));
+            const double g = inset_grad_px(s, v, cutaway, tf, x + 0.5, y + 0.5);
             double dmin = INFINITY;
             int lmin = -1;
             for (int l = 0; l < lv->n; l++) {
