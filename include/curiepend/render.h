@@ -21,7 +21,7 @@ typedef struct cpdr_renderer cpdr_renderer;
 
 typedef struct cpdr_options {
     int width_px, height_px; /* frame size */
-    int msaa_samples;        /* 4 is the program's default; 0 or 1 = off; < 0 = 4 */
+    int msaa_samples;        /* 0 or 1 = off (the program's: flat shapes carry their own coverage); < 0 = 4 */
     int layout;              /* cpd_layout from scenario.h */
     int cutaway;             /* cpd_cutaway from scenario.h: the insets show the surface (0) or a slice */
     const char *font_path;   /* required: the program decides (CPDIO_FONT_DEFAULT, --font) */

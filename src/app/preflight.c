@@ -30,7 +30,7 @@ cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_p
     const cpdr_options o = {
         .width_px = sc->width_px,
         .height_px = sc->height_px,
-        .msaa_samples = 4,
+        .msaa_samples = 0, /* the renderer anti-aliases by coverage (README "Speed") */
         .layout = (int)sc->layout,
         .cutaway = (int)sc->cutaway,
         .n_isotherms = sc->isotherms_C.n,

@@ -102,6 +102,9 @@ const cpdr_frame_layout *cpdr_renderer_layout(const struct cpdr_renderer *r);
 /* ---- primitives (render_batch.c), for the scene and overlay builders ---- */
 cpdr_rgba8 cpdr_col8(int r, int g, int b, int a);
 cpdr_rgba8 cpdr_col_rgb(const int rgb[3], int a);
+/* Flat shapes, anti-aliased by their own coverage (cpdr_push_poly: a convex polygon of at
+ * most 72 points; a rect on whole pixels is drawn as it is). */
+void cpdr_push_poly(cpdr_batch *b, const double p[][2], int n, cpdr_rgba8 c);
 void cpdr_push_tri(cpdr_batch *b, const double p0[2], const double p1[2], const double p2[2], cpdr_rgba8 c);
 void cpdr_push_quad(cpdr_batch *b, const double p[4][2], cpdr_rgba8 c);
 void cpdr_push_fan(cpdr_batch *b, const double p[][2], int n, cpdr_rgba8 c);

@@ -15,16 +15,18 @@ static void draw_heater(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
     /* brighter while the heater is on */
     const cpdr_rgba8 c = cpdr_col8(245, 140, 40, s->heater_on ? 100 : 40);
     const double rw = cpdr_heater_radius_m(s);
-    const int nseg = 24;
-    double o[2];
-    cpdr_world_to_px(v, 0.0, 0.0, o);
-    for (int i = 0; i < nseg; i++) {
-        const double a0 = s->heater_min_rad + (s->heater_max_rad - s->heater_min_rad) * i / nseg;
-        const double a1 = s->heater_min_rad + (s->heater_max_rad - s->heater_min_rad) * (i + 1) / nseg;
-        double p0[2], p1[2];
-        cpdr_world_to_px(v, rw * sin(a0), -rw * cos(a0), p0);
-        cpdr_world_to_px(v, rw * sin(a1), -rw * cos(a1), p1);
-        cpdr_push_tri(b, o, p0, p1, c);
+    /* one convex polygon per half turn at most (the pivot and its arc points): drawn as
+     * one shape, its anti-aliased edges stay on its outline (cpdr_push_poly) */
+    const double span = s->heater_max_rad - s->heater_min_rad;
+    const int npart = span < CPDR_PI ? 1 : 2, nseg = 24 / npart;
+    for (int part = 0; part < npart; part++) {
+        double p[26][2]; /* the pivot and nseg + 1 arc points */
+        cpdr_world_to_px(v, 0.0, 0.0, p[0]);
+        for (int i = 0; i <= nseg; i++) {
+            const double a = s->heater_min_rad + span * (part * nseg + i) / (npart * nseg);
+            cpdr_world_to_px(v, rw * sin(a), -rw * cos(a), p[1 + i]);
+        }
+        cpdr_push_poly(b, (const double(*)[2])p, nseg + 2, c);
     }
 }
 
@@ -145,11 +147,15 @@ static void draw_magnet(cpdr_batch *b, const cpdr_view *v, const cpd_scene *s)
     nrm_px[0] = p1[0] - c[0];
     nrm_px[1] = p1[1] - c[1];
     double half_poly[8][2];
-    int n = clip_halfplane((const double(*)[2])face, 4, c, nrm_px, half_poly);
-    cpdr_push_fan(b, (const double(*)[2])half_poly, n, cpdr_col_rgb(rgb_n, 255));
+    /* the S half reaches a pixel under the N half, so the N half's anti-aliased edge
+     * on the neutral line is blended over S, not over the border (cpdr_push_poly) */
+    const double nl = hypot(nrm_px[0], nrm_px[1]);
+    const double c_s[2] = { c[0] + nrm_px[0] / nl, c[1] + nrm_px[1] / nl };
     const double nrm_s[2] = { -nrm_px[0], -nrm_px[1] };
-    n = clip_halfplane((const double(*)[2])face, 4, c, nrm_s, half_poly);
+    int n = clip_halfplane((const double(*)[2])face, 4, c_s, nrm_s, half_poly);
     cpdr_push_fan(b, (const double(*)[2])half_poly, n, cpdr_col_rgb(rgb_s, 255));
+    n = clip_halfplane((const double(*)[2])face, 4, c, nrm_px, half_poly);
+    cpdr_push_fan(b, (const double(*)[2])half_poly, n, cpdr_col_rgb(rgb_n, 255));
 
     /* arrow S -> N, beside the centre line (the centre stays the pure N/S boundary) */
     const double ext_a = fabs(a[0]) * hx + fabs(a[1]) * hy, ext_e = fabs(e[0]) * hx + fabs(e[1]) * hy;

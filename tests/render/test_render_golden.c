@@ -1,4 +1,4 @@
-/* Golden images (320x180, 4x MSAA, OSMesa): a cold bob at the magnet, a hot bob at the
+/* Golden images (320x180, no MSAA as the program draws them, OSMesa): a cold bob at the magnet, a hot bob at the
  * bottom, the split layout with non-uniform fields and a theta(t) history, and the
  * cutaway. Compared with cpdio_diff_with_png (the comparison of `curiepend diff`) on
  * decoded pixels, exact by default.
@@ -242,7 +242,8 @@ int main(void)
     mkdir_p(CPD_TEST_TMP);
     static uint8_t frame[W * H * 4], diff[W * H * 4];
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        const cpdr_options o = { W,    H, 4,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
+        /* no MSAA: the program's frames (src/app/preflight.c), anti-aliased by coverage */
+        const cpdr_options o = { W,    H, 0,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
                                  NULL, 0, { 0 } };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
