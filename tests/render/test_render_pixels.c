@@ -15,6 +15,8 @@
 #include "curiepend/render.h"
 #include "curiepend/scene.h"
 #include "scene_fixture.h"
+#include "render_batch.h"
+#include "render_gl.h"
 #include "render_view.h"
 
 #define W 640
@@ -609,6 +611,104 @@ static void test_errors(void)
     cpdr_destroy(r);
 }
 
+/* Coverage anti-aliasing of the flat shapes (render_batch.c cpdr_push_poly): a white
+ * shape over the background, drawn without MSAA; a pixel's value is
+ * bg + (255 - bg) * coverage with coverage = clamp(d + 0.5, 0, 1), d the signed distance
+ * of its centre inside the nearest edge (away from corners, where the fringe meets its
+ * neighbour's); that rule is within 0.05 of the exact box-filter coverage at any angle. */
+static double box_coverage(double x, double y, const double a[2], const double e[2], double side)
+{
+    /* the fraction of pixel (x, y) on the inner side of the line a-e, 64 x 64 samples */
+    int in = 0;
+    for (int i = 0; i < 64; i++)
+        for (int j = 0; j < 64; j++) {
+            const double sx = x + (i + 0.5) / 64.0, sy = y + (j + 0.5) / 64.0;
+            in += side * ((e[0] - a[0]) * (sy - a[1]) - (e[1] - a[1]) * (sx - a[0])) > 0.0;
+        }
+    return in / 4096.0;
+}
+
+static void test_coverage(void)
+{
+    const int sizes[1] = { 12 };
+    cpdr_font *font = NULL;
+    cpdr_gl *g = NULL;
+    cpdr_batch b;
+    memset(&b, 0, sizeof b);
+    cpd_status st = cpdr_font_create(CPDIO_FONT_DEFAULT, sizes, 1, &font);
+    if (!st.code)
+        st = cpdr_batch_init(&b, W, H, 0, font);
+    const cpdr_gl_opts go = { W, H, 0, 0, NULL, font, b.flat_cap, b.text_cap };
+    /* a triangle with an edge at 30 degrees to the rows */
+    const double A[2] = { 300.0, 100.0 }, B[2] = { 500.0, 100.0 + 200.0 * tan(PI_D / 6.0) },
+                 C[2] = { 300.0, 100.0 + 200.0 * tan(PI_D / 6.0) };
+    if (!st.code)
+        st = cpdr_gl_create(ctx, &go, &g);
+    CHECK(st.code == CPD_OK, "coverage: renderer parts: %s", st.msg);
+    if (!st.code) {
+        const cpdr_rgba8 white = cpdr_col8(255, 255, 255, 255);
+        cpdr_push_rect(&b, 100.25, 50.5, 140.75, 80.0, white);
+        cpdr_push_tri(&b, A, B, C, white);
+        b.flat_under = b.flat_n;
+        cpd_scene none;
+        memset(&none, 0, sizeof none);
+        st = cpdr_gl_draw(g, &b, &none, frame);
+        CHECK(st.code == CPD_OK, "coverage: draw: %s", st.msg);
+    }
+    if (!st.code) {
+        long n = 0, bad = 0, box_bad = 0;
+        double worst_box = 0.0;
+        for (int y = 45; y < 86; y++)
+            for (int x = 95; x < 146; x++) {
+                const double cx = x + 0.5, cy = y + 0.5;
+                const double dx = fmin(cx - 100.25, 140.75 - cx), dy = fmin(cy - 50.5, 80.0 - cy);
+                if (dx < 1.0 && dy < 1.0)
+                    continue; /* a corner */
+                const double cov = fmin(fmax(fmin(dx, dy) + 0.5, 0.0), 1.0);
+                for (int c = 0; c < 3; c++) {
+                    const double want = BG[c] + (255.0 - BG[c]) * cov;
+                    n++;
+                    if (fabs(px(x, y)[c] - want) > 1.5) {
+                        if (bad < 3)
+                            printf(
+                                "coverage: rect pixel (%d,%d) channel %d = %d, want %.2f (coverage %.3f)\n",
+                                x, y, c, px(x, y)[c], want, cov);
+                        bad++;
+                    }
+                }
+            }
+        const double len = hypot(B[0] - A[0], B[1] - A[1]);
+        for (int y = 100; y < 220; y++)
+            for (int x = 340; x < 460; x++) {
+                const double cx = x + 0.5, cy = y + 0.5;
+                /* inside = below the edge A-B (C's side) */
+                const double d = ((B[0] - A[0]) * (cy - A[1]) - (B[1] - A[1]) * (cx - A[0])) / len;
+                if (fabs(d) > 2.0)
+                    continue;
+                const double cov = fmin(fmax(d + 0.5, 0.0), 1.0), box = box_coverage(x, y, A, B, 1.0);
+                worst_box = fmax(worst_box, fabs(cov - box));
+                box_bad += fabs(cov - box) > 0.05;
+                const double want = BG[0] + (255.0 - BG[0]) * cov;
+                n++;
+                if (fabs(px(x, y)[0] - want) > 1.5) {
+                    if (bad < 3)
+                        printf("coverage: 30 deg edge pixel (%d,%d) = %d, want %.2f (d = %.3f px)\n", x, y,
+                               px(x, y)[0], want, d);
+                    bad++;
+                }
+            }
+        printf(
+            "coverage: %ld pixel values on the rule clamp(d + 0.5), %ld off; the rule against the box filter "
+            "at 30 deg: at most %.4f apart\n",
+            n, bad, worst_box);
+        CHECK(n > 500 && bad == 0, "coverage: %ld of %ld edge pixel values are off the rule", bad, n);
+        CHECK(box_bad == 0, "coverage: the rule is %.4f from the box filter (more than 0.05)", worst_box);
+    }
+    cpdr_gl_destroy(g);
+    cpdr_batch_free(&b);
+    cpdr_font_destroy(font);
+}
+
 int main(void)
 {
     if (!cpdr_available()) {
@@ -633,6 +733,7 @@ int main(void)
     test_magnet();
     test_errors();
     test_shader_error();
+    test_coverage();
     cpdr_glctx_destroy(ctx);
     return check_exit("test_render_pixels");
 }
