@@ -118,7 +118,10 @@ echo "note: $trials kills: $old left A unchanged, $new left B whole, $mixed mixe
     echo "note: all kills on one side of the commit ($old old, $new new)"
 
 # 2. two concurrent runs: the second is refused at once, the first completes untouched
-X=(--quiet --set time.t_end_s=0.4 --set output.width_px=256 --set output.height_px=144)
+# X must still hold the lock when the second run reaches it (~0.1 s after its start): a
+# 0.4-s X ran on for only ~0.09 s after its staging folder appeared once the archive was
+# written on its own thread, so X simulates 2 s
+X=(--quiet --set time.t_end_s=2 --set output.width_px=256 --set output.height_px=144)
 [ "$frames" = 0 ] && X+=(--no-frames)
 "$exe" run "${X[@]}" --out "$tmp/E" &
 xpid=$!
@@ -136,11 +139,11 @@ wait $xpid
 rc=$?
 rows=$(($(wc -l <"$tmp/E/trace.csv") - 1))
 nf=$(find "$tmp/E/frames" -name 'frame_*.png' 2>/dev/null | wc -l)
-want_nf=13
+want_nf=61
 [ "$frames" = 0 ] && want_nf=0
-[ "$rc" = 0 ] && [ "$rows" = 401 ] && [ "$nf" = "$want_nf" ] && [ "$(info "$tmp/E" complete)" = true ] &&
-    [ "$(info "$tmp/E" frames)" = "$want_nf" ] && [ "$(info "$tmp/E" trace_rows)" = 401 ] &&
-    ok "first run completed untouched: 401 rows, $nf frames" ||
+[ "$rc" = 0 ] && [ "$rows" = 2001 ] && [ "$nf" = "$want_nf" ] && [ "$(info "$tmp/E" complete)" = true ] &&
+    [ "$(info "$tmp/E" frames)" = "$want_nf" ] && [ "$(info "$tmp/E" trace_rows)" = 2001 ] &&
+    ok "first run completed untouched: 2001 rows, $nf frames" ||
     fail "first run: exit $rc, $rows rows, $nf frames: $(cat "$tmp/E/run_info.ini")"
 
 # 3. full disk (file-size limit) into a complete run: the whole folder is kept, run_info.ini too
