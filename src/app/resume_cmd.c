@@ -232,6 +232,9 @@ static int resume_run(resume_job *j, const cpd_cli *cli)
                                          .cmd = "resume" };
         st = cpd_preflight(&j->m, &pre);
     }
+    int writer_thread = 1; /* checked here too: the rebuild below writes files */
+    if (!st.code)
+        st = cpd_run_archive_writer_mode(&writer_thread);
     if (!st.code)
         st = cpd_state_create(&j->m, &j->s);
     if (!st.code && cpdio_archive_count(j->in) == 0) { /* killed before its first snapshot */

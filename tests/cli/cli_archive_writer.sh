@@ -92,4 +92,13 @@ CURIEPEND_ARCHIVE_WRITER=later "$exe" run --quiet --no-frames --out "$tmp/b" --s
 rc=$?
 [ "$rc" = 2 ] && [ ! -e "$tmp/b" ] && grep -q "CURIEPEND_ARCHIVE_WRITER=later" "$tmp/err.txt" &&
     ok "CURIEPEND_ARCHIVE_WRITER=later: exit 2, no file" || fail "bad knob: exit $rc, $(cat "$tmp/err.txt")"
+# ... and for resume, before its rebuild writes anything: the folder as it was
+"$exe" run --quiet --no-frames "${small[@]}" --out "$tmp/r" --set time.t_end_s=0.1 || fail "resume's run"
+cp -r "$tmp/r" "$tmp/r0"
+CURIEPEND_ARCHIVE_WRITER=later "$exe" resume "$tmp/r" --set time.t_end_s=0.2 2>"$tmp/err.txt"
+rc=$?
+d=$(diff -r -x .curiepend.lock "$tmp/r0" "$tmp/r" 2>&1; ls -a "$(dirname "$tmp/r")" | grep -c "^\.r\.")
+[ "$rc" = 2 ] && [ "$d" = 0 ] && grep -q "CURIEPEND_ARCHIVE_WRITER=later" "$tmp/err.txt" &&
+    ok "resume with CURIEPEND_ARCHIVE_WRITER=later: exit 2, the folder unchanged" ||
+    fail "resume, bad knob: exit $rc, $d, $(cat "$tmp/err.txt")"
 finish cli_archive_writer
