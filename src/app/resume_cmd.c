@@ -165,7 +165,10 @@ static cpd_status rebuild(resume_job *j, long K)
     char *text = NULL;
     size_t len = 0;
     cpd_status st = cpdio_archive_trace(j->in, K, &text, &len);
-    j->ends = malloc(sizeof(double) * (size_t)(K + 1));
+    /* cpdio_archive_column fills one value per snapshot in the file, which may be more
+     * than the K + 1 the replay uses (a longer t_end resumes from an earlier one) */
+    const long nsnap = cpdio_archive_count(j->in);
+    j->ends = malloc(sizeof(double) * (size_t)(nsnap > K + 1 ? nsnap : K + 1));
     if (!st.code && !j->ends)
         st = cpd_error(CPD_ERR_RUNTIME, "out of memory");
     if (!st.code)

@@ -101,4 +101,8 @@ d=$(diff -r -x .curiepend.lock "$tmp/r0" "$tmp/r" 2>&1; ls -a "$(dirname "$tmp/r
 [ "$rc" = 2 ] && [ "$d" = 0 ] && grep -q "CURIEPEND_ARCHIVE_WRITER=later" "$tmp/err.txt" &&
     ok "resume with CURIEPEND_ARCHIVE_WRITER=later: exit 2, the folder unchanged" ||
     fail "resume, bad knob: exit $rc, $d, $(cat "$tmp/err.txt")"
+# the same resume with the knob unset runs to its end (from an earlier snapshot than the
+# last: its column of trace ends holds more values than the replay uses)
+"$exe" resume --quiet "$tmp/r" --set time.t_end_s=0.2 && [ "$(($(wc -l <"$tmp/r/trace.csv")))" -gt 150 ] &&
+    ok "resume to 0.2 s after the refused one" || fail "resume to 0.2 s"
 finish cli_archive_writer
