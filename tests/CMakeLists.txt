@@ -15,7 +15,7 @@ list(GET cpd_timeouts 1 cpd_t1)
 set(CPD_TEST_TIMEOUT_S ${cpd_t0} CACHE STRING "timeout of each C test [s]")
 set(CPD_CLI_TEST_TIMEOUT_S ${cpd_t1} CACHE STRING "timeout of each shell test [s]")
 # fixtures shared by the tests (the synthetic scene); depends on the core only
-add_library(cpd_test_support STATIC support/scene_fixture.c)
+add_library(cpd_test_support STATIC support/scene_fixture.c support/grid_images.c)
 target_include_directories(cpd_test_support PUBLIC ${CPD_TEST_SUPPORT})
 target_link_libraries(cpd_test_support PUBLIC curiepend_core)
 function(cpd_add_c_tests layer libs)

@@ -348,18 +348,22 @@ const char *cpd_frame_writer_gl(const cpd_frame_writer *fw)
     return fw->gl;
 }
 
+/* a free job slot, or NULL (fw->mu held) */
+static fw_job *free_job(cpd_frame_writer *fw)
+{
+    for (int i = 0; i < fw->njobs; i++)
+        if (fw->job[i].state == JOB_FREE)
+            return &fw->job[i];
+    return NULL;
+}
+
 cpd_status cpd_frame_writer_submit(cpd_frame_writer *fw, long frame, const cpd_scene *scn,
                                    const char *png_path)
 {
     pthread_mutex_lock(&fw->mu);
     fw_job *job = NULL;
-    while (!fw->failed && !job) {
-        for (int i = 0; i < fw->njobs && !job; i++)
-            if (fw->job[i].state == JOB_FREE)
-                job = &fw->job[i];
-        if (!job && !fw->failed)
-            pthread_cond_wait(&fw->free_cv, &fw->mu);
-    }
+    while (!fw->failed && !(job = free_job(fw)))
+        pthread_cond_wait(&fw->free_cv, &fw->mu);
     if (fw->failed) { /* report early so the caller stops producing frames */
         const cpd_status st = fw->first_err;
         pthread_mutex_unlock(&fw->mu);
@@ -426,10 +430,7 @@ void cpd_frame_writer_speculate(cpd_frame_writer *fw, long frame, const cpd_scen
         pthread_mutex_unlock(&fw->mu);
         return;
     }
-    fw_job *job = NULL;
-    for (int i = 0; i < fw->njobs && !job; i++)
-        if (fw->job[i].state == JOB_FREE)
-            job = &fw->job[i];
+    fw_job *job = free_job(fw);
     /* only with a drawer to spare: the simulation never waits for an early frame */
     if (!job || fw->early_bytes >= fw->early_limit) {
         pthread_mutex_unlock(&fw->mu);

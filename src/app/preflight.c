@@ -23,6 +23,11 @@
 #define TRACE_ROW_BYTES 240.0
 #define PNG_BYTES_PER_PX 0.6
 
+long cpd_preflight_frames(const cpd_scenario *sc)
+{
+    return (long)floor(sc->t_end_s * sc->fps + 1e-9) + 1;
+}
+
 cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_path)
 {
     const cpd_scenario *sc = &m->sc;
@@ -134,7 +139,7 @@ static void warn_disk(const cpd_model *m, const cpd_preflight_opts *o)
 {
     const cpd_scenario *sc = &m->sc;
     const double rows = (double)m->nsteps / sc->trace_every + 2.0;
-    const double nframes = o->frames ? floor(sc->t_end_s * sc->fps + 1e-9) + 1.0 : 0.0;
+    const double nframes = o->frames ? (double)cpd_preflight_frames(sc) : 0.0;
     const double need = rows * TRACE_ROW_BYTES + nframes * sc->width_px * sc->height_px * PNG_BYTES_PER_PX;
     const double have = free_bytes(o->out_dir);
     if (need > have)

@@ -20,6 +20,9 @@ typedef struct cpd_preflight_opts {
 /* Every check; warnings (disk space) go to stderr. */
 cpd_status cpd_preflight(const cpd_model *m, const cpd_preflight_opts *o);
 
+/* Frames of a run: one per 1/output.fps from t = 0 to t_end, both ends included. */
+long cpd_preflight_frames(const cpd_scenario *sc);
+
 /* The renderer options of a run of m (one place, shared with the run): the font the
  * program chose (NULL: CPDIO_FONT_DEFAULT), CURIEPEND_SHADER_DIR read here. */
 cpdr_options cpd_preflight_render_options(const cpd_model *m, const char *font_path);

@@ -190,7 +190,7 @@ static cpd_status open_renderer(run_ctx *c)
     const cpd_scenario *sc = &c->m->sc;
     c->early = !st.code && o.early && c->after && sc->frames && !sc->video[0] && sc->archive;
     if (c->early)
-        st = cpd_frame_writer_early(c->fw, (long)floor(sc->t_end_s * sc->fps + 1e-9) + 1,
+        st = cpd_frame_writer_early(c->fw, cpd_preflight_frames(sc),
                                     CPD_FRAME_EARLY_MIB << 20, o.early == 2);
     return st;
 }

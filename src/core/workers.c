@@ -105,22 +105,11 @@ static void wake_sleepers(cpd_gate *g)
         wake_all(&g->value);
 }
 
-void cpd_gate_set(cpd_gate *g, unsigned v)
-{
-    atomic_store(&g->value, v);
-    wake_sleepers(g);
-}
-
-static unsigned gate_add(cpd_gate *g, unsigned d)
-{
-    const unsigned v = atomic_fetch_add(&g->value, d) + d;
-    wake_sleepers(g);
-    return v;
-}
-
 unsigned cpd_gate_bump(cpd_gate *g)
 {
-    return gate_add(g, 1u);
+    const unsigned v = atomic_fetch_add(&g->value, 1u) + 1u;
+    wake_sleepers(g);
+    return v;
 }
 
 unsigned cpd_gate_get(cpd_gate *g)
@@ -146,7 +135,7 @@ unsigned cpd_gate_wait_change(cpd_gate *g, unsigned seen)
     }
     for (;;) {
         atomic_fetch_add(&g->sleepers, 1);
-        if ((v = atomic_load(&g->value)) == seen)
+        if (atomic_load(&g->value) == seen)
             sleep_while(&g->value, seen);
         atomic_fetch_sub(&g->sleepers, 1);
         if ((v = cpd_gate_get(g)) != seen)

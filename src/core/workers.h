@@ -47,8 +47,6 @@ int cpd_workers_count(const cpd_workers *w); /* 1 for NULL */
 void cpd_workers_destroy(cpd_workers *w);
 
 void cpd_gate_init(cpd_gate *g, unsigned v);
-/* Store v (release) and wake the sleepers. */
-void cpd_gate_set(cpd_gate *g, unsigned v);
 /* Add 1 (release) and wake the sleepers; returns the new value. */
 unsigned cpd_gate_bump(cpd_gate *g);
 unsigned cpd_gate_get(cpd_gate *g); /* acquire */

@@ -380,6 +380,7 @@ static cpd_status ensure_room(cpdio_archive *a)
     return cpd_ok();
 }
 
+/* rank and dims of a dataset; -1 if it cannot be read */
 static int dset_dims(hid_t d, hsize_t dims[3])
 {
     const hid_t sp = H5Dget_space(d);
@@ -408,7 +409,7 @@ static int rows_io(hid_t d, int rank, const hsize_t dims[3], long k, hsize_t nva
     return ok ? 0 : -1;
 }
 
-/* append one row (count values of type t) at index k */
+/* append nvals values of mtype as rows k.. of d */
 static int append_row(hid_t d, long k, const void *data, hid_t mtype, hsize_t nvals)
 {
     hsize_t dims[3];
@@ -419,11 +420,6 @@ static int append_row(hid_t d, long k, const void *data, hid_t mtype, hsize_t nv
     if (H5Dset_extent(d, dims) < 0)
         return -1;
     return rows_io(d, rank, dims, k, nvals, mtype, (void *)data, 1);
-}
-
-static size_t type_bytes(cpd_snap_type t)
-{
-    return t == CPD_SNAP_I32 ? sizeof(int) : t == CPD_SNAP_I64 ? sizeof(long) : sizeof(double);
 }
 
 /* One snapshot into the file: fields data[i] in the order of a->field, then the trace
@@ -492,7 +488,7 @@ cpd_status cpdio_archive_start_writer(cpdio_archive *a)
         return cpd_error(CPD_ERR_RUNTIME, "%s: archive not open for writing (or its writer runs)", a->path);
     size_t bytes[CPD_SNAP_MAX_FIELDS], slot = 0;
     for (int i = 0; i < a->nfields; i++)
-        slot += bytes[i] = a->field[i].count * type_bytes(a->field[i].type);
+        slot += bytes[i] = a->field[i].count * H5Tget_size(mem_type(a->field[i].type));
     const size_t fit = RING_MAX_BYTES / (slot + TRACE_CHUNK);
     const int nslots = fit >= RING_MAX_SLOTS ? RING_MAX_SLOTS : fit < 2 ? 2 : (int)fit;
     return cpdio_archive_ring_create(nslots, a->nfields, bytes, TRACE_CHUNK, write_slot, a, a->path,
@@ -573,7 +569,6 @@ static int read_attr_int(hid_t obj, const char *name, long long *v)
     return ok ? 0 : -1;
 }
 
-/* rank and dims of a dataset; -1 if it cannot be read */
 static cpd_status read_scenario(cpdio_archive *a)
 {
     const hid_t d = H5Dopen2(a->file, "scenario_ini", H5P_DEFAULT);

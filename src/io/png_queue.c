@@ -118,7 +118,7 @@ cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts 
     return cpdio_png_queue_create_threads(w, h, depth, 1, o, out);
 }
 
-/* stop and join the first n workers (creation failed part-way) */
+/* stop and join the first n workers (all of them, or those made before creation failed) */
 static void stop_workers(cpdio_png_queue *q, int n)
 {
     pthread_mutex_lock(&q->mu);
@@ -263,12 +263,7 @@ cpd_status cpdio_png_queue_finish(cpdio_png_queue *q)
 {
     if (!q)
         return cpd_error(CPD_ERR_INPUT, "png queue finish: null queue");
-    pthread_mutex_lock(&q->mu);
-    q->closing = 1;
-    pthread_cond_broadcast(&q->not_empty);
-    pthread_mutex_unlock(&q->mu);
-    for (int i = 0; i < q->nthreads; i++)
-        pthread_join(q->threads[i], NULL);
+    stop_workers(q, q->nthreads);
     cpd_status st = q->first_err;
     pthread_cond_destroy(&q->turn);
     pthread_cond_destroy(&q->not_full);

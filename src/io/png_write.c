@@ -144,6 +144,14 @@ cpd_status cpdio_png_encode(const uint8_t *rgba, int w, int h, const cpdio_png_o
     return cpd_ok();
 }
 
+/* the temporary written: rename it into place (the frame is whole or absent) */
+static cpd_status commit_png(cpdio_afile *a)
+{
+    cpdio_fault_point("frame_write"); /* tests: killed with the temporary written, not renamed */
+    const cpd_status st = cpdio_afile_commit(a);
+    return st.code ? cpd_error(st.code, "writing PNG %s", st.msg) : cpd_ok();
+}
+
 cpd_status cpdio_png_write_bytes(const char *path, const uint8_t *png, size_t len)
 {
     if (!path || !*path || !png)
@@ -159,11 +167,7 @@ cpd_status cpdio_png_write_bytes(const char *path, const uint8_t *png, size_t le
         return cpd_error(CPD_ERR_RUNTIME, "writing PNG '%s': %s", path,
                          cpdio_png_errno_text(e, et, sizeof et));
     }
-    cpdio_fault_point("frame_write"); /* tests: killed with the temporary written, not renamed */
-    st = cpdio_afile_commit(&a);
-    if (st.code)
-        return cpd_error(st.code, "writing PNG %s", st.msg);
-    return cpd_ok();
+    return commit_png(&a);
 }
 
 cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, const cpdio_png_opts *o)
@@ -190,9 +194,5 @@ cpd_status cpdio_png_write(const char *path, const uint8_t *rgba, int w, int h, 
                              cpdio_png_errno_text(c.io_errno, et, sizeof et));
         return cpd_error(CPD_ERR_RUNTIME, "writing PNG '%s': libpng: %s", path, c.msg);
     }
-    cpdio_fault_point("frame_write"); /* tests: killed with the temporary written, not renamed */
-    st = cpdio_afile_commit(&a);
-    if (st.code)
-        return cpd_error(st.code, "writing PNG %s", st.msg);
-    return cpd_ok();
+    return commit_png(&a);
 }

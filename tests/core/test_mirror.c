@@ -33,6 +33,7 @@
 #include "check.h"
 #include "curiepend/step.h"
 #include "curiepend/thermal.h"
+#include "grid_images.h"
 
 static int make(const cpd_scenario *sc, cpd_model *m, cpd_state *s)
 {
@@ -287,18 +288,6 @@ static void test_thermal_half(void)
     thermal_cases(1);
 }
 
-/* the node at phi -> pi - phi, x -> -x in the material frame (nphi even) */
-static int x_image_of(const cpd_grid *g, int i)
-{
-    if (i == 0)
-        return 0;
-    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
-    if (l == 0 || l == g->nshell - 1)
-        return i;
-    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
-    return cpd_grid_ring(g, sh, j, (g->nphi / 2 - k + g->nphi) % g->nphi);
-}
-
 /* the quarter's data check: symmetric in z and x on the quarter (rounding of h too), in z
  * only on the half and bit for bit the half solve, in neither whole and bit for bit the whole */
 static void test_quarter_data_check(void)
@@ -321,7 +310,7 @@ static void test_quarter_data_check(void)
     for (int i = 0; i < n; i++) /* the images' positions differ by rounding */
         T0[i] = T0[m.mirror_of[i]] = fmax(T0[i], T0[m.mirror_of[i]]);
     for (int i = 0; i < n; i++)
-        T0[i] = T0[x_image_of(g, i)] = fmax(T0[i], T0[x_image_of(g, i)]);
+        T0[i] = T0[cpd_test_x_image(g, i)] = fmax(T0[i], T0[cpd_test_x_image(g, i)]);
     for (int l = 0; l < ns; l++) { /* r_perp-like: symmetric in x and z to rounding */
         const double *x = g->pos0_m + 3 * (fs + l);
         h[l] = 10.0 + 3e5 * (x[0] * x[0] + (x[1] - 0.1) * (x[1] - 0.1));
@@ -329,7 +318,7 @@ static void test_quarter_data_check(void)
     cpd_thermal_bc bc = {
         .h_W_m2K = h, .q_in_W_m2 = 17683.9, .T_inf_K = 298.15, .emissivity = 0.8, .picard_max = 1, .mirror = 1
     };
-    const int a = fs + 5, ax = x_image_of(g, a), az = m.mirror_of[a]; /* a surface node, k = 5 */
+    const int a = fs + 5, ax = cpd_test_x_image(g, a), az = m.mirror_of[a]; /* a surface node, k = 5 */
     CHECK(ax != a && az != a, "the node has both images (%d, %d, %d)", a, ax, az);
     struct {
         const char *what;
@@ -364,7 +353,7 @@ static void test_quarter_data_check(void)
         double d = 0.0, asym = 0.0;
         for (int i = 0; i < n; i++) {
             d = fmax(d, fabs(Tq[i] - Tf[i]));
-            asym = fmax(asym, fmax(fabs(Tq[i] - Tq[m.mirror_of[i]]), fabs(Tq[i] - Tq[x_image_of(g, i)])));
+            asym = fmax(asym, fmax(fabs(Tq[i] - Tq[m.mirror_of[i]]), fabs(Tq[i] - Tq[cpd_test_x_image(g, i)])));
         }
         const int where = eq.mirror_quarter ? 2 : eq.mirror_half;
         printf(

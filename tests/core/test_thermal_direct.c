@@ -11,30 +11,7 @@
 
 #include "check.h"
 #include "curiepend/thermal_direct.h"
-
-/* the node at gamma -> pi - gamma (grid.h numbering) */
-static int image_of(const cpd_grid *g, int i)
-{
-    if (i == 0)
-        return 0;
-    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
-    if (l == 0 || l == g->nshell - 1)
-        return cpd_grid_pole(g, sh, l == 0);
-    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
-    return cpd_grid_ring(g, sh, g->ngamma - 1 - j, k);
-}
-
-/* the node at phi -> pi - phi, i.e. x -> -x (nphi even) */
-static int x_image_of(const cpd_grid *g, int i)
-{
-    if (i == 0)
-        return 0;
-    const int sh = 1 + (i - 1) / g->nshell, l = (i - 1) % g->nshell;
-    if (l == 0 || l == g->nshell - 1)
-        return i;
-    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
-    return cpd_grid_ring(g, sh, j, (g->nphi / 2 - k + g->nphi) % g->nphi);
-}
+#include "grid_images.h"
 
 /* mirror: h and T0 made symmetric about z = 0 and the half solve asked for (1), or symmetric
  * about x = 0 as well and the quarter asked for (2) */
@@ -66,15 +43,15 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
                 300.0 * (mirror ? x[2] * x[2] * 100.0 : x[2]); /* non-uniform */
     }
     for (int i = 0; i < g.n && mirror == 2; i++) /* pairs (i, x(i)) and their z images alike */
-        T0[i] = T0[x_image_of(&g, i)] = fmax(T0[i], T0[x_image_of(&g, i)]);
+        T0[i] = T0[cpd_test_x_image(&g, i)] = fmax(T0[i], T0[cpd_test_x_image(&g, i)]);
     for (int q = 0; q < g.nsurf && mirror == 2; q++)
-        h[q] = h[x_image_of(&g, g.first_surface + q) - g.first_surface] =
-            fmax(h[q], h[x_image_of(&g, g.first_surface + q) - g.first_surface]);
+        h[q] = h[cpd_test_x_image(&g, g.first_surface + q) - g.first_surface] =
+            fmax(h[q], h[cpd_test_x_image(&g, g.first_surface + q) - g.first_surface]);
     for (int i = 0; i < g.n && mirror; i++) /* the images' positions differ by rounding */
-        T0[i] = T0[image_of(&g, i)] = fmax(T0[i], T0[image_of(&g, i)]);
+        T0[i] = T0[cpd_test_z_image(&g, i)] = fmax(T0[i], T0[cpd_test_z_image(&g, i)]);
     for (int q = 0; q < g.nsurf && mirror; q++)
-        h[q] = h[image_of(&g, g.first_surface + q) - g.first_surface] =
-            fmax(h[q], h[image_of(&g, g.first_surface + q) - g.first_surface]);
+        h[q] = h[cpd_test_z_image(&g, g.first_surface + q) - g.first_surface] =
+            fmax(h[q], h[cpd_test_z_image(&g, g.first_surface + q) - g.first_surface]);
     const cpd_thermal_bc bc = { .h_W_m2K = h,
                                 .q_in_W_m2 = 17683.9,
                                 .T_inf_K = 298.15,
