@@ -30,6 +30,10 @@ typedef struct cpdr_options {
      * whenever Tc (cpd_scene.Tc_C) lies inside the colour range */
     int n_isotherms;                       /* 0..CPD_ISOTHERMS_MAX */
     double isotherms_C[CPD_ISOTHERMS_MAX]; /* [degC], finite */
+    /* 1: draw every frame whole. 0 (the default): draw the frame's static parts once into
+     * a layer and each frame only what moves over it (README "Speed"); the pixels are the
+     * same either way (test_render_layer). */
+    int no_static_layer;
 } cpdr_options;
 
 /* 1 if this build has a real (drawing) GL backend: OSMesa or EGL. */

@@ -19,6 +19,17 @@
 
 /* ---- the renderer of one drawing thread ---------------------------------------- */
 
+/* CURIEPEND_STATIC_LAYER=0 draws every frame whole instead of over the static layer
+ * (README "Speed"; the same bytes, for timing and for checking that) */
+static cpd_status static_layer_env(int *no_static_layer)
+{
+    const char *v = getenv("CURIEPEND_STATIC_LAYER");
+    *no_static_layer = v && strcmp(v, "0") == 0;
+    if (v && *v && strcmp(v, "0") != 0 && strcmp(v, "1") != 0)
+        return cpd_error(CPD_ERR_INPUT, "CURIEPEND_STATIC_LAYER=%s: need 0 or 1", v);
+    return cpd_ok();
+}
+
 cpd_status cpd_frame_renderer_open(const cpd_model *m, const char *font_path, cpdr_glctx **ctx,
                                    cpdr_renderer **r)
 {
@@ -28,9 +39,11 @@ cpd_status cpd_frame_renderer_open(const cpd_model *m, const char *font_path, cp
     if (!cpdr_available())
         return cpd_error(CPD_ERR_RUNTIME, "frames need OSMesa: this curiepend was built without it (install "
                                           "libosmesa6-dev and rebuild)");
-    const cpdr_options o = cpd_preflight_render_options(m, font_path);
+    cpdr_options o = cpd_preflight_render_options(m, font_path);
     cpdr_glctx_kind kind;
-    cpd_status st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
+    cpd_status st = static_layer_env(&o.no_static_layer);
+    if (!st.code)
+        st = cpdr_glctx_kind_parse(getenv("CURIEPEND_GL_BACKEND"), "CURIEPEND_GL_BACKEND", &kind);
     if (!st.code)
         st = cpdr_glctx_create(kind, sc->width_px, sc->height_px, ctx);
     if (!st.code)
@@ -73,6 +86,9 @@ cpd_status cpd_frame_writer_opts_env(cpd_frame_writer_opts *o)
                                                 : -1;
     if (!st.code && o->early < 0)
         st = cpd_error(CPD_ERR_INPUT, "CURIEPEND_EARLY_FRAMES=%s: need 0, 1 or wait", e);
+    int no_layer;
+    if (!st.code)
+        st = static_layer_env(&no_layer);
     return st;
 }
 

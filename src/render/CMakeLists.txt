@@ -5,7 +5,7 @@
 # EGL when found): contexts that draw.
 include(CheckIncludeFile)
 check_include_file(GL/glcorearb.h CPD_HAVE_GL_HEADER)
-set(CPD_RENDER_CPU render_layout.c render_check.c colormap.c render_text.c render_batch.c render_scene_batch.c render_overlay.c)
+set(CPD_RENDER_CPU render_layout.c render_check.c colormap.c render_text.c render_batch.c render_scene_batch.c render_overlay.c render_layer.c)
 if(CPD_HAVE_GL_HEADER)
   file(GLOB CPD_SHADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
   add_custom_command(

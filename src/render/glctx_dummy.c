@@ -59,6 +59,14 @@ static void d_ClearColor(GLfloat red, GLfloat green, GLfloat blue, GLfloat alpha
     (void)alpha;
 }
 
+static void d_Scissor(GLint x, GLint y, GLsizei width, GLsizei height)
+{
+    (void)x;
+    (void)y;
+    (void)width;
+    (void)height;
+}
+
 static void d_Clear(GLbitfield mask)
 {
     (void)mask;
@@ -474,6 +482,7 @@ static const struct {
     { "glViewport", (cpd_glproc)d_Viewport },
     { "glClearColor", (cpd_glproc)d_ClearColor },
     { "glClear", (cpd_glproc)d_Clear },
+    { "glScissor", (cpd_glproc)d_Scissor },
     { "glEnable", (cpd_glproc)d_Enable },
     { "glDisable", (cpd_glproc)d_Disable },
     { "glBlendFuncSeparate", (cpd_glproc)d_BlendFuncSeparate },

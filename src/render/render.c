@@ -23,6 +23,7 @@
 
 #include "render_batch.h"
 #include "render_gl.h"
+#include "render_layer.h"
 
 typedef struct layout_key {
     double L_m, bob_radius_m, magnet_center_m[3], magnet_half_m[3], magnet_tilt_rad, heater_min_rad,
@@ -40,6 +41,8 @@ struct cpdr_renderer {
     layout_key lay_key;
     cpdr_frame_layout lay;
     int lay_valid;
+    int use_layer; /* the static layer (render_layer.h): on unless no_static_layer or MSAA */
+    cpdr_layer layer;
 };
 
 int cpdr_available(void)
@@ -57,6 +60,10 @@ static cpd_status renderer_init(cpdr_renderer *r, const cpdr_options *opt, cpdr_
         return st;
     if ((st = cpdr_batch_init(&r->batch, r->w, r->h, r->cutaway, r->font)).code)
         return st;
+    if ((st = cpdr_layer_init(&r->layer, &r->batch)).code)
+        return st;
+    /* with MSAA a pixel's samples would have to be kept, not its colour */
+    r->use_layer = !opt->no_static_layer && r->samples <= 1;
     r->batch.n_isotherms = opt->n_isotherms;
     for (int i = 0; i < opt->n_isotherms; i++)
         r->batch.isotherms_C[i] = (float)opt->isotherms_C[i];
@@ -161,12 +168,23 @@ cpd_status cpdr_draw(cpdr_renderer *r, const cpd_scene *scene, uint8_t *rgba)
         return st;
     if ((st = cpdr_batch_frame(&r->batch, &r->lay, scene)).code)
         return st;
-    return cpdr_gl_draw(r->gl, &r->batch, scene, rgba);
+    if (!r->use_layer)
+        return cpdr_gl_draw(r->gl, &r->batch, scene, rgba);
+    cpdr_layer_mode mode;
+    int slot;
+    if ((st = cpdr_layer_plan(&r->layer, &r->batch, &mode, &slot)).code)
+        return st;
+    return cpdr_gl_draw_layered(r->gl, &r->batch, scene, &r->layer, mode, slot, rgba);
 }
 
 const cpdr_batch *cpdr_renderer_batch(const cpdr_renderer *r)
 {
     return &r->batch;
+}
+
+const cpdr_layer *cpdr_renderer_layer(const cpdr_renderer *r)
+{
+    return &r->layer;
 }
 
 const cpdr_frame_layout *cpdr_renderer_layout(const cpdr_renderer *r)
@@ -181,5 +199,6 @@ void cpdr_destroy(cpdr_renderer *r)
     cpdr_gl_destroy(r->gl);
     cpdr_font_destroy(r->font);
     cpdr_batch_free(&r->batch);
+    cpdr_layer_free(&r->layer);
     free(r);
 }

@@ -36,7 +36,9 @@ cpd_status cpdr_batch_init(cpdr_batch *b, int w, int h, int cutaway, const cpdr_
     b->flat = malloc((size_t)b->flat_cap * sizeof *b->flat);
     b->text = malloc((size_t)b->text_cap * sizeof *b->text);
     b->quads = malloc(CPDR_TEXT_GLYPH_CAP * sizeof *b->quads);
-    if (!b->flat || !b->text || !b->quads) {
+    b->flat_part = malloc((size_t)b->flat_cap);
+    b->text_part = malloc((size_t)b->text_cap);
+    if (!b->flat || !b->text || !b->quads || !b->flat_part || !b->text_part) {
         cpdr_batch_free(b);
         return cpd_error(CPD_ERR_RUNTIME, "out of memory (render batches)");
     }
@@ -48,9 +50,12 @@ void cpdr_batch_free(cpdr_batch *b)
     free(b->flat);
     free(b->text);
     free(b->quads);
+    free(b->flat_part);
+    free(b->text_part);
     b->flat = NULL;
     b->text = NULL;
     b->quads = NULL;
+    b->flat_part = b->text_part = NULL;
 }
 
 static void push_vtx(cpdr_batch *b, double x, double y, cpdr_rgba8 c)
@@ -59,6 +64,7 @@ static void push_vtx(cpdr_batch *b, double x, double y, cpdr_rgba8 c)
         b->overflow = 1;
         return;
     }
+    b->flat_part[b->flat_n] = (uint8_t)b->part;
     cpdr_flat_vtx *v = &b->flat[b->flat_n++];
     v->x = (float)x;
     v->y = (float)y;
@@ -268,6 +274,7 @@ void cpdr_push_text(cpdr_batch *b, int font, const char *s, double x, double bas
                                 { q->x0, q->y1, q->u0, q->v1 } };
         static const int order[6] = { 0, 1, 2, 0, 2, 3 };
         for (int k = 0; k < 6; k++) {
+            b->text_part[b->text_n] = (uint8_t)b->part;
             cpdr_text_vtx *t = &b->text[b->text_n++];
             t->x = v[order[k]][0];
             t->y = v[order[k]][1];
@@ -290,16 +297,30 @@ void cpdr_field_range(const cpd_scene *s, cpdr_field f, float range[2])
     range[1] = src[1];
 }
 
+void cpdr_batch_part(cpdr_batch *b, int moving)
+{
+    if (b->nparts >= CPDR_PARTS_MAX) {
+        b->overflow = 1;
+        return;
+    }
+    b->part = b->nparts++;
+    b->part_moving[b->part] = (uint8_t)(moving != 0);
+}
+
 cpd_status cpdr_batch_frame(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s)
 {
     b->flat_n = b->text_n = b->nbob = 0;
     b->overflow = 0;
+    b->part = b->nparts = 0;
+    cpdr_batch_part(b, 0);
     for (int i = 0; i < lay->nviews; i++)
         cpdr_batch_scene_view(b, i, &lay->view[i], s);
     b->flat_under = b->flat_n;
     for (int i = 0; i < lay->nviews; i++)
         cpdr_batch_view_overlays(b, i, &lay->view[i], s);
-    cpdr_batch_chart(b, lay, s);
+    cpdr_batch_part(b, 0);
+    cpdr_batch_chart(b, lay, s); /* its time line and curve are a moving part */
+    cpdr_batch_part(b, 1);       /* the heads-up line: time, theta, T */
     cpdr_batch_hud(b, lay, s);
     if (b->overflow || b->text_n >= b->text_cap)
         return cpd_error(CPD_ERR_RUNTIME, "render: vertex batch overflow (a bug)");

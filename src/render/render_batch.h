@@ -70,6 +70,8 @@ typedef struct cpdr_bob_draw {
     float line_px;
 } cpdr_bob_draw;
 
+#define CPDR_PARTS_MAX 256
+
 typedef struct cpdr_batch {
     int w, h, cutaway; /* cutaway: cpd_cutaway */
     int n_isotherms;   /* output.isotherms_C */
@@ -79,6 +81,12 @@ typedef struct cpdr_batch {
     int flat_n, flat_cap, flat_under; /* [0, flat_under) is drawn under the bobs */
     cpdr_text_vtx *text;
     int text_n, text_cap;
+    /* the frame's parts (render_layer.h): the part of each vertex, in the order the
+     * builders begin them (cpdr_batch_part); a part is static or moving */
+    uint8_t *flat_part; /* (flat_cap) */
+    uint8_t *text_part; /* (text_cap) */
+    int part, nparts;   /* the part pushes go to now; parts begun this frame */
+    uint8_t part_moving[CPDR_PARTS_MAX];
     cpdr_glyph_quad *quads;
     cpdr_bob_vtx bob[6 * CPDR_BOB_DRAWS_MAX];
     cpdr_bob_draw bob_draw[CPDR_BOB_DRAWS_MAX];
@@ -89,6 +97,13 @@ typedef struct cpdr_batch {
 /* Arrays for a w x h frame (worst-case sizes). */
 cpd_status cpdr_batch_init(cpdr_batch *b, int w, int h, int cutaway, const cpdr_font *font);
 void cpdr_batch_free(cpdr_batch *b);
+
+/* Begin the next part of the frame: what is pushed up to the next call. A moving part
+ * changes from frame to frame (the rod, the inset's marks, the strip chart's curve and
+ * time line, the heads-up line) and is always drawn again, in its bounding rectangle; a
+ * static part is taken from the static layer while its vertices are the same
+ * (render_layer.h). Parts are kept small so that a changed one dirties little. */
+void cpdr_batch_part(cpdr_batch *b, int moving);
 
 /* The whole frame: scene elements under the bob, the bobs, the overlays and the text. */
 cpd_status cpdr_batch_frame(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene *s);

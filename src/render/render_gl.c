@@ -24,6 +24,7 @@
     X(PFNGLVIEWPORTPROC, Viewport)                                             \
     X(PFNGLCLEARCOLORPROC, ClearColor)                                         \
     X(PFNGLCLEARPROC, Clear)                                                   \
+    X(PFNGLSCISSORPROC, Scissor)                                               \
     X(PFNGLENABLEPROC, Enable)                                                 \
     X(PFNGLDISABLEPROC, Disable)                                               \
     X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)                           \
@@ -568,19 +569,27 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
     gl->DrawArrays(GL_TRIANGLES, 6 * d->quad, 6);
 }
 
-static void draw_passes(cpdr_gl *r, const cpdr_batch *b)
+/* the frame's target and state: painter's order, blending, no depth test */
+static void begin_frame(cpdr_gl *r, GLuint fbo, int clear)
 {
     gl_fns *gl = &r->gl;
-    gl->BindFramebuffer(GL_FRAMEBUFFER, r->samples ? r->fbo_ms : r->fbo_rs);
+    gl->BindFramebuffer(GL_FRAMEBUFFER, fbo);
     gl->Viewport(0, 0, r->w, r->h);
     gl->Disable(GL_DEPTH_TEST);
     gl->ClearColor(32.0f / 255.0f, 34.0f / 255.0f, 40.0f / 255.0f, 1.0f); /* CPDR_RGB_BACKGROUND */
     /* the depth buffer is attached but unused (everything is drawn in painter's order,
      * depth test off), so clearing it would only cost time (~1 ms at 720p, 4x MSAA) */
-    gl->Clear(GL_COLOR_BUFFER_BIT);
+    if (clear)
+        gl->Clear(GL_COLOR_BUFFER_BIT);
     gl->Enable(GL_BLEND);
     /* straight alpha for colour; destination alpha stays 1 */
     gl->BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+}
+
+static void draw_passes(cpdr_gl *r, const cpdr_batch *b)
+{
+    gl_fns *gl = &r->gl;
+    begin_frame(r, r->samples ? r->fbo_ms : r->fbo_rs, 1);
 
     gl->UseProgram(r->prog_flat);
     gl->BindVertexArray(r->vao[0]);
@@ -639,6 +648,124 @@ cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uin
     /* pixel row 0 (the top) was drawn to GL row 0, so this is already top row first */
     gl->ReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
     return gl_check(r, "drawing the frame");
+}
+
+static void draw_flat(cpdr_gl *r, int first, int n)
+{
+    gl_fns *gl = &r->gl;
+    if (n <= 0)
+        return;
+    gl->UseProgram(r->prog_flat);
+    gl->BindVertexArray(r->vao[0]);
+    gl->DrawArrays(GL_TRIANGLES, first, n);
+}
+
+static void draw_text(cpdr_gl *r, int first, int n)
+{
+    gl_fns *gl = &r->gl;
+    if (n <= 0)
+        return;
+    gl->UseProgram(r->prog_text);
+    gl->BindVertexArray(r->vao[1]);
+    gl->ActiveTexture(GL_TEXTURE0);
+    gl->BindTexture(GL_TEXTURE_2D, r->tex_atlas);
+    gl->DrawArrays(GL_TRIANGLES, first, n);
+}
+
+static void upload(cpdr_gl *r, int i, const void *data, size_t bytes)
+{
+    gl_fns *gl = &r->gl;
+    gl->BindBuffer(GL_ARRAY_BUFFER, r->vbo[i]);
+    if (bytes)
+        gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)bytes, data);
+}
+
+/* the static lists from the clear, read back into the slot's pixels (render_layer.h) */
+static void draw_layer(cpdr_gl *r, const cpdr_layer_key *k, uint8_t *px)
+{
+    gl_fns *gl = &r->gl;
+    begin_frame(r, r->fbo_rs, 1);
+    upload(r, 0, k->flat, (size_t)k->nflat * sizeof *k->flat);
+    draw_flat(r, 0, k->nflat);
+    upload(r, 1, k->text, (size_t)k->ntext * sizeof *k->text);
+    draw_text(r, 0, k->ntext);
+    gl->BindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_rs);
+    gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->ReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, px);
+}
+
+/* each dirty rectangle drawn again from the clear, under the scissor, with everything
+ * that reaches it in the batch's order (render_layer.h), and read back into its place */
+static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uint8_t *rgba)
+{
+    gl_fns *gl = &r->gl;
+    upload(r, 0, c->sub_flat, (size_t)c->nsub_flat * sizeof *c->sub_flat);
+    upload(r, 1, c->sub_text, (size_t)c->nsub_text * sizeof *c->sub_text);
+    upload(r, 2, b->bob, (size_t)(6 * b->nbob) * sizeof *b->bob);
+    gl->Enable(GL_SCISSOR_TEST);
+    for (int k = 0; k < c->nrect; k++) {
+        const cpdr_layer_rect *q = &c->rect[k];
+        /* pixel row y is GL row y (render_gl.c's header) */
+        gl->Scissor(q->x0, q->y0, q->x1 - q->x0, q->y1 - q->y0);
+        gl->Clear(GL_COLOR_BUFFER_BIT);
+        draw_flat(r, q->under0, q->under1 - q->under0);
+        if (q->bobs) {
+            gl->BindVertexArray(r->vao[2]);
+            for (int i = 0; i < b->nbob; i++)
+                if (q->bobs & (1u << i))
+                    draw_bob(r, &b->bob_draw[i], bob_program(r, &b->bob_draw[i]));
+        }
+        draw_flat(r, q->over0, q->over1 - q->over0);
+        draw_text(r, q->text0, q->text1 - q->text0);
+    }
+    gl->Disable(GL_SCISSOR_TEST);
+    gl->BindVertexArray(0);
+    gl->UseProgram(0);
+    gl->Disable(GL_BLEND);
+    gl->BindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo_rs);
+    gl->ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->PixelStorei(GL_PACK_ROW_LENGTH, r->w);
+    for (int k = 0; k < c->nrect; k++) {
+        const cpdr_layer_rect *q = &c->rect[k];
+        gl->PixelStorei(GL_PACK_SKIP_PIXELS, q->x0);
+        gl->PixelStorei(GL_PACK_SKIP_ROWS, q->y0);
+        gl->ReadPixels(q->x0, q->y0, q->x1 - q->x0, q->y1 - q->y0, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    }
+    gl->PixelStorei(GL_PACK_ROW_LENGTH, 0);
+    gl->PixelStorei(GL_PACK_SKIP_PIXELS, 0);
+    gl->PixelStorei(GL_PACK_SKIP_ROWS, 0);
+}
+
+cpd_status cpdr_gl_draw_layered(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, cpdr_layer *c,
+                                cpdr_layer_mode mode, int slot, uint8_t *rgba)
+{
+    if (r->samples || slot < 0 || slot >= CPDR_LAYER_SLOTS || mode == CPDR_LAYER_WHOLE)
+        return cpdr_gl_draw(r, b, s, rgba);
+    cpd_status st = cpdr_glctx_make_current(r->ctx);
+    if (st.code)
+        return st;
+    for (int i = 0; i < b->nbob; i++)
+        if (bob_program(r, &b->bob_draw[i]) < 0)
+            return cpd_error(CPD_ERR_RUNTIME,
+                             "render: bob draw %d (mode %d, shade %d) has no program (a bug)", i,
+                             b->bob_draw[i].mode, b->bob_draw[i].shade);
+    if ((st = upload_fields(r, b, s)).code)
+        return st;
+    cpdr_layer_slot *ls = &c->slot[slot];
+    if (mode == CPDR_LAYER_BUILD) {
+        draw_layer(r, &ls->key, ls->px);
+        if ((st = gl_check(r, "drawing the static layer")).code) {
+            ls->valid = 0;
+            return st;
+        }
+    } else {
+        begin_frame(r, r->fbo_rs, 0); /* each rectangle is cleared alone */
+    }
+    memcpy(rgba, ls->px, (size_t)r->w * r->h * 4);
+    draw_rects(r, b, c, rgba);
+    return gl_check(r, "drawing the frame's dirty rectangles");
 }
 
 void cpdr_gl_destroy(cpdr_gl *r)

@@ -12,6 +12,7 @@
 #include "curiepend/scene.h"
 #include "curiepend/status.h"
 #include "render_batch.h"
+#include "render_layer.h"
 
 typedef struct cpdr_gl cpdr_gl;
 
@@ -30,6 +31,13 @@ cpd_status cpdr_gl_create(cpdr_glctx *ctx, const cpdr_gl_opts *o, cpdr_gl **out)
 /* Upload the fields the batch's bob draws sample, draw the batch, read back rgba
  * (width*height*4 bytes, top row first). */
 cpd_status cpdr_gl_draw(cpdr_gl *g, const cpdr_batch *b, const cpd_scene *s, uint8_t *rgba);
+
+/* The frame from the static layer (render_layer.h): for CPDR_LAYER_BUILD the slot's
+ * static lists are drawn and read back into its pixels first; then the layer is copied to
+ * rgba and the plan's dirty rectangles are drawn again and read back over it. The same
+ * pixels as cpdr_gl_draw (which it falls back to for CPDR_LAYER_WHOLE or with MSAA). */
+cpd_status cpdr_gl_draw_layered(cpdr_gl *g, const cpdr_batch *b, const cpd_scene *s, cpdr_layer *c,
+                                cpdr_layer_mode mode, int slot, uint8_t *rgba);
 
 /* "GL_RENDERER | GL_VERSION | backend" */
 const char *cpdr_gl_info(const cpdr_gl *g);

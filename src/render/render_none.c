@@ -7,6 +7,7 @@
 
 #include "glctx_dummy.h"
 #include "render_batch.h"
+#include "render_layer.h"
 
 #define CPDR_NONE_MSG                                                                        \
     "frames need OpenGL headers and OSMesa: this curiepend was built without them (install " \
@@ -103,6 +104,12 @@ const cpdr_batch *cpdr_renderer_batch(const struct cpdr_renderer *r)
 }
 
 const cpdr_frame_layout *cpdr_renderer_layout(const struct cpdr_renderer *r)
+{
+    (void)r;
+    return NULL;
+}
+
+const cpdr_layer *cpdr_renderer_layer(const struct cpdr_renderer *r)
 {
     (void)r;
     return NULL;

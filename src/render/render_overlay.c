@@ -87,8 +87,11 @@ static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v, const cpd_scene 
 {
     static const char *const planes[4] = { "", "xy", "xz", "yz" };
     const double w = v->inset_outline_px;
+    cpdr_batch_part(b, 0);
     cpdr_push_ring(b, v->inset_c_px, v->inset_r_px + 0.5 * w, w, cpdr_col8(CPDR_RGB_DIM, 255));
+    cpdr_batch_part(b, 1);
     draw_orientation(b, v, s);
+    cpdr_batch_part(b, 0);
     char mag[32], buf[64];
     snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
     /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
@@ -341,7 +344,8 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
                                          0.5 * (lay->chart_theta_title[1] + lay->chart_theta_title[3])),
                    0, tc);
 
-    /* current time */
+    /* the time line and the curve: everything of the chart drawn after this moves */
+    cpdr_batch_part(b, 1);
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
     cpdr_push_rect(b, tx - 0.5 * lw, y0, tx + 0.5 * lw, y0 + ch, cpdr_col8(CPDR_RGB_DIM, 110));
 
@@ -417,7 +421,9 @@ void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene
 void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s)
 {
     draw_inset_frame(b, v, s);
+    cpdr_batch_part(b, 0);
     draw_colorbar(b, v, s);
+    cpdr_batch_part(b, 0);
     if (i > 0 && v->x > 0) /* side by side */
         cpdr_push_rect(b, v->x - 0.5, v->y, v->x + 0.5, v->y + v->h, cpdr_col8(CPDR_RGB_DIM, 80));
     else if (i > 0) /* stacked (a portrait frame) */

@@ -269,9 +269,13 @@ static void add_bob_draw(cpdr_batch *b, int q, const cpdr_view *v, const cpd_sce
 /* the bob of view i (quad 2 i) and its inset (quad 2 i + 1) */
 void cpdr_batch_scene_view(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s)
 {
+    cpdr_batch_part(b, 0);
     draw_heater(b, v, s);
+    cpdr_batch_part(b, 0);
     draw_swing_arc(b, v, s);
+    cpdr_batch_part(b, 1);
     draw_rod_and_pivot(b, v, s);
+    cpdr_batch_part(b, 0);
     draw_magnet(b, v, s);
     double c[2];
     cpdr_world_to_px(v, s->bob_center_m[0], s->bob_center_m[1], c);

@@ -40,7 +40,7 @@ static void test_layout(cpdr_glctx *ctx, int layout, int cutaway)
 {
     char what[64];
     snprintf(what, sizeof what, "layout %d cutaway %d", layout, cutaway);
-    const cpdr_options o = { W, H, 4, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    const cpdr_options o = { W, H, 4, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK, "%s: cpdr_create on the dummy backend: %s", what, st.msg);
@@ -106,7 +106,7 @@ int main(void)
     for (int layout = 0; layout < 3; layout++)
         for (int cutaway = 0; cutaway < 2; cutaway++)
             test_layout(ctx, layout, cutaway);
-    const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    const cpdr_options o = { W, H, 4, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     cpdr_renderer *r = NULL;
     st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK && strstr(cpdr_info(r), "| dummy"), "info '%s'", cpdr_info(r));

@@ -43,7 +43,7 @@ static int same(const uint8_t *p, const uint8_t rgb[3])
 static int render_iso(int layout, int cutaway, int n_iso, const double *iso, const cpd_scene *s,
                       cpdr_frame_layout *lay)
 {
-    cpdr_options o = { W, H, 0, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    cpdr_options o = { W, H, 0, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     o.n_isotherms = n_iso;
     for (int i = 0; i < n_iso; i++)
         o.isotherms_C[i] = iso[i];

@@ -62,7 +62,7 @@ static cpd_status demo_scene(cpd_scene *s)
  * failure is the renderer's */
 static cpd_status render_demo(cpdr_glctx_kind kind, uint8_t *rgba, char *info, size_t ninfo, int *no_ctx)
 {
-    const cpdr_options o = { W, H, 0, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } }; /* as the program */
+    const cpdr_options o = { W, H, 0, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 }; /* as the program */
     cpdr_glctx *ctx = NULL;
     cpdr_renderer *r = NULL;
     *no_ctx = 0;
@@ -176,7 +176,7 @@ int main(int argc, char **argv)
     CHECK(st.code == CPD_OK && count_diff(a, b) == 0,
           "second renderer in one process: %ld pixels differ (%s)", count_diff(a, b), st.msg);
     {
-        const cpdr_options o = { W, H, 0, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } }; /* as the program */
+        const cpdr_options o = { W, H, 0, 0, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 }; /* as the program */
         cpdr_renderer *r = NULL;
         cpdr_glctx *ctx = NULL;
         cpd_scene s;

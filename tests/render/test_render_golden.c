@@ -244,7 +244,7 @@ int main(void)
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         /* no MSAA: the program's frames (src/app/preflight.c), anti-aliased by coverage */
         const cpdr_options o = { W,    H, 0,    cases[c].layout, cases[c].cutaway, CPDIO_FONT_DEFAULT,
-                                 NULL, 0, { 0 } };
+                                 NULL, 0, { 0 }, 0 };
         cpdr_renderer *r = NULL;
         cpd_status st = cpdr_create(&o, ctx, &r);
         CHECK(st.code == CPD_OK, "%s: cpdr_create after a successful probe: %s", cases[c].name, st.msg);

@@ -228,7 +228,7 @@ static void test_check_grid(void)
     CHECK(st.code == CPD_OK, "scene: %s", st.msg);
     if (st.code)
         return;
-    cpdr_options o = { 640, 360, 4, 0, 2, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    cpdr_options o = { 640, 360, 4, 0, 2, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     st = cpdr_check(&o, &g);
     CHECK(st.code == CPD_OK, "small grid, xz: %s", st.msg);
     g.nr = 200, g.ngamma = 100; /* 20000 rows */

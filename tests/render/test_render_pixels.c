@@ -54,7 +54,7 @@ static cpdr_glctx *ctx;
 /* a renderer in ctx; after the probe succeeded, failing here is a FAIL (NULL returned) */
 static cpdr_renderer *open_renderer(int layout, int msaa, int cutaway)
 {
-    cpdr_options o = { W, H, msaa, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    cpdr_options o = { W, H, msaa, layout, cutaway, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_OK, "cpdr_create (layout %d, msaa %d, cutaway %d): %s", layout, msaa, cutaway,
@@ -549,7 +549,7 @@ static void test_shader_error(void)
     CHECK(ok, "copying the shaders to %s", dir);
     if (!ok)
         return;
-    cpdr_options o = { W, H, 0, 1, 0, CPDIO_FONT_DEFAULT, dir, 0, { 0 } };
+    cpdr_options o = { W, H, 0, 1, 0, CPDIO_FONT_DEFAULT, dir, 0, { 0 }, 0 };
     cpdr_renderer *r = NULL;
     cpd_status st = cpdr_create(&o, ctx, &r);
     printf("broken shader: %s\n", st.msg);
@@ -568,7 +568,7 @@ static void test_shader_error(void)
 static void test_errors(void)
 {
     cpdr_renderer *r = NULL;
-    cpdr_options o = { W, H, 4, 7, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 } };
+    cpdr_options o = { W, H, 4, 7, 0, CPDIO_FONT_DEFAULT, NULL, 0, { 0 }, 0 };
     cpd_status st = cpdr_create(&o, ctx, &r);
     CHECK(st.code == CPD_ERR_INPUT && strstr(st.msg, "layout 7"), "layout 7: code %d msg '%s'", st.code,
           st.msg);

@@ -1,0 +1,401 @@
+/* The static layer's bookkeeping (render_layer.h): the static lists and their layers,
+ * the dirty rectangles, and what is drawn in each. No GL header. */
+#include "render_layer.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+cpd_status cpdr_layer_init(cpdr_layer *c, const cpdr_batch *b)
+{
+    memset(c, 0, sizeof *c);
+    c->w = b->w;
+    c->h = b->h;
+    return cpd_ok();
+}
+
+static void key_free(cpdr_layer_key *k)
+{
+    free(k->flat);
+    free(k->text);
+    memset(k, 0, sizeof *k);
+}
+
+void cpdr_layer_free(cpdr_layer *c)
+{
+    key_free(&c->cur);
+    key_free(&c->prev);
+    for (int i = 0; i < CPDR_LAYER_SLOTS; i++) {
+        key_free(&c->slot[i].key);
+        free(c->slot[i].px);
+    }
+    free(c->sub_flat);
+    free(c->sub_text);
+    memset(c, 0, sizeof *c);
+}
+
+/* grow *p (elements of size sz, capacity *cap) to hold n; 0 when out of memory */
+static int grow(void **p, int *cap, int n, size_t sz)
+{
+    if (n <= *cap)
+        return 1;
+    const int nc = n > 2 * *cap ? n : 2 * *cap;
+    void *q = realloc(*p, (size_t)nc * sz);
+    if (!q)
+        return 0;
+    *p = q;
+    *cap = nc;
+    return 1;
+}
+
+static int key_reserve(cpdr_layer_key *k, int nflat, int ntext)
+{
+    return grow((void **)&k->flat, &k->cap_flat, nflat, sizeof *k->flat) &&
+           grow((void **)&k->text, &k->cap_text, ntext, sizeof *k->text);
+}
+
+static int key_copy(cpdr_layer_key *dst, const cpdr_layer_key *src)
+{
+    if (!key_reserve(dst, src->nflat, src->ntext))
+        return 0;
+    memcpy(dst->flat, src->flat, (size_t)src->nflat * sizeof *src->flat);
+    memcpy(dst->text, src->text, (size_t)src->ntext * sizeof *src->text);
+    dst->nflat = src->nflat;
+    dst->ntext = src->ntext;
+    dst->nparts = src->nparts;
+    memcpy(dst->moving, src->moving, sizeof dst->moving);
+    memcpy(dst->flat0, src->flat0, sizeof dst->flat0);
+    memcpy(dst->text0, src->text0, sizeof dst->text0);
+    memcpy(dst->box, src->box, sizeof dst->box);
+    return 1;
+}
+
+/* the vertex structs have no padding, so equal bytes are equal draws */
+_Static_assert(sizeof(cpdr_flat_vtx) == 12 && sizeof(cpdr_text_vtx) == 20, "vertex structs without padding");
+
+/* the same parts, static or moving, in the same order */
+static int same_parts(const cpdr_layer_key *a, const cpdr_layer_key *e)
+{
+    return a->nparts == e->nparts && memcmp(a->moving, e->moving, (size_t)a->nparts) == 0;
+}
+
+/* static part p the same in a and e (same_parts holds) */
+static int part_equal(const cpdr_layer_key *a, const cpdr_layer_key *e, int p)
+{
+    const int nf = a->flat0[p + 1] - a->flat0[p], nt = a->text0[p + 1] - a->text0[p];
+    return nf == e->flat0[p + 1] - e->flat0[p] && nt == e->text0[p + 1] - e->text0[p] &&
+           memcmp(a->flat + a->flat0[p], e->flat + e->flat0[p], (size_t)nf * sizeof *a->flat) == 0 &&
+           memcmp(a->text + a->text0[p], e->text + e->text0[p], (size_t)nt * sizeof *a->text) == 0;
+}
+
+static int key_equal(const cpdr_layer_key *a, const cpdr_layer_key *e)
+{
+    if (!same_parts(a, e) || a->nflat != e->nflat || a->ntext != e->ntext)
+        return 0;
+    for (int p = 0; p < a->nparts; p++)
+        if (!a->moving[p] && !part_equal(a, e, p))
+            return 0;
+    return 1;
+}
+
+static void box_add(float box[4], float x, float y)
+{
+    box[0] = fminf(box[0], x);
+    box[1] = fminf(box[1], y);
+    box[2] = fmaxf(box[2], x);
+    box[3] = fmaxf(box[3], y);
+}
+
+/* the batch's static vertices in order, their parts and every part's box, into c->cur;
+ * 0 when out of memory or the parts are not in order (a bug: then no layer) */
+static int static_lists(cpdr_layer *c, const cpdr_batch *b)
+{
+    cpdr_layer_key *k = &c->cur;
+    if (!key_reserve(k, b->flat_n, b->text_n))
+        return 0;
+    k->nflat = k->ntext = 0;
+    k->nparts = b->nparts;
+    memcpy(k->moving, b->part_moving, (size_t)b->nparts);
+    for (int p = 0; p < b->nparts; p++) {
+        k->box[p][0] = k->box[p][1] = INFINITY;
+        k->box[p][2] = k->box[p][3] = -INFINITY;
+    }
+    int p = 0;
+    k->flat0[0] = 0;
+    for (int i = 0; i < b->flat_n; i++) {
+        const int q = b->flat_part[i];
+        if (q < p || q >= b->nparts)
+            return -1;
+        for (; p < q; p++)
+            k->flat0[p + 1] = k->nflat;
+        box_add(k->box[q], b->flat[i].x, b->flat[i].y);
+        if (!k->moving[q])
+            k->flat[k->nflat++] = b->flat[i];
+    }
+    for (; p < b->nparts; p++)
+        k->flat0[p + 1] = k->nflat;
+    p = 0;
+    k->text0[0] = 0;
+    for (int i = 0; i < b->text_n; i++) {
+        const int q = b->text_part[i];
+        if (q < p || q >= b->nparts)
+            return -1;
+        for (; p < q; p++)
+            k->text0[p + 1] = k->ntext;
+        box_add(k->box[q], b->text[i].x, b->text[i].y);
+        if (!k->moving[q])
+            k->text[k->ntext++] = b->text[i];
+    }
+    for (; p < b->nparts; p++)
+        k->text0[p + 1] = k->ntext;
+    return 1;
+}
+
+/* a vertex box -> whole pixels, one pixel wider on every side than any pixel centre
+ * inside it (rasterization covers only pixels whose centre is inside a triangle), clipped
+ * to the frame; 0 when nothing is left */
+static int box_to_rect(const cpdr_layer *c, const float box[4], cpdr_layer_rect *out)
+{
+    if (!(box[2] >= box[0]) || !(box[3] >= box[1]))
+        return 0;
+    memset(out, 0, sizeof *out);
+    out->x0 = (int)fmax(floor(box[0]) - 1.0, 0.0);
+    out->y0 = (int)fmax(floor(box[1]) - 1.0, 0.0);
+    out->x1 = (int)fmin(ceil(box[2]) + 1.0, c->w);
+    out->y1 = (int)fmin(ceil(box[3]) + 1.0, c->h);
+    return out->x1 > out->x0 && out->y1 > out->y0;
+}
+
+static int rects_touch(const cpdr_layer_rect *a, const cpdr_layer_rect *e)
+{
+    return a->x0 <= e->x1 && e->x0 <= a->x1 && a->y0 <= e->y1 && e->y0 <= a->y1;
+}
+
+/* merge touching rectangles until none touch (they are then disjoint); the count */
+static int merge_rects(cpdr_layer_rect *r, int n)
+{
+    for (int again = 1; again;) {
+        again = 0;
+        for (int i = 0; i < n && !again; i++)
+            for (int j = i + 1; j < n && !again; j++)
+                if (rects_touch(&r[i], &r[j])) {
+                    r[i].x0 = r[i].x0 < r[j].x0 ? r[i].x0 : r[j].x0;
+                    r[i].y0 = r[i].y0 < r[j].y0 ? r[i].y0 : r[j].y0;
+                    r[i].x1 = r[i].x1 > r[j].x1 ? r[i].x1 : r[j].x1;
+                    r[i].y1 = r[i].y1 > r[j].y1 ? r[i].y1 : r[j].y1;
+                    r[j] = r[--n];
+                    again = 1;
+                }
+    }
+    return n;
+}
+
+/* the dirty rectangles against layer key `lk` (NULL: none): every moving part, every bob
+ * impostor, and each static part that differs from the layer's, where it is now and
+ * where it was drawn in the layer; merged. The count, -1 when there are more than
+ * CPDR_LAYER_RECTS_MAX; *area = their pixels. */
+static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_key *lk,
+                       cpdr_layer_rect *out, long *area)
+{
+    static const int cap = 2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX;
+    cpdr_layer_rect r[2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX];
+    const cpdr_layer_key *k = &c->cur;
+    int n = 0;
+    for (int p = 0; p < k->nparts && n + 2 <= cap; p++) {
+        if (k->moving[p])
+            n += box_to_rect(c, k->box[p], &r[n]);
+        else if (lk && !part_equal(k, lk, p)) {
+            n += box_to_rect(c, k->box[p], &r[n]);
+            n += box_to_rect(c, lk->box[p], &r[n]);
+        }
+    }
+    for (int i = 0; i < b->nbob; i++) {
+        float q[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+        for (int v = 0; v < 6; v++)
+            box_add(q, b->bob[6 * b->bob_draw[i].quad + v].x, b->bob[6 * b->bob_draw[i].quad + v].y);
+        n += box_to_rect(c, q, &r[n]);
+    }
+    n = merge_rects(r, n);
+    *area = 0;
+    for (int i = 0; i < n; i++)
+        *area += (long)(r[i].x1 - r[i].x0) * (r[i].y1 - r[i].y0);
+    if (n > CPDR_LAYER_RECTS_MAX)
+        return -1;
+    memcpy(out, r, (size_t)n * sizeof *r);
+    return n;
+}
+
+/* does the box of vertices (x, y) reach rectangle r? (conservative, as box_to_rect) */
+static int reaches(const cpdr_layer_rect *r, float xmin, float ymin, float xmax, float ymax)
+{
+    return xmax >= r->x0 - 1.0f && xmin <= r->x1 + 1.0f && ymax >= r->y0 - 1.0f && ymin <= r->y1 + 1.0f;
+}
+
+#define TRI_BOX(v, i)                                                \
+    const float xmin = fminf(fminf(v[i].x, v[i + 1].x), v[i + 2].x), \
+                xmax = fmaxf(fmaxf(v[i].x, v[i + 1].x), v[i + 2].x), \
+                ymin = fminf(fminf(v[i].y, v[i + 1].y), v[i + 2].y), \
+                ymax = fmaxf(fmaxf(v[i].y, v[i + 1].y), v[i + 2].y)
+
+/* append the flat triangles of [first, end) that reach r; 0 when out of room */
+static int sub_flat(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r, int first, int end)
+{
+    for (int i = first; i + 2 < end; i += 3) {
+        TRI_BOX(b->flat, i);
+        if (!reaches(r, xmin, ymin, xmax, ymax))
+            continue;
+        if (!grow((void **)&c->sub_flat, &c->cap_sub_flat, c->nsub_flat + 3, sizeof *c->sub_flat))
+            return 0;
+        memcpy(&c->sub_flat[c->nsub_flat], &b->flat[i], 3 * sizeof *b->flat);
+        c->nsub_flat += 3;
+    }
+    return 1;
+}
+
+static int sub_text(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r)
+{
+    for (int i = 0; i + 2 < b->text_n; i += 3) {
+        TRI_BOX(b->text, i);
+        if (!reaches(r, xmin, ymin, xmax, ymax))
+            continue;
+        if (!grow((void **)&c->sub_text, &c->cap_sub_text, c->nsub_text + 3, sizeof *c->sub_text))
+            return 0;
+        memcpy(&c->sub_text[c->nsub_text], &b->text[i], 3 * sizeof *b->text);
+        c->nsub_text += 3;
+    }
+    return 1;
+}
+
+/* what each rectangle draws, in the batch's order */
+static int fill_rects(cpdr_layer *c, const cpdr_batch *b)
+{
+    c->nsub_flat = c->nsub_text = 0;
+    for (int k = 0; k < c->nrect; k++) {
+        cpdr_layer_rect *r = &c->rect[k];
+        r->under0 = c->nsub_flat;
+        if (!sub_flat(c, b, r, 0, b->flat_under))
+            return 0;
+        r->under1 = r->over0 = c->nsub_flat;
+        if (!sub_flat(c, b, r, b->flat_under, b->flat_n))
+            return 0;
+        r->over1 = c->nsub_flat;
+        r->text0 = c->nsub_text;
+        if (!sub_text(c, b, r))
+            return 0;
+        r->text1 = c->nsub_text;
+        r->bobs = 0;
+        for (int i = 0; i < b->nbob; i++) {
+            const cpdr_bob_vtx *q = &b->bob[6 * b->bob_draw[i].quad];
+            float xmin = q[0].x, xmax = q[0].x, ymin = q[0].y, ymax = q[0].y;
+            for (int v = 1; v < 6; v++) {
+                xmin = fminf(xmin, q[v].x), xmax = fmaxf(xmax, q[v].x);
+                ymin = fminf(ymin, q[v].y), ymax = fmaxf(ymax, q[v].y);
+            }
+            if (reaches(r, xmin, ymin, xmax, ymax))
+                r->bobs |= 1u << i;
+        }
+    }
+    return 1;
+}
+
+/* the slot a new layer replaces: an empty one, else the least recently used */
+static int victim_slot(const cpdr_layer *c)
+{
+    int v = 0;
+    for (int i = 0; i < CPDR_LAYER_SLOTS; i++) {
+        if (!c->slot[i].valid)
+            return i;
+        if (c->slot[i].used < c->slot[v].used)
+            v = i;
+    }
+    return v;
+}
+
+static cpd_status oom(void)
+{
+    return cpd_error(CPD_ERR_RUNTIME, "out of memory (the frame's static layer)");
+}
+
+/* the usable slot with the least dirty area (its rectangles in c->rect), or -1 */
+static int best_slot(cpdr_layer *c, const cpdr_batch *b)
+{
+    int best = -1;
+    long best_area = (long)(CPDR_LAYER_MAX_DIRTY * c->w * c->h);
+    for (int i = 0; i < CPDR_LAYER_SLOTS; i++) {
+        if (!c->slot[i].valid || !same_parts(&c->slot[i].key, &c->cur))
+            continue;
+        cpdr_layer_rect r[CPDR_LAYER_RECTS_MAX];
+        long area;
+        const int n = dirty_rects(c, b, &c->slot[i].key, r, &area);
+        if (n >= 0 && area <= best_area) {
+            best = i;
+            best_area = area;
+            c->nrect = n;
+            memcpy(c->rect, r, (size_t)n * sizeof *r);
+        }
+    }
+    return best;
+}
+
+cpd_status cpdr_layer_plan(cpdr_layer *c, const cpdr_batch *b, cpdr_layer_mode *mode, int *slot)
+{
+    *mode = CPDR_LAYER_WHOLE;
+    *slot = -1;
+    c->plans++;
+    /* the previous frame's lists become prev, this frame's are made in cur */
+    const cpdr_layer_key t = c->prev;
+    c->prev = c->cur;
+    c->cur = t;
+    const int had_prev = c->prev_valid;
+    c->prev_valid = 0;
+    const int ok = static_lists(c, b);
+    if (!ok)
+        return oom();
+    if (ok < 0 || b->overflow) {
+        c->whole++;
+        return cpd_ok();
+    }
+    c->prev_valid = 1;
+    int s = best_slot(c, b);
+    cpdr_layer_mode m = CPDR_LAYER_HIT;
+    const int exact = s >= 0 && key_equal(&c->slot[s].key, &c->cur);
+    if (!exact && had_prev && (s < 0 || key_equal(&c->prev, &c->cur))) {
+        /* a second frame and no layer for it, or the same static parts twice in a row
+         * and no layer has them: draw one */
+        const int v = victim_slot(c);
+        c->slot[v].valid = 0;
+        if (!key_copy(&c->slot[v].key, &c->cur))
+            return oom();
+        if (!c->slot[v].px && !(c->slot[v].px = malloc((size_t)c->w * c->h * 4)))
+            return oom();
+        long area;
+        const int n = dirty_rects(c, b, NULL, c->rect, &area);
+        if (n >= 0 && area <= CPDR_LAYER_MAX_DIRTY * c->w * c->h) {
+            c->slot[v].valid = 1;
+            c->nrect = n;
+            s = v;
+            m = CPDR_LAYER_BUILD;
+        }
+    }
+    if (s < 0) {
+        c->whole++;
+        return cpd_ok();
+    }
+    if (!fill_rects(c, b))
+        return oom();
+    if (c->nsub_flat > b->flat_cap || c->nsub_text > b->text_cap) { /* the GL buffers' sizes */
+        if (m == CPDR_LAYER_BUILD)
+            c->slot[s].valid = 0;
+        c->whole++;
+        return cpd_ok();
+    }
+    c->slot[s].used = c->plans;
+    *mode = m;
+    *slot = s;
+    if (m == CPDR_LAYER_BUILD)
+        c->builds++;
+    else
+        c->hits++;
+    c->stale += m == CPDR_LAYER_HIT && !exact;
+    return cpd_ok();
+}
