@@ -98,12 +98,13 @@ static int key_equal(const cpdr_layer_key *a, const cpdr_layer_key *e)
     return 1;
 }
 
-static void box_add(float box[4], float x, float y)
+/* (plain comparisons: fminf and fmaxf are library calls here, and a vertex is never NaN) */
+static inline void box_add(float box[4], float x, float y)
 {
-    box[0] = fminf(box[0], x);
-    box[1] = fminf(box[1], y);
-    box[2] = fmaxf(box[2], x);
-    box[3] = fmaxf(box[3], y);
+    box[0] = x < box[0] ? x : box[0];
+    box[1] = y < box[1] ? y : box[1];
+    box[2] = x > box[2] ? x : box[2];
+    box[3] = y > box[3] ? y : box[3];
 }
 
 /* the batch's static vertices in order, their parts and every part's box, into c->cur;
@@ -121,33 +122,33 @@ static int static_lists(cpdr_layer *c, const cpdr_batch *b)
         k->box[p][2] = k->box[p][3] = -INFINITY;
     }
     int p = 0;
-    k->flat0[0] = 0;
+    k->flat0[0] = c->bflat0[0] = 0;
     for (int i = 0; i < b->flat_n; i++) {
         const int q = b->flat_part[i];
         if (q < p || q >= b->nparts)
             return -1;
         for (; p < q; p++)
-            k->flat0[p + 1] = k->nflat;
+            k->flat0[p + 1] = k->nflat, c->bflat0[p + 1] = i;
         box_add(k->box[q], b->flat[i].x, b->flat[i].y);
         if (!k->moving[q])
             k->flat[k->nflat++] = b->flat[i];
     }
     for (; p < b->nparts; p++)
-        k->flat0[p + 1] = k->nflat;
+        k->flat0[p + 1] = k->nflat, c->bflat0[p + 1] = b->flat_n;
     p = 0;
-    k->text0[0] = 0;
+    k->text0[0] = c->btext0[0] = 0;
     for (int i = 0; i < b->text_n; i++) {
         const int q = b->text_part[i];
         if (q < p || q >= b->nparts)
             return -1;
         for (; p < q; p++)
-            k->text0[p + 1] = k->ntext;
+            k->text0[p + 1] = k->ntext, c->btext0[p + 1] = i;
         box_add(k->box[q], b->text[i].x, b->text[i].y);
         if (!k->moving[q])
             k->text[k->ntext++] = b->text[i];
     }
     for (; p < b->nparts; p++)
-        k->text0[p + 1] = k->ntext;
+        k->text0[p + 1] = k->ntext, c->btext0[p + 1] = b->text_n;
     return 1;
 }
 
@@ -231,37 +232,66 @@ static int reaches(const cpdr_layer_rect *r, float xmin, float ymin, float xmax,
     return xmax >= r->x0 - 1.0f && xmin <= r->x1 + 1.0f && ymax >= r->y0 - 1.0f && ymin <= r->y1 + 1.0f;
 }
 
-#define TRI_BOX(v, i)                                                \
-    const float xmin = fminf(fminf(v[i].x, v[i + 1].x), v[i + 2].x), \
-                xmax = fmaxf(fmaxf(v[i].x, v[i + 1].x), v[i + 2].x), \
-                ymin = fminf(fminf(v[i].y, v[i + 1].y), v[i + 2].y), \
-                ymax = fmaxf(fmaxf(v[i].y, v[i + 1].y), v[i + 2].y)
+static inline float min3(float a, float e, float f)
+{
+    const float m = a < e ? a : e;
+    return m < f ? m : f;
+}
 
-/* append the flat triangles of [first, end) that reach r; 0 when out of room */
+static inline float max3(float a, float e, float f)
+{
+    const float m = a > e ? a : e;
+    return m > f ? m : f;
+}
+
+#define TRI_BOX(v, i)                                                                                     \
+    const float xmin = min3(v[i].x, v[i + 1].x, v[i + 2].x), xmax = max3(v[i].x, v[i + 1].x, v[i + 2].x), \
+                ymin = min3(v[i].y, v[i + 1].y, v[i + 2].y), ymax = max3(v[i].y, v[i + 1].y, v[i + 2].y)
+
+/* does part p (its box) reach rectangle r? */
+static int part_reaches(const cpdr_layer *c, int p, const cpdr_layer_rect *r)
+{
+    const float *q = c->cur.box[p];
+    return q[2] >= q[0] && reaches(r, q[0], q[1], q[2], q[3]);
+}
+
+/* append the flat triangles of [first, end) that reach r, part by part (a part whose box
+ * does not reach r is skipped whole); 0 when out of memory */
 static int sub_flat(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r, int first, int end)
 {
-    for (int i = first; i + 2 < end; i += 3) {
-        TRI_BOX(b->flat, i);
-        if (!reaches(r, xmin, ymin, xmax, ymax))
+    for (int p = 0; p < c->cur.nparts; p++) {
+        const int i0 = c->bflat0[p] > first ? c->bflat0[p] : first;
+        const int i1 = c->bflat0[p + 1] < end ? c->bflat0[p + 1] : end;
+        if (i1 <= i0 || !part_reaches(c, p, r))
             continue;
-        if (!grow((void **)&c->sub_flat, &c->cap_sub_flat, c->nsub_flat + 3, sizeof *c->sub_flat))
-            return 0;
-        memcpy(&c->sub_flat[c->nsub_flat], &b->flat[i], 3 * sizeof *b->flat);
-        c->nsub_flat += 3;
+        for (int i = i0; i + 2 < i1; i += 3) {
+            TRI_BOX(b->flat, i);
+            if (!reaches(r, xmin, ymin, xmax, ymax))
+                continue;
+            if (!grow((void **)&c->sub_flat, &c->cap_sub_flat, c->nsub_flat + 3, sizeof *c->sub_flat))
+                return 0;
+            memcpy(&c->sub_flat[c->nsub_flat], &b->flat[i], 3 * sizeof *b->flat);
+            c->nsub_flat += 3;
+        }
     }
     return 1;
 }
 
 static int sub_text(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r)
 {
-    for (int i = 0; i + 2 < b->text_n; i += 3) {
-        TRI_BOX(b->text, i);
-        if (!reaches(r, xmin, ymin, xmax, ymax))
+    for (int p = 0; p < c->cur.nparts; p++) {
+        const int i0 = c->btext0[p], i1 = c->btext0[p + 1];
+        if (i1 <= i0 || !part_reaches(c, p, r))
             continue;
-        if (!grow((void **)&c->sub_text, &c->cap_sub_text, c->nsub_text + 3, sizeof *c->sub_text))
-            return 0;
-        memcpy(&c->sub_text[c->nsub_text], &b->text[i], 3 * sizeof *b->text);
-        c->nsub_text += 3;
+        for (int i = i0; i + 2 < i1; i += 3) {
+            TRI_BOX(b->text, i);
+            if (!reaches(r, xmin, ymin, xmax, ymax))
+                continue;
+            if (!grow((void **)&c->sub_text, &c->cap_sub_text, c->nsub_text + 3, sizeof *c->sub_text))
+                return 0;
+            memcpy(&c->sub_text[c->nsub_text], &b->text[i], 3 * sizeof *b->text);
+            c->nsub_text += 3;
+        }
     }
     return 1;
 }
@@ -286,12 +316,10 @@ static int fill_rects(cpdr_layer *c, const cpdr_batch *b)
         r->bobs = 0;
         for (int i = 0; i < b->nbob; i++) {
             const cpdr_bob_vtx *q = &b->bob[6 * b->bob_draw[i].quad];
-            float xmin = q[0].x, xmax = q[0].x, ymin = q[0].y, ymax = q[0].y;
-            for (int v = 1; v < 6; v++) {
-                xmin = fminf(xmin, q[v].x), xmax = fmaxf(xmax, q[v].x);
-                ymin = fminf(ymin, q[v].y), ymax = fmaxf(ymax, q[v].y);
-            }
-            if (reaches(r, xmin, ymin, xmax, ymax))
+            float box[4] = { q[0].x, q[0].y, q[0].x, q[0].y };
+            for (int v = 1; v < 6; v++)
+                box_add(box, q[v].x, q[v].y);
+            if (reaches(r, box[0], box[1], box[2], box[3]))
                 r->bobs |= 1u << i;
         }
     }
@@ -314,6 +342,22 @@ static int victim_slot(const cpdr_layer *c)
 static cpd_status oom(void)
 {
     return cpd_error(CPD_ERR_RUNTIME, "out of memory (the frame's static layer)");
+}
+
+/* the pixels of this frame's static parts that differ from layer key lk and are the same
+ * as in the frame before (stale in the layer, and likely to stay so) */
+static long stable_stale_area(const cpdr_layer *c, const cpdr_layer_key *lk)
+{
+    if (!same_parts(&c->prev, &c->cur))
+        return 0;
+    long area = 0;
+    for (int p = 0; p < c->cur.nparts; p++) {
+        cpdr_layer_rect r;
+        if (!c->cur.moving[p] && !part_equal(&c->cur, lk, p) && part_equal(&c->cur, &c->prev, p) &&
+            box_to_rect(c, c->cur.box[p], &r))
+            area += (long)(r.x1 - r.x0) * (r.y1 - r.y0);
+    }
+    return area;
 }
 
 /* the usable slot with the least dirty area (its rectangles in c->rect), or -1 */
@@ -359,10 +403,16 @@ cpd_status cpdr_layer_plan(cpdr_layer *c, const cpdr_batch *b, cpdr_layer_mode *
     int s = best_slot(c, b);
     cpdr_layer_mode m = CPDR_LAYER_HIT;
     const int exact = s >= 0 && key_equal(&c->slot[s].key, &c->cur);
-    if (!exact && had_prev && (s < 0 || key_equal(&c->prev, &c->cur))) {
-        /* a second frame and no layer for it, or the same static parts twice in a row
-         * and no layer has them: draw one */
-        const int v = victim_slot(c);
+    if (!exact && had_prev &&
+        (s < 0 || stable_stale_area(c, &c->slot[s].key) >= CPDR_LAYER_REBUILD * c->w * c->h)) {
+        /* a second frame and no layer for it, or enough of the closest layer stale and
+         * settled: draw one, into an empty slot, else over the closest */
+        int v = -1;
+        for (int i = 0; i < CPDR_LAYER_SLOTS && v < 0; i++)
+            if (!c->slot[i].valid)
+                v = i;
+        if (v < 0)
+            v = s >= 0 ? s : victim_slot(c);
         c->slot[v].valid = 0;
         if (!key_copy(&c->slot[v].key, &c->cur))
             return oom();
@@ -375,7 +425,8 @@ cpd_status cpdr_layer_plan(cpdr_layer *c, const cpdr_batch *b, cpdr_layer_mode *
             c->nrect = n;
             s = v;
             m = CPDR_LAYER_BUILD;
-        }
+        } else if (v == s)
+            s = -1;
     }
     if (s < 0) {
         c->whole++;

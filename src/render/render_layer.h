@@ -1,5 +1,5 @@
-/* The static layer of a frame (private, no GL header; README "Speed", "Frames
- * (drawing)"). Most pixels of a frame do not change from one frame to the next: the
+/* The static layer of a frame (private, no GL header; README "Speed", the frame draw).
+ * Most pixels of a frame do not change from one frame to the next: the
  * background, the heater window, the swing arc, the magnet, the colour bars, the chart's
  * axes and the labels. They are drawn once into a layer kept as pixels, and each frame
  * redraws only its dirty rectangles: the bounding boxes of what moves (the batch's moving
@@ -22,9 +22,12 @@
  * theta axis, the labels' text) changes its bytes. A static part that differs from the
  * layer's is dirty: its rectangle in the layer and its rectangle now are drawn again, so
  * a stale part never shows. Two layers are kept (the heater window is brighter while the
- * heater is on, and it turns on and off every swing); a new layer is drawn when this
- * frame's static parts equal the frame before's but no layer's (so a colour range that
- * changes every frame, T_range = frame, keeps its colour bars dirty instead). */
+ * heater is on, and it turns on and off every swing). A layer is drawn again when its
+ * stale parts that are the same as in the frame before (a finished stretch of the strip
+ * chart's curve, the heater window after it turned on) cover CPDR_LAYER_REBUILD of the
+ * frame: into an empty slot, else over the closest layer. A part that changes every
+ * frame (the curve's last stretch; the colour bars with T_range = frame) stays dirty
+ * instead. */
 #ifndef CURIEPEND_RENDER_LAYER_H
 #define CURIEPEND_RENDER_LAYER_H
 
@@ -37,6 +40,9 @@
 #define CPDR_LAYER_RECTS_MAX 24
 /* above this share of the frame in dirty rectangles the frame is drawn whole */
 #define CPDR_LAYER_MAX_DIRTY 0.6
+/* a layer is drawn again when its stale static parts that were the same in the frame
+ * before cover this share of the frame */
+#define CPDR_LAYER_REBUILD 0.03
 
 typedef enum {
     CPDR_LAYER_WHOLE = 0, /* draw the whole frame (cpdr_gl_draw) */
@@ -76,7 +82,10 @@ typedef struct cpdr_layer_slot {
 
 typedef struct cpdr_layer {
     int w, h;
-    cpdr_layer_key cur;  /* this frame's static lists */
+    cpdr_layer_key cur; /* this frame's static lists */
+    /* this frame's parts in the batch: part p's flat vertices [bflat0[p], bflat0[p+1]),
+     * its glyph vertices [btext0[p], btext0[p+1]) */
+    int bflat0[CPDR_PARTS_MAX + 1], btext0[CPDR_PARTS_MAX + 1];
     cpdr_layer_key prev; /* the previous frame's, when it had no layer */
     int prev_valid;
     cpdr_layer_slot slot[CPDR_LAYER_SLOTS];

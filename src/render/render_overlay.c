@@ -344,7 +344,7 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
                                          0.5 * (lay->chart_theta_title[1] + lay->chart_theta_title[3])),
                    0, tc);
 
-    /* the time line and the curve: everything of the chart drawn after this moves */
+    /* the time line moves; the curve after it is drawn in static parts */
     cpdr_batch_part(b, 1);
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
     cpdr_push_rect(b, tx - 0.5 * lw, y0, tx + 0.5 * lw, y0 + ch, cpdr_col8(CPDR_RGB_DIM, 110));
@@ -357,7 +357,10 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
     const cpdr_rgba8 cc = cpdr_col8(110, 205, 240, 255);
     const double thick = fmax(1.5, b->h / 360.0);
     const int ncol = (int)cw;
-    int cur = -1;
+    /* the curve in static parts of `chunk` columns (render_layer.h): a finished stretch
+     * stays the same from frame to frame and goes into the static layer; at most 128 */
+    const int chunk = ncol / 128 > 32 ? ncol / 128 + 1 : 32;
+    int cur = -1, part_chunk = -1;
     double ymin = 0, ymax = 0, xprev = 0, yprev = 0;
     for (int i = 0; i <= s->nhist; i++) {
         int col = ncol;
@@ -369,6 +372,10 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
             col = cpdr_clampi((int)floor(x - x0), 0, ncol - 1);
         }
         if (col != cur) {
+            if (cur >= 0 && cur / chunk != part_chunk) {
+                part_chunk = cur / chunk;
+                cpdr_batch_part(b, 0);
+            }
             if (cur >= 0)
                 cpdr_push_rect(b, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick,
                                x0 + cur + 1 + 0.5 * (thick - 1.0), ymax + 0.5 * thick, cc);
