@@ -48,6 +48,8 @@ find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+# libdeflate (Debian: libdeflate-dev): the frames' deflate (src/io/png_deflate.c)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # FreeType: text of the figures (curiepend_io, src/plot.c) and of the renderer's overlays
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_library(M_LIBRARY m REQUIRED)

@@ -2,6 +2,7 @@
 add_library(curiepend_io STATIC
   png_ctx.c
   png_write.c
+  png_deflate.c
   png_read.c
   png_queue.c
   image_diff.c
@@ -30,4 +31,4 @@ target_include_directories(curiepend_io
          $<INSTALL_INTERFACE:include>)
 target_link_libraries(curiepend_io
   PUBLIC curiepend_core PkgConfig::PNG Threads::Threads
-  PRIVATE PkgConfig::FREETYPE PkgConfig::INIH PkgConfig::HDF5)
+  PRIVATE PkgConfig::DEFLATE PkgConfig::FREETYPE PkgConfig::INIH PkgConfig::HDF5)

@@ -159,7 +159,7 @@ static void test_roundtrip(void)
     long mismatched = 0, files = 0;
     for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++)
         for (size_t li = 0; li < sizeof levels / sizeof levels[0]; li++)
-            for (int f = 0; f <= 2; f++)
+            for (int f = 0; f <= 4; f++)
                 for (int kind = 0; kind < 2; kind++) {
                     int w = sizes[si][0], h = sizes[si][1];
                     uint8_t *img = kind ? smooth_rgba(w, h) : random_rgba(w, h, si * 100 + li * 10 + f);
@@ -179,7 +179,7 @@ static void test_roundtrip(void)
                     free(img);
                 }
     CHECK(mismatched == 0, "%ld of %ld round trips not exact", mismatched, files);
-    printf("round trip: %ld files (4 sizes x 5 levels x 3 filters x random/smooth), %ld inexact\n", files,
+    printf("round trip: %ld files (4 sizes x 5 levels x 5 filters x random/smooth), %ld inexact\n", files,
            mismatched);
 
     /* an opaque image is stored as RGB, one with any alpha below 255 as RGBA (IHDR colour
@@ -256,21 +256,274 @@ static void test_bytes(void)
            "level6/ALL %zu B\n",
            w, h, sz[0], sz[1], sz[3], sz[2], n1);
     CHECK(sz[0] > (size_t)w * h * 4, "level 0 (stored) should exceed raw size: %zu", sz[0]);
-    CHECK(sz[1] < sz[0] / 2, "level 1 did not compress: %zu vs %zu", sz[1], sz[0]);
+    /* filter NONE is libdeflate's. zlib's level 1 (libpng) halves this image; libdeflate's
+     * level 1 takes no 3-byte matches and compresses unfiltered gradients less (two
+     * thirds here), while on frames it gives fewer bytes than zlib (test_encoders) */
+    {
+        const cpdio_png_tuning zlib_enc = { .encoder = CPDIO_PNG_ENCODER_LIBPNG };
+        uint8_t *zb = NULL;
+        size_t zn = 0;
+        CHECK(cpdio_png_encode_tuned(img, w, h, &cases[1], &zlib_enc, &zb, &zn).code == CPD_OK,
+              "zlib level 1");
+        CHECK(zn < sz[0] / 2, "zlib level 1 did not compress: %zu vs %zu", zn, sz[0]);
+        free(zb);
+    }
+    CHECK(sz[1] < sz[0], "libdeflate level 1 did not compress: %zu vs %zu", sz[1], sz[0]);
     /* (level 9 need not be smaller than 1 on this image; it must be a different stream) */
     CHECK(sz[3] != sz[1], "level 9 gave the same size as level 1 (%zu)", sz[3]);
     CHECK(sz[2] != sz[1], "filter UP gave the same size as NONE (%zu)", sz[2]);
 
     /* bad arguments */
-    cpdio_png_opts bad_level = { .level = 10, .filter = 1 }, bad_filter = { .level = 1, .filter = 3 };
+    cpdio_png_opts bad_level = { .level = 10, .filter = 1 }, bad_filter = { .level = 1, .filter = 5 };
     CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_level).code == CPD_ERR_INPUT,
           "level 10 accepted");
     CHECK(cpdio_png_write(tpath("bad.png"), img, w, h, &bad_filter).code == CPD_ERR_INPUT,
-          "filter 3 accepted");
+          "filter 5 accepted");
     CHECK(cpdio_png_write(tpath("bad.png"), img, 0, h, NULL).code == CPD_ERR_INPUT, "width 0 accepted");
     CHECK(cpdio_png_write(tpath("bad.png"), img, w, -1, NULL).code == CPD_ERR_INPUT, "height -1 accepted");
     CHECK(cpdio_png_write(NULL, img, w, h, NULL).code == CPD_ERR_INPUT, "NULL path accepted");
     CHECK(!exists(tpath("bad.png")), "a rejected write created a file");
+    free(img);
+}
+
+/* ---- 2b. every encoder setting: valid chunks, lossless, deterministic ---- */
+
+/* CRC-32 of the PNG specification (ISO/IEC 15948 annex D), bit by bit: written here
+ * so the check does not come from the libraries that wrote the files */
+static uint32_t crc32_spec(const uint8_t *p, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
+        for (int k = 0; k < 8; k++)
+            c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+
+static uint32_t be32(const uint8_t *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+/* Walk the chunks: signature, IHDR first (w, h, depth 8, colour type ctype, no
+ * interlace), the fixed tEXt, one run of IDAT chunks, IEND last, every CRC right.
+ * Returns the number of IDAT chunks, or -1 (with the reason in why). */
+static int check_chunks(const uint8_t *b, size_t n, int w, int h, int ctype, char *why, size_t nwhy)
+{
+    static const uint8_t sig[8] = { 137, 80, 78, 71, 13, 10, 26, 10 };
+    if (n < 8 || memcmp(b, sig, 8) != 0)
+        return snprintf(why, nwhy, "no PNG signature"), -1;
+    size_t at = 8;
+    int k = 0, idat = 0, idat_done = 0, text = 0, end = 0;
+    while (at < n && !end) {
+        if (n - at < 12)
+            return snprintf(why, nwhy, "chunk %d cut at byte %zu", k, at), -1;
+        const size_t len = be32(b + at);
+        if (len > n - at - 12)
+            return snprintf(why, nwhy, "chunk %d (%zu bytes) runs past the end", k, len), -1;
+        const uint8_t *type = b + at + 4, *data = b + at + 8;
+        if (be32(data + len) != crc32_spec(type, 4 + len))
+            return snprintf(why, nwhy, "chunk %d '%.4s': bad CRC", k, (const char *)type), -1;
+        if (k == 0 && (memcmp(type, "IHDR", 4) != 0 || len != 13))
+            return snprintf(why, nwhy, "first chunk is not a 13-byte IHDR"), -1;
+        if (k == 0 && (be32(data) != (uint32_t)w || be32(data + 4) != (uint32_t)h || data[8] != 8 ||
+                       data[9] != ctype || data[10] || data[11] || data[12]))
+            return snprintf(why, nwhy, "IHDR %ux%u depth %d type %d, want %dx%d 8 %d", be32(data),
+                            be32(data + 4), data[8], data[9], w, h, ctype),
+                   -1;
+        if (memcmp(type, "IDAT", 4) == 0) {
+            if (idat_done)
+                return snprintf(why, nwhy, "IDAT chunks not consecutive"), -1;
+            idat++;
+        } else if (idat) {
+            idat_done = 1;
+        }
+        text += memcmp(type, "tEXt", 4) == 0 && len == 18 && memcmp(data, "Software\0curiepend", 18) == 0;
+        end = memcmp(type, "IEND", 4) == 0;
+        at += 12 + len;
+        k++;
+    }
+    if (!end || at != n)
+        return snprintf(why, nwhy, "%s", end ? "bytes after IEND" : "no IEND"), -1;
+    if (!idat || text != 1)
+        return snprintf(why, nwhy, "%d IDAT chunks, %d Software texts", idat, text), -1;
+    return idat;
+}
+
+typedef struct enc_case {
+    const char *name;
+    cpdio_png_opts o;
+    cpdio_png_tuning t;
+} enc_case;
+
+/* the settings `curiepend bench --png` compares, and every libdeflate level */
+static const enc_case enc_cases[] = {
+    { "libpng L1 NONE (before)", { 1, 0 }, { .encoder = CPDIO_PNG_ENCODER_LIBPNG } },
+    { "libpng L1 NONE Z_RLE", { 1, 0 }, { .strategy = CPDIO_PNG_STRATEGY_RLE } },
+    { "libpng L1 NONE Z_FILTERED", { 1, 0 }, { .strategy = CPDIO_PNG_STRATEGY_FILTERED } },
+    { "libpng L1 NONE Z_DEFAULT", { 1, 0 }, { .strategy = CPDIO_PNG_STRATEGY_DEFAULT } },
+    { "libpng L1 NONE Huffman", { 1, 0 }, { .strategy = CPDIO_PNG_STRATEGY_HUFFMAN_ONLY } },
+    { "libpng L1 NONE fixed", { 1, 0 }, { .strategy = CPDIO_PNG_STRATEGY_FIXED } },
+    { "libpng L1 UP", { 1, 1 }, { 0 } },
+    { "libpng L1 adaptive", { 1, 2 }, { 0 } },
+    { "libpng L1 SUB", { 1, 3 }, { 0 } },
+    { "libpng L1 PAETH", { 1, 4 }, { 0 } },
+    { "libpng L1 UP Z_RLE", { 1, 1 }, { .strategy = CPDIO_PNG_STRATEGY_RLE } },
+    { "libpng L1 NONE window 2^9", { 1, 0 }, { .window_bits = 9 } },
+    { "libpng L1 NONE window 2^12", { 1, 0 }, { .window_bits = 12 } },
+    { "libpng L1 NONE mem level 1", { 1, 0 }, { .mem_level = 1 } },
+    { "libpng L1 NONE mem level 9", { 1, 0 }, { .mem_level = 9 } },
+    { "libpng L1 NONE IDAT 8 KiB", { 1, 0 }, { .idat_bytes = 8192 } },
+    { "libpng L1 NONE IDAT 1 MiB", { 1, 0 }, { .idat_bytes = 1 << 20 } },
+    { "libpng L6 adaptive", { 6, 2 }, { 0 } },
+    { "libdeflate L0", { 0, 0 }, { 0 } },
+    { "libdeflate L1 (frames)", { 1, 0 }, { 0 } },
+    { "libdeflate L2", { 2, 0 }, { 0 } },
+    { "libdeflate L3", { 3, 0 }, { 0 } },
+    { "libdeflate L4", { 4, 0 }, { 0 } },
+    { "libdeflate L5", { 5, 0 }, { .encoder = CPDIO_PNG_ENCODER_LIBDEFLATE } },
+    { "libdeflate L6", { 6, 0 }, { 0 } },
+    { "libdeflate L7", { 7, 0 }, { 0 } },
+    { "libdeflate L8", { 8, 0 }, { 0 } },
+    { "libdeflate L9", { 9, 0 }, { 0 } },
+};
+#define N_ENC_CASES ((int)(sizeof enc_cases / sizeof enc_cases[0]))
+
+static int is_opaque(const uint8_t *img, int w, int h)
+{
+    for (size_t i = 0; i < (size_t)w * h; i++)
+        if (img[4 * i + 3] != 255)
+            return 0;
+    return 1;
+}
+
+/* img through every setting: chunks valid, decoded by libpng (png_read.c) to img
+ * exactly, the same bytes twice; sizes[] gets each setting's bytes. Returns the
+ * largest IDAT count seen. */
+static int check_encoders_on(const char *what, const uint8_t *img, int w, int h, size_t *sizes)
+{
+    const int ctype = is_opaque(img, w, h) ? 2 : 6;
+    int max_idat = 0;
+    long bad = 0;
+    for (int c = 0; c < N_ENC_CASES; c++) {
+        const enc_case *e = &enc_cases[c];
+        uint8_t *b = NULL, *b2 = NULL, *back = NULL;
+        size_t n = 0, n2 = 0;
+        cpd_status st = cpdio_png_encode_tuned(img, w, h, &e->o, &e->t, &b, &n);
+        CHECK(st.code == CPD_OK, "%s, %s: %s", what, e->name, st.msg);
+        if (st.code)
+            continue;
+        sizes[c] = n;
+        char why[200] = "";
+        const int idat = check_chunks(b, n, w, h, ctype, why, sizeof why);
+        CHECK(idat > 0, "%s, %s: %s", what, e->name, why);
+        max_idat = idat > max_idat ? idat : max_idat;
+        CHECK(cpdio_png_encode_tuned(img, w, h, &e->o, &e->t, &b2, &n2).code == CPD_OK && n2 == n &&
+                  memcmp(b, b2, n) == 0,
+              "%s, %s: the same pixels gave other bytes", what, e->name);
+        int bw = 0, bh = 0;
+        st = cpdio_png_write_bytes(tpath("enc.png"), b, n);
+        if (!st.code)
+            st = cpdio_png_read(tpath("enc.png"), &back, &bw, &bh);
+        CHECK(st.code == CPD_OK, "%s, %s: decode: %s", what, e->name, st.msg);
+        const int same = !st.code && bw == w && bh == h && memcmp(back, img, (size_t)w * h * 4) == 0;
+        CHECK(same, "%s, %s: decoded pixels differ from the input", what, e->name);
+        bad += !same;
+        free(b), free(b2), free(back);
+    }
+    printf("encoders on %s (%dx%d, %s): %d settings, %ld not lossless, up to %d IDAT chunks\n", what, w, h,
+           ctype == 2 ? "RGB" : "RGBA", N_ENC_CASES, bad, max_idat);
+    return max_idat;
+}
+
+static void test_encoders(void)
+{
+    size_t sizes[N_ENC_CASES];
+    /* real frames: the render goldens (320 x 180, as the program draws them) */
+    static const char *frames[] = { "split", "split_cutaway", "split_xz", "hot_at_bottom", "cold_at_magnet" };
+    int nframes = 0;
+    for (size_t i = 0; i < sizeof frames / sizeof frames[0]; i++) {
+        char p[1024];
+        snprintf(p, sizeof p, "%s/golden/%s.png", CPD_TEST_DATA, frames[i]);
+        uint8_t *img = NULL;
+        int w = 0, h = 0;
+        cpd_status st = cpdio_png_read(p, &img, &w, &h);
+        CHECK(st.code == CPD_OK, "golden frame %s: %s", frames[i], st.msg);
+        if (st.code)
+            continue;
+        check_encoders_on(frames[i], img, w, h, sizes);
+        /* the frames' encoder (libdeflate level 1) gives fewer bytes than the zlib level 1
+         * it replaced (enc_cases[0]) */
+        CHECK(sizes[19] < sizes[0], "%s: libdeflate level 1 %zu bytes, zlib level 1 %zu", frames[i],
+              sizes[19], sizes[0]);
+        /* the default for filter NONE is libdeflate: the same bytes as asked for by name */
+        const cpdio_png_opts frame_opts = { .level = 1, .filter = 0 };
+        const cpdio_png_tuning by_name = { .encoder = CPDIO_PNG_ENCODER_LIBDEFLATE };
+        uint8_t *a = NULL, *b = NULL;
+        size_t na = 0, nb = 0;
+        CHECK(cpdio_png_encode(img, w, h, &frame_opts, &a, &na).code == CPD_OK &&
+                  cpdio_png_encode_tuned(img, w, h, &frame_opts, &by_name, &b, &nb).code == CPD_OK &&
+                  na == nb && memcmp(a, b, na) == 0,
+              "%s: filter NONE did not go to libdeflate", frames[i]);
+        free(a), free(b), free(img);
+        nframes++;
+    }
+    CHECK(nframes == 5, "%d of 5 golden frames read", nframes);
+
+    /* RGBA (one translucent pixel), noise, one pixel, odd sizes */
+    uint8_t *sm = smooth_rgba(161, 91);
+    sm[4 * 500 + 3] = 17;
+    check_encoders_on("smooth RGBA", sm, 161, 91, sizes);
+    uint8_t *rn = random_rgba(37, 23, 5);
+    check_encoders_on("random RGBA", rn, 37, 23, sizes);
+    for (size_t i = 0; i < 37 * 23; i++)
+        rn[4 * i + 3] = 255;
+    check_encoders_on("random RGB", rn, 37, 23, sizes);
+    uint8_t one[4] = { 1, 2, 3, 255 };
+    check_encoders_on("one pixel", one, 1, 1, sizes);
+    free(sm), free(rn);
+    /* stored (level 0) noise of 2.4 MB: libdeflate's IDAT chunks are at most 1 MiB */
+    uint8_t *big = random_rgba(1024, 600, 9);
+    const cpdio_png_opts stored = { .level = 0, .filter = 0 };
+    uint8_t *b = NULL, *back = NULL;
+    size_t n = 0;
+    char why[200] = "";
+    int bw = 0, bh = 0;
+    CHECK(cpdio_png_encode(big, 1024, 600, &stored, &b, &n).code == CPD_OK, "stored 1024x600");
+    const int idat = b ? check_chunks(b, n, 1024, 600, 6, why, sizeof why) : -1;
+    CHECK(idat == 3, "stored 1024x600: %d IDAT chunks, want 3 (%s)", idat, why);
+    CHECK(b && cpdio_png_write_bytes(tpath("big.png"), b, n).code == CPD_OK &&
+              cpdio_png_read(tpath("big.png"), &back, &bw, &bh).code == CPD_OK && bw == 1024 && bh == 600 &&
+              memcmp(back, big, (size_t)1024 * 600 * 4) == 0,
+          "stored 1024x600: not lossless");
+    free(b), free(back), free(big);
+
+    /* bad tuning: refused before anything is written */
+    uint8_t *img = smooth_rgba(8, 8);
+    const struct {
+        cpdio_png_opts o;
+        cpdio_png_tuning t;
+        const char *what;
+    } bad[] = {
+        { { 1, 0 }, { .encoder = 3 }, "encoder 3" },
+        { { 1, 1 }, { .encoder = CPDIO_PNG_ENCODER_LIBDEFLATE }, "libdeflate with UP" },
+        { { 1, 0 },
+          { .encoder = CPDIO_PNG_ENCODER_LIBDEFLATE, .mem_level = 9 },
+          "libdeflate with a mem level" },
+        { { 1, 0 }, { .strategy = 6 }, "strategy 6" },
+        { { 1, 0 }, { .window_bits = 7 }, "window bits 7" },
+        { { 1, 0 }, { .window_bits = 16 }, "window bits 16" },
+        { { 1, 0 }, { .mem_level = 10 }, "mem level 10" },
+        { { 1, 0 }, { .idat_bytes = 1000 }, "IDAT 1000 bytes" },
+        { { 10, 0 }, { 0 }, "level 10" },
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        uint8_t *p = NULL;
+        size_t pn = 7;
+        const cpd_status st = cpdio_png_encode_tuned(img, 8, 8, &bad[i].o, &bad[i].t, &p, &pn);
+        CHECK(st.code == CPD_ERR_INPUT && !p && pn == 0, "%s accepted", bad[i].what);
+    }
     free(img);
 }
 
@@ -1002,6 +1255,7 @@ int main(void)
     clean_tmpdir();
     test_roundtrip();
     test_bytes();
+    test_encoders();
     test_read_formats();
     test_read_errors();
     test_read_cap();
