@@ -7,6 +7,7 @@ add_executable(curiepend
   sweep_cmd.c
   plot_cmd.c
   bench.c
+  png_bench.c
   work_precision.c
   progress.c
   config_cmd.c

@@ -15,6 +15,7 @@
 #include "curiepend/png_write.h"
 #include "curiepend/step.h"
 #include "frame_writer.h"
+#include "png_bench.h"
 #include "curiepend/thermal_direct.h"
 #include "progress.h"
 #include "work_precision.h"
@@ -29,6 +30,8 @@ static void bench_usage(void)
         "usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
         "[--no-full-run]\n"
         "       curiepend bench --frames N [SCENARIO.ini] [--set ...]   per-frame CPU of drawing and PNG\n"
+        "       curiepend bench --png [--frames N] [SCENARIO.ini] [--set ...]   PNG encoder settings "
+        "compared\n"
         "       curiepend bench --work-precision [SCENARIO.ini] [--set k=v ...] [--dts S,S,...] [--t-end S]\n"
         "                       [--out FILE.png]\n\n"
         "--work-precision: the scenario for each dt (default 4,2,1,0.5,0.25 ms; each must divide 4 ms)\n"
@@ -38,6 +41,9 @@ static void bench_usage(void)
         "--frames N: N frames of the run (one per 1/output.fps), at the scenario's size and at 1280x720\n"
         "and 1920x1080: process CPU and wall time of drawing (llvmpipe, all its threads) and, apart,\n"
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
+        "--png: the same at 1280x720 and 1920x1080 (N default 60, i.e. t = 2 s at 30 fps), and every\n"
+        "PNG encoder setting worth comparing on each drawn frame: thread CPU and KB per frame (every\n"
+        "10th frame's files decoded and compared with the drawn pixels).\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
         "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
         "and the thermal solve on the mirror half; also on solver.threads = 2), and that with the\n"
@@ -316,7 +322,8 @@ static double cpu_s(clockid_t id)
 }
 
 /* one frame size: draw (process CPU, i.e. llvmpipe's threads too) and PNG (this thread) apart */
-static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int nframes, const char *dir)
+static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int nframes, const char *dir,
+                                    cpd_png_bench *pb)
 {
     cpd_scenario sc = *base;
     sc.width_px = w, sc.height_px = h;
@@ -360,6 +367,8 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
             first_cpu = c1 - c0;
             continue;
         }
+        if (pb && !st.code)
+            st = cpd_png_bench_frame(pb, rgba, w, h);
         draw_cpu += c1 - c0, draw_wall += w1 - w0, png_cpu += p1 - p0;
         bytes += stat(path, &sb) == 0 ? (double)sb.st_size : 0.0;
     }
@@ -380,16 +389,22 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
     return st;
 }
 
-static cpd_status bench_frames(const cpd_scenario *sc, int nframes)
+/* png: also the encoder comparison (png_bench.h), at 720p and 1080p only */
+static cpd_status bench_frames(const cpd_scenario *sc, int nframes, int png)
 {
     char dir[] = "/tmp/curiepend-bench-XXXXXX";
     if (!mkdtemp(dir))
         return cpd_error(CPD_ERR_RUNTIME, "bench --frames: cannot create a scratch folder in /tmp");
     const int sizes[3][2] = { { sc->width_px, sc->height_px }, { 1280, 720 }, { 1920, 1080 } };
-    cpd_status st = cpd_ok();
-    for (int i = 0; i < 3 && !st.code; i++)
-        if (i == 0 || sizes[i][0] != sc->width_px || sizes[i][1] != sc->height_px)
-            st = bench_frames_size(sc, sizes[i][0], sizes[i][1], nframes, dir);
+    cpd_png_bench *pb = NULL;
+    cpd_status st = png ? cpd_png_bench_create(dir, &pb) : cpd_ok();
+    for (int i = png ? 1 : 0; i < 3 && !st.code; i++)
+        if (i == 0 || png || sizes[i][0] != sc->width_px || sizes[i][1] != sc->height_px) {
+            st = bench_frames_size(sc, sizes[i][0], sizes[i][1], nframes, dir, pb);
+            if (pb && !st.code)
+                cpd_png_bench_print(pb);
+        }
+    cpd_png_bench_destroy(pb);
     rmdir(dir);
     return st;
 }
@@ -398,7 +413,7 @@ int cpd_cmd_bench(int argc, char **argv)
 {
     const char *steps_text = NULL, *compare_text = NULL, *wp_dts_text = NULL, *wp_out = NULL, *wp_tend = NULL,
                *frames_text = NULL;
-    int no_full = 0, wp = 0;
+    int no_full = 0, wp = 0, png = 0;
     const cpd_opt opts[] = {
         { "--steps", CPD_OPT_STRING, NULL, &steps_text },
         { "--no-full-run", CPD_OPT_FLAG, &no_full, NULL },
@@ -408,9 +423,10 @@ int cpd_cmd_bench(int argc, char **argv)
         { "--out", CPD_OPT_STRING, NULL, &wp_out },
         { "--t-end", CPD_OPT_STRING, NULL, &wp_tend },
         { "--frames", CPD_OPT_STRING, NULL, &frames_text },
+        { "--png", CPD_OPT_FLAG, &png, NULL },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 8, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 9, &cli);
     if (st.code)
         return cpd_cli_fail("bench", st);
     if (cli.help) {
@@ -433,14 +449,14 @@ int cpd_cmd_bench(int argc, char **argv)
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
         return cpd_cli_fail("bench", st);
-    if (frames_text) {
-        double nf = 0;
-        if ((st = cpd_cli_double("--frames", frames_text, &nf)).code)
+    if (frames_text || png) {
+        double nf = 60; /* --png: the 2 s of 30 fps the issue measures */
+        if (frames_text && (st = cpd_cli_double("--frames", frames_text, &nf)).code)
             return cpd_cli_fail("bench", st);
         if (!(nf >= 1 && nf <= 100000 && nf == floor(nf)))
             return cpd_cli_fail(
                 "bench", cpd_error(CPD_ERR_INPUT, "--frames %g: must be a whole number 1 .. 100000", nf));
-        st = bench_frames(&sc, (int)nf);
+        st = bench_frames(&sc, (int)nf, png);
         return st.code ? cpd_cli_fail("bench", st) : 0;
     }
     if (wp) {

@@ -54,6 +54,11 @@ int main(int argc, char **argv)
      * faulted in again for every chunk of every snapshot; keeping 64 MiB cuts the system
      * time of a 5-s run with its archive from ~0.37 to ~0.13 s (README "Speed") */
     mallopt(M_TRIM_THRESHOLD, 64 << 20);
+    /* setting the trim threshold also freezes glibc's mmap threshold at 128 KiB, so every
+     * larger buffer (a frame's rows for deflate: 2.7 MB at 720p) was mapped and faulted
+     * in afresh at each use: ~9 ms of a 720p PNG's 13 ms. Blocks up to 32 MiB (glibc's
+     * limit) come from the heap and are reused (README "Speed", PNG) */
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
     if (argc < 2) {
         char *args[] = { "run", NULL };
         fprintf(stderr, "curiepend: running the paper's case (curiepend run); 'curiepend --help' for more\n");
