@@ -14,7 +14,7 @@ extern "C" {
 #endif
 
 /* The encoder behind a file. Frames (filter NONE) go through libdeflate, whose level-1
- * deflate is ~1.5-1.8x cheaper than zlib's for ~15 % smaller files on real frames
+ * deflate costs 0.68x the CPU of zlib's for 14-16 % smaller files on real frames
  * (README "Speed", `curiepend bench --png`); any other filter goes through libpng. */
 enum {
     CPDIO_PNG_ENCODER_AUTO = 0,       /* libdeflate for filter NONE, else libpng */

@@ -18,7 +18,7 @@
 /* ---- compression settings: the one place they are chosen ------------------------ */
 /* NULL options: level 1 + the UP filter through libpng (plots and diff images).
  * Frames ask for filter NONE, which goes through libdeflate (png_deflate.c): on real
- * frames its level-1 deflate costs ~0.6x zlib's level 1 for ~15 % fewer bytes
+ * frames its level-1 deflate costs 0.68x zlib's level 1 for 14-16 % fewer bytes
  * (README "Speed", `curiepend bench --png`). The libpng path leaves the zlib strategy
  * to libpng (Z_FILTERED when a filter is used, the default strategy for NONE) unless
  * asked otherwise. */
@@ -86,7 +86,7 @@ static cpd_status check_libpng_fields(const cpdio_png_tuning *t)
 }
 
 /* Filter NONE goes to libdeflate unless a libpng setting is asked for: the frames'
- * path (README "Speed": ~0.6x the CPU of zlib's level 1, ~15 % fewer bytes). */
+ * path (README "Speed", "PNG"). */
 static cpd_status resolve(const cpdio_png_opts *o, const cpdio_png_tuning *t, png_setting *s)
 {
     const cpdio_png_tuning none = { 0 };
