@@ -102,6 +102,7 @@ typedef struct cpd_scenario {
     double picard_tol_K;
     double cg_rtol;
     int threads; /* threads for the step, 0 = auto (decided by the program: run.c) */
+    double field_cache_MiB; /* memory of the field's interpolant in theta; 0 = the exact kernel (docs/model.md §6) */
     /* [output] */
     int trace_every; /* write a trace row every N steps */
     double fps;      /* frames per simulated second */

@@ -52,6 +52,7 @@ typedef struct cpd_state {
     /* workspace (owned) */
     cpd_thermal *thermal;
     struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
+    struct cpd_field_cache *field_cache; /* B, grad B in theta (field_cache.h); NULL: exact every step */
     double *T_new_K;             /* (n) */
     double *H_A_m;               /* |H_ext| per node (n) */
     double *h_W_m2K;             /* (nsurf) */

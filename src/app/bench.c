@@ -12,6 +12,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "curiepend/field_cache.h"
 #include "curiepend/png_write.h"
 #include "curiepend/step.h"
 #include "frame_writer.h"
@@ -203,17 +204,21 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    enum { NRUN = 6 };
+    enum { NRUN = 8 };
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
                          { .name = "mirror half, thermal whole, 1 thread" },
                          { .name = "new: mirror half, thermal on the half" },
-                         { .name = "new, solver.threads = 2" },
-                         { .name = "new: thermal on the quarter, 1 thread" } };
+                         { .name = "half, solver.threads = 2" },
+                         { .name = "thermal on the quarter, 1 thread" },
+                         { .name = "new: + field in theta (default), 1 thread" },
+                         { .name = "new, solver.threads = 2" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
-        sc.threads = k == 4 ? 2 : 1;
+        sc.threads = k == 4 || k == 7 ? 2 : 1;
+        if (k < 6)
+            sc.field_cache_MiB = 0; /* the exact field kernel every step */
         /* k = 5: the thermal step on the quarter (docs/model.md §5); the others the half at most */
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
@@ -222,7 +227,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
             if (k <= 2)
                 r[k].m.thermal_mirror = 0; /* the thermal solve on the whole bob */
-            if (k != 5)
+            if (k < 5)
                 r[k].m.thermal_quarter = 0;
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
@@ -234,7 +239,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0, dmax5 = 0.0, dmax6 = 0.0, dmax7 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
@@ -249,7 +254,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         if (!st.code) {
             const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
                          d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s),
-                         d4 = trace_diff(&r[3].s, &r[5].s);
+                         d4 = trace_diff(&r[3].s, &r[5].s), d5 = trace_diff(&r[5].s, &r[6].s),
+                         d6 = trace_diff(&r[6].s, &r[7].s), d7 = trace_diff(&r[0].s, &r[6].s);
+            dmax5 = d5 > dmax5 || d5 != d5 ? d5 : dmax5;
+            dmax6 = d6 > dmax6 || d6 != d6 ? d6 : dmax6;
+            dmax7 = d7 > dmax7 || d7 != d7 ? d7 : dmax7;
             dmax4 = d4 > dmax4 || d4 != d4 ? d4 : dmax4;
             dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
             dmax = d > dmax || d != d ? d : dmax;
@@ -273,6 +282,13 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
         printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax4,
                r[5].s.diag.thermal_quarter_solves, steps);
+        cpd_field_cache_stats fs = { 0 };
+        if (r[6].s.field_cache)
+            cpd_field_cache_stats_get(r[6].s.field_cache, &fs);
+        printf("  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
+               "built (%.2f MiB each, %d fit), %ld evicted, %ld exact, worst check %.3g of the tolerance\n",
+               dmax5, dmax7, dmax6, fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
+               fs.exact_pieces, fs.worst_ratio);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {

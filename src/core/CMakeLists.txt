@@ -23,6 +23,7 @@ add_library(curiepend_core STATIC
   map_grid.c
   map_point.c
   workers.c
+  field_cache.c
 )
 target_include_directories(curiepend_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

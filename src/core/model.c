@@ -153,6 +153,7 @@ static void fill_solver(const cpd_scenario *sc, cpd_model *m)
     m->cg_rtol = sc->cg_rtol;
     m->cg_max_iter = CPD_THERMAL_CG_MAX_ITER;
     m->threads = sc->threads > 0 ? sc->threads : 1; /* auto: 1 unless the program decides (run.c) */
+    m->field_cache_MiB = sc->field_cache_MiB;
 }
 
 static void fill_magnetics(const cpd_scenario *sc, cpd_model *m)

@@ -178,6 +178,8 @@ static const key_def keys[] = {
       "relative residual tolerance of iterative solves"),
     I("solver", "threads", threads, 0, 0, CPD_THREADS_MAX, 0, "",
       "threads for the step, results unchanged; 0 = auto: 2 if run has no frames/video/archive"),
+    D("solver", "field_cache_MiB", field_cache_MiB, 64, 0, 1 << 20, 0, "MiB",
+      "memory of the field's checked interpolant in theta (docs/model.md §6); 0 = exact kernel each step"),
     /* [output] */
     I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps", "write a trace row every N steps"),
     D("output", "fps", fps, 30, 0, 1000, KF_MIN_OPEN, "1/s", "frames per simulated second"),

@@ -2,6 +2,7 @@
 #include "curiepend/state.h"
 
 #include "curiepend/convection.h"
+#include "curiepend/field_cache.h"
 #include "curiepend/step.h"
 #include "workers.h"
 
@@ -119,6 +120,11 @@ static cpd_status state_create(const cpd_model *m, int with_thermal, cpd_state *
     cpd_status st = with_thermal ? create_thermal(m, s) : cpd_ok();
     if (!st.code && m->threads > 1)
         st = cpd_workers_create(m->threads, &s->workers);
+    if (!st.code && with_thermal) { /* a stepped run revisits theta; sweeps and static states do not */
+        const cpd_field_cache_opts o = cpd_field_cache_defaults(m->field_cache_MiB);
+        st = m->mirror ? cpd_field_cache_create(m, m->mirror_nhalf, m->mirror_node, &o, &s->field_cache)
+                       : cpd_field_cache_create(m, m->grid.n, NULL, &o, &s->field_cache);
+    }
     if (!st.code)
         st = cpd_state_init(m, s);
     if (st.code)
@@ -155,5 +161,6 @@ void cpd_state_destroy(cpd_state *s)
     free(s->half_M_A_m);
     free(s->f_terms);
     free(s->node_id);
+    cpd_field_cache_destroy(s->field_cache);
     memset(s, 0, sizeof *s);
 }

@@ -2,6 +2,7 @@
 #include "curiepend/step.h"
 
 #include "curiepend/convection.h"
+#include "curiepend/field_cache.h"
 #include "workers.h"
 
 #include <math.h>
@@ -45,6 +46,8 @@ typedef struct mag_plan {
     int half;          /* 1: the mirror half, compacted, copied to the images */
     int force;         /* 1: the force terms too */
     const int *node;   /* node of each index: mirror_node or the identity */
+    const cpd_field_cache *cache; /* the field from the interpolant in theta (piece >= 0), else exact */
+    int piece;
     int chunk, nchunks;
     CPD_LINE atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
     CPD_LINE cpd_gate progress;      /* bumped when a chunk's field is ready */
@@ -67,6 +70,10 @@ static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double thet
     p->force = force;
     p->n = half ? m->mirror_nhalf : m->grid.n;
     p->node = half ? m->mirror_node : s->node_id;
+    /* the cache holds the node list of the model's plan (the half if mirror); a plan on the
+     * whole bob of a mirror model (T asymmetric) uses the exact kernel */
+    p->cache = s->field_cache && half == m->mirror ? s->field_cache : NULL;
+    p->piece = p->cache ? cpd_field_cache_piece(s->field_cache, theta_rad) : -1;
     const int per = (p->n + CHUNKS_MAX - 1) / CHUNKS_MAX;
     p->chunk = per > CHUNK_MIN ? 4 * ((per + 3) / 4) : CHUNK_MIN;
     p->nchunks = (p->n + p->chunk - 1) / p->chunk;
@@ -94,8 +101,11 @@ static void field_chunk(const mag_plan *p, int k)
     chunk_range(p, k, &lo, &hi);
     cpd_state *s = p->s;
     cpd_model_node_positions_of(p->m, p->theta_rad, hi - lo, p->node + lo, s->pos_m + 3 * (size_t)lo);
-    cpd_magnet_field_grad_n(&p->m->magnet, hi - lo, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
-                            s->G_T_m + 9 * (size_t)lo);
+    if (p->piece >= 0)
+        cpd_field_cache_eval(p->cache, p->piece, p->theta_rad, lo, hi, s->B_T, s->G_T_m);
+    else
+        cpd_magnet_field_grad_n(&p->m->magnet, hi - lo, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
+                                s->G_T_m + 9 * (size_t)lo);
 }
 
 /* compute chunk k's field unless another thread has claimed it */

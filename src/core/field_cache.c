@@ -1,0 +1,404 @@
+/* The field in theta: Chebyshev pieces of B and grad B at the nodes (field_cache.h,
+ * docs/model.md §6 "The field in theta"). */
+#include "curiepend/field_cache.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+/* the quantities kept a node: B_x, B_y, B_z and the five independent entries of the
+ * symmetric, traceless G (curl B = 0 and div B = 0 outside the magnet, docs/model.md §6):
+ * G_xx, G_xy, G_xz, G_yy, G_yz; G_yx = G_xy, G_zx = G_xz, G_zy = G_yz, G_zz = -G_xx - G_yy */
+#define NQ 8
+
+
+/* a check point must meet half the tolerance: the error peaks near, not exactly at, the
+ * points halfway between the nodes (docs/model.md §6) */
+#define CHECK_MARGIN 0.5
+
+enum { NOT_BUILT = -1, EXACT = -2 };
+
+struct cpd_field_cache {
+    const cpd_model *m;
+    int n;     /* nodes */
+    int *node; /* their grid indices */
+    cpd_field_cache_opts o;
+    int npieces;   /* pieces a turn */
+    double h_rad;  /* piece width */
+    int p;         /* degree */
+    int *slot_of;  /* slot of each piece, NOT_BUILT or EXACT (npieces) */
+    int nslots;    /* slots the memory bound allows */
+    int *owner;    /* the piece in each slot, or -1 */
+    long *used_at; /* the lookup count at the slot's last use */
+    double *coef;  /* nslots pieces of [node][j][NQ], one block (its pages touched on first use) */
+    size_t rec;    /* doubles a node's coefficients take, (p + 1) NQ */
+    double *W;         /* values at the Lobatto nodes -> coefficients, W[k][j] ((p+1)^2) */
+    double *vals;      /* the build's values at the nodes of the piece: [node][j][NQ] */
+    double *pos, *B, *G; /* exact kernel workspace (3n, 3n, 9n) */
+    cpd_field_cache_stats st;
+};
+
+cpd_field_cache_opts cpd_field_cache_defaults(double max_MiB)
+{
+    cpd_field_cache_opts o = {
+        .pieces_per_turn = CPD_FIELD_CACHE_PIECES_PER_TURN,
+        .degree = CPD_FIELD_CACHE_DEGREE,
+        .rel_tol = CPD_FIELD_CACHE_REL_TOL,
+        .abs_tol_T = CPD_FIELD_CACHE_ABS_TOL_T,
+        .max_bytes = max_MiB > 0.0 ? (size_t)(max_MiB * 1024.0 * 1024.0) : 0,
+    };
+    return o;
+}
+
+size_t cpd_field_cache_piece_bytes(int count, int degree)
+{
+    return (size_t)count * (size_t)(degree + 1) * NQ * sizeof(double);
+}
+
+void cpd_field_cache_destroy(cpd_field_cache *c)
+{
+    if (!c)
+        return;
+    free(c->coef);
+    free(c->node);
+    free(c->slot_of);
+    free(c->owner);
+    free(c->used_at);
+    free(c->W);
+    free(c->vals);
+    free(c->pos);
+    free(c->B);
+    free(c->G);
+    free(c);
+}
+
+static cpd_status check_opts(const cpd_field_cache_opts *o)
+{
+    if (o->pieces_per_turn < 8 || o->pieces_per_turn > 1 << 20)
+        return cpd_error(CPD_ERR_INPUT, "field cache: %d pieces a turn, allowed 8 .. %d", o->pieces_per_turn,
+                         1 << 20);
+    if (o->degree < 1 || o->degree > CPD_FIELD_CACHE_DEGREE_MAX)
+        return cpd_error(CPD_ERR_INPUT, "field cache: degree %d, allowed %d .. %d", o->degree, 1,
+                         CPD_FIELD_CACHE_DEGREE_MAX);
+    if (!(o->rel_tol > 0.0) || !(o->abs_tol_T >= 0.0))
+        return cpd_error(CPD_ERR_INPUT, "field cache: tolerances %g, %g T must be > 0 and >= 0", o->rel_tol,
+                         o->abs_tol_T);
+    return cpd_ok();
+}
+
+/* the pieces' block: reserved, its pages faulted in as pieces are built; on Linux in huge
+ * pages where the system gives them on request (a 2-MiB fault instead of 512 small ones:
+ * the page faults were a fifth of a build) */
+static double *alloc_pieces(size_t bytes)
+{
+#ifdef MADV_HUGEPAGE
+    const size_t huge = (size_t)2 << 20;
+    void *p = NULL;
+    if (posix_memalign(&p, huge, (bytes + huge - 1) / huge * huge) != 0)
+        return NULL;
+    (void)madvise(p, (bytes + huge - 1) / huge * huge, MADV_HUGEPAGE); /* advice: may be refused */
+    return p;
+#else
+    return malloc(bytes);
+#endif
+}
+
+static int alloc_all(cpd_field_cache *c)
+{
+    const size_t n = (size_t)c->n, p1 = (size_t)c->p + 1;
+    c->node = malloc(n * sizeof *c->node);
+    c->slot_of = malloc((size_t)c->npieces * sizeof *c->slot_of);
+    c->owner = malloc((size_t)c->nslots * sizeof *c->owner);
+    c->used_at = calloc((size_t)c->nslots, sizeof *c->used_at);
+    c->coef = alloc_pieces((size_t)c->nslots * cpd_field_cache_piece_bytes(c->n, c->p));
+    c->W = malloc(p1 * p1 * sizeof *c->W);
+    c->vals = malloc(p1 * n * NQ * sizeof *c->vals);
+    c->pos = malloc(3 * n * sizeof *c->pos);
+    c->B = malloc(3 * n * sizeof *c->B);
+    c->G = malloc(9 * n * sizeof *c->G);
+    return c->node && c->slot_of && c->owner && c->used_at && c->coef && c->W && c->vals && c->pos &&
+           c->B && c->G;
+}
+
+cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node, const cpd_field_cache_opts *o,
+                                  cpd_field_cache **out)
+{
+    *out = NULL;
+    cpd_status st = check_opts(o);
+    if (st.code)
+        return st;
+    const size_t piece = cpd_field_cache_piece_bytes(count, o->degree);
+    const size_t fit = piece ? o->max_bytes / piece : 0;
+    if (!m->magnet_on || count <= 0 || fit * CPD_FIELD_CACHE_MIN_TURNS_INV < (size_t)o->pieces_per_turn)
+        return cpd_ok();
+    cpd_field_cache *c = calloc(1, sizeof *c);
+    if (!c)
+        return cpd_error(CPD_ERR_RUNTIME, "field cache: out of memory");
+    c->m = m;
+    c->n = count;
+    c->o = *o;
+    c->p = o->degree;
+    c->rec = (size_t)(c->p + 1) * NQ;
+    c->npieces = o->pieces_per_turn;
+    c->h_rad = 2.0 * M_PI / c->npieces;
+    c->nslots = fit < (size_t)c->npieces ? (int)fit : c->npieces;
+    if (!alloc_all(c)) {
+        cpd_field_cache_destroy(c);
+        return cpd_error(CPD_ERR_RUNTIME, "field cache: out of memory for %d nodes", count);
+    }
+    for (int u = 0; u < count; u++)
+        c->node[u] = node ? node[u] : u;
+    for (int k = 0; k < c->npieces; k++)
+        c->slot_of[k] = NOT_BUILT;
+    for (int k = 0; k < c->nslots; k++)
+        c->owner[k] = -1;
+    /* c_k = (2 / p) sum_j'' f_j cos(pi j k / p): the first and last terms of the sum and
+     * c_0, c_p halved (the discrete cosine transform of the Lobatto values) */
+    for (int k = 0; k <= c->p; k++)
+        for (int j = 0; j <= c->p; j++) {
+            const double wj = j == 0 || j == c->p ? 0.5 : 1.0, wk = k == 0 || k == c->p ? 1.0 : 2.0;
+            c->W[k * (c->p + 1) + j] = wk / c->p * wj * cos(M_PI * (double)(j * k) / c->p);
+        }
+    c->st.slots = c->nslots;
+    c->st.piece_bytes = piece;
+    *out = c;
+    return cpd_ok();
+}
+
+/* theta -> piece index and its local coordinate x in [-1, 1]; theta is taken modulo the
+ * turn (the field's period), so the pieces are the same in every turn */
+static int piece_of(const cpd_field_cache *c, double theta_rad, double *x)
+{
+    const double tr = theta_rad - 2.0 * M_PI * nearbyint(theta_rad / (2.0 * M_PI));
+    const double s = (tr + M_PI) / c->h_rad;
+    int k = (int)floor(s);
+    k = k < 0 ? 0 : k >= c->npieces ? c->npieces - 1 : k;
+    double xx = 2.0 * (s - k) - 1.0;
+    *x = xx < -1.0 ? -1.0 : xx > 1.0 ? 1.0 : xx;
+    return k;
+}
+
+static double theta_at(const cpd_field_cache *c, int k, double x)
+{
+    return -M_PI + c->h_rad * (k + 0.5 * (1.0 + x));
+}
+
+/* the exact kernel at theta for every node into c->B, c->G */
+static void exact_all(cpd_field_cache *c, double theta_rad)
+{
+    cpd_model_node_positions_of(c->m, theta_rad, c->n, c->node, c->pos);
+    cpd_magnet_field_grad_n(&c->m->magnet, c->n, c->pos, c->B, c->G);
+}
+
+static void pack(const double *B, const double *G, double *q)
+{
+    q[0] = B[0], q[1] = B[1], q[2] = B[2];
+    q[3] = G[0], q[4] = G[1], q[5] = G[2], q[6] = G[4], q[7] = G[5];
+}
+
+static void unpack(const double *q, double *B, double *G)
+{
+    B[0] = q[0], B[1] = q[1], B[2] = q[2];
+    G[0] = q[3], G[1] = q[4], G[2] = q[5];
+    G[3] = q[4], G[4] = q[6], G[5] = q[7];
+    G[6] = q[5], G[7] = q[7], G[8] = -(q[3] + q[6]);
+}
+
+/* T_0 .. T_p at x */
+static void cheb_basis(int p, double x, double *T)
+{
+    T[0] = 1.0;
+    if (p >= 1)
+        T[1] = x;
+    for (int j = 2; j <= p; j++)
+        T[j] = 2.0 * x * T[j - 1] - T[j - 2];
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define CPD_CACHE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define CPD_CACHE_CLONES
+#endif
+
+/* the NQ sums of one node (its coefficients r): one multiply-add per coefficient, NQ
+ * lanes wide */
+static inline __attribute__((always_inline)) void eval_node(int p, const double *T, const double *r, double *B,
+                                                           double *G)
+{
+    double q[NQ] = { 0 };
+    for (int j = 0; j <= p; j++)
+        for (int l = 0; l < NQ; l++)
+            q[l] += T[j] * r[j * NQ + l];
+    unpack(q, B, G);
+}
+
+/* four nodes at a time: eight independent vector sums in flight (one node's NQ sums are
+ * two vector chains, bound by the adder's latency: 2.4x faster); the same operations in
+ * the same order as eval_node for every node (lane l of a vector is quantity l), so the
+ * values do not depend on the blocking; no FMA, so the AVX2 and the default build give the
+ * same bits */
+typedef double v4d __attribute__((vector_size(32)));
+typedef double v4d_u __attribute__((vector_size(32), aligned(8))); /* unaligned loads */
+#define LOAD4(p) (*(const v4d_u *)(const void *)(p))
+
+CPD_CACHE_CLONES static void eval_nodes(int p, size_t rec, const double *T, const double *coef, int lo, int hi,
+                                        double *B_T, double *G_T_m)
+{
+    int u = lo;
+    for (; u + 4 <= hi; u += 4) {
+        const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec;
+        v4d a0 = { 0 }, a1 = a0, b0 = a0, b1 = a0, d0 = a0, d1 = a0, e0 = a0, e1 = a0;
+        for (int j = 0; j <= p; j++) {
+            const v4d t = { T[j], T[j], T[j], T[j] };
+            const int o = j * NQ;
+            a0 += t * LOAD4(c0 + o), a1 += t * LOAD4(c0 + o + 4);
+            b0 += t * LOAD4(c1 + o), b1 += t * LOAD4(c1 + o + 4);
+            d0 += t * LOAD4(c2 + o), d1 += t * LOAD4(c2 + o + 4);
+            e0 += t * LOAD4(c3 + o), e1 += t * LOAD4(c3 + o + 4);
+        }
+        const v4d *acc[4][2] = { { &a0, &a1 }, { &b0, &b1 }, { &d0, &d1 }, { &e0, &e1 } };
+        for (int v = 0; v < 4; v++) {
+            double q[NQ];
+            memcpy(q, acc[v][0], sizeof a0);
+            memcpy(q + 4, acc[v][1], sizeof a0);
+            unpack(q, B_T + 3 * (size_t)(u + v), G_T_m + 9 * (size_t)(u + v));
+        }
+    }
+    for (; u < hi; u++)
+        eval_node(p, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+}
+
+static double *slot_coef(const cpd_field_cache *c, int slot)
+{
+    return c->coef + (size_t)slot * (size_t)c->n * c->rec;
+}
+
+void cpd_field_cache_eval(const cpd_field_cache *c, int piece, double theta_rad, int lo, int hi, double *B_T,
+                          double *G_T_m)
+{
+    double x, T[CPD_FIELD_CACHE_DEGREE_MAX + 1];
+    (void)piece_of(c, theta_rad, &x);
+    cheb_basis(c->p, x, T);
+    eval_nodes(c->p, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
+}
+
+/* coefficients from the values at the Lobatto nodes x_j = cos(pi j / p), node by node:
+ * coef_u = W vals_u */
+CPD_CACHE_CLONES static void transform(const cpd_field_cache *c, double *coef)
+{
+    const int p1 = c->p + 1;
+    for (int u = 0; u < c->n; u++) {
+        const double *f = c->vals + (size_t)u * p1 * NQ;
+        double *cu = coef + (size_t)u * c->rec;
+        for (int k = 0; k < p1; k++) {
+            double acc[NQ] = { 0 };
+            for (int j = 0; j < p1; j++)
+                for (int l = 0; l < NQ; l++)
+                    acc[l] += c->W[k * p1 + j] * f[j * NQ + l];
+            for (int l = 0; l < NQ; l++)
+                cu[k * NQ + l] = acc[l];
+        }
+    }
+}
+
+static double max_abs(const double *v, int count)
+{
+    double a = 0.0;
+    for (int i = 0; i < count; i++)
+        a = fabs(v[i]) > a ? fabs(v[i]) : a;
+    return a;
+}
+
+/* the worst |interpolant - exact| / tolerance over the nodes at theta (c->B, c->G hold the
+ * exact values); NaN counts as a failure (returns +inf) */
+static double check_at(const cpd_field_cache *c, const double *coef, double x)
+{
+    double T[CPD_FIELD_CACHE_DEGREE_MAX + 1], worst = 0.0;
+    cheb_basis(c->p, x, T);
+    const double tolG_abs = c->o.abs_tol_T / c->m->R_m;
+    for (int u = 0; u < c->n; u++) {
+        double Bi[3], Gi[9];
+        eval_node(c->p, T, coef + (size_t)u * c->rec, Bi, Gi);
+        const double *B = c->B + 3 * (size_t)u, *G = c->G + 9 * (size_t)u;
+        const double tb = c->o.rel_tol * sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) + c->o.abs_tol_T;
+        const double tg = c->o.rel_tol * max_abs(G, 9) + tolG_abs;
+        for (int i = 0; i < 3; i++) {
+            const double r = fabs(Bi[i] - B[i]) / tb;
+            worst = r > worst || r != r ? (r != r ? INFINITY : r) : worst;
+        }
+        for (int i = 0; i < 9; i++) {
+            const double r = fabs(Gi[i] - G[i]) / tg;
+            worst = r > worst || r != r ? (r != r ? INFINITY : r) : worst;
+        }
+    }
+    return worst;
+}
+
+/* a slot for a new piece: a free one, else the least recently used (evicted) */
+static int take_slot(cpd_field_cache *c)
+{
+    int best = 0;
+    for (int k = 0; k < c->nslots; k++) {
+        if (c->owner[k] < 0)
+            return k;
+        if (c->used_at[k] < c->used_at[best])
+            best = k;
+    }
+    c->slot_of[c->owner[best]] = NOT_BUILT;
+    c->owner[best] = -1;
+    c->st.evictions++;
+    return best;
+}
+
+/* build piece k into a slot and check it; EXACT (slot left free) when the check fails */
+static int build(cpd_field_cache *c, int k)
+{
+    const int slot = take_slot(c);
+    double *coef = slot_coef(c, slot);
+    c->st.builds++;
+    for (int j = 0; j <= c->p; j++) {
+        exact_all(c, theta_at(c, k, cos(M_PI * j / c->p)));
+        for (int u = 0; u < c->n; u++)
+            pack(c->B + 3 * (size_t)u, c->G + 9 * (size_t)u, c->vals + ((size_t)u * (c->p + 1) + j) * NQ);
+    }
+    transform(c, coef);
+    double worst = 0.0;
+    for (int j = 0; j < c->p; j++) {
+        const double x = cos(M_PI * (j + 0.5) / c->p);
+        exact_all(c, theta_at(c, k, x));
+        const double r = check_at(c, coef, x) / CHECK_MARGIN;
+        worst = r > worst ? r : worst;
+    }
+    if (worst > c->st.worst_ratio)
+        c->st.worst_ratio = worst;
+    if (!(worst <= 1.0)) {
+        c->st.exact_pieces++;
+        return EXACT;
+    }
+    c->owner[slot] = k;
+    return slot;
+}
+
+int cpd_field_cache_piece(cpd_field_cache *c, double theta_rad)
+{
+    double x;
+    const int k = piece_of(c, theta_rad, &x);
+    c->st.lookups++;
+    if (c->slot_of[k] == NOT_BUILT)
+        c->slot_of[k] = build(c, k);
+    const int slot = c->slot_of[k];
+    if (slot < 0) {
+        c->st.exact_lookups++;
+        return -1;
+    }
+    c->used_at[slot] = c->st.lookups;
+    return slot;
+}
+
+void cpd_field_cache_stats_get(const cpd_field_cache *c, cpd_field_cache_stats *st)
+{
+    *st = c->st;
+}
