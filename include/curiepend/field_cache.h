@@ -77,6 +77,9 @@ int cpd_field_cache_piece(cpd_field_cache *c, double theta_rad);
 void cpd_field_cache_eval(const cpd_field_cache *c, int piece, double theta_rad, int lo, int hi, double *B_T,
                           double *G_T_m);
 
+/* The number of nodes in the cache's list. */
+int cpd_field_cache_count(const cpd_field_cache *c);
+
 void cpd_field_cache_stats_get(const cpd_field_cache *c, cpd_field_cache_stats *st);
 
 #ifdef __cplusplus

@@ -40,11 +40,13 @@ static void bench_usage(void)
         "and 1920x1080: process CPU and wall time of drawing (llvmpipe, all its threads) and, apart,\n"
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
-        "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
-        "and the thermal solve on the mirror half; also on solver.threads = 2), and that with the\n"
-        "thermal solve on the quarter (x -> -x in the bob's frame too)\n"
+        "whole bob, the mirror half with the thermal solve whole, the mirror half with the thermal\n"
+        "solve on it (also on solver.threads = 2), that with the thermal solve on the quarter\n"
+        "(x -> -x in the bob's frame too), and the new one: that with the field from its checked\n"
+        "interpolant in theta (solver.field_cache_MiB; on 1 thread and on solver.threads = 2),\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
-        "process, and prints their times and the largest difference in the trace\n"
+        "process, and prints their times (the pieces' builds included) and the largest difference\n"
+        "in the trace "
         "columns. Then (unless --no-full-run):\n"
         "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
         "split into thermal solve (with convection), field + magnetization, force/torque and\n"
@@ -208,10 +210,10 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
                          { .name = "mirror half, thermal whole, 1 thread" },
-                         { .name = "new: mirror half, thermal on the half" },
-                         { .name = "half, solver.threads = 2" },
+                         { .name = "mirror half, thermal on the half" },
+                         { .name = "the same, solver.threads = 2" },
                          { .name = "thermal on the quarter, 1 thread" },
-                         { .name = "new: + field in theta (default), 1 thread" },
+                         { .name = "new: + the field in theta, 1 thread" },
                          { .name = "new, solver.threads = 2" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {

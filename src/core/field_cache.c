@@ -398,6 +398,11 @@ int cpd_field_cache_piece(cpd_field_cache *c, double theta_rad)
     return slot;
 }
 
+int cpd_field_cache_count(const cpd_field_cache *c)
+{
+    return c->n;
+}
+
 void cpd_field_cache_stats_get(const cpd_field_cache *c, cpd_field_cache_stats *st)
 {
     *st = c->st;

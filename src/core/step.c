@@ -70,9 +70,10 @@ static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double thet
     p->force = force;
     p->n = half ? m->mirror_nhalf : m->grid.n;
     p->node = half ? m->mirror_node : s->node_id;
-    /* the cache holds the node list of the model's plan (the half if mirror); a plan on the
-     * whole bob of a mirror model (T asymmetric) uses the exact kernel */
-    p->cache = s->field_cache && half == m->mirror ? s->field_cache : NULL;
+    /* the cache holds the node list of the model's plan (the half if mirror, else the whole
+     * bob; the half has fewer nodes): a plan on the other list (the whole bob of a mirror
+     * model, T asymmetric) uses the exact kernel */
+    p->cache = s->field_cache && cpd_field_cache_count(s->field_cache) == p->n ? s->field_cache : NULL;
     p->piece = p->cache ? cpd_field_cache_piece(s->field_cache, theta_rad) : -1;
     const int per = (p->n + CHUNKS_MAX - 1) / CHUNKS_MAX;
     p->chunk = per > CHUNK_MIN ? 4 * ((per + 3) / 4) : CHUNK_MIN;

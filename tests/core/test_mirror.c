@@ -35,8 +35,13 @@
 #include "curiepend/thermal.h"
 #include "grid_images.h"
 
-static int make(const cpd_scenario *sc, cpd_model *m, cpd_state *s)
+static int make(const cpd_scenario *sc_in, cpd_model *m, cpd_state *s)
 {
+    /* the half against the whole bob, both with the exact field kernel: the field in theta
+     * interpolates on one node list only (its bound is test_field_cache's) */
+    cpd_scenario sc_exact = *sc_in;
+    sc_exact.field_cache_MiB = 0;
+    const cpd_scenario *sc = &sc_exact;
     cpd_status st = cpd_model_create(sc, m);
     if (!st.code)
         st = cpd_state_create(m, s);
