@@ -12,9 +12,11 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "curiepend/field_cache.h"
 #include "curiepend/png_write.h"
 #include "curiepend/step.h"
 #include "frame_writer.h"
+#include "png_bench.h"
 #include "curiepend/thermal_direct.h"
 #include "progress.h"
 #include "work_precision.h"
@@ -29,6 +31,8 @@ static void bench_usage(void)
         "usage: curiepend bench [SCENARIO.ini] [--set k=v ...] [--steps N] [--compare-steps N] "
         "[--no-full-run]\n"
         "       curiepend bench --frames N [SCENARIO.ini] [--set ...]   per-frame CPU of drawing and PNG\n"
+        "       curiepend bench --png [--frames N] [SCENARIO.ini] [--set ...]   PNG encoder settings "
+        "compared\n"
         "       curiepend bench --work-precision [SCENARIO.ini] [--set k=v ...] [--dts S,S,...] [--t-end S]\n"
         "                       [--out FILE.png]\n\n"
         "--work-precision: the scenario for each dt (default 4,2,1,0.5,0.25 ms; each must divide 4 ms)\n"
@@ -38,12 +42,17 @@ static void bench_usage(void)
         "--frames N: N frames of the run (one per 1/output.fps), at the scenario's size and at 1280x720\n"
         "and 1920x1080: process CPU and wall time of drawing (llvmpipe, all its threads) and, apart,\n"
         "the CPU of encoding and writing each PNG on this thread, as run writes them; asserts nothing.\n\n"
+        "--png: the same at 1280x720 and 1920x1080 (N default 60, i.e. t = 2 s at 30 fps), and every\n"
+        "PNG encoder setting worth comparing on each drawn frame: thread CPU and KB per frame (every\n"
+        "10th frame's files decoded and compared with the drawn pixels).\n\n"
         "First runs today's path (the generic field kernel, whole bob), the single-axis kernel on the\n"
-        "whole bob, the mirror half with the thermal solve whole, and the new one (single-axis kernel\n"
-        "and the thermal solve on the mirror half; also on solver.threads = 2), and that with the\n"
-        "thermal solve on the quarter (x -> -x in the bob's frame too)\n"
+        "whole bob, the mirror half with the thermal solve whole, the mirror half with the thermal\n"
+        "solve on it (also on solver.threads = 2), that with the thermal solve on the quarter\n"
+        "(x -> -x in the bob's frame too), and the new one: that with the field from its checked\n"
+        "interpolant in theta (solver.field_cache_MiB; on 1 thread and on solver.threads = 2),\n"
         "for --compare-steps steps (default 20000, the paper's run) in turns of 250 steps in this\n"
-        "process, and prints their times and the largest difference in the trace\n"
+        "process, and prints their times (the pieces' builds included) and the largest difference\n"
+        "in the trace "
         "columns. Then (unless --no-full-run):\n"
         "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
         "split into thermal solve (with convection), field + magnetization, force/torque and\n"
@@ -203,17 +212,21 @@ static double trace_diff(const cpd_state *a, const cpd_state *b)
 
 static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk)
 {
-    enum { NRUN = 6 };
+    enum { NRUN = 8 };
     path_run r[NRUN] = { { .name = "today (generic field kernel), 1 thread" },
                          { .name = "single-axis kernel, whole bob, 1 thread" },
                          { .name = "mirror half, thermal whole, 1 thread" },
-                         { .name = "new: mirror half, thermal on the half" },
-                         { .name = "new, solver.threads = 2" },
-                         { .name = "new: thermal on the quarter, 1 thread" } };
+                         { .name = "mirror half, thermal on the half" },
+                         { .name = "the same, solver.threads = 2" },
+                         { .name = "thermal on the quarter, 1 thread" },
+                         { .name = "new: + the field in theta, 1 thread" },
+                         { .name = "new, solver.threads = 2" } };
     cpd_status st = cpd_ok();
     for (int k = 0; k < NRUN && !st.code; k++) {
         cpd_scenario sc = *base;
-        sc.threads = k == 4 ? 2 : 1;
+        sc.threads = k == 4 || k == 7 ? 2 : 1;
+        if (k < 6)
+            sc.field_cache_MiB = 0; /* the exact field kernel every step */
         /* k = 5: the thermal step on the quarter (docs/model.md §5); the others the half at most */
         if (!(st = cpd_model_create(&sc, &r[k].m)).code) {
             if (k == 0)
@@ -222,7 +235,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                 r[k].m.mirror = 0; /* the whole bob (docs/model.md §5 "Mirror symmetry") */
             if (k <= 2)
                 r[k].m.thermal_mirror = 0; /* the thermal solve on the whole bob */
-            if (k != 5)
+            if (k < 5)
                 r[k].m.thermal_quarter = 0;
             st = cpd_state_create(&r[k].m, &r[k].s);
             if (st.code)
@@ -234,7 +247,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0;
+    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0, dmax5 = 0.0, dmax6 = 0.0, dmax7 = 0.0;
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
@@ -249,7 +262,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         if (!st.code) {
             const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
                          d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s),
-                         d4 = trace_diff(&r[3].s, &r[5].s);
+                         d4 = trace_diff(&r[3].s, &r[5].s), d5 = trace_diff(&r[5].s, &r[6].s),
+                         d6 = trace_diff(&r[6].s, &r[7].s), d7 = trace_diff(&r[0].s, &r[6].s);
+            dmax5 = d5 > dmax5 || d5 != d5 ? d5 : dmax5;
+            dmax6 = d6 > dmax6 || d6 != d6 ? d6 : dmax6;
+            dmax7 = d7 > dmax7 || d7 != d7 ? d7 : dmax7;
             dmax4 = d4 > dmax4 || d4 != d4 ? d4 : dmax4;
             dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
             dmax = d > dmax || d != d ? d : dmax;
@@ -273,6 +290,13 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
                dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
         printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax4,
                r[5].s.diag.thermal_quarter_solves, steps);
+        cpd_field_cache_stats fs = { 0 };
+        if (r[6].s.field_cache)
+            cpd_field_cache_stats_get(r[6].s.field_cache, &fs);
+        printf("  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
+               "built (%.2f MiB each, %d fit), %ld evicted, %ld exact, worst check %.3g of the tolerance\n",
+               dmax5, dmax7, dmax6, fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
+               fs.exact_pieces, fs.worst_ratio);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {
@@ -316,7 +340,8 @@ static double cpu_s(clockid_t id)
 }
 
 /* one frame size: draw (process CPU, i.e. llvmpipe's threads too) and PNG (this thread) apart */
-static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int nframes, const char *dir)
+static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int nframes, const char *dir,
+                                    cpd_png_bench *pb)
 {
     cpd_scenario sc = *base;
     sc.width_px = w, sc.height_px = h;
@@ -360,6 +385,8 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
             first_cpu = c1 - c0;
             continue;
         }
+        if (pb && !st.code)
+            st = cpd_png_bench_frame(pb, rgba, w, h);
         draw_cpu += c1 - c0, draw_wall += w1 - w0, png_cpu += p1 - p0;
         bytes += stat(path, &sb) == 0 ? (double)sb.st_size : 0.0;
     }
@@ -380,16 +407,22 @@ static cpd_status bench_frames_size(const cpd_scenario *base, int w, int h, int 
     return st;
 }
 
-static cpd_status bench_frames(const cpd_scenario *sc, int nframes)
+/* png: also the encoder comparison (png_bench.h), at 720p and 1080p only */
+static cpd_status bench_frames(const cpd_scenario *sc, int nframes, int png)
 {
     char dir[] = "/tmp/curiepend-bench-XXXXXX";
     if (!mkdtemp(dir))
         return cpd_error(CPD_ERR_RUNTIME, "bench --frames: cannot create a scratch folder in /tmp");
     const int sizes[3][2] = { { sc->width_px, sc->height_px }, { 1280, 720 }, { 1920, 1080 } };
-    cpd_status st = cpd_ok();
-    for (int i = 0; i < 3 && !st.code; i++)
-        if (i == 0 || sizes[i][0] != sc->width_px || sizes[i][1] != sc->height_px)
-            st = bench_frames_size(sc, sizes[i][0], sizes[i][1], nframes, dir);
+    cpd_png_bench *pb = NULL;
+    cpd_status st = png ? cpd_png_bench_create(dir, &pb) : cpd_ok();
+    for (int i = png ? 1 : 0; i < 3 && !st.code; i++)
+        if (i == 0 || png || sizes[i][0] != sc->width_px || sizes[i][1] != sc->height_px) {
+            st = bench_frames_size(sc, sizes[i][0], sizes[i][1], nframes, dir, pb);
+            if (pb && !st.code)
+                cpd_png_bench_print(pb);
+        }
+    cpd_png_bench_destroy(pb);
     rmdir(dir);
     return st;
 }
@@ -398,7 +431,7 @@ int cpd_cmd_bench(int argc, char **argv)
 {
     const char *steps_text = NULL, *compare_text = NULL, *wp_dts_text = NULL, *wp_out = NULL, *wp_tend = NULL,
                *frames_text = NULL;
-    int no_full = 0, wp = 0;
+    int no_full = 0, wp = 0, png = 0;
     const cpd_opt opts[] = {
         { "--steps", CPD_OPT_STRING, NULL, &steps_text },
         { "--no-full-run", CPD_OPT_FLAG, &no_full, NULL },
@@ -408,9 +441,10 @@ int cpd_cmd_bench(int argc, char **argv)
         { "--out", CPD_OPT_STRING, NULL, &wp_out },
         { "--t-end", CPD_OPT_STRING, NULL, &wp_tend },
         { "--frames", CPD_OPT_STRING, NULL, &frames_text },
+        { "--png", CPD_OPT_FLAG, &png, NULL },
     };
     cpd_cli cli;
-    cpd_status st = cpd_cli_parse(argc, argv, opts, 8, &cli);
+    cpd_status st = cpd_cli_parse(argc, argv, opts, 9, &cli);
     if (st.code)
         return cpd_cli_fail("bench", st);
     if (cli.help) {
@@ -433,14 +467,14 @@ int cpd_cmd_bench(int argc, char **argv)
     st = cpd_cli_scenario(&cli, &sc);
     if (st.code)
         return cpd_cli_fail("bench", st);
-    if (frames_text) {
-        double nf = 0;
-        if ((st = cpd_cli_double("--frames", frames_text, &nf)).code)
+    if (frames_text || png) {
+        double nf = 60; /* --png: the 2 s of 30 fps the issue measures */
+        if (frames_text && (st = cpd_cli_double("--frames", frames_text, &nf)).code)
             return cpd_cli_fail("bench", st);
         if (!(nf >= 1 && nf <= 100000 && nf == floor(nf)))
             return cpd_cli_fail(
                 "bench", cpd_error(CPD_ERR_INPUT, "--frames %g: must be a whole number 1 .. 100000", nf));
-        st = bench_frames(&sc, (int)nf);
+        st = bench_frames(&sc, (int)nf, png);
         return st.code ? cpd_cli_fail("bench", st) : 0;
     }
     if (wp) {

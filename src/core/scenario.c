@@ -178,6 +178,8 @@ static const key_def keys[] = {
       "relative residual tolerance of iterative solves"),
     I("solver", "threads", threads, 0, 0, CPD_THREADS_MAX, 0, "",
       "threads for the step, results unchanged; 0 = auto: 2 if run has no frames/video/archive"),
+    D("solver", "field_cache_MiB", field_cache_MiB, 64, 0, 1 << 20, 0, "MiB",
+      "memory of the field's checked interpolant in theta (docs/model.md §6); 0 = exact kernel each step"),
     /* [output] */
     I("output", "trace_every", trace_every, 1, 1, INT_MAX, 0, "steps", "write a trace row every N steps"),
     D("output", "fps", fps, 30, 0, 1000, KF_MIN_OPEN, "1/s", "frames per simulated second"),
@@ -185,7 +187,8 @@ static const key_def keys[] = {
       "frame width (the renderer's range)"),
     I("output", "height_px", height_px, 720, CPD_FRAME_HEIGHT_MIN_PX, CPD_FRAME_SIDE_MAX_PX, 0, "px",
       "frame height (the renderer's range)"),
-    I("output", "png_level", png_level, 1, 0, 9, 0, "", "zlib compression level"),
+    I("output", "png_level", png_level, 1, 0, 9, 0, "",
+      "deflate level of the frames (libdeflate): 0 stored, 1 fastest, 2..9 smaller and slower"),
     E("output", "layout", layout, CPD_LAYOUT_SPLIT, layout_names, "split, temperature or magnetization"),
     { "output", "cutaway", KT_ENUM, OFF(cutaway), CPD_CUTAWAY_NONE, 0, 3, KF_BOOLS, cutaway_names, 4, "",
       "inset: none (the surface), or the slice xy (plane of motion), xz (across the rod), yz (along it)" },
