@@ -79,9 +79,11 @@ static int same_parts(const cpdr_layer_key *a, const cpdr_layer_key *e)
     return a->nparts == e->nparts && memcmp(a->moving, e->moving, (size_t)a->nparts) == 0;
 }
 
-/* static part p the same in a and e (same_parts holds) */
+/* part p static in both a and e, with the same vertices */
 static int part_equal(const cpdr_layer_key *a, const cpdr_layer_key *e, int p)
 {
+    if (p >= a->nparts || p >= e->nparts || a->moving[p] || e->moving[p])
+        return 0;
     const int nf = a->flat0[p + 1] - a->flat0[p], nt = a->text0[p + 1] - a->text0[p];
     return nf == e->flat0[p + 1] - e->flat0[p] && nt == e->text0[p + 1] - e->text0[p] &&
            memcmp(a->flat + a->flat0[p], e->flat + e->flat0[p], (size_t)nf * sizeof *a->flat) == 0 &&
@@ -191,24 +193,26 @@ static int merge_rects(cpdr_layer_rect *r, int n)
     return n;
 }
 
-/* the dirty rectangles against layer key `lk` (NULL: none): every moving part, every bob
- * impostor, and each static part that differs from the layer's, where it is now and
- * where it was drawn in the layer; merged. The count, -1 when there are more than
- * CPDR_LAYER_RECTS_MAX; *area = their pixels. */
+/* the dirty rectangles against layer key `lk` (NULL: a layer of this frame's static parts
+ * themselves): every moving part, every bob
+ * impostor, and each static part that is not the same part (the same index, static, the
+ * same vertices) in the layer, where it is now; and each static part of the layer that is
+ * not the same now, where the layer has it. Outside them a pixel is covered by the same
+ * static parts in the same order now and in the layer, and by nothing else. Merged. The
+ * count, -1 when there are more than CPDR_LAYER_RECTS_MAX; *area = their pixels. */
 static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_key *lk,
                        cpdr_layer_rect *out, long *area)
 {
-    static const int cap = 2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX;
     cpdr_layer_rect r[2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX];
     const cpdr_layer_key *k = &c->cur;
+    const int np = lk && lk->nparts > k->nparts ? lk->nparts : k->nparts;
     int n = 0;
-    for (int p = 0; p < k->nparts && n + 2 <= cap; p++) {
-        if (k->moving[p])
+    for (int p = 0; p < np; p++) {
+        const int same = lk && part_equal(k, lk, p);
+        if (p < k->nparts && (k->moving[p] || (lk && !same)))
             n += box_to_rect(c, k->box[p], &r[n]);
-        else if (lk && !part_equal(k, lk, p)) {
-            n += box_to_rect(c, k->box[p], &r[n]);
+        if (lk && p < lk->nparts && !lk->moving[p] && !same)
             n += box_to_rect(c, lk->box[p], &r[n]);
-        }
     }
     for (int i = 0; i < b->nbob; i++) {
         float q[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
@@ -348,12 +352,10 @@ static cpd_status oom(void)
  * as in the frame before (stale in the layer, and likely to stay so) */
 static long stable_stale_area(const cpdr_layer *c, const cpdr_layer_key *lk)
 {
-    if (!same_parts(&c->prev, &c->cur))
-        return 0;
     long area = 0;
     for (int p = 0; p < c->cur.nparts; p++) {
         cpdr_layer_rect r;
-        if (!c->cur.moving[p] && !part_equal(&c->cur, lk, p) && part_equal(&c->cur, &c->prev, p) &&
+        if (!part_equal(&c->cur, lk, p) && part_equal(&c->cur, &c->prev, p) &&
             box_to_rect(c, c->cur.box[p], &r))
             area += (long)(r.x1 - r.x0) * (r.y1 - r.y0);
     }
@@ -366,7 +368,7 @@ static int best_slot(cpdr_layer *c, const cpdr_batch *b)
     int best = -1;
     long best_area = (long)(CPDR_LAYER_MAX_DIRTY * c->w * c->h);
     for (int i = 0; i < CPDR_LAYER_SLOTS; i++) {
-        if (!c->slot[i].valid || !same_parts(&c->slot[i].key, &c->cur))
+        if (!c->slot[i].valid)
             continue;
         cpdr_layer_rect r[CPDR_LAYER_RECTS_MAX];
         long area;
@@ -406,13 +408,9 @@ cpd_status cpdr_layer_plan(cpdr_layer *c, const cpdr_batch *b, cpdr_layer_mode *
     if (!exact && had_prev &&
         (s < 0 || stable_stale_area(c, &c->slot[s].key) >= CPDR_LAYER_REBUILD * c->w * c->h)) {
         /* a second frame and no layer for it, or enough of the closest layer stale and
-         * settled: draw one, into an empty slot, else over the closest */
-        int v = -1;
-        for (int i = 0; i < CPDR_LAYER_SLOTS && v < 0; i++)
-            if (!c->slot[i].valid)
-                v = i;
-        if (v < 0)
-            v = s >= 0 ? s : victim_slot(c);
+         * settled: draw one, into an empty slot, else over the least recently used (the
+         * other heater state, say, comes back to the slot that has it) */
+        const int v = victim_slot(c);
         c->slot[v].valid = 0;
         if (!key_copy(&c->slot[v].key, &c->cur))
             return oom();

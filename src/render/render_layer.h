@@ -25,7 +25,7 @@
  * heater is on, and it turns on and off every swing). A layer is drawn again when its
  * stale parts that are the same as in the frame before (a finished stretch of the strip
  * chart's curve, the heater window after it turned on) cover CPDR_LAYER_REBUILD of the
- * frame: into an empty slot, else over the closest layer. A part that changes every
+ * frame: into an empty slot, else over the least recently used. A part that changes every
  * frame (the curve's last stretch; the colour bars with T_range = frame) stays dirty
  * instead. */
 #ifndef CURIEPEND_RENDER_LAYER_H
