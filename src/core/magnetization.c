@@ -92,10 +92,12 @@ double cpd_magnetization_solve(const cpd_magnetization_law *law, double Ms_A_m, 
     return m;
 }
 
-/* an AVX2 clone picked at load time (4 lanes, libmvec's AVX2 variants), as the field
- * kernel does; the result is deterministic on a given machine */
+/* AVX-512 and AVX2 clones picked at load time (8 or 4 lanes, libmvec's variants of each),
+ * as the field kernel does; the result is deterministic on a given machine (the variants
+ * may differ in the last bit between machines). The AVX-512 clone took 8 % off the 20-s
+ * run's CPU (README "Speed") */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(CPD_FIELD_NO_CLONES)
-#define CPD_MAG_CLONES __attribute__((target_clones("avx2", "default")))
+#define CPD_MAG_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define CPD_MAG_CLONES
 #endif
