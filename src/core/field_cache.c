@@ -385,8 +385,12 @@ static int build(cpd_field_cache *c, int k)
 int cpd_field_cache_piece(cpd_field_cache *c, double theta_rad)
 {
     double x;
-    const int k = piece_of(c, theta_rad, &x);
     c->st.lookups++;
+    if (!isfinite(theta_rad)) { /* the closed form carries the NaN to the step's check */
+        c->st.exact_lookups++;
+        return -1;
+    }
+    const int k = piece_of(c, theta_rad, &x);
     if (c->slot_of[k] == NOT_BUILT)
         c->slot_of[k] = build(c, k);
     const int slot = c->slot_of[k];

@@ -279,6 +279,8 @@ static void test_pure(void)
     for (int i = 0; p1 >= 0 && p2 >= 0 && i < 3 * n; i++)
         d = fmax(d, fabs(w.Bc[i] - B2[i]) / (max_abs(w.Bc, 3 * n)));
     CHECK(p1 >= 0 && p1 == p2 && d < 1e-13, "a turn later: piece %d vs %d, B differs by %.3g", p1, p2, d);
+    CHECK(big && cpd_field_cache_piece(big, NAN) < 0 && cpd_field_cache_piece(big, INFINITY) < 0,
+          "a non-finite theta goes to the closed form");
     free(B2), free(G2);
     cpd_field_cache_destroy(big);
     cpd_field_cache_destroy(small);
