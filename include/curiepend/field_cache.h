@@ -4,9 +4,9 @@
  *
  * Every piece is checked when it is built: at the p points halfway (in angle) between its
  * p + 1 Chebyshev-Lobatto nodes the interpolant must match the exact kernel at every node,
- * every component, to |dB_i| <= rel_tol |B| + abs_tol_T and
- * |dG_ij| <= rel_tol max|G| + abs_tol_T / R; a piece that fails is evaluated exactly,
- * always. The value at theta is a function of theta alone (the piece grid is fixed, the
+ * every component, to half of |dB_i| <= rel_tol |B| + abs_tol_T and
+ * |dG_ij| <= rel_tol max|G| + abs_tol_T / R; a piece that fails is split in two (twice at
+ * most), and where the finest piece fails too theta is evaluated exactly, always. The value at theta is a function of theta alone (the piece grid is fixed, the
  * build deterministic), whatever was cached or evicted before: a resumed run, a map point
  * and every thread count get the same bits. Memory is bounded (least recently used pieces
  * are evicted and rebuilt when needed). */
@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 /* the defaults (docs/model.md §6 "The field in theta") */
-#define CPD_FIELD_CACHE_PIECES_PER_TURN 200 /* pieces of 1.8 degrees */
+#define CPD_FIELD_CACHE_PIECES_PER_TURN 200 /* pieces of 1.8 degrees (then 0.9 and 0.45) */
 #define CPD_FIELD_CACHE_DEGREE 12
 #define CPD_FIELD_CACHE_REL_TOL 1e-10
 #define CPD_FIELD_CACHE_ABS_TOL_T 1e-13
@@ -45,9 +45,9 @@ typedef struct cpd_field_cache_stats {
     long lookups;       /* cpd_field_cache_piece calls */
     long builds;        /* pieces built (and checked) */
     long evictions;     /* pieces dropped for the memory bound */
-    long exact_pieces;  /* pieces that failed their check (evaluated exactly) */
+    long exact_pieces;  /* pieces that failed their check (split, or at the finest width exact) */
     long exact_lookups; /* lookups answered "exact" */
-    double worst_ratio; /* the largest |error| / tolerance seen at a check point (<= 1 where kept) */
+    double worst_ratio; /* the largest |error| / (half the tolerance) at a kept piece's check points */
     int slots;          /* pieces that fit in the bound */
     size_t piece_bytes;
 } cpd_field_cache_stats;

@@ -19,7 +19,12 @@
  * points halfway between the nodes (docs/model.md §6) */
 #define CHECK_MARGIN 0.5
 
-enum { NOT_BUILT = -1, EXACT = -2 };
+/* A piece that fails its check is split in two, down to LEVELS widths (1.8, 0.9, 0.45
+ * degrees by default): close to the magnet the field varies faster. Level L has
+ * npieces 2^L pieces, at dir offset npieces (2^L - 1). */
+#define LEVELS 3
+
+enum { NOT_BUILT = -1, EXACT = -2, SPLIT = -3 };
 
 struct cpd_field_cache {
     const cpd_model *m;
@@ -29,9 +34,10 @@ struct cpd_field_cache {
     int npieces;   /* pieces a turn */
     double h_rad;  /* piece width */
     int p;         /* degree */
-    int *slot_of;  /* slot of each piece, NOT_BUILT or EXACT (npieces) */
+    int *slot_of;  /* slot of each piece of each level, NOT_BUILT, EXACT or SPLIT */
     int nslots;    /* slots the memory bound allows */
-    int *owner;    /* the piece in each slot, or -1 */
+    int *owner;    /* the piece in each slot (its index in slot_of), or -1 */
+    int *level;    /* the level of the piece in each slot */
     long *used_at; /* the lookup count at the slot's last use */
     double *coef;  /* nslots pieces of [node][j][NQ], one block (its pages touched on first use) */
     size_t rec;    /* doubles a node's coefficients take, (p + 1) NQ */
@@ -66,6 +72,7 @@ void cpd_field_cache_destroy(cpd_field_cache *c)
     free(c->node);
     free(c->slot_of);
     free(c->owner);
+    free(c->level);
     free(c->used_at);
     free(c->W);
     free(c->vals);
@@ -110,8 +117,9 @@ static int alloc_all(cpd_field_cache *c)
 {
     const size_t n = (size_t)c->n, p1 = (size_t)c->p + 1;
     c->node = malloc(n * sizeof *c->node);
-    c->slot_of = malloc((size_t)c->npieces * sizeof *c->slot_of);
+    c->slot_of = malloc((size_t)c->npieces * ((1u << LEVELS) - 1) * sizeof *c->slot_of);
     c->owner = malloc((size_t)c->nslots * sizeof *c->owner);
+    c->level = calloc((size_t)c->nslots, sizeof *c->level);
     c->used_at = calloc((size_t)c->nslots, sizeof *c->used_at);
     c->coef = alloc_pieces((size_t)c->nslots * cpd_field_cache_piece_bytes(c->n, c->p));
     c->W = malloc(p1 * p1 * sizeof *c->W);
@@ -119,7 +127,7 @@ static int alloc_all(cpd_field_cache *c)
     c->pos = malloc(3 * n * sizeof *c->pos);
     c->B = malloc(3 * n * sizeof *c->B);
     c->G = malloc(9 * n * sizeof *c->G);
-    return c->node && c->slot_of && c->owner && c->used_at && c->coef && c->W && c->vals && c->pos &&
+    return c->node && c->slot_of && c->owner && c->level && c->used_at && c->coef && c->W && c->vals && c->pos &&
            c->B && c->G;
 }
 
@@ -151,7 +159,7 @@ cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node
     }
     for (int u = 0; u < count; u++)
         c->node[u] = node ? node[u] : u;
-    for (int k = 0; k < c->npieces; k++)
+    for (int k = 0; k < c->npieces * ((1 << LEVELS) - 1); k++)
         c->slot_of[k] = NOT_BUILT;
     for (int k = 0; k < c->nslots; k++)
         c->owner[k] = -1;
@@ -168,22 +176,28 @@ cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node
     return cpd_ok();
 }
 
-/* theta -> piece index and its local coordinate x in [-1, 1]; theta is taken modulo the
- * turn (the field's period), so the pieces are the same in every turn */
-static int piece_of(const cpd_field_cache *c, double theta_rad, double *x)
+/* theta -> index of its piece at level L and the local coordinate x in [-1, 1]; theta is
+ * taken modulo the turn (the field's period), so the pieces are the same in every turn */
+static int piece_of(const cpd_field_cache *c, int L, double theta_rad, double *x)
 {
+    const int count = c->npieces << L;
     const double tr = theta_rad - 2.0 * M_PI * nearbyint(theta_rad / (2.0 * M_PI));
-    const double s = (tr + M_PI) / c->h_rad;
+    const double s = (tr + M_PI) / (c->h_rad / (1 << L));
     int k = (int)floor(s);
-    k = k < 0 ? 0 : k >= c->npieces ? c->npieces - 1 : k;
+    k = k < 0 ? 0 : k >= count ? count - 1 : k;
     double xx = 2.0 * (s - k) - 1.0;
     *x = xx < -1.0 ? -1.0 : xx > 1.0 ? 1.0 : xx;
     return k;
 }
 
-static double theta_at(const cpd_field_cache *c, int k, double x)
+static double theta_at(const cpd_field_cache *c, int L, int k, double x)
 {
-    return -M_PI + c->h_rad * (k + 0.5 * (1.0 + x));
+    return -M_PI + c->h_rad / (1 << L) * (k + 0.5 * (1.0 + x));
+}
+
+static int dir_index(const cpd_field_cache *c, int L, int k)
+{
+    return c->npieces * ((1 << L) - 1) + k;
 }
 
 /* the exact kernel at theta for every node into c->B, c->G */
@@ -280,7 +294,7 @@ void cpd_field_cache_eval(const cpd_field_cache *c, int piece, double theta_rad,
                           double *G_T_m)
 {
     double x, T[CPD_FIELD_CACHE_DEGREE_MAX + 1];
-    (void)piece_of(c, theta_rad, &x);
+    (void)piece_of(c, c->level[piece], theta_rad, &x);
     cheb_basis(c->p, x, T);
     eval_nodes(c->p, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
 }
@@ -353,14 +367,15 @@ static int take_slot(cpd_field_cache *c)
     return best;
 }
 
-/* build piece k into a slot and check it; EXACT (slot left free) when the check fails */
-static int build(cpd_field_cache *c, int k)
+/* build piece k of level L into a slot and check it; EXACT (slot left free) when the check
+ * fails */
+static int build(cpd_field_cache *c, int L, int k)
 {
     const int slot = take_slot(c);
     double *coef = slot_coef(c, slot);
     c->st.builds++;
     for (int j = 0; j <= c->p; j++) {
-        exact_all(c, theta_at(c, k, cos(M_PI * j / c->p)));
+        exact_all(c, theta_at(c, L, k, cos(M_PI * j / c->p)));
         for (int u = 0; u < c->n; u++)
             pack(c->B + 3 * (size_t)u, c->G + 9 * (size_t)u, c->vals + ((size_t)u * (c->p + 1) + j) * NQ);
     }
@@ -368,17 +383,18 @@ static int build(cpd_field_cache *c, int k)
     double worst = 0.0;
     for (int j = 0; j < c->p; j++) {
         const double x = cos(M_PI * (j + 0.5) / c->p);
-        exact_all(c, theta_at(c, k, x));
+        exact_all(c, theta_at(c, L, k, x));
         const double r = check_at(c, coef, x) / CHECK_MARGIN;
         worst = r > worst ? r : worst;
     }
-    if (worst > c->st.worst_ratio)
-        c->st.worst_ratio = worst;
     if (!(worst <= 1.0)) {
         c->st.exact_pieces++;
         return EXACT;
     }
-    c->owner[slot] = k;
+    if (worst > c->st.worst_ratio)
+        c->st.worst_ratio = worst;
+    c->owner[slot] = dir_index(c, L, k);
+    c->level[slot] = L;
     return slot;
 }
 
@@ -390,10 +406,15 @@ int cpd_field_cache_piece(cpd_field_cache *c, double theta_rad)
         c->st.exact_lookups++;
         return -1;
     }
-    const int k = piece_of(c, theta_rad, &x);
-    if (c->slot_of[k] == NOT_BUILT)
-        c->slot_of[k] = build(c, k);
-    const int slot = c->slot_of[k];
+    int slot = SPLIT;
+    for (int L = 0; L < LEVELS && slot == SPLIT; L++) {
+        const int k = piece_of(c, L, theta_rad, &x), d = dir_index(c, L, k);
+        if (c->slot_of[d] == NOT_BUILT) {
+            const int b = build(c, L, k);
+            c->slot_of[d] = b == EXACT && L + 1 < LEVELS ? SPLIT : b;
+        }
+        slot = c->slot_of[d];
+    }
     if (slot < 0) {
         c->st.exact_lookups++;
         return -1;

@@ -3,7 +3,8 @@
  *   the paper's swing (and beyond), every node, every component of B and grad B is within
  *   1e-10 |B| + 1e-13 T (1e-10 max|G| + 1e-13 T / R) of the exact kernel, on the paper's case
  *   (the half), the generic kernel with a tilted magnet, a magnet off the plane (the whole
- *   bob) and a magnet close to the path (some pieces fail their check: those are exact);
+ *   bob), and magnets close to the path: at a 4-mm gap some pieces fail their check and
+ *   are split, at 2.5 mm some of the finest fail too and those angles use the closed form;
  * - the check can fail: degree 3 or a tolerance below rounding gives exact pieces only;
  * - a value is a function of theta alone: a cache that evicts and rebuilds (the smallest
  *   memory allowed, angles in random order) gives the same bits as one that keeps every
@@ -78,8 +79,9 @@ static double urand(unsigned *state)
 }
 
 /* 1500 random angles in [lo, hi] deg: the bound everywhere a piece is kept */
-static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg,
-                       int expect_exact)
+/* expect: 0 every piece passes at the first width, 1 some are split and every angle comes
+ * from a finer piece, 2 some angles fail at the finest width too (the closed form) */
+static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg, int expect)
 {
     cpd_model m;
     cpd_status st = cpd_model_create(sc, &m);
@@ -112,11 +114,13 @@ static void bound_case(const char *what, cpd_scenario *sc, int generic, double l
     if (c)
         cpd_field_cache_stats_get(c, &cs);
     printf("%s: %d nodes, %ld pieces built (%ld exact), %ld of 1500 angles from the cache: worst error %.3g of "
-           "the tolerance (check points %.3g of half of it)\n",
+           "the tolerance (kept pieces' check points %.3g of half of it)\n",
            what, w.n, cs.builds, cs.exact_pieces, kept, worst, cs.worst_ratio);
     CHECK(worst <= 1.0, "%s: error %.3g of the tolerance", what, worst);
     CHECK(kept > 0, "%s: no angle from the cache", what);
-    CHECK(expect_exact ? exact > 0 : exact == 0, "%s: %ld angles exact", what, exact);
+    CHECK(expect == 0 ? cs.exact_pieces == 0 : cs.exact_pieces > 0, "%s: %ld pieces failed", what,
+          cs.exact_pieces);
+    CHECK(expect == 2 ? exact > 0 : exact == 0, "%s: %ld angles exact", what, exact);
     cpd_field_cache_destroy(c);
     ws_free(&w);
     cpd_model_destroy(&m);
@@ -134,6 +138,8 @@ static void test_bound(void)
     cpd_scenario_defaults(&sc);
     sc.gap_m = 0.004; /* the bob passes 4 mm from the magnet: the field varies fast there */
     bound_case("gap 4 mm", &sc, 0, 0.0, 40.0, 1);
+    sc.gap_m = 0.0025;
+    bound_case("gap 2.5 mm", &sc, 0, 0.0, 40.0, 2);
 }
 
 /* a magnet off the plane of motion: the whole bob's list (the model is not mirrored) */
