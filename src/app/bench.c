@@ -294,7 +294,8 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         if (r[6].s.field_cache)
             cpd_field_cache_stats_get(r[6].s.field_cache, &fs);
         printf("  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
-               "built (%.2f MiB each, %d fit), %ld evicted, %ld failed their check (split or exact), kept pieces' worst check %.3g of half the tolerance\n",
+               "built (%.2f MiB each, %d fit), %ld evicted, %ld failed their check (split or exact), kept "
+               "pieces' worst check %.3g of half the tolerance\n",
                dmax5, dmax7, dmax6, fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
                fs.exact_pieces, fs.worst_ratio);
     }
