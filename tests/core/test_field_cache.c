@@ -13,7 +13,8 @@
  * - too little memory for a quarter turn of pieces, or the magnet off: no cache;
  * - in the coupled step the torque from the cache is within 1e-9 of its scale
  *   sum V |r| |grad B| |M| (the field's 1e-10 carried through M and the force, with room for
- *   the norms) of the exact kernel's at the same theta and T, every step of a swing. */
+ *   the norms) of the exact kernel's at the same theta and T, every step of a swing;
+ * - the coupled run with the cache on 1, 2 and 3 threads gives the same bits. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -342,6 +343,38 @@ static void test_torque(void)
     cpd_model_destroy(&m);
 }
 
+/* the coupled run with the cache on 1, 2 and 3 threads: the same bits */
+static void test_threads(void)
+{
+    cpd_model m[3];
+    cpd_state s[3];
+    int ok[3] = { 0 };
+    for (int t = 0; t < 3; t++) {
+        cpd_scenario sc;
+        cpd_scenario_defaults(&sc);
+        sc.threads = t + 1;
+        ok[t] = cpd_model_create(&sc, &m[t]).code == 0 && cpd_state_create(&m[t], &s[t]).code == 0;
+        CHECK(ok[t] && s[t].field_cache, "%d threads: made, with the cache", t + 1);
+    }
+    if (!(ok[0] && ok[1] && ok[2]))
+        return;
+    cpd_status st = cpd_ok();
+    for (int k = 0; k < 400 && !st.code; k++)
+        for (int t = 0; t < 3 && !st.code; t++)
+            st = cpd_step(&m[t], &s[t]);
+    CHECK(st.code == 0, "%s", st.msg);
+    const size_t n = (size_t)m[0].grid.n;
+    for (int t = 1; t < 3; t++)
+        CHECK(s[t].theta_rad == s[0].theta_rad && s[t].diag.tau_mag_Nm == s[0].diag.tau_mag_Nm &&
+                  !memcmp(s[t].T_K, s[0].T_K, n * sizeof(double)) &&
+                  !memcmp(s[t].M_A_m, s[0].M_A_m, 3 * n * sizeof(double)),
+              "%d threads against 1: not the same bits", t + 1);
+    for (int t = 0; t < 3; t++) {
+        cpd_state_destroy(&s[t]);
+        cpd_model_destroy(&m[t]);
+    }
+}
+
 int main(void)
 {
     test_bound();
@@ -349,5 +382,6 @@ int main(void)
     test_check_fails();
     test_pure();
     test_torque();
+    test_threads();
     return check_exit("test_field_cache");
 }
