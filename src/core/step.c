@@ -354,15 +354,17 @@ static int mirror_holds(const cpd_model *m, cpd_state *s, const double *T_K)
 }
 
 /* the step's magnetics at theta with T: on the half when the model and T are
- * mirror-symmetric; early is the plan posted at the start of the step, or NULL */
-static void step_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K,
+ * mirror-symmetric; early is the plan posted at the start of the step, or NULL. T_sym = 1:
+ * T was just written by a thermal step on the half or the quarter, which gives each node's
+ * image the node's own value, so T is symmetric bit for bit and the check is skipped */
+static void step_magnetics(const cpd_model *m, cpd_state *s, double theta_rad, const double *T_K, int T_sym,
                            double F_N[3], double *tau_z_Nm, mag_plan *early)
 {
     if (!m->magnet_on) {
         magnet_off(m, s, F_N, tau_z_Nm);
         return;
     }
-    const int half = mirror_holds(m, s, T_K);
+    const int half = m->mirror && T_sym ? 1 : mirror_holds(m, s, T_K);
     if (early && early->half == half) {
         finish_plan(early, T_K, F_N, tau_z_Nm);
         return;
@@ -431,8 +433,9 @@ static double now_s(const cpd_state *s)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* the implicit thermal solve: T^{n+1} (docs/model.md §3) and its heat balance */
-static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
+/* the implicit thermal solve: T^{n+1} (docs/model.md §3) and its heat balance; *T_sym = 1
+ * when it was solved on the half or the quarter (T^{n+1} mirror-symmetric bit for bit) */
+static cpd_status thermal_part(const cpd_model *m, cpd_state *s, int *T_sym)
 {
     cpd_diag *d = &s->diag;
     const cpd_thermal_bc bc = {
@@ -449,6 +452,7 @@ static cpd_status thermal_part(const cpd_model *m, cpd_state *s)
     cpd_status st = cpd_thermal_step(s->thermal, &bc, s->T_K, s->T_new_K, &e);
     if (st.code)
         return st;
+    *T_sym = e.mirror_half;
     double *tmp = s->T_K;
     s->T_K = s->T_new_K;
     s->T_new_K = tmp;
@@ -482,8 +486,9 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     d->heater_on = cpd_model_heater_on(m, th);
     cpd_status st = cpd_convection_update(m, th, om, s->h_W_m2K, &d->h_mean_W_m2K, &d->Re_max);
     /* 2. implicit thermal solve: T^{n+1} */
+    int T_sym = 0;
     if (!st.code)
-        st = thermal_part(m, s);
+        st = thermal_part(m, s, &T_sym);
     if (st.code) {
         if (posted) /* the helpers write the state: closed also on failure */
             cpd_workers_close(s->workers);
@@ -491,7 +496,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
     }
     const double t1 = now_s(s);
     /* 3. magnetization at theta_n with T^{n+1}, force and torque */
-    step_magnetics(m, s, th, s->T_K, d->F_mag_N, &d->tau_mag_Nm, posted ? &early : NULL);
+    step_magnetics(m, s, th, s->T_K, T_sym, d->F_mag_N, &d->tau_mag_Nm, posted ? &early : NULL);
     const double t2 = now_s(s), t3 = t2;
     /* 4. mechanical update with the torque held over the step */
     if (!m->locked) {
@@ -501,7 +506,7 @@ cpd_status cpd_step(const cpd_model *m, cpd_state *s)
              * predicted theta_{n+1}, averaged with tau(theta_n) (trapezoid), held over
              * a repeated step; second order in the magnetic forcing */
             double F1[3], tau1;
-            step_magnetics(m, s, s->theta_rad, s->T_K, F1, &tau1, NULL);
+            step_magnetics(m, s, s->theta_rad, s->T_K, T_sym, F1, &tau1, NULL);
             d->tau_mag_Nm = 0.5 * (d->tau_mag_Nm + tau1);
             for (int i = 0; i < 3; i++)
                 d->F_mag_N[i] = 0.5 * (d->F_mag_N[i] + F1[i]);
