@@ -3,7 +3,8 @@
  *   the paper's swing (and beyond), every node, every component of B and grad B is within
  *   1e-10 |B| + 1e-13 T (1e-10 max|G| + 1e-13 T / R) of the exact kernel, on the paper's case
  *   (the half), the generic kernel with a tilted magnet, a magnet off the plane (the whole
- *   bob) and a magnet close to the path (some pieces fail their check: those are exact);
+ *   bob), and magnets close to the path: at a 4-mm gap some pieces fail their check and
+ *   are split, at 2.5 mm some of the finest fail too and those angles use the closed form;
  * - the check can fail: degree 3 or a tolerance below rounding gives exact pieces only;
  * - a value is a function of theta alone: a cache that evicts and rebuilds (the smallest
  *   memory allowed, angles in random order) gives the same bits as one that keeps every
@@ -12,7 +13,8 @@
  * - too little memory for a quarter turn of pieces, or the magnet off: no cache;
  * - in the coupled step the torque from the cache is within 1e-9 of its scale
  *   sum V |r| |grad B| |M| (the field's 1e-10 carried through M and the force, with room for
- *   the norms) of the exact kernel's at the same theta and T, every step of a swing. */
+ *   the norms) of the exact kernel's at the same theta and T, every step of a swing;
+ * - the coupled run with the cache on 1, 2 and 3 threads gives the same bits. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -78,8 +80,9 @@ static double urand(unsigned *state)
 }
 
 /* 1500 random angles in [lo, hi] deg: the bound everywhere a piece is kept */
-static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg,
-                       int expect_exact)
+/* expect: 0 every piece passes at the first width, 1 some are split and every angle comes
+ * from a finer piece, 2 some angles fail at the finest width too (the closed form) */
+static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg, int expect)
 {
     cpd_model m;
     cpd_status st = cpd_model_create(sc, &m);
@@ -112,11 +115,13 @@ static void bound_case(const char *what, cpd_scenario *sc, int generic, double l
     if (c)
         cpd_field_cache_stats_get(c, &cs);
     printf("%s: %d nodes, %ld pieces built (%ld exact), %ld of 1500 angles from the cache: worst error %.3g of "
-           "the tolerance (check points %.3g of half of it)\n",
+           "the tolerance (kept pieces' check points %.3g of half of it)\n",
            what, w.n, cs.builds, cs.exact_pieces, kept, worst, cs.worst_ratio);
     CHECK(worst <= 1.0, "%s: error %.3g of the tolerance", what, worst);
     CHECK(kept > 0, "%s: no angle from the cache", what);
-    CHECK(expect_exact ? exact > 0 : exact == 0, "%s: %ld angles exact", what, exact);
+    CHECK(expect == 0 ? cs.exact_pieces == 0 : cs.exact_pieces > 0, "%s: %ld pieces failed", what,
+          cs.exact_pieces);
+    CHECK(expect == 2 ? exact > 0 : exact == 0, "%s: %ld angles exact", what, exact);
     cpd_field_cache_destroy(c);
     ws_free(&w);
     cpd_model_destroy(&m);
@@ -134,6 +139,8 @@ static void test_bound(void)
     cpd_scenario_defaults(&sc);
     sc.gap_m = 0.004; /* the bob passes 4 mm from the magnet: the field varies fast there */
     bound_case("gap 4 mm", &sc, 0, 0.0, 40.0, 1);
+    sc.gap_m = 0.0025;
+    bound_case("gap 2.5 mm", &sc, 0, 0.0, 40.0, 2);
 }
 
 /* a magnet off the plane of motion: the whole bob's list (the model is not mirrored) */
@@ -279,6 +286,8 @@ static void test_pure(void)
     for (int i = 0; p1 >= 0 && p2 >= 0 && i < 3 * n; i++)
         d = fmax(d, fabs(w.Bc[i] - B2[i]) / (max_abs(w.Bc, 3 * n)));
     CHECK(p1 >= 0 && p1 == p2 && d < 1e-13, "a turn later: piece %d vs %d, B differs by %.3g", p1, p2, d);
+    CHECK(big && cpd_field_cache_piece(big, NAN) < 0 && cpd_field_cache_piece(big, INFINITY) < 0,
+          "a non-finite theta goes to the closed form");
     free(B2), free(G2);
     cpd_field_cache_destroy(big);
     cpd_field_cache_destroy(small);
@@ -334,6 +343,38 @@ static void test_torque(void)
     cpd_model_destroy(&m);
 }
 
+/* the coupled run with the cache on 1, 2 and 3 threads: the same bits */
+static void test_threads(void)
+{
+    cpd_model m[3];
+    cpd_state s[3];
+    int ok[3] = { 0 };
+    for (int t = 0; t < 3; t++) {
+        cpd_scenario sc;
+        cpd_scenario_defaults(&sc);
+        sc.threads = t + 1;
+        ok[t] = cpd_model_create(&sc, &m[t]).code == 0 && cpd_state_create(&m[t], &s[t]).code == 0;
+        CHECK(ok[t] && s[t].field_cache, "%d threads: made, with the cache", t + 1);
+    }
+    if (!(ok[0] && ok[1] && ok[2]))
+        return;
+    cpd_status st = cpd_ok();
+    for (int k = 0; k < 400 && !st.code; k++)
+        for (int t = 0; t < 3 && !st.code; t++)
+            st = cpd_step(&m[t], &s[t]);
+    CHECK(st.code == 0, "%s", st.msg);
+    const size_t n = (size_t)m[0].grid.n;
+    for (int t = 1; t < 3; t++)
+        CHECK(s[t].theta_rad == s[0].theta_rad && s[t].diag.tau_mag_Nm == s[0].diag.tau_mag_Nm &&
+                  !memcmp(s[t].T_K, s[0].T_K, n * sizeof(double)) &&
+                  !memcmp(s[t].M_A_m, s[0].M_A_m, 3 * n * sizeof(double)),
+              "%d threads against 1: not the same bits", t + 1);
+    for (int t = 0; t < 3; t++) {
+        cpd_state_destroy(&s[t]);
+        cpd_model_destroy(&m[t]);
+    }
+}
+
 int main(void)
 {
     test_bound();
@@ -341,5 +382,6 @@ int main(void)
     test_check_fails();
     test_pure();
     test_torque();
+    test_threads();
     return check_exit("test_field_cache");
 }
