@@ -417,14 +417,16 @@ cpd_status cpdr_layer_plan(cpdr_layer *c, const cpdr_batch *b, cpdr_layer_mode *
         if (!c->slot[v].px && !(c->slot[v].px = malloc((size_t)c->w * c->h * 4)))
             return oom();
         long area;
-        const int n = dirty_rects(c, b, NULL, c->rect, &area);
+        cpdr_layer_rect r[CPDR_LAYER_RECTS_MAX];
+        const int n = dirty_rects(c, b, NULL, r, &area);
         if (n >= 0 && area <= CPDR_LAYER_MAX_DIRTY * c->w * c->h) {
             c->slot[v].valid = 1;
             c->nrect = n;
+            memcpy(c->rect, r, (size_t)n * sizeof *r);
             s = v;
             m = CPDR_LAYER_BUILD;
         } else if (v == s)
-            s = -1;
+            s = -1; /* else s keeps its own rectangles (best_slot) */
     }
     if (s < 0) {
         c->whole++;
