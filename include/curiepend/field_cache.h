@@ -25,6 +25,9 @@ extern "C" {
 /* the defaults (docs/model.md §6 "The field in theta") */
 #define CPD_FIELD_CACHE_PIECES_PER_TURN 200 /* pieces of 1.8 degrees (then 0.9 and 0.45) */
 #define CPD_FIELD_CACHE_DEGREE 12
+#ifndef CPD_FIELD_CACHE_DOUBLE_ROWS
+#define CPD_FIELD_CACHE_DOUBLE_ROWS 5 /* c_0 .. c_4 in double, c_5 .. c_p in float */
+#endif
 #define CPD_FIELD_CACHE_REL_TOL 1e-10
 #define CPD_FIELD_CACHE_ABS_TOL_T 1e-13
 #define CPD_FIELD_CACHE_DEGREE_MAX 24

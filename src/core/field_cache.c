@@ -14,6 +14,13 @@
  * G_xx, G_xy, G_xz, G_yy, G_yz; G_yx = G_xy, G_zx = G_xz, G_zy = G_yz, G_zz = -G_xx - G_yy */
 #define NQ 8
 
+/* A node's coefficients: c_0 .. c_{D-1} in double (D = CPD_FIELD_CACHE_DOUBLE_ROWS), the
+ * rest in float. The Chebyshev coefficients of a function analytic around the piece fall
+ * off geometrically, so from c_D on they are below ~1e-5 of the values and a float's
+ * relative rounding of 6e-8 stays far below the tolerance. The check at the build measures
+ * the stored coefficients, so a piece where that does not hold is split or exact like any
+ * other. Fewer bytes: the evaluation streams its piece from memory every step. */
+
 
 /* a check point must meet half the tolerance: the error peaks near, not exactly at, the
  * points halfway between the nodes (docs/model.md §6) */
@@ -40,7 +47,8 @@ struct cpd_field_cache {
     int *level;    /* the level of the piece in each slot */
     long *used_at; /* the lookup count at the slot's last use */
     double *coef;  /* nslots pieces of [node][j][NQ], one block (its pages touched on first use) */
-    size_t rec;    /* doubles a node's coefficients take, (p + 1) NQ */
+    int nd;        /* coefficient rows kept in double (the rest float) */
+    size_t rec;    /* doubles a node's coefficients take */
     double *W;         /* values at the Lobatto nodes -> coefficients, W[k][j] ((p+1)^2) */
     double *vals;      /* the build's values at the nodes of the piece: [node][j][NQ] */
     double *pos, *B, *G; /* exact kernel workspace (3n, 3n, 9n) */
@@ -59,9 +67,15 @@ cpd_field_cache_opts cpd_field_cache_defaults(double max_MiB)
     return o;
 }
 
+static int double_rows(int degree)
+{
+    return degree + 1 < CPD_FIELD_CACHE_DOUBLE_ROWS ? degree + 1 : CPD_FIELD_CACHE_DOUBLE_ROWS;
+}
+
 size_t cpd_field_cache_piece_bytes(int count, int degree)
 {
-    return (size_t)count * (size_t)(degree + 1) * NQ * sizeof(double);
+    const int nd = double_rows(degree);
+    return (size_t)count * NQ * ((size_t)nd * sizeof(double) + (size_t)(degree + 1 - nd) * sizeof(float));
 }
 
 void cpd_field_cache_destroy(cpd_field_cache *c)
@@ -149,7 +163,8 @@ cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node
     c->n = count;
     c->o = *o;
     c->p = o->degree;
-    c->rec = (size_t)(c->p + 1) * NQ;
+    c->nd = double_rows(c->p);
+    c->rec = cpd_field_cache_piece_bytes(1, c->p) / sizeof(double); /* NQ even: whole doubles */
     c->npieces = o->pieces_per_turn;
     c->h_rad = 2.0 * M_PI / c->npieces;
     c->nslots = fit < (size_t)c->npieces ? (int)fit : c->npieces;
@@ -237,35 +252,52 @@ static void cheb_basis(int p, double x, double *T)
 #define CPD_CACHE_CLONES
 #endif
 
-/* the NQ sums of one node (its coefficients r): one multiply-add per coefficient, NQ
- * lanes wide */
-static inline __attribute__((always_inline)) void eval_node(int p, const double *T, const double *r, double *B,
-                                                           double *G)
+/* the NQ sums of one node (its coefficients r: nd double rows, then float rows): one
+ * multiply-add per coefficient, NQ lanes wide */
+static inline __attribute__((always_inline)) void eval_node(int p, int nd, const double *T, const double *r,
+                                                           double *B, double *G)
 {
+    const float *rf = (const float *)(r + (size_t)nd * NQ);
     double q[NQ] = { 0 };
-    for (int j = 0; j <= p; j++)
+    for (int j = 0; j < nd; j++)
         for (int l = 0; l < NQ; l++)
             q[l] += T[j] * r[j * NQ + l];
+    for (int j = nd; j <= p; j++)
+        for (int l = 0; l < NQ; l++)
+            q[l] += T[j] * (double)rf[(j - nd) * NQ + l];
     unpack(q, B, G);
 }
 
 /* four nodes at a time: eight independent vector sums in flight (one node's NQ sums are
- * two vector chains, bound by the adder's latency: 2.4x faster); the same operations in
- * the same order as eval_node for every node (lane l of a vector is quantity l), so the
- * values do not depend on the blocking; no FMA, so the AVX2 and the default build give the
- * same bits */
+ * two vector chains, bound by the adder's latency); the same operations in the same order
+ * as eval_node for every node (lane l of a vector is quantity l), so the values do not
+ * depend on the blocking; no FMA, so the AVX2 and the default build give the same bits */
 typedef double v4d __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
 typedef double v4d_u __attribute__((vector_size(32), aligned(8))); /* unaligned loads */
+typedef float v4f_u __attribute__((vector_size(16), aligned(4)));
 #define LOAD4(p) (*(const v4d_u *)(const void *)(p))
+#define LOAD4F(p) __builtin_convertvector(*(const v4f_u *)(const void *)(p), v4d)
 
-CPD_CACHE_CLONES static void eval_nodes(int p, size_t rec, const double *T, const double *coef, int lo, int hi,
-                                        double *B_T, double *G_T_m)
+/* unpack of one node's sums held in two vectors (lanes 0-3, 4-7), straight from the
+ * registers; the same values as unpack */
+#define unpack2(lo4, hi4, B, G)                                                                                 \
+    do {                                                                                                       \
+        double *B_ = (B), *G_ = (G);                                                                           \
+        B_[0] = (lo4)[0], B_[1] = (lo4)[1], B_[2] = (lo4)[2];                                                  \
+        G_[0] = (lo4)[3], G_[1] = (hi4)[0], G_[2] = (hi4)[1];                                                  \
+        G_[3] = (hi4)[0], G_[4] = (hi4)[2], G_[5] = (hi4)[3];                                                  \
+        G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]);                                    \
+    } while (0)
+
+CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef, int lo,
+                                        int hi, double *B_T, double *G_T_m)
 {
     int u = lo;
     for (; u + 4 <= hi; u += 4) {
         const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec;
         v4d a0 = { 0 }, a1 = a0, b0 = a0, b1 = a0, d0 = a0, d1 = a0, e0 = a0, e1 = a0;
-        for (int j = 0; j <= p; j++) {
+        for (int j = 0; j < nd; j++) {
             const v4d t = { T[j], T[j], T[j], T[j] };
             const int o = j * NQ;
             a0 += t * LOAD4(c0 + o), a1 += t * LOAD4(c0 + o + 4);
@@ -273,16 +305,23 @@ CPD_CACHE_CLONES static void eval_nodes(int p, size_t rec, const double *T, cons
             d0 += t * LOAD4(c2 + o), d1 += t * LOAD4(c2 + o + 4);
             e0 += t * LOAD4(c3 + o), e1 += t * LOAD4(c3 + o + 4);
         }
-        const v4d *acc[4][2] = { { &a0, &a1 }, { &b0, &b1 }, { &d0, &d1 }, { &e0, &e1 } };
-        for (int v = 0; v < 4; v++) {
-            double q[NQ];
-            memcpy(q, acc[v][0], sizeof a0);
-            memcpy(q + 4, acc[v][1], sizeof a0);
-            unpack(q, B_T + 3 * (size_t)(u + v), G_T_m + 9 * (size_t)(u + v));
+        const float *f0 = (const float *)(c0 + (size_t)nd * NQ), *f1 = (const float *)(c1 + (size_t)nd * NQ),
+                    *f2 = (const float *)(c2 + (size_t)nd * NQ), *f3 = (const float *)(c3 + (size_t)nd * NQ);
+        for (int j = nd; j <= p; j++) {
+            const v4d t = { T[j], T[j], T[j], T[j] };
+            const int o = (j - nd) * NQ;
+            a0 += t * LOAD4F(f0 + o), a1 += t * LOAD4F(f0 + o + 4);
+            b0 += t * LOAD4F(f1 + o), b1 += t * LOAD4F(f1 + o + 4);
+            d0 += t * LOAD4F(f2 + o), d1 += t * LOAD4F(f2 + o + 4);
+            e0 += t * LOAD4F(f3 + o), e1 += t * LOAD4F(f3 + o + 4);
         }
+        unpack2(a0, a1, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+        unpack2(b0, b1, B_T + 3 * (size_t)(u + 1), G_T_m + 9 * (size_t)(u + 1));
+        unpack2(d0, d1, B_T + 3 * (size_t)(u + 2), G_T_m + 9 * (size_t)(u + 2));
+        unpack2(e0, e1, B_T + 3 * (size_t)(u + 3), G_T_m + 9 * (size_t)(u + 3));
     }
     for (; u < hi; u++)
-        eval_node(p, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
 }
 
 static double *slot_coef(const cpd_field_cache *c, int slot)
@@ -296,7 +335,7 @@ void cpd_field_cache_eval(const cpd_field_cache *c, int piece, double theta_rad,
     double x, T[CPD_FIELD_CACHE_DEGREE_MAX + 1];
     (void)piece_of(c, c->level[piece], theta_rad, &x);
     cheb_basis(c->p, x, T);
-    eval_nodes(c->p, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
+    eval_nodes(c->p, c->nd, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
 }
 
 /* coefficients from the values at the Lobatto nodes x_j = cos(pi j / p), node by node:
@@ -307,13 +346,18 @@ CPD_CACHE_CLONES static void transform(const cpd_field_cache *c, double *coef)
     for (int u = 0; u < c->n; u++) {
         const double *f = c->vals + (size_t)u * p1 * NQ;
         double *cu = coef + (size_t)u * c->rec;
+        float *cf = (float *)(cu + (size_t)c->nd * NQ);
         for (int k = 0; k < p1; k++) {
             double acc[NQ] = { 0 };
             for (int j = 0; j < p1; j++)
                 for (int l = 0; l < NQ; l++)
                     acc[l] += c->W[k * p1 + j] * f[j * NQ + l];
-            for (int l = 0; l < NQ; l++)
-                cu[k * NQ + l] = acc[l];
+            for (int l = 0; l < NQ; l++) {
+                if (k < c->nd)
+                    cu[k * NQ + l] = acc[l];
+                else
+                    cf[(k - c->nd) * NQ + l] = (float)acc[l];
+            }
         }
     }
 }
@@ -335,7 +379,7 @@ static double check_at(const cpd_field_cache *c, const double *coef, double x)
     const double tolG_abs = c->o.abs_tol_T / c->m->R_m;
     for (int u = 0; u < c->n; u++) {
         double Bi[3], Gi[9];
-        eval_node(c->p, T, coef + (size_t)u * c->rec, Bi, Gi);
+        eval_node(c->p, c->nd, T, coef + (size_t)u * c->rec, Bi, Gi);
         const double *B = c->B + 3 * (size_t)u, *G = c->G + 9 * (size_t)u;
         const double tb = c->o.rel_tol * sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) + c->o.abs_tol_T;
         const double tg = c->o.rel_tol * max_abs(G, 9) + tolG_abs;
