@@ -87,8 +87,11 @@ static void draw_inset_frame(cpdr_batch *b, const cpdr_view *v, const cpd_scene 
 {
     static const char *const planes[4] = { "", "xy", "xz", "yz" };
     const double w = v->inset_outline_px;
+    cpdr_batch_part(b, 0);
     cpdr_push_ring(b, v->inset_c_px, v->inset_r_px + 0.5 * w, w, cpdr_col8(CPDR_RGB_DIM, 255));
+    cpdr_batch_part(b, 1);
     draw_orientation(b, v, s);
+    cpdr_batch_part(b, 0);
     char mag[32], buf[64];
     snprintf(mag, sizeof mag, v->inset_mag == floor(v->inset_mag) ? "%.0f" : "%.1f", v->inset_mag);
     /* a plain "x": the font atlas (render_text.c) has no multiplication sign */
@@ -341,7 +344,8 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
                                          0.5 * (lay->chart_theta_title[1] + lay->chart_theta_title[3])),
                    0, tc);
 
-    /* current time */
+    /* the time line moves; the curve after it is drawn in static parts */
+    cpdr_batch_part(b, 1);
     const double tx = x0 + fmin(fmax(s->t_s / t_end, 0.0), 1.0) * cw;
     cpdr_push_rect(b, tx - 0.5 * lw, y0, tx + 0.5 * lw, y0 + ch, cpdr_col8(CPDR_RGB_DIM, 110));
 
@@ -353,7 +357,10 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
     const cpdr_rgba8 cc = cpdr_col8(110, 205, 240, 255);
     const double thick = fmax(1.5, b->h / 360.0);
     const int ncol = (int)cw;
-    int cur = -1;
+    /* the curve in static parts of `chunk` columns (render_layer.h): a finished stretch
+     * stays the same from frame to frame and goes into the static layer; at most 128 */
+    const int chunk = ncol / 128 > 32 ? ncol / 128 + 1 : 32;
+    int cur = -1, part_chunk = -1;
     double ymin = 0, ymax = 0, xprev = 0, yprev = 0;
     for (int i = 0; i <= s->nhist; i++) {
         int col = ncol;
@@ -365,6 +372,10 @@ void cpdr_batch_chart(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_sce
             col = cpdr_clampi((int)floor(x - x0), 0, ncol - 1);
         }
         if (col != cur) {
+            if (cur >= 0 && cur / chunk != part_chunk) {
+                part_chunk = cur / chunk;
+                cpdr_batch_part(b, 0);
+            }
             if (cur >= 0)
                 cpdr_push_rect(b, x0 + cur - 0.5 * (thick - 1.0), ymin - 0.5 * thick,
                                x0 + cur + 1 + 0.5 * (thick - 1.0), ymax + 0.5 * thick, cc);
@@ -417,7 +428,9 @@ void cpdr_batch_hud(cpdr_batch *b, const cpdr_frame_layout *lay, const cpd_scene
 void cpdr_batch_view_overlays(cpdr_batch *b, int i, const cpdr_view *v, const cpd_scene *s)
 {
     draw_inset_frame(b, v, s);
+    cpdr_batch_part(b, 0);
     draw_colorbar(b, v, s);
+    cpdr_batch_part(b, 0);
     if (i > 0 && v->x > 0) /* side by side */
         cpdr_push_rect(b, v->x - 0.5, v->y, v->x + 0.5, v->y + v->h, cpdr_col8(CPDR_RGB_DIM, 80));
     else if (i > 0) /* stacked (a portrait frame) */
