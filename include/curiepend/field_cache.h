@@ -66,8 +66,8 @@ size_t cpd_field_cache_piece_bytes(int count, int degree);
 /* A cache of B and grad B at the count nodes node[0..count) (node may be NULL: 0..count-1)
  * of m's grid, outputs in that compact order. *out = NULL (and ok) when fewer than
  * a quarter turn's pieces fit in o->max_bytes or the magnet is off. */
-cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node, const cpd_field_cache_opts *o,
-                                  cpd_field_cache **out);
+cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node,
+                                  const cpd_field_cache_opts *o, cpd_field_cache **out);
 void cpd_field_cache_destroy(cpd_field_cache *c);
 
 /* The piece of theta, built if needed: a handle for cpd_field_cache_eval, or -1 when the

@@ -21,7 +21,6 @@
  * the stored coefficients, so a piece where that does not hold is split or exact like any
  * other. Fewer bytes: the evaluation streams its piece from memory every step. */
 
-
 /* a check point must meet half the tolerance: the error peaks near, not exactly at, the
  * points halfway between the nodes (docs/model.md §6) */
 #define CHECK_MARGIN 0.5
@@ -38,19 +37,20 @@ struct cpd_field_cache {
     int n;     /* nodes */
     int *node; /* their grid indices */
     cpd_field_cache_opts o;
-    int npieces;   /* pieces a turn */
-    double h_rad;  /* piece width */
-    int p;         /* degree */
-    int *slot_of;  /* slot of each piece of each level, NOT_BUILT, EXACT or SPLIT */
-    int nslots;    /* slots the memory bound allows */
-    int *owner;    /* the piece in each slot (its index in slot_of), or -1 */
-    int *level;    /* the level of the piece in each slot */
-    long *used_at; /* the lookup count at the slot's last use */
-    double *coef;  /* nslots pieces of [node][j][NQ], one block (its pages touched on first use) */
-    int nd;        /* coefficient rows kept in double (the rest float) */
-    size_t rec;    /* doubles a node's coefficients take */
-    double *W;         /* values at the Lobatto nodes -> coefficients, W[k][j] ((p+1)^2) */
-    double *vals;      /* the build's values at the nodes of the piece: [node][j][NQ] */
+    int npieces;         /* pieces a turn */
+    double h_rad;        /* piece width */
+    int p;               /* degree */
+    int *slot_of;        /* slot of each piece of each level, NOT_BUILT, EXACT or SPLIT */
+    int nslots;          /* slots the memory bound allows */
+    int *owner;          /* the piece in each slot (its index in slot_of), or -1 */
+    int *level;          /* the level of the piece in each slot */
+    long *used_at;       /* the lookup count at the slot's last use */
+    double *coef;        /* nslots pieces, a record a node (nd double rows of NQ, then float
+                          * rows), one block (its pages touched on first use) */
+    int nd;              /* coefficient rows kept in double (the rest float) */
+    size_t rec;          /* doubles a node's coefficients take */
+    double *W;           /* values at the Lobatto nodes -> coefficients, W[k][j] ((p+1)^2) */
+    double *vals;        /* the build's values at the nodes of the piece: [node][j][NQ] */
     double *pos, *B, *G; /* exact kernel workspace (3n, 3n, 9n) */
     cpd_field_cache_stats st;
 };
@@ -141,12 +141,12 @@ static int alloc_all(cpd_field_cache *c)
     c->pos = malloc(3 * n * sizeof *c->pos);
     c->B = malloc(3 * n * sizeof *c->B);
     c->G = malloc(9 * n * sizeof *c->G);
-    return c->node && c->slot_of && c->owner && c->level && c->used_at && c->coef && c->W && c->vals && c->pos &&
-           c->B && c->G;
+    return c->node && c->slot_of && c->owner && c->level && c->used_at && c->coef && c->W && c->vals &&
+           c->pos && c->B && c->G;
 }
 
-cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node, const cpd_field_cache_opts *o,
-                                  cpd_field_cache **out)
+cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node,
+                                  const cpd_field_cache_opts *o, cpd_field_cache **out)
 {
     *out = NULL;
     cpd_status st = check_opts(o);
@@ -255,7 +255,7 @@ static void cheb_basis(int p, double x, double *T)
 /* the NQ sums of one node (its coefficients r: nd double rows, then float rows): one
  * multiply-add per coefficient, NQ lanes wide */
 static inline __attribute__((always_inline)) void eval_node(int p, int nd, const double *T, const double *r,
-                                                           double *B, double *G)
+                                                            double *B, double *G)
 {
     const float *rf = (const float *)(r + (size_t)nd * NQ);
     double q[NQ] = { 0 };
@@ -281,17 +281,17 @@ typedef float v4f_u __attribute__((vector_size(16), aligned(4)));
 
 /* unpack of one node's sums held in two vectors (lanes 0-3, 4-7), straight from the
  * registers; the same values as unpack */
-#define unpack2(lo4, hi4, B, G)                                                                                 \
-    do {                                                                                                       \
-        double *B_ = (B), *G_ = (G);                                                                           \
-        B_[0] = (lo4)[0], B_[1] = (lo4)[1], B_[2] = (lo4)[2];                                                  \
-        G_[0] = (lo4)[3], G_[1] = (hi4)[0], G_[2] = (hi4)[1];                                                  \
-        G_[3] = (hi4)[0], G_[4] = (hi4)[2], G_[5] = (hi4)[3];                                                  \
-        G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]);                                    \
+#define UNPACK2(lo4, hi4, B, G)                                             \
+    do {                                                                    \
+        double *B_ = (B), *G_ = (G);                                        \
+        B_[0] = (lo4)[0], B_[1] = (lo4)[1], B_[2] = (lo4)[2];               \
+        G_[0] = (lo4)[3], G_[1] = (hi4)[0], G_[2] = (hi4)[1];               \
+        G_[3] = (hi4)[0], G_[4] = (hi4)[2], G_[5] = (hi4)[3];               \
+        G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]); \
     } while (0)
 
-CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef, int lo,
-                                        int hi, double *B_T, double *G_T_m)
+CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef,
+                                        int lo, int hi, double *B_T, double *G_T_m)
 {
     int u = lo;
     for (; u + 4 <= hi; u += 4) {
@@ -315,10 +315,10 @@ CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double 
             d0 += t * LOAD4F(f2 + o), d1 += t * LOAD4F(f2 + o + 4);
             e0 += t * LOAD4F(f3 + o), e1 += t * LOAD4F(f3 + o + 4);
         }
-        unpack2(a0, a1, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
-        unpack2(b0, b1, B_T + 3 * (size_t)(u + 1), G_T_m + 9 * (size_t)(u + 1));
-        unpack2(d0, d1, B_T + 3 * (size_t)(u + 2), G_T_m + 9 * (size_t)(u + 2));
-        unpack2(e0, e1, B_T + 3 * (size_t)(u + 3), G_T_m + 9 * (size_t)(u + 3));
+        UNPACK2(a0, a1, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+        UNPACK2(b0, b1, B_T + 3 * (size_t)(u + 1), G_T_m + 9 * (size_t)(u + 1));
+        UNPACK2(d0, d1, B_T + 3 * (size_t)(u + 2), G_T_m + 9 * (size_t)(u + 2));
+        UNPACK2(e0, e1, B_T + 3 * (size_t)(u + 3), G_T_m + 9 * (size_t)(u + 3));
     }
     for (; u < hi; u++)
         eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);

@@ -82,7 +82,8 @@ static double urand(unsigned *state)
 /* 1500 random angles in [lo, hi] deg: the bound everywhere a piece is kept */
 /* expect: 0 every piece passes at the first width, 1 some are split and every angle comes
  * from a finer piece, 2 some angles fail at the finest width too (the closed form) */
-static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg, int expect)
+static void bound_case(const char *what, cpd_scenario *sc, int generic, double lo_deg, double hi_deg,
+                       int expect)
 {
     cpd_model m;
     cpd_status st = cpd_model_create(sc, &m);
@@ -114,9 +115,10 @@ static void bound_case(const char *what, cpd_scenario *sc, int generic, double l
     cpd_field_cache_stats cs = { 0 };
     if (c)
         cpd_field_cache_stats_get(c, &cs);
-    printf("%s: %d nodes, %ld pieces built (%ld exact), %ld of 1500 angles from the cache: worst error %.3g of "
-           "the tolerance (kept pieces' check points %.3g of half of it)\n",
-           what, w.n, cs.builds, cs.exact_pieces, kept, worst, cs.worst_ratio);
+    printf(
+        "%s: %d nodes, %ld pieces built (%ld exact), %ld of 1500 angles from the cache: worst error %.3g of "
+        "the tolerance (kept pieces' check points %.3g of half of it)\n",
+        what, w.n, cs.builds, cs.exact_pieces, kept, worst, cs.worst_ratio);
     CHECK(worst <= 1.0, "%s: error %.3g of the tolerance", what, worst);
     CHECK(kept > 0, "%s: no angle from the cache", what);
     CHECK(expect == 0 ? cs.exact_pieces == 0 : cs.exact_pieces > 0, "%s: %ld pieces failed", what,
@@ -172,7 +174,8 @@ static void test_whole_bob(void)
         cpd_field_cache_eval(c, piece, th, 0, w.n, w.Bc, w.Gc);
         worst = fmax(worst, ratio_at(&m, &w, th, &o));
     }
-    printf("magnet 3 mm off the plane, the whole bob (%d nodes): worst error %.3g of the tolerance\n", w.n, worst);
+    printf("magnet 3 mm off the plane, the whole bob (%d nodes): worst error %.3g of the tolerance\n", w.n,
+           worst);
     CHECK(worst <= 1.0, "off the plane: error %.3g of the tolerance", worst);
     cpd_field_cache_destroy(c);
     ws_free(&w);
@@ -206,8 +209,8 @@ static void test_check_fails(void)
         cpd_field_cache_stats cs = { 0 };
         if (c)
             cpd_field_cache_stats_get(c, &cs);
-        printf("%s: %ld pieces built, %ld failed their check (worst %.3g of half the tolerance)\n", cases[k].what,
-               cs.builds, cs.exact_pieces, cs.worst_ratio);
+        printf("%s: %ld pieces built, %ld failed their check (worst %.3g of half the tolerance)\n",
+               cases[k].what, cs.builds, cs.exact_pieces, cs.worst_ratio);
         CHECK(kept == 0 && cs.exact_pieces == cs.builds && cs.builds > 0, "%s: %d angles kept", cases[k].what,
               kept);
         cpd_field_cache_destroy(c);
@@ -269,8 +272,9 @@ static void test_pure(void)
     cpd_field_cache_stats cs = { 0 };
     if (small)
         cpd_field_cache_stats_get(small, &cs);
-    printf("small cache (%d slots): %ld builds, %ld evictions; values equal to the big cache's: %d, split: %d\n",
-           cs.slots, cs.builds, cs.evictions, same, same_split);
+    printf(
+        "small cache (%d slots): %ld builds, %ld evictions; values equal to the big cache's: %d, split: %d\n",
+        cs.slots, cs.builds, cs.evictions, same, same_split);
     CHECK(cs.evictions > 0, "the small cache evicted nothing");
     CHECK(same, "a rebuilt piece differs from the kept one");
     CHECK(same_split, "the evaluation depends on the split");
