@@ -46,6 +46,10 @@ void cpd_magnet_field_grad(const cpd_magnet *mag, const double p_m[3], double B_
 /* Batched: n points p (3n), outputs B (3n) and G (9n). The hot loop of the coupled step. */
 void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, double *B_T, double *G_T_m);
 
+/* |H_ext| = |B| / mu0 at n points (B: 3n) into H_A_m (n): sqrt(B_x^2 + B_y^2 + B_z^2) / mu0
+ * with the operations in that order, vectorized (the same bits as the scalar expression). */
+void cpd_magnet_field_H_n(int n, const double *B_T, double *H_A_m);
+
 /* 1 if p lies inside or on the surface of the magnet body, else 0. */
 int cpd_magnet_field_contains(const cpd_magnet *mag, const double p_m[3]);
 

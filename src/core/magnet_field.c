@@ -779,6 +779,17 @@ void cpd_magnet_field_grad_n(const cpd_magnet *mag, int n, const double *p_m, do
         field_grad_n_generic(mag, n, p_m, B_T, G_T_m);
 }
 
+/* sqrt and the division are correctly rounded in every lane width, and the clones have no
+ * FMA (see CPD_FIELD_CLONES), so each value is the scalar expression's bits */
+CPD_FIELD_CLONES void cpd_magnet_field_H_n(int n, const double *B_T, double *H_A_m)
+{
+#pragma omp simd
+    for (int u = 0; u < n; u++) {
+        const double *B = B_T + 3 * u;
+        H_A_m[u] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
+    }
+}
+
 int cpd_magnet_field_contains(const cpd_magnet *mag, const double p_m[3])
 {
     double q[3];

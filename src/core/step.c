@@ -197,10 +197,7 @@ static void mag_chunk(mag_plan *p, int k, int part)
         Mv = s->half_M_A_m;
     }
     double *H = s->H_A_m;
-    for (int u = lo; u < hi; u++) {
-        const double *B = s->B_T + 3 * u;
-        H[u] = sqrt(B[0] * B[0] + B[1] * B[1] + B[2] * B[2]) / CPD_MU0;
-    }
+    cpd_magnet_field_H_n(hi - lo, s->B_T + 3 * (size_t)lo, H + lo);
     int it = 0;
     cpd_magnetization_solve_n(&m->law, hi - lo, T + lo, H + lo, Mabs + lo, &it);
     if (it > p->part[part].iters)
