@@ -63,11 +63,15 @@ cpd_field_cache_opts cpd_field_cache_defaults(double max_MiB);
 /* Bytes of one piece for count nodes and degree p. */
 size_t cpd_field_cache_piece_bytes(int count, int degree);
 
-/* A cache of B and grad B at the count nodes node[0..count) (node may be NULL: 0..count-1)
- * of m's grid, outputs in that compact order. *out = NULL (and ok) when fewer than
- * a quarter turn's pieces fit in o->max_bytes or the magnet is off. */
-cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node,
-                                  const cpd_field_cache_opts *o, cpd_field_cache **out);
+/* The bytes cpd_field_cache_create reserves for m's pieces with options o (at most a
+ * turn's, at most o->max_bytes): 0 when it makes no cache (the magnet off, or less than a
+ * quarter turn's pieces fit in o->max_bytes). The preflight memory estimate counts it. */
+size_t cpd_field_cache_reserve_bytes(const cpd_model *m, const cpd_field_cache_opts *o);
+
+/* A cache of B and grad B at the nodes of m's magnetic plan: the mirror half
+ * (m->mirror_node) when m->mirror, else the whole bob, outputs in that compact order.
+ * *out = NULL (and ok) when cpd_field_cache_reserve_bytes is 0. */
+cpd_status cpd_field_cache_create(const cpd_model *m, const cpd_field_cache_opts *o, cpd_field_cache **out);
 void cpd_field_cache_destroy(cpd_field_cache *c);
 
 /* The piece of theta, built if needed: a handle for cpd_field_cache_eval, or -1 when the

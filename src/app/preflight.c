@@ -92,11 +92,9 @@ double cpd_preflight_memory_MiB(const cpd_model *m, int frames, char *why, size_
     /* ranges = run: the PNG bytes of frames drawn early (frame_writer.h), at most */
     const double early = cpd_frames_after_run(sc) && sc->frames && !sc->video[0] ? CPD_FRAME_EARLY_MIB : 0.0;
     const double fr = frames ? GL_BASE_MIB + px * FRAME_BYTES_PER_PX / MiB + early : 0.0;
-    /* the field's pieces in theta (docs/model.md §6): at most the bound, at most a turn */
-    const int listed = m->mirror ? m->mirror_nhalf : m->grid.n;
-    const double turn = CPD_FIELD_CACHE_PIECES_PER_TURN *
-                        (double)cpd_field_cache_piece_bytes(listed, CPD_FIELD_CACHE_DEGREE) / MiB;
-    const double cache = m->magnet_on ? fmin(m->field_cache_MiB, turn) : 0.0;
+    /* the field's pieces in theta (docs/model.md §6), as the stepped state reserves them */
+    const cpd_field_cache_opts fo = cpd_field_cache_defaults(m->field_cache_MiB);
+    const double cache = (double)cpd_field_cache_reserve_bytes(m, &fo) / MiB;
     if (why)
         snprintf(why, n, "program %.0f MiB + mesh %.0f nodes %.0f MiB + field cache %.0f MiB + frames %s%dx%d %.0f MiB",
                  BASE_MIB, nodes, mesh, cache, frames ? "" : "off, ", sc->width_px, sc->height_px, fr);

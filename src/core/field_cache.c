@@ -145,16 +145,37 @@ static int alloc_all(cpd_field_cache *c)
            c->pos && c->B && c->G;
 }
 
-cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node,
-                                  const cpd_field_cache_opts *o, cpd_field_cache **out)
+/* the nodes of m's magnetic plan (cpd_field_cache_create) */
+static int plan_count(const cpd_model *m)
+{
+    return m->mirror ? m->mirror_nhalf : m->grid.n;
+}
+
+/* pieces that fit in o->max_bytes, at most a turn's; 0 when the cache is not made */
+static size_t slots_for(const cpd_model *m, const cpd_field_cache_opts *o)
+{
+    const size_t piece = cpd_field_cache_piece_bytes(plan_count(m), o->degree);
+    const size_t fit = piece ? o->max_bytes / piece : 0;
+    if (!m->magnet_on || plan_count(m) <= 0 ||
+        fit * CPD_FIELD_CACHE_MIN_TURNS_INV < (size_t)o->pieces_per_turn)
+        return 0;
+    return fit < (size_t)o->pieces_per_turn ? fit : (size_t)o->pieces_per_turn;
+}
+
+size_t cpd_field_cache_reserve_bytes(const cpd_model *m, const cpd_field_cache_opts *o)
+{
+    return check_opts(o).code ? 0 : slots_for(m, o) * cpd_field_cache_piece_bytes(plan_count(m), o->degree);
+}
+
+cpd_status cpd_field_cache_create(const cpd_model *m, const cpd_field_cache_opts *o, cpd_field_cache **out)
 {
     *out = NULL;
     cpd_status st = check_opts(o);
     if (st.code)
         return st;
-    const size_t piece = cpd_field_cache_piece_bytes(count, o->degree);
-    const size_t fit = piece ? o->max_bytes / piece : 0;
-    if (!m->magnet_on || count <= 0 || fit * CPD_FIELD_CACHE_MIN_TURNS_INV < (size_t)o->pieces_per_turn)
+    const int count = plan_count(m);
+    const size_t piece = cpd_field_cache_piece_bytes(count, o->degree), slots = slots_for(m, o);
+    if (!slots)
         return cpd_ok();
     cpd_field_cache *c = calloc(1, sizeof *c);
     if (!c)
@@ -167,13 +188,13 @@ cpd_status cpd_field_cache_create(const cpd_model *m, int count, const int *node
     c->rec = cpd_field_cache_piece_bytes(1, c->p) / sizeof(double); /* NQ even: whole doubles */
     c->npieces = o->pieces_per_turn;
     c->h_rad = 2.0 * M_PI / c->npieces;
-    c->nslots = fit < (size_t)c->npieces ? (int)fit : c->npieces;
+    c->nslots = (int)slots;
     if (!alloc_all(c)) {
         cpd_field_cache_destroy(c);
         return cpd_error(CPD_ERR_RUNTIME, "field cache: out of memory for %d nodes", count);
     }
     for (int u = 0; u < count; u++)
-        c->node[u] = node ? node[u] : u;
+        c->node[u] = m->mirror ? m->mirror_node[u] : u;
     for (int k = 0; k < c->npieces * ((1 << LEVELS) - 1); k++)
         c->slot_of[k] = NOT_BUILT;
     for (int k = 0; k < c->nslots; k++)

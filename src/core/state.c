@@ -122,8 +122,7 @@ static cpd_status state_create(const cpd_model *m, int with_thermal, cpd_state *
         st = cpd_workers_create(m->threads, &s->workers);
     if (!st.code && with_thermal) { /* a stepped run revisits theta; sweeps and static states do not */
         const cpd_field_cache_opts o = cpd_field_cache_defaults(m->field_cache_MiB);
-        st = m->mirror ? cpd_field_cache_create(m, m->mirror_nhalf, m->mirror_node, &o, &s->field_cache)
-                       : cpd_field_cache_create(m, m->grid.n, NULL, &o, &s->field_cache);
+        st = cpd_field_cache_create(m, &o, &s->field_cache);
     }
     if (!st.code)
         st = cpd_state_init(m, s);

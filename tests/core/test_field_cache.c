@@ -96,7 +96,7 @@ static void bound_case(const char *what, cpd_scenario *sc, int generic, double l
     cpd_field_cache *c = NULL;
     const cpd_field_cache_opts o = cpd_field_cache_defaults(64);
     CHECK(ws_init(&m, &w), "%s: memory", what);
-    st = cpd_field_cache_create(&m, w.n, w.node, &o, &c);
+    st = cpd_field_cache_create(&m, &o, &c);
     CHECK(st.code == 0 && c, "%s: cache: %s", what, st.msg);
     double worst = 0.0;
     long kept = 0, exact = 0;
@@ -161,7 +161,7 @@ static void test_whole_bob(void)
     CHECK(ws_init(&m, &w), "memory");
     const cpd_field_cache_opts o = cpd_field_cache_defaults(256);
     cpd_field_cache *c = NULL;
-    st = cpd_field_cache_create(&m, w.n, w.node, &o, &c);
+    st = cpd_field_cache_create(&m, &o, &c);
     CHECK(st.code == 0 && c && w.n == m.grid.n, "whole-bob cache: %s", st.msg);
     double worst = 0.0;
     unsigned seed = 777u;
@@ -201,7 +201,7 @@ static void test_check_fails(void)
         o.rel_tol = cases[k].rel_tol;
         o.abs_tol_T = 0.0;
         cpd_field_cache *c = NULL;
-        cpd_status st = cpd_field_cache_create(&m, m.mirror_nhalf, m.mirror_node, &o, &c);
+        cpd_status st = cpd_field_cache_create(&m, &o, &c);
         CHECK(st.code == 0 && c, "%s: %s", cases[k].what, st.msg);
         int kept = 0;
         for (double th = 10.0; c && th <= 35.0; th += 0.5)
@@ -218,8 +218,7 @@ static void test_check_fails(void)
     cpd_field_cache_opts o = cpd_field_cache_defaults(64);
     o.degree = 0;
     cpd_field_cache *c = NULL;
-    CHECK(cpd_field_cache_create(&m, m.mirror_nhalf, m.mirror_node, &o, &c).code == CPD_ERR_INPUT && !c,
-          "degree 0 refused");
+    CHECK(cpd_field_cache_create(&m, &o, &c).code == CPD_ERR_INPUT && !c, "degree 0 refused");
     cpd_model_destroy(&m);
 }
 
@@ -239,13 +238,21 @@ static void test_pure(void)
     const double small_MiB = (double)(piece * (CPD_FIELD_CACHE_PIECES_PER_TURN / 4)) / 1048576.0 + 1e-3;
     cpd_field_cache_opts ob = cpd_field_cache_defaults(1024), os = cpd_field_cache_defaults(small_MiB);
     cpd_field_cache *big = NULL, *small = NULL;
-    cpd_field_cache_create(&m, n, w.node, &ob, &big);
-    cpd_field_cache_create(&m, n, w.node, &os, &small);
+    cpd_field_cache_create(&m, &ob, &big);
+    cpd_field_cache_create(&m, &os, &small);
     CHECK(big && small, "caches made");
     os.max_bytes -= piece;
     cpd_field_cache *none = NULL;
-    CHECK(cpd_field_cache_create(&m, n, w.node, &os, &none).code == 0 && !none,
+    CHECK(cpd_field_cache_create(&m, &os, &none).code == 0 && !none,
           "less than a quarter turn of memory: no cache");
+    CHECK(cpd_field_cache_reserve_bytes(&m, &os) == 0, "no cache: nothing reserved");
+    cpd_field_cache_stats sb = { 0 };
+    if (big)
+        cpd_field_cache_stats_get(big, &sb);
+    CHECK(cpd_field_cache_reserve_bytes(&m, &ob) == (size_t)sb.slots * piece &&
+              sb.slots == CPD_FIELD_CACHE_PIECES_PER_TURN,
+          "the reserve counts a turn's pieces: %zu bytes, %d slots", cpd_field_cache_reserve_bytes(&m, &ob),
+          sb.slots);
     double *B2 = malloc(3 * (size_t)n * sizeof(double)), *G2 = malloc(9 * (size_t)n * sizeof(double));
     int same = 1, same_split = 1;
     unsigned seed = 99u;
