@@ -247,7 +247,11 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
     }
     if (steps > r[0].m.nsteps && r[0].ok)
         steps = r[0].m.nsteps;
-    double dmax = 0.0, dmax1 = 0.0, dmax2 = 0.0, dmax3 = 0.0, dmax4 = 0.0, dmax5 = 0.0, dmax6 = 0.0, dmax7 = 0.0;
+    /* the pairs of runs compared after every turn, and their largest difference (NaN kept) */
+    enum { NPAIR = 8 };
+    static const int pair[NPAIR][2] = { { 0, 3 }, { 0, 1 }, { 3, 4 }, { 2, 3 },
+                                        { 3, 5 }, { 5, 6 }, { 6, 7 }, { 0, 6 } };
+    double dmax[NPAIR] = { 0 };
     long done = 0;
     while (!st.code && done < steps) {
         const long n = steps - done < chunk ? steps - done : chunk;
@@ -259,19 +263,9 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
             r[k].cpu_s += cpu_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         }
         done += n;
-        if (!st.code) {
-            const double d = trace_diff(&r[0].s, &r[3].s), d1 = trace_diff(&r[0].s, &r[1].s),
-                         d2 = trace_diff(&r[3].s, &r[4].s), d3 = trace_diff(&r[2].s, &r[3].s),
-                         d4 = trace_diff(&r[3].s, &r[5].s), d5 = trace_diff(&r[5].s, &r[6].s),
-                         d6 = trace_diff(&r[6].s, &r[7].s), d7 = trace_diff(&r[0].s, &r[6].s);
-            dmax5 = d5 > dmax5 || d5 != d5 ? d5 : dmax5;
-            dmax6 = d6 > dmax6 || d6 != d6 ? d6 : dmax6;
-            dmax7 = d7 > dmax7 || d7 != d7 ? d7 : dmax7;
-            dmax4 = d4 > dmax4 || d4 != d4 ? d4 : dmax4;
-            dmax3 = d3 > dmax3 || d3 != d3 ? d3 : dmax3;
-            dmax = d > dmax || d != d ? d : dmax;
-            dmax1 = d1 > dmax1 || d1 != d1 ? d1 : dmax1;
-            dmax2 = d2 > dmax2 || d2 != d2 ? d2 : dmax2;
+        for (int q = 0; q < NPAIR && !st.code; q++) {
+            const double d = trace_diff(&r[pair[q][0]].s, &r[pair[q][1]].s);
+            dmax[q] = d > dmax[q] || d != d ? d : dmax[q];
         }
     }
     if (!st.code) {
@@ -287,8 +281,8 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",
-               dmax, dmax1, dmax3, dmax2, r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
-        printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax4,
+               dmax[0], dmax[1], dmax[3], dmax[2], r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
+        printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax[4],
                r[5].s.diag.thermal_quarter_solves, steps);
         cpd_field_cache_stats fs = { 0 };
         if (r[6].s.field_cache)
@@ -296,7 +290,7 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
                "built (%.2f MiB each, %d fit), %ld evicted, %ld failed their check (split or exact), kept "
                "pieces' worst check %.3g of half the tolerance\n",
-               dmax5, dmax7, dmax6, fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
+               dmax[5], dmax[7], dmax[6], fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
                fs.exact_pieces, fs.worst_ratio);
     }
     for (int k = 0; k < NRUN; k++)
