@@ -281,7 +281,8 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         printf("  largest difference in the trace columns after a turn: today vs new %.3g (vs the whole-bob "
                "single-axis path %.3g), thermal half vs whole %.3g, 1 vs 2 threads %.3g; new: %ld magnetic "
                "evaluations and %ld thermal steps solved whole\n",
-               dmax[0], dmax[1], dmax[3], dmax[2], r[3].s.diag.mirror_full_evals, r[3].s.diag.thermal_full_solves);
+               dmax[0], dmax[1], dmax[3], dmax[2], r[3].s.diag.mirror_full_evals,
+               r[3].s.diag.thermal_full_solves);
         printf("  thermal quarter vs half %.3g; quarter: %ld of %ld thermal steps on the quarter\n", dmax[4],
                r[5].s.diag.thermal_quarter_solves, steps);
         cpd_field_cache_stats fs = { 0 };
