@@ -49,6 +49,24 @@ static int make(const cpd_scenario *sc_in, cpd_model *m, cpd_state *s)
     return st.code == 0;
 }
 
+/* two models and states of one scenario (the half's and the whole bob's, the caller
+ * switches the second to the whole); 0, with nothing left made, if either fails */
+static int make_pair(const cpd_scenario *sc, cpd_model *mh, cpd_state *sh, cpd_model *mf, cpd_state *sf)
+{
+    if (!make(sc, mh, sh))
+        return 0;
+    if (make(sc, mf, sf))
+        return 1;
+    cpd_state_destroy(sh), cpd_model_destroy(mh);
+    return 0;
+}
+
+static void destroy_pair(cpd_model *mh, cpd_state *sh, cpd_model *mf, cpd_state *sf)
+{
+    cpd_state_destroy(sh), cpd_model_destroy(mh);
+    cpd_state_destroy(sf), cpd_model_destroy(mf);
+}
+
 static double rel(double a, double b, double scale)
 {
     return fabs(a - b) / scale;
@@ -146,12 +164,8 @@ static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
 {
     cpd_model mh, mf;
     cpd_state sh, sf;
-    if (!make(sc, &mh, &sh))
+    if (!make_pair(sc, &mh, &sh, &mf, &sf))
         return;
-    if (!make(sc, &mf, &sf)) {
-        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-        return;
-    }
     CHECK(mh.mirror == 1 && mh.thermal_mirror == 1, "%s: symmetric", what);
     mf.mirror = 0; /* the whole bob: magnetics and the thermal solve */
     mf.thermal_mirror = 0;
@@ -191,8 +205,7 @@ static void compare_runs(const char *what, const cpd_scenario *sc, int steps)
     CHECK(sh.diag.thermal_full_solves == 0 && sf.diag.thermal_full_solves == 0, "%s: thermal whole %ld, %ld",
           what, sh.diag.thermal_full_solves, sf.diag.thermal_full_solves);
     CHECK(Fs > 0.1, "%s: a real force (%g N)", what, Fs);
-    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+    destroy_pair(&mh, &sh, &mf, &sf);
 }
 
 /* the largest |T_half - T_whole| / T over the nodes */
@@ -210,12 +223,8 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
 {
     cpd_model mh, mf;
     cpd_state sh, sf;
-    if (!make(sc, &mh, &sh))
+    if (!make_pair(sc, &mh, &sh, &mf, &sf))
         return;
-    if (!make(sc, &mf, &sf)) {
-        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-        return;
-    }
     if (z_off_m != 0.0) {
         double sign = 0.0;
         mh.magnet.center_m[2] = mf.magnet.center_m[2] = z_off_m;
@@ -259,8 +268,7 @@ static void compare_thermal(const char *what, const cpd_scenario *sc, int steps,
     CHECK(a->thermal_quarter_solves == (quarter ? steps : 0) && b->thermal_quarter_solves == 0,
           "%s: %ld of %d steps on the quarter (asked %d)", what, a->thermal_quarter_solves, steps, quarter);
     CHECK(Q > 1.0, "%s: heat flows (%g J)", what, Q);
-    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+    destroy_pair(&mh, &sh, &mf, &sf);
 }
 
 /* quarter 0: the half (the quarter turned off), 1: the quarter */
@@ -475,12 +483,8 @@ static void test_asymmetric_T(void)
     cpd_scenario_defaults(&sc);
     cpd_model mh, mf;
     cpd_state sh, sf;
-    if (!make(&sc, &mh, &sh))
+    if (!make_pair(&sc, &mh, &sh, &mf, &sf))
         return;
-    if (!make(&sc, &mf, &sf)) {
-        cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-        return;
-    }
     mf.mirror = 0;
     mf.thermal_mirror = 0;
     /* warm a south-pole node of the surface by 1 mK in both */
@@ -506,8 +510,7 @@ static void test_asymmetric_T(void)
     printf("asymmetric T (1 mK at a south-pole node): %ld of 20 steps solved whole (thermal %ld), asymmetry "
            "%.3g K\n",
            sh.diag.mirror_full_evals, sh.diag.thermal_full_solves, sh.diag.mirror_T_asym_K);
-    cpd_state_destroy(&sh), cpd_model_destroy(&mh);
-    cpd_state_destroy(&sf), cpd_model_destroy(&mf);
+    destroy_pair(&mh, &sh, &mf, &sf);
 }
 
 /* the magnet off the plane: detection says no, and forcing the half solve would be wrong */
