@@ -249,13 +249,16 @@ static void pack(const double *B, const double *G, double *q)
     q[3] = G[0], q[4] = G[1], q[5] = G[2], q[6] = G[4], q[7] = G[5];
 }
 
-static void unpack(const double *q, double *B, double *G)
-{
-    B[0] = q[0], B[1] = q[1], B[2] = q[2];
-    G[0] = q[3], G[1] = q[4], G[2] = q[5];
-    G[3] = q[4], G[4] = q[6], G[5] = q[7];
-    G[6] = q[5], G[7] = q[7], G[8] = -(q[3] + q[6]);
-}
+/* a node's B and G from its NQ sums, lanes 0-3 in lo4 and 4-7 in hi4 (two vectors,
+ * straight from the registers, or the two halves of an array) */
+#define UNPACK2(lo4, hi4, B, G)                                             \
+    do {                                                                    \
+        double *B_ = (B), *G_ = (G);                                        \
+        B_[0] = (lo4)[0], B_[1] = (lo4)[1], B_[2] = (lo4)[2];               \
+        G_[0] = (lo4)[3], G_[1] = (hi4)[0], G_[2] = (hi4)[1];               \
+        G_[3] = (hi4)[0], G_[4] = (hi4)[2], G_[5] = (hi4)[3];               \
+        G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]); \
+    } while (0)
 
 /* T_0 .. T_p at x */
 static void cheb_basis(int p, double x, double *T)
@@ -286,7 +289,7 @@ static inline __attribute__((always_inline)) void eval_node(int p, int nd, const
     for (int j = nd; j <= p; j++)
         for (int l = 0; l < NQ; l++)
             q[l] += T[j] * (double)rf[(j - nd) * NQ + l];
-    unpack(q, B, G);
+    UNPACK2(q, q + 4, B, G);
 }
 
 /* four nodes at a time: eight independent vector sums in flight (one node's NQ sums are
@@ -299,17 +302,6 @@ typedef double v4d_u __attribute__((vector_size(32), aligned(8))); /* unaligned 
 typedef float v4f_u __attribute__((vector_size(16), aligned(4)));
 #define LOAD4(p) (*(const v4d_u *)(const void *)(p))
 #define LOAD4F(p) __builtin_convertvector(*(const v4f_u *)(const void *)(p), v4d)
-
-/* unpack of one node's sums held in two vectors (lanes 0-3, 4-7), straight from the
- * registers; the same values as unpack */
-#define UNPACK2(lo4, hi4, B, G)                                             \
-    do {                                                                    \
-        double *B_ = (B), *G_ = (G);                                        \
-        B_[0] = (lo4)[0], B_[1] = (lo4)[1], B_[2] = (lo4)[2];               \
-        G_[0] = (lo4)[3], G_[1] = (hi4)[0], G_[2] = (hi4)[1];               \
-        G_[3] = (hi4)[0], G_[4] = (hi4)[2], G_[5] = (hi4)[3];               \
-        G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]); \
-    } while (0)
 
 CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef,
                                         int lo, int hi, double *B_T, double *G_T_m)
