@@ -27,7 +27,9 @@ uniform vec2 u_range;        // (lo, hi) of the colour bar
 uniform vec3 u_grid;         // (nphi, ngamma, nr)
 uniform vec3 u_under;        // colour of values below lo
 uniform vec3 u_over;         // colour of values above hi
-uniform sampler2D u_field;   // R32F, width nphi, height ngamma (surface) or nr * ngamma (volume)
+uniform sampler2D u_field;   // RGBA32F, width nphi, height ngamma (surface) or nr * ngamma (volume):
+                             // texel (k, j) = the cell's nodes (k, j), (k+1, j), (k, j+1), (k+1, j+1)
+                             // (render_gl.c, pack_cells)
 uniform sampler2D u_contour; // the field the contour levels belong to (T), the same grid
 uniform sampler2D u_cmap;    // RGBA8 256 x 1
 uniform int u_nlevels;       // contour levels (0..9)
@@ -55,25 +57,24 @@ vec2 axis(float g, int n)
     return vec2(y0, y - y0);
 }
 
-// phi columns around the seam: (k0, k1) and the fraction, gx = phi / (2 pi) * nphi
-void columns(float gx, out int k0, out int k1, out float fx)
+// the phi column k0 below gx = phi / (2 pi) * nphi (the cell's texel holds k0 + 1 across
+// the seam) and the fraction
+void column(float gx, out int k0, out float fx)
 {
     int nphi = int(u_grid.x);
     float x0 = floor(gx);
     fx = gx - x0;
     k0 = int(mod(x0, u_grid.x)); // GLSL's % is undefined for negative operands
     if (k0 >= nphi) k0 -= nphi;
-    k1 = k0 + 1 == nphi ? 0 : k0 + 1;
 }
 
 // the bilinear value of one block of ngamma rows (the surface, or shell i of the volume:
 // rows i * ngamma + j) and its derivatives along the grid coordinates gx and gy, from
-// the same four texels
-vec3 bilinear(sampler2D f, int base, int k0, int k1, float fx, vec2 jy)
+// the cell's four nodes (one texel)
+vec3 bilinear(sampler2D f, int base, int k0, float fx, vec2 jy)
 {
-    int j0 = base + int(jy.x), j1 = j0 + 1;
-    float a = texelFetch(f, ivec2(k0, j0), 0).r, b = texelFetch(f, ivec2(k1, j0), 0).r;
-    float c = texelFetch(f, ivec2(k0, j1), 0).r, d = texelFetch(f, ivec2(k1, j1), 0).r;
+    vec4 t = texelFetch(f, ivec2(k0, base + int(jy.x)), 0);
+    float a = t.x, b = t.y, c = t.z, d = t.w;
     float lo = mix(a, b, fx), hi = mix(c, d, fx);
     return vec3(mix(lo, hi, jy.y), mix(b - a, d - c, jy.y), hi - lo);
 }
@@ -81,18 +82,18 @@ vec3 bilinear(sampler2D f, int base, int k0, int k1, float fx, vec2 jy)
 // the interpolated field at grid point g = (gx, gy, gr): (value, d/dgx, d/dgy, d/dgr)
 vec4 field_at(sampler2D f, vec3 g)
 {
-    int k0, k1;
+    int k0;
     float fx;
-    columns(g.x, k0, k1, fx);
+    column(g.x, k0, fx);
     vec2 jy = axis(g.y, int(u_grid.y));
 #if CPD_MODE == 0
-    return vec4(bilinear(f, 0, k0, k1, fx, jy), 0.0);
+    return vec4(bilinear(f, 0, k0, fx, jy), 0.0);
 #else
     // trilinear in (phi, gamma, r)
     int ng = int(u_grid.y);
     vec2 ir = axis(g.z, int(u_grid.z));
     int i0 = int(ir.x);
-    vec3 s0 = bilinear(f, i0 * ng, k0, k1, fx, jy), s1 = bilinear(f, (i0 + 1) * ng, k0, k1, fx, jy);
+    vec3 s0 = bilinear(f, i0 * ng, k0, fx, jy), s1 = bilinear(f, (i0 + 1) * ng, k0, fx, jy);
     return vec4(mix(s0, s1, ir.y), s1.x - s0.x);
 #endif
 }

@@ -125,6 +125,8 @@ struct cpdr_gl {
     GLuint vao[3], vbo[3]; /* flat, text, bob */
     GLuint tex_cmap[2], tex_atlas, tex_field[CPDR_N_FIELD_TEX];
     int field_cols[CPDR_N_FIELD_TEX], field_rows[CPDR_N_FIELD_TEX];
+    float *cells; /* upload_field's packed cells (4 floats per node) */
+    size_t cells_cap;
     int gl_loaded; /* every entry point of gl_fns is set */
 };
 
@@ -375,18 +377,48 @@ static cpd_status create_textures(cpdr_gl *r, const cpdr_font *font)
     return gl_check(r, "creating the textures");
 }
 
-/* upload one field grid (rows x cols floats); (re)allocates only when the grid changes */
-static void upload_field(cpdr_gl *r, int slot, const float *data, int cols, int rows)
+/* The field textures hold, at texel (k, j), the four nodes bob.frag's bilinear step
+ * reads for a point in the cell from column k to k + 1 (across the phi seam) and row j
+ * to j + 1: f(k, j), f(k + 1, j), f(k, j + 1), f(k + 1, j + 1), as RGBA32F. One
+ * texelFetch then brings what four did (llvmpipe gathers each fetch lane by lane, about
+ * 15 instructions per pixel and fetch), and the values, hence the pixels, are the same
+ * floats. Row j + 1 of the last row is never read (the shader's lower row is at most
+ * the block's last but one) and repeats row j. */
+static void pack_cells(const float *f, int cols, int rows, float *out)
+{
+    for (int j = 0; j < rows; j++) {
+        const float *row0 = f + (size_t)j * cols, *row1 = f + (size_t)(j + 1 < rows ? j + 1 : j) * cols;
+        for (int k = 0; k < cols; k++) {
+            const int k1 = k + 1 == cols ? 0 : k + 1;
+            float *t = out + 4 * ((size_t)j * cols + k);
+            t[0] = row0[k], t[1] = row0[k1], t[2] = row1[k], t[3] = row1[k1];
+        }
+    }
+}
+
+/* upload one field grid (rows x cols floats) as its cells (pack_cells); (re)allocates
+ * the texture only when the grid changes */
+static cpd_status upload_field(cpdr_gl *r, int slot, const float *data, int cols, int rows)
 {
     gl_fns *gl = &r->gl;
+    const size_t n = 4 * (size_t)cols * (size_t)rows;
+    if (n > r->cells_cap) {
+        float *p = realloc(r->cells, n * sizeof *p);
+        if (!p)
+            return cpd_error(CPD_ERR_RUNTIME, "out of memory (a %d x %d field texture)", cols, rows);
+        r->cells = p;
+        r->cells_cap = n;
+    }
+    pack_cells(data, cols, rows, r->cells);
     gl->BindTexture(GL_TEXTURE_2D, r->tex_field[slot]);
     if (r->field_cols[slot] != cols || r->field_rows[slot] != rows) {
-        gl->TexImage2D(GL_TEXTURE_2D, 0, GL_R32F, cols, rows, 0, GL_RED, GL_FLOAT, data);
+        gl->TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, cols, rows, 0, GL_RGBA, GL_FLOAT, r->cells);
         r->field_cols[slot] = cols;
         r->field_rows[slot] = rows;
     } else {
-        gl->TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, cols, rows, GL_RED, GL_FLOAT, data);
+        gl->TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, cols, rows, GL_RGBA, GL_FLOAT, r->cells);
     }
+    return cpd_ok();
 }
 
 /* a bob program's uniforms, and its constant ones: viewport, texture units, under/over */
@@ -528,7 +560,9 @@ static cpd_status upload_fields(cpdr_gl *r, const cpdr_batch *b, const cpd_scene
                                  "textures (%d); a smaller mesh%s",
                                  vol ? "volume" : "surface", s->nphi, rows, vol ? "nr*ngamma" : "ngamma",
                                  (int)r->max_tex, vol ? " or output.cutaway = none" : "");
-            upload_field(r, slot, data, s->nphi, (int)rows);
+            cpd_status st = upload_field(r, slot, data, s->nphi, (int)rows);
+            if (st.code)
+                return st;
         }
     return cpd_ok();
 }
@@ -789,5 +823,6 @@ void cpdr_gl_destroy(cpdr_gl *r)
         gl->DeleteFramebuffers(2, fb);
         gl->DeleteRenderbuffers(4, rb);
     }
+    free(r->cells);
     free(r);
 }
