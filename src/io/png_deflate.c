@@ -28,10 +28,49 @@ static uint8_t *put_chunk(uint8_t *d, const char type[4], const uint8_t *data, s
     return put_be32(d + 4 + n, crc);
 }
 
-/* The scanlines of filter type 0 (NONE): a zero byte, then the row's RGB bytes. Each
- * pixel is copied as 4 bytes at a stride of 3 (the 4th overwritten by the next pixel,
- * the last one by the next row's filter byte, or landing in the buffer's spare byte):
- * one load and one store per pixel. Returns the AND of every alpha. */
+/* The scanlines of filter type 0 (NONE): a zero byte, then the row's RGB bytes. Four
+ * pixels at a time are one 16-byte load, one byte shuffle that drops their alphas and
+ * one 16-byte store at a stride of 12 (its last 4 bytes overwritten by the next store,
+ * the row's last ones by the next row's filter byte and first pixel, or landing in the
+ * buffer's spare bytes: the RGBA buffer is larger by h * w); the row's last w % 4
+ * pixels are copied as 4 bytes at a stride of 3. Returns the AND of every alpha. The
+ * SSSE3 clone has the shuffle in one instruction (pshufb); the 4-byte copies alone
+ * (other compilers) took 7.7 instructions per pixel, a sixth of the PNG's encoding. */
+#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__)
+#define ROWS_RGB_CLONES __attribute__((target_clones("ssse3", "default")))
+#else
+#define ROWS_RGB_CLONES
+#endif
+typedef uint8_t v16u8 __attribute__((vector_size(16)));
+
+ROWS_RGB_CLONES static unsigned rows_rgb(const uint8_t *rgba, int w, int h, uint8_t *raw)
+{
+    const size_t stride = 1 + 3 * (size_t)w;
+    const v16u8 drop_alpha = { 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, 3, 7, 11, 15 };
+    v16u8 all = { 0 };
+    all = ~all;
+    unsigned acc = 255;
+    for (int y = 0; y < h; y++) {
+        const uint8_t *s = rgba + (size_t)y * (size_t)w * 4;
+        uint8_t *d = raw + (size_t)y * stride;
+        d[0] = 0;
+        int x = 0;
+        for (; x + 4 <= w; x += 4) {
+            v16u8 v;
+            memcpy(&v, s + 4 * (size_t)x, 16);
+            all &= v;
+            const v16u8 rgb = __builtin_shuffle(v, drop_alpha);
+            memcpy(d + 1 + 3 * (size_t)x, &rgb, 16);
+        }
+        for (; x < w; x++) {
+            memcpy(d + 1 + 3 * (size_t)x, s + 4 * (size_t)x, 4);
+            acc &= s[4 * (size_t)x + 3];
+        }
+    }
+    return acc & all[3] & all[7] & all[11] & all[15];
+}
+#else
 static unsigned rows_rgb(const uint8_t *rgba, int w, int h, uint8_t *raw)
 {
     const size_t stride = 1 + 3 * (size_t)w;
@@ -47,6 +86,7 @@ static unsigned rows_rgb(const uint8_t *rgba, int w, int h, uint8_t *raw)
     }
     return acc;
 }
+#endif
 
 static void rows_rgba(const uint8_t *rgba, int w, int h, uint8_t *raw)
 {
@@ -93,7 +133,7 @@ cpd_status cpdio_png_deflate_encode(const uint8_t *rgba, int w, int h, int level
     *len = 0;
     if (level < 0 || level > 9)
         return cpd_error(CPD_ERR_INPUT, "png (libdeflate): level %d out of range 0..9", level);
-    /* the RGB rows, with one spare byte for the last pixel's 4-byte copy; RGBA needs more */
+    /* the RGB rows, with spare bytes for rows_rgb's last stores (RGBA needs all of them) */
     const size_t raw_rgba = (size_t)h * (1 + 4 * (size_t)w);
     uint8_t *raw = malloc(raw_rgba);
     struct libdeflate_compressor *c = libdeflate_alloc_compressor(level);

@@ -480,6 +480,22 @@ static void test_encoders(void)
     for (size_t i = 0; i < 37 * 23; i++)
         rn[4 * i + 3] = 255;
     check_encoders_on("random RGB", rn, 37, 23, sizes);
+    /* every width modulo 4 (the RGB rows go 4 pixels at a time, then the rest) */
+    for (int w = 2; w <= 9; w++) {
+        char name[48];
+        uint8_t *nw = random_rgba(w, 5, 11 + w);
+        snprintf(name, sizeof name, "random RGBA %dx5", w);
+        check_encoders_on(name, nw, w, 5, sizes);
+        for (int i = 0; i < 5 * w; i++)
+            nw[4 * i + 3] = 255;
+        nw[4 * (5 * w - 1) + 3] = 254; /* the last pixel alone is translucent: RGBA */
+        snprintf(name, sizeof name, "last pixel translucent %dx5", w);
+        check_encoders_on(name, nw, w, 5, sizes);
+        nw[4 * (5 * w - 1) + 3] = 255;
+        snprintf(name, sizeof name, "random RGB %dx5", w);
+        check_encoders_on(name, nw, w, 5, sizes);
+        free(nw);
+    }
     uint8_t one[4] = { 1, 2, 3, 255 };
     check_encoders_on("one pixel", one, 1, 1, sizes);
     free(sm), free(rn);
