@@ -174,22 +174,77 @@ static int rects_touch(const cpdr_layer_rect *a, const cpdr_layer_rect *e)
     return a->x0 <= e->x1 && e->x0 <= a->x1 && a->y0 <= e->y1 && e->y0 <= a->y1;
 }
 
-/* merge touching rectangles until none touch (they are then disjoint); the count */
+static long rect_area(const cpdr_layer_rect *a)
+{
+    return (long)(a->x1 - a->x0) * (a->y1 - a->y0);
+}
+
+/* merge touching rectangles whose bounding box is no larger than the two apart (so the
+ * bands around a disc stay apart) until no such pair is left; the count. Rectangles may
+ * overlap: a pixel in two is drawn again from the clear in each, with everything that
+ * reaches it, so it gets the same value twice. */
 static int merge_rects(cpdr_layer_rect *r, int n)
 {
     for (int again = 1; again;) {
         again = 0;
         for (int i = 0; i < n && !again; i++)
-            for (int j = i + 1; j < n && !again; j++)
-                if (rects_touch(&r[i], &r[j])) {
-                    r[i].x0 = r[i].x0 < r[j].x0 ? r[i].x0 : r[j].x0;
-                    r[i].y0 = r[i].y0 < r[j].y0 ? r[i].y0 : r[j].y0;
-                    r[i].x1 = r[i].x1 > r[j].x1 ? r[i].x1 : r[j].x1;
-                    r[i].y1 = r[i].y1 > r[j].y1 ? r[i].y1 : r[j].y1;
-                    r[j] = r[--n];
-                    again = 1;
-                }
+            for (int j = i + 1; j < n && !again; j++) {
+                if (!rects_touch(&r[i], &r[j]))
+                    continue;
+                cpdr_layer_rect u = r[i];
+                u.x0 = r[i].x0 < r[j].x0 ? r[i].x0 : r[j].x0;
+                u.y0 = r[i].y0 < r[j].y0 ? r[i].y0 : r[j].y0;
+                u.x1 = r[i].x1 > r[j].x1 ? r[i].x1 : r[j].x1;
+                u.y1 = r[i].y1 > r[j].y1 ? r[i].y1 : r[j].y1;
+                if (rect_area(&u) > rect_area(&r[i]) + rect_area(&r[j]))
+                    continue;
+                r[i] = u;
+                r[j] = r[--n];
+                again = 1;
+            }
     }
+    return n;
+}
+
+static int floor4(double v)
+{
+    return 4 * (int)floor(v / 4.0);
+}
+
+static int ceil4(double v)
+{
+    return 4 * (int)ceil(v / 4.0);
+}
+
+/* The bands that cover a bob impostor's fragments: its quad (box, vertices) is the square
+ * of half-side e = R + 1.5 px around the disc's centre (render_scene_batch.c), and
+ * bob.frag keeps only fragments whose centre is within R + 0.5 px of it, so every kept
+ * fragment lies within e - 1 of the box's centre. Each band of rows gets the columns
+ * within e + 1 of the centre on its row nearest to it, on multiples of 4 pixels, clipped
+ * to the frame. The count (at most CPDR_LAYER_BANDS_MAX). */
+static int disc_bands(const cpdr_layer *c, const float box[4], cpdr_layer_rect *out)
+{
+    const double cx = 0.5 * ((double)box[0] + box[2]), cy = 0.5 * ((double)box[1] + box[3]);
+    const double e = 0.5 * ((double)box[2] - box[0]) + 1.0;
+    const int y_lo = floor4(fmax(cy - e - 1.0, 0.0)), y_hi = ceil4(fmin(cy + e + 1.0, c->h));
+    int n = 0;
+    for (int y = y_lo; y < y_hi && n < CPDR_LAYER_BANDS_MAX; y += CPDR_LAYER_BAND_PX) {
+        const int y1 = y + CPDR_LAYER_BAND_PX < y_hi ? y + CPDR_LAYER_BAND_PX : y_hi;
+        const double dy = cy < y ? y - cy : cy > y1 ? cy - y1 : 0.0;
+        if (dy >= e)
+            continue;
+        const double half = sqrt(e * e - dy * dy);
+        cpdr_layer_rect *q = &out[n];
+        memset(q, 0, sizeof *q);
+        q->x0 = floor4(fmax(cx - half - 1.0, 0.0));
+        q->x1 = ceil4(cx + half + 1.0);
+        q->x1 = q->x1 < c->w ? q->x1 : c->w;
+        q->y0 = y;
+        q->y1 = y1 < c->h ? y1 : c->h;
+        n += q->x1 > q->x0 && q->y1 > q->y0;
+    }
+    if (n == CPDR_LAYER_BANDS_MAX) /* a disc taller than the bands: its whole quad */
+        return box_to_rect(c, box, out);
     return n;
 }
 
@@ -199,11 +254,12 @@ static int merge_rects(cpdr_layer_rect *r, int n)
  * same vertices) in the layer, where it is now; and each static part of the layer that is
  * not the same now, where the layer has it. Outside them a pixel is covered by the same
  * static parts in the same order now and in the layer, and by nothing else. Merged. The
- * count, -1 when there are more than CPDR_LAYER_RECTS_MAX; *area = their pixels. */
+ * count, -1 when there are more than CPDR_LAYER_RECTS_MAX; *area = their pixels (a pixel
+ * in two rectangles counted twice). */
 static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_key *lk,
                        cpdr_layer_rect *out, long *area)
 {
-    cpdr_layer_rect r[2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX];
+    cpdr_layer_rect r[2 * CPDR_PARTS_MAX + CPDR_BOB_DRAWS_MAX * CPDR_LAYER_BANDS_MAX];
     const cpdr_layer_key *k = &c->cur;
     const int np = lk && lk->nparts > k->nparts ? lk->nparts : k->nparts;
     int n = 0;
@@ -218,7 +274,7 @@ static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_laye
         float q[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
         for (int v = 0; v < 6; v++)
             box_add(q, b->bob[6 * b->bob_draw[i].quad + v].x, b->bob[6 * b->bob_draw[i].quad + v].y);
-        n += box_to_rect(c, q, &r[n]);
+        n += q[2] - q[0] >= CPDR_LAYER_BAND_MIN_PX ? disc_bands(c, q, &r[n]) : box_to_rect(c, q, &r[n]);
     }
     n = merge_rects(r, n);
     *area = 0;

@@ -3,7 +3,8 @@
  * background, the heater window, the swing arc, the magnet, the colour bars, the chart's
  * axes and the labels. They are drawn once into a layer kept as pixels, and each frame
  * redraws only its dirty rectangles: the bounding boxes of what moves (the batch's moving
- * groups, render_batch.h, and the bob impostors), merged.
+ * groups, render_batch.h, and the bob impostors: a large one in bands around its disc),
+ * merged where that adds no pixels.
  *
  * Why the pixels are the same as drawing the whole frame. A pixel's value is the clear
  * colour blended with every primitive covering it, in the batch's order. The batch is cut
@@ -37,7 +38,16 @@
 #include "render_batch.h"
 
 #define CPDR_LAYER_SLOTS 2
-#define CPDR_LAYER_RECTS_MAX 24
+#define CPDR_LAYER_RECTS_MAX 64
+/* A bob impostor whose quad is at least CPDR_LAYER_BAND_MIN_PX wide (the insets) is dirty
+ * in bands of CPDR_LAYER_BAND_PX rows, each as wide as the disc there, instead of in its
+ * whole quad: bob.frag runs its whole body on every 4x4 block the quad covers, the
+ * fragments outside the disc discarded only at the end (llvmpipe has no early exit), and
+ * 21 % of a square is outside its disc. Band edges lie on multiples of 4 pixels, the
+ * rasterizer's blocks, so no block is shaded in two bands. */
+#define CPDR_LAYER_BAND_MIN_PX 64
+#define CPDR_LAYER_BAND_PX 16
+#define CPDR_LAYER_BANDS_MAX 64
 /* above this share of the frame in dirty rectangles the frame is drawn whole */
 #define CPDR_LAYER_MAX_DIRTY 0.6
 /* a layer is drawn again when its stale static parts that were the same in the frame
