@@ -21,7 +21,7 @@
 // defining the three after the #version line: llvmpipe runs both sides of a branch, so
 // variants chosen by uniforms would pay for every path in every fragment.
 in vec2 v_local;
-uniform float u_theta_rad;
+flat in vec2 v_cos_sin;  // cos, sin of u_theta_rad (bob.vert)
 uniform float u_radius_px;
 uniform vec2 u_range;        // (lo, hi) of the colour bar
 uniform vec3 u_grid;         // (nphi, ngamma, nr)
@@ -106,7 +106,7 @@ void locate(vec2 q, out vec3 g, out vec3 w, out float nz)
 {
     float rr = length(q);
     vec2 p = q / max(rr, 1.0);
-    float c = cos(u_theta_rad), s = sin(u_theta_rad);
+    float c = v_cos_sin.x, s = v_cos_sin.y;
 #if CPD_MODE == 0
     vec3 n = vec3(p, sqrt(max(1.0 - dot(p, p), 0.0)));
     vec3 m = vec3(c * n.x + s * n.y, -s * n.x + c * n.y, n.z);
