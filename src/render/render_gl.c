@@ -729,8 +729,10 @@ static void draw_layer(cpdr_gl *r, const cpdr_layer_key *k, uint8_t *px)
     gl->ReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, px);
 }
 
-/* each dirty rectangle drawn again from the clear, under the scissor, with everything
- * that reaches it in the batch's order (render_layer.h), and read back into its place */
+/* each dirty rectangle drawn again from the clear (of the whole target, before), under
+ * the scissor, with everything that reaches it in the batch's order (render_layer.h), and
+ * read back into its place. A pixel in two rectangles is cleared only once, so the
+ * rectangles must not overlap (render_layer.c makes them disjoint). */
 static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uint8_t *rgba)
 {
     gl_fns *gl = &r->gl;
@@ -742,7 +744,6 @@ static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uin
         const cpdr_layer_rect *q = &c->rect[k];
         /* pixel row y is GL row y (render_gl.c's header) */
         gl->Scissor(q->x0, q->y0, q->x1 - q->x0, q->y1 - q->y0);
-        gl->Clear(GL_COLOR_BUFFER_BIT);
         draw_flat(r, q->under0, q->under1 - q->under0);
         if (q->bobs) {
             gl->BindVertexArray(r->vao[2]);
@@ -794,9 +795,11 @@ cpd_status cpdr_gl_draw_layered(cpdr_gl *r, const cpdr_batch *b, const cpd_scene
             ls->valid = 0;
             return st;
         }
-    } else {
-        begin_frame(r, r->fbo_rs, 0); /* each rectangle is cleared alone */
     }
+    /* one clear of the whole target: llvmpipe clears a scissored rectangle by drawing a
+     * quad (about 0.1 M instructions a call and 30 per pixel), the whole target by filling
+     * its tiles; the rectangles' pixels start from the same clear colour either way */
+    begin_frame(r, r->fbo_rs, 1);
     memcpy(rgba, ls->px, (size_t)r->w * r->h * 4);
     draw_rects(r, b, c, rgba);
     return gl_check(r, "drawing the frame's dirty rectangles");

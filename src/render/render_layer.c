@@ -180,9 +180,8 @@ static long rect_area(const cpdr_layer_rect *a)
 }
 
 /* merge touching rectangles whose bounding box is no larger than the two apart (so the
- * bands around a disc stay apart) until no such pair is left; the count. Rectangles may
- * overlap: a pixel in two is drawn again from the clear in each, with everything that
- * reaches it, so it gets the same value twice. */
+ * bands around a disc stay apart) until no such pair is left; the count. They may still
+ * overlap (disjoint_rects). */
 static int merge_rects(cpdr_layer_rect *r, int n)
 {
     for (int again = 1; again;) {
@@ -204,6 +203,56 @@ static int merge_rects(cpdr_layer_rect *r, int n)
             }
     }
     return n;
+}
+
+/* the pieces of a minus e (at most 4) into out; their count */
+static int rect_minus(const cpdr_layer_rect *a, const cpdr_layer_rect *e, cpdr_layer_rect *out)
+{
+    if (e->x0 >= a->x1 || a->x0 >= e->x1 || e->y0 >= a->y1 || a->y0 >= e->y1) {
+        out[0] = *a;
+        return 1;
+    }
+    int n = 0;
+    const int y0 = a->y0 > e->y0 ? a->y0 : e->y0, y1 = a->y1 < e->y1 ? a->y1 : e->y1;
+    if (a->y0 < e->y0)
+        out[n] = *a, out[n].y1 = e->y0, n++;
+    if (e->y1 < a->y1)
+        out[n] = *a, out[n].y0 = e->y1, n++;
+    if (a->x0 < e->x0)
+        out[n] = *a, out[n].y0 = y0, out[n].y1 = y1, out[n].x1 = e->x0, n++;
+    if (e->x1 < a->x1)
+        out[n] = *a, out[n].y0 = y0, out[n].y1 = y1, out[n].x0 = e->x1, n++;
+    return n;
+}
+
+/* The same pixels as r[0..n) in rectangles that do not overlap (render_gl.c clears the
+ * target once and draws each rectangle over it, so a pixel in two would be drawn twice):
+ * each rectangle less those before it, into out (cap). The count, -1 when more than cap. */
+static int disjoint_rects(const cpdr_layer_rect *r, int n, cpdr_layer_rect *out, int cap)
+{
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        cpdr_layer_rect piece[4 * CPDR_LAYER_RECTS_MAX + 4];
+        const int room = (int)(sizeof piece / sizeof *piece);
+        int np = 1;
+        piece[0] = r[i];
+        for (int j = 0; j < m && np > 0; j++) {
+            cpdr_layer_rect next[4 * CPDR_LAYER_RECTS_MAX + 4];
+            int nn = 0;
+            for (int k = 0; k < np; k++) {
+                if (nn + 4 > room)
+                    return -1;
+                nn += rect_minus(&piece[k], &out[j], &next[nn]);
+            }
+            memcpy(piece, next, (size_t)nn * sizeof *next);
+            np = nn;
+        }
+        if (m + np > cap)
+            return -1;
+        memcpy(&out[m], piece, (size_t)np * sizeof *piece);
+        m += np;
+    }
+    return m;
 }
 
 static int floor4(double v)
@@ -254,8 +303,8 @@ static int disc_bands(const cpdr_layer *c, const float box[4], cpdr_layer_rect *
  * same vertices) in the layer, where it is now; and each static part of the layer that is
  * not the same now, where the layer has it. Outside them a pixel is covered by the same
  * static parts in the same order now and in the layer, and by nothing else. Merged. The
- * count, -1 when there are more than CPDR_LAYER_RECTS_MAX; *area = their pixels (a pixel
- * in two rectangles counted twice). */
+ * count, -1 when there are more than CPDR_LAYER_RECTS_MAX; *area = their pixels. The
+ * rectangles do not overlap. */
 static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_key *lk,
                        cpdr_layer_rect *out, long *area)
 {
@@ -276,13 +325,10 @@ static int dirty_rects(const cpdr_layer *c, const cpdr_batch *b, const cpdr_laye
             box_add(q, b->bob[6 * b->bob_draw[i].quad + v].x, b->bob[6 * b->bob_draw[i].quad + v].y);
         n += q[2] - q[0] >= CPDR_LAYER_BAND_MIN_PX ? disc_bands(c, q, &r[n]) : box_to_rect(c, q, &r[n]);
     }
-    n = merge_rects(r, n);
+    n = disjoint_rects(r, merge_rects(r, n), out, CPDR_LAYER_RECTS_MAX);
     *area = 0;
     for (int i = 0; i < n; i++)
-        *area += (long)(r[i].x1 - r[i].x0) * (r[i].y1 - r[i].y0);
-    if (n > CPDR_LAYER_RECTS_MAX)
-        return -1;
-    memcpy(out, r, (size_t)n * sizeof *r);
+        *area += rect_area(&out[i]);
     return n;
 }
 

@@ -4,7 +4,7 @@
  * axes and the labels. They are drawn once into a layer kept as pixels, and each frame
  * redraws only its dirty rectangles: the bounding boxes of what moves (the batch's moving
  * groups, render_batch.h, and the bob impostors: a large one in bands around its disc),
- * merged where that adds no pixels.
+ * merged where that adds no pixels, then cut so that none overlap.
  *
  * Why the pixels are the same as drawing the whole frame. A pixel's value is the clear
  * colour blended with every primitive covering it, in the batch's order. The batch is cut

@@ -52,6 +52,31 @@ static long first_diff(const uint8_t *a, const uint8_t *e, size_t n)
     return -1;
 }
 
+/* The plan of the frame just drawn from a layer: its rectangles inside the frame and
+ * pairwise disjoint (render_gl.c clears the target once, so a pixel in two would be drawn
+ * twice); 1 when an inset (an unshaded bob draw) is in more than one of them (bands). */
+static int check_rects(const seq *q, int k, const cpdr_layer *L, const cpdr_batch *b)
+{
+    int bad = 0;
+    for (int i = 0; i < L->nrect; i++) {
+        const cpdr_layer_rect *r = &L->rect[i];
+        bad |= !(0 <= r->x0 && r->x0 < r->x1 && r->x1 <= q->w && 0 <= r->y0 && r->y0 < r->y1 && r->y1 <= q->h);
+        for (int j = i + 1; j < L->nrect; j++) {
+            const cpdr_layer_rect *e = &L->rect[j];
+            bad |= r->x0 < e->x1 && e->x0 < r->x1 && r->y0 < e->y1 && e->y0 < r->y1;
+        }
+    }
+    CHECK(!bad, "%s: frame %d: %d dirty rectangles, not disjoint inside the frame", q->what, k, L->nrect);
+    int banded = 0;
+    for (int i = 0; i < b->nbob; i++) {
+        int n = 0;
+        for (int j = 0; j < L->nrect; j++)
+            n += !b->bob_draw[i].shade && (L->rect[j].bobs & (1u << i));
+        banded |= n > 1;
+    }
+    return banded;
+}
+
 static void run_seq(const seq *q)
 {
     cpd_scenario sc;
@@ -86,7 +111,8 @@ static void run_seq(const seq *q)
     uint8_t *a = malloc(npx), *e = malloc(npx);
     CHECK(a && e, "%s: frame buffers", q->what);
     const long every = lround(1.0 / (sc.fps * m.dt_s));
-    int same = 0, heater_changes = 0, heater_prev = -1;
+    int same = 0, heater_changes = 0, heater_prev = -1, banded = 0;
+    long layered = 0;
     for (int k = 0; k < q->frames && !st.code && a && e; k++) {
         for (long i = 0; k > 0 && i < every && !st.code; i++)
             st = cpd_step(&m, &s);
@@ -110,6 +136,10 @@ static void run_seq(const seq *q)
             st = cpdr_draw(rl, &scn, a);
         if (st.code)
             break;
+        const cpdr_layer *L = cpdr_renderer_layer(rl);
+        if (L->hits + L->builds > layered) /* this frame came from a layer */
+            banded += check_rects(q, k, L, cpdr_renderer_batch(rl));
+        layered = L->hits + L->builds;
         const long d = first_diff(a, e, npx);
         CHECK(d < 0, "%s: frame %d differs with the layer at pixel (%ld, %ld) channel %ld: %d, whole %d",
               q->what, k, d / 4 % q->w, d / 4 / q->w, d % 4, d < 0 ? 0 : a[d], d < 0 ? 0 : e[d]);
@@ -128,6 +158,8 @@ static void run_seq(const seq *q)
               q->what, heater_changes, L->builds);
         if (q->run_ranges_at > 0 || q->T_range == CPD_RANGE_FRAME)
             CHECK(L->stale >= 1, "%s: no frame with a stale static part", q->what);
+        CHECK(banded >= L->hits + L->builds - 1, "%s: the insets in bands in %d of %ld frames from a layer",
+              q->what, banded, L->hits + L->builds);
     }
     free(a);
     free(e);
