@@ -578,7 +578,8 @@ static int bob_program(const cpdr_gl *r, const cpdr_bob_draw *d)
     return d->nlevels == 0 ? BOB_INSET_PLAIN : d->contour_slot == d->slot ? BOB_INSET_OWN : BOB_INSET_OTHER;
 }
 
-static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
+/* bob draw d's program, textures and uniforms (prog = bob_program) */
+static void bob_state(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
 {
     gl_fns *gl = &r->gl;
     const prog_bob_loc *loc = &r->bob_loc[prog];
@@ -600,7 +601,12 @@ static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
         gl->Uniform3fv(loc->level_rgb, d->nlevels, &d->level_rgb[0][0]);
     }
     gl->Uniform1f(loc->line_px, d->line_px);
-    gl->DrawArrays(GL_TRIANGLES, 6 * d->quad, 6);
+}
+
+static void draw_bob(cpdr_gl *r, const cpdr_bob_draw *d, int prog)
+{
+    bob_state(r, d, prog);
+    r->gl.DrawArrays(GL_TRIANGLES, 6 * d->quad, 6);
 }
 
 /* the frame's target and state: painter's order, blending, no depth test */
@@ -729,10 +735,20 @@ static void draw_layer(cpdr_gl *r, const cpdr_layer_key *k, uint8_t *px)
     gl->ReadPixels(0, 0, r->w, r->h, GL_RGBA, GL_UNSIGNED_BYTE, px);
 }
 
-/* each dirty rectangle drawn again from the clear (of the whole target, before), under
+static void scissor(cpdr_gl *r, const cpdr_layer_rect *q)
+{
+    /* pixel row y is GL row y (render_gl.c's header) */
+    r->gl.Scissor(q->x0, q->y0, q->x1 - q->x0, q->y1 - q->y0);
+}
+
+/* Each dirty rectangle drawn again from the clear (of the whole target, before), under
  * the scissor, with everything that reaches it in the batch's order (render_layer.h), and
- * read back into its place. A pixel in two rectangles is cleared only once, so the
- * rectangles must not overlap (render_layer.c makes them disjoint). */
+ * read back into its place. The rectangles do not overlap (render_layer.c), so the
+ * passes go over all of them in turn (the flat parts under the bobs, each bob, the flat
+ * parts over them, the text) and every pixel still gets its rectangle's primitives in
+ * the batch's order: a bob's program and uniforms are set once for all its bands (the
+ * inset is in about 17 at 720p), not once per rectangle. A pixel in two rectangles would
+ * be drawn twice. */
 static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uint8_t *rgba)
 {
     gl_fns *gl = &r->gl;
@@ -740,20 +756,33 @@ static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uin
     upload(r, 1, c->sub_text, (size_t)c->nsub_text * sizeof *c->sub_text);
     upload(r, 2, b->bob, (size_t)(6 * b->nbob) * sizeof *b->bob);
     gl->Enable(GL_SCISSOR_TEST);
-    for (int k = 0; k < c->nrect; k++) {
-        const cpdr_layer_rect *q = &c->rect[k];
-        /* pixel row y is GL row y (render_gl.c's header) */
-        gl->Scissor(q->x0, q->y0, q->x1 - q->x0, q->y1 - q->y0);
-        draw_flat(r, q->under0, q->under1 - q->under0);
-        if (q->bobs) {
-            gl->BindVertexArray(r->vao[2]);
-            for (int i = 0; i < b->nbob; i++)
-                if (q->bobs & (1u << i))
-                    draw_bob(r, &b->bob_draw[i], bob_program(r, &b->bob_draw[i]));
+    for (int k = 0; k < c->nrect; k++)
+        if (c->rect[k].under1 > c->rect[k].under0) {
+            scissor(r, &c->rect[k]);
+            draw_flat(r, c->rect[k].under0, c->rect[k].under1 - c->rect[k].under0);
         }
-        draw_flat(r, q->over0, q->over1 - q->over0);
-        draw_text(r, q->text0, q->text1 - q->text0);
+    gl->BindVertexArray(r->vao[2]);
+    for (int i = 0; i < b->nbob; i++) {
+        int set = 0;
+        for (int k = 0; k < c->nrect; k++)
+            if (c->rect[k].bobs & (1u << i)) {
+                if (!set)
+                    bob_state(r, &b->bob_draw[i], bob_program(r, &b->bob_draw[i]));
+                set = 1;
+                scissor(r, &c->rect[k]);
+                gl->DrawArrays(GL_TRIANGLES, 6 * b->bob_draw[i].quad, 6);
+            }
     }
+    for (int k = 0; k < c->nrect; k++)
+        if (c->rect[k].over1 > c->rect[k].over0) {
+            scissor(r, &c->rect[k]);
+            draw_flat(r, c->rect[k].over0, c->rect[k].over1 - c->rect[k].over0);
+        }
+    for (int k = 0; k < c->nrect; k++)
+        if (c->rect[k].text1 > c->rect[k].text0) {
+            scissor(r, &c->rect[k]);
+            draw_text(r, c->rect[k].text0, c->rect[k].text1 - c->rect[k].text0);
+        }
     gl->Disable(GL_SCISSOR_TEST);
     gl->BindVertexArray(0);
     gl->UseProgram(0);
