@@ -23,6 +23,11 @@ cpd_status cpdio_png_queue_create(int w, int h, int depth, const cpdio_png_opts 
 cpd_status cpdio_png_queue_create_threads(int w, int h, int depth, int threads, const cpdio_png_opts *o,
                                           cpdio_png_queue **out);
 cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const uint8_t *rgba);
+/* The same without the copy: the queue takes the buffer *rgba (w*h*4 bytes from malloc)
+ * and puts in its place a buffer of the same size that no pending frame uses, which is
+ * the caller's from then on (its contents undefined). A 1280x720 frame is 3.7 MB to copy.
+ * On failure *rgba is left as it was. */
+cpd_status cpdio_png_queue_submit_swap(cpdio_png_queue *q, const char *path, uint8_t **rgba);
 /* A frame encoded before (cpdio_png_encode's bytes, malloc'ed; taken over, freed on
  * failure too), written in its turn among the others. */
 cpd_status cpdio_png_queue_submit_png(cpdio_png_queue *q, const char *path, uint8_t *png, size_t len);

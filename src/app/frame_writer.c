@@ -216,12 +216,13 @@ static void draw_early(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
     pthread_cond_broadcast(&fw->free_cv);
 }
 
-/* frame `job` drawn into d->rgba: its PNG (the queue copies the pixels) and video frame */
-static cpd_status emit(cpd_frame_writer *fw, const fw_job *job, const uint8_t *rgba)
+/* frame `job` drawn into *rgba: its video frame, then its PNG: the queue takes the buffer
+ * and hands back a free one for the next frame (no 3.7 MB copy at 720p) */
+static cpd_status emit(cpd_frame_writer *fw, const fw_job *job, uint8_t **rgba)
 {
-    cpd_status st = job->path ? cpdio_png_queue_submit(fw->queue, job->path, rgba) : cpd_ok();
-    if (!st.code && fw->video)
-        st = cpdio_video_frame(fw->video, rgba);
+    cpd_status st = fw->video ? cpdio_video_frame(fw->video, *rgba) : cpd_ok();
+    if (!st.code && job->path)
+        st = cpdio_png_queue_submit_swap(fw->queue, job->path, rgba);
     return st;
 }
 
@@ -242,7 +243,7 @@ static void draw_job(cpd_frame_writer *fw, fw_drawer *d, fw_job *job)
         st = cpdio_png_queue_submit_png(fw->queue, job->path, job->png, job->png_len);
         job->png = NULL;
     } else if (!skip) {
-        st = emit(fw, job, d->rgba);
+        st = emit(fw, job, &d->rgba);
     }
     free(job->png);
     job->png = NULL;

@@ -18,7 +18,7 @@
  * outside [head, head+count) and by the workers while inside; the frame being
  * encoded stays counted until its file is renamed, so `depth` bounds memory. */
 typedef struct png_slot {
-    uint8_t *rgba; /* w*h*4 copy of the submitted pixels */
+    uint8_t *rgba; /* w*h*4 copy of the submitted pixels (or the submitted buffer itself) */
     char *path;    /* malloc'ed destination */
     uint8_t *png;  /* or the file's bytes, encoded before (malloc'ed, taken over) */
     size_t png_len;
@@ -237,6 +237,22 @@ cpd_status cpdio_png_queue_submit(cpdio_png_queue *q, const char *path, const ui
     /* the copy happens under the lock; the workers only take the lock briefly
      * between frames, so this does not stall encoding */
     memcpy(s->rgba, rgba, (size_t)q->w * (size_t)q->h * 4);
+    queue_slot(q);
+    return cpd_ok();
+}
+
+cpd_status cpdio_png_queue_submit_swap(cpdio_png_queue *q, const char *path, uint8_t **rgba)
+{
+    if (!q || !path || !*path || !rgba || !*rgba)
+        return cpd_error(CPD_ERR_INPUT, "png queue submit: null queue, path or pixels");
+    cpd_status st = cpd_ok();
+    png_slot *s = take_slot(q, path, &st);
+    if (!s)
+        return st;
+    /* the slot is outside [head, head + count): no worker holds its buffer */
+    uint8_t *free_px = s->rgba;
+    s->rgba = *rgba;
+    *rgba = free_px;
     queue_slot(q);
     return cpd_ok();
 }

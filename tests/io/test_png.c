@@ -909,6 +909,41 @@ static void test_queue_threads(int threads)
                threads, nframes, nframes, bad);
     }
 
+    /* without the copy: each buffer handed over is written as it was when submitted, and
+     * the buffer handed back is another one that may be overwritten at once */
+    for (int di = 0; di < 3; di++) {
+        cpdio_png_queue *q = NULL;
+        cpd_status st = cpdio_png_queue_create_threads(w, h, depths[di], threads, NULL, &q);
+        CHECK(st.code == CPD_OK && q, "create depth %d threads %d: %s", depths[di], threads, st.msg);
+        if (!q)
+            continue;
+        uint8_t *px = malloc((size_t)w * h * 4);
+        char name[64];
+        long bad = 0;
+        for (int k = 0; px && k < nframes; k++) {
+            uint8_t *want = frame_pixels(w, h, 200 + k);
+            memcpy(px, want, (size_t)w * h * 4);
+            free(want);
+            const uint8_t *given = px;
+            snprintf(name, sizeof name, "s%d_%03d.png", di, k);
+            st = cpdio_png_queue_submit_swap(q, tpath(name), &px);
+            CHECK(st.code == CPD_OK && px && px != given, "submit_swap %d: %s", k, st.msg);
+            if (px)
+                memset(px, 0xEE ^ k, (size_t)w * h * 4);
+        }
+        free(px);
+        st = cpdio_png_queue_finish(q);
+        CHECK(st.code == CPD_OK, "finish: %s", st.msg);
+        for (int k = 0; k < nframes; k++) {
+            uint8_t *want = frame_pixels(w, h, 200 + k);
+            snprintf(name, sizeof name, "s%d_%03d.png", di, k);
+            bad += read_and_compare("swapped frame", tpath(name), w, h, want) != 0;
+            free(want);
+        }
+        CHECK(bad == 0, "queue depth %d, %d threads: %ld of %d swapped frames wrong", depths[di], threads, bad,
+              nframes);
+    }
+
     /* a bad path in the middle: finish reports it, frames before it are written,
      * frames after it are not (with several threads they were encoded before it failed) */
     cpdio_png_queue *q = NULL;
