@@ -743,12 +743,13 @@ static void scissor(cpdr_gl *r, const cpdr_layer_rect *q)
 
 /* Each dirty rectangle drawn again from the clear (of the whole target, before), under
  * the scissor, with everything that reaches it in the batch's order (render_layer.h), and
- * read back into its place. The rectangles do not overlap (render_layer.c), so the
- * passes go over all of them in turn (the flat parts under the bobs, each bob, the flat
- * parts over them, the text) and every pixel still gets its rectangle's primitives in
+ * read back into its place. The rectangles do not overlap, nor do their groups
+ * (render_layer.c), so the passes go over all of them in turn (the flat parts under the
+ * bobs, per group; each bob, per rectangle; the flat parts over them and the text, per
+ * group) and every pixel of a rectangle still gets the primitives that reach it once, in
  * the batch's order: a bob's program and uniforms are set once for all its bands (the
- * inset is in about 17 at 720p), not once per rectangle. A pixel in two rectangles would
- * be drawn twice. */
+ * inset is in about 17 at 720p), and a flat pass is one draw call per group. A pixel in
+ * two rectangles, or groups, would be drawn twice. */
 static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uint8_t *rgba)
 {
     gl_fns *gl = &r->gl;
@@ -756,10 +757,10 @@ static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uin
     upload(r, 1, c->sub_text, (size_t)c->nsub_text * sizeof *c->sub_text);
     upload(r, 2, b->bob, (size_t)(6 * b->nbob) * sizeof *b->bob);
     gl->Enable(GL_SCISSOR_TEST);
-    for (int k = 0; k < c->nrect; k++)
-        if (c->rect[k].under1 > c->rect[k].under0) {
-            scissor(r, &c->rect[k]);
-            draw_flat(r, c->rect[k].under0, c->rect[k].under1 - c->rect[k].under0);
+    for (int k = 0; k < c->ngroup; k++)
+        if (c->group[k].under1 > c->group[k].under0) {
+            scissor(r, &c->group[k]);
+            draw_flat(r, c->group[k].under0, c->group[k].under1 - c->group[k].under0);
         }
     gl->BindVertexArray(r->vao[2]);
     for (int i = 0; i < b->nbob; i++) {
@@ -773,15 +774,15 @@ static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uin
                 gl->DrawArrays(GL_TRIANGLES, 6 * b->bob_draw[i].quad, 6);
             }
     }
-    for (int k = 0; k < c->nrect; k++)
-        if (c->rect[k].over1 > c->rect[k].over0) {
-            scissor(r, &c->rect[k]);
-            draw_flat(r, c->rect[k].over0, c->rect[k].over1 - c->rect[k].over0);
+    for (int k = 0; k < c->ngroup; k++)
+        if (c->group[k].over1 > c->group[k].over0) {
+            scissor(r, &c->group[k]);
+            draw_flat(r, c->group[k].over0, c->group[k].over1 - c->group[k].over0);
         }
-    for (int k = 0; k < c->nrect; k++)
-        if (c->rect[k].text1 > c->rect[k].text0) {
-            scissor(r, &c->rect[k]);
-            draw_text(r, c->rect[k].text0, c->rect[k].text1 - c->rect[k].text0);
+    for (int k = 0; k < c->ngroup; k++)
+        if (c->group[k].text1 > c->group[k].text0) {
+            scissor(r, &c->group[k]);
+            draw_text(r, c->group[k].text0, c->group[k].text1 - c->group[k].text0);
         }
     gl->Disable(GL_SCISSOR_TEST);
     gl->BindVertexArray(0);

@@ -402,12 +402,43 @@ static int sub_text(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r
     return 1;
 }
 
-/* what each rectangle draws, in the batch's order */
+/* The groups of the rectangles: boxes around them that do not overlap (each rectangle in
+ * one; any two rectangles whose groups' boxes overlap share one), so the flat parts and
+ * the text are drawn once per group under its scissor instead of once per rectangle:
+ * about 110 k instructions of llvmpipe's per draw call, and a 720p frame has some 30
+ * rectangles with the insets' bands. A pixel of a rectangle still gets, once each and in
+ * order, the primitives that reach it; the group's pixels outside its rectangles get
+ * whatever, and are not read back. */
+static void group_rects(cpdr_layer *c)
+{
+    c->ngroup = c->nrect;
+    memcpy(c->group, c->rect, (size_t)c->nrect * sizeof *c->rect);
+    for (int again = 1; again;) {
+        again = 0;
+        for (int i = 0; i < c->ngroup && !again; i++)
+            for (int j = i + 1; j < c->ngroup && !again; j++) {
+                cpdr_layer_rect *a = &c->group[i];
+                const cpdr_layer_rect *e = &c->group[j];
+                if (e->x0 >= a->x1 || a->x0 >= e->x1 || e->y0 >= a->y1 || a->y0 >= e->y1)
+                    continue;
+                a->x0 = a->x0 < e->x0 ? a->x0 : e->x0;
+                a->y0 = a->y0 < e->y0 ? a->y0 : e->y0;
+                a->x1 = a->x1 > e->x1 ? a->x1 : e->x1;
+                a->y1 = a->y1 > e->y1 ? a->y1 : e->y1;
+                c->group[j] = c->group[--c->ngroup];
+                again = 1;
+            }
+    }
+}
+
+/* what each group draws of the flat parts and the text, and which bobs each rectangle
+ * draws, in the batch's order */
 static int fill_rects(cpdr_layer *c, const cpdr_batch *b)
 {
+    group_rects(c);
     c->nsub_flat = c->nsub_text = 0;
-    for (int k = 0; k < c->nrect; k++) {
-        cpdr_layer_rect *r = &c->rect[k];
+    for (int k = 0; k < c->ngroup; k++) {
+        cpdr_layer_rect *r = &c->group[k];
         r->under0 = c->nsub_flat;
         if (!sub_flat(c, b, r, 0, b->flat_under))
             return 0;
@@ -419,6 +450,10 @@ static int fill_rects(cpdr_layer *c, const cpdr_batch *b)
         if (!sub_text(c, b, r))
             return 0;
         r->text1 = c->nsub_text;
+    }
+    for (int k = 0; k < c->nrect; k++) {
+        cpdr_layer_rect *r = &c->rect[k];
+        r->under0 = r->under1 = r->over0 = r->over1 = r->text0 = r->text1 = 0;
         r->bobs = 0;
         for (int i = 0; i < b->nbob; i++) {
             const cpdr_bob_vtx *q = &b->bob[6 * b->bob_draw[i].quad];

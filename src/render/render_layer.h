@@ -60,14 +60,14 @@ typedef enum {
     CPDR_LAYER_BUILD = 2, /* draw the static lists into slot's layer first, then as HIT */
 } cpdr_layer_mode;
 
-/* one dirty rectangle and what is drawn in it, in the batch's order: ranges of the
- * plan's sub arrays */
+/* one dirty rectangle (the bobs drawn in it) or group of them (the flat parts and text
+ * drawn in it: ranges of the plan's sub arrays), in the batch's order */
 typedef struct cpdr_layer_rect {
     int x0, y0, x1, y1; /* [x0, x1) x [y0, y1) px, y down from the top row */
-    int under0, under1; /* sub_flat: flat triangles under the bobs */
-    int over0, over1;   /* sub_flat: flat triangles over the bobs */
-    int text0, text1;   /* sub_text */
-    unsigned bobs;      /* bit i: bob draw i reaches the rectangle */
+    int under0, under1; /* group: sub_flat's flat triangles under the bobs */
+    int over0, over1;   /* group: sub_flat's flat triangles over the bobs */
+    int text0, text1;   /* group: sub_text */
+    unsigned bobs;      /* rectangle: bit i, bob draw i reaches it */
 } cpdr_layer_rect;
 
 /* the static primitives of a frame, in order: what GL draws for its layer */
@@ -100,8 +100,10 @@ typedef struct cpdr_layer {
     int prev_valid;
     cpdr_layer_slot slot[CPDR_LAYER_SLOTS];
     unsigned long plans;
-    int nrect;
+    int nrect; /* the dirty rectangles (disjoint): the bobs are drawn and the pixels read in them */
     cpdr_layer_rect rect[CPDR_LAYER_RECTS_MAX];
+    int ngroup; /* boxes around them (disjoint): the flat parts and the text are drawn in them */
+    cpdr_layer_rect group[CPDR_LAYER_RECTS_MAX];
     cpdr_flat_vtx *sub_flat; /* the rectangles' flat triangles (cap: the batch's flat_cap) */
     int nsub_flat, cap_sub_flat;
     cpdr_text_vtx *sub_text;

@@ -67,6 +67,25 @@ static int check_rects(const seq *q, int k, const cpdr_layer *L, const cpdr_batc
         }
     }
     CHECK(!bad, "%s: frame %d: %d dirty rectangles, not disjoint inside the frame", q->what, k, L->nrect);
+    /* their groups (the flat parts and text are drawn per group) disjoint too, each
+     * rectangle inside one */
+    bad = 0;
+    for (int i = 0; i < L->ngroup; i++)
+        for (int j = i + 1; j < L->ngroup; j++) {
+            const cpdr_layer_rect *r = &L->group[i], *e = &L->group[j];
+            bad |= r->x0 < e->x1 && e->x0 < r->x1 && r->y0 < e->y1 && e->y0 < r->y1;
+        }
+    for (int i = 0; i < L->nrect; i++) {
+        const cpdr_layer_rect *r = &L->rect[i];
+        int in = 0;
+        for (int j = 0; j < L->ngroup; j++) {
+            const cpdr_layer_rect *g = &L->group[j];
+            in += g->x0 <= r->x0 && r->x1 <= g->x1 && g->y0 <= r->y0 && r->y1 <= g->y1;
+        }
+        bad |= in != 1;
+    }
+    CHECK(!bad && L->ngroup <= L->nrect, "%s: frame %d: %d groups of %d rectangles, not disjoint or not "
+          "each rectangle in one", q->what, k, L->ngroup, L->nrect);
     int banded = 0;
     for (int i = 0; i < b->nbob; i++) {
         int n = 0;
