@@ -41,6 +41,9 @@ typedef struct cpd_field_cache_opts {
     int degree;          /* p: p + 1 coefficients a quantity (1 .. CPD_FIELD_CACHE_DEGREE_MAX) */
     double rel_tol, abs_tol_T;
     size_t max_bytes; /* the pieces' memory bound */
+    int lanes_max;    /* the widest evaluation kernel to use: 0 or 8 any (AVX-512 where the
+                       * machine has it), 4 at most AVX2, 1 the plain C one; all give the
+                       * same bits (test_field_cache says so) */
 } cpd_field_cache_opts;
 
 /* what the cache did (for the benchmark, the tests and run_info) */
@@ -52,6 +55,7 @@ typedef struct cpd_field_cache_stats {
     long exact_lookups; /* lookups answered "exact" */
     double worst_ratio; /* the largest |error| / (half the tolerance) at a kept piece's check points */
     int slots;          /* pieces that fit in the bound */
+    int lanes;          /* the evaluation kernel's width: 8 (AVX-512), 4 (AVX2) or 1 */
     size_t piece_bytes;
 } cpd_field_cache_stats;
 

@@ -36,3 +36,6 @@ target_link_libraries(curiepend_core
 # the field kernel may use vector math (libmvec) without errno
 set_source_files_properties(magnet_field.c magnetization.c PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
+# the field in theta: no multiply-add contraction, so that its AVX-512 clone (with FMA)
+# gives the bits of the others (field_cache.c)
+set_source_files_properties(field_cache.c PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -5,6 +5,13 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+/* the evaluation's AVX2 and AVX-512 kernels (GCC on x86-64 Linux) */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define CPD_CACHE_X86 1
+#include <immintrin.h>
+#else
+#define CPD_CACHE_X86 0
+#endif
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -52,6 +59,7 @@ struct cpd_field_cache {
     double *W;           /* values at the Lobatto nodes -> coefficients, W[k][j] ((p+1)^2) */
     double *vals;        /* the build's values at the nodes of the piece: [node][j][NQ] */
     double *pos, *B, *G; /* exact kernel workspace (3n, 3n, 9n) */
+    int lanes;           /* the evaluation kernel: 8 (AVX-512), 4 (AVX2), else the plain C one */
     cpd_field_cache_stats st;
 };
 
@@ -189,6 +197,12 @@ cpd_status cpd_field_cache_create(const cpd_model *m, const cpd_field_cache_opts
     c->npieces = o->pieces_per_turn;
     c->h_rad = 2.0 * M_PI / c->npieces;
     c->nslots = (int)slots;
+#if CPD_CACHE_X86
+    const int cap = o->lanes_max > 0 ? o->lanes_max : 8;
+    c->lanes = cap >= 8 && __builtin_cpu_supports("avx512f") ? 8 : cap >= 4 && __builtin_cpu_supports("avx2") ? 4 : 1;
+#else
+    c->lanes = 1;
+#endif
     if (!alloc_all(c)) {
         cpd_field_cache_destroy(c);
         return cpd_error(CPD_ERR_RUNTIME, "field cache: out of memory for %d nodes", count);
@@ -260,6 +274,16 @@ static void pack(const double *B, const double *G, double *q)
         G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]); \
     } while (0)
 
+/* the same from one eight-lane vector v (lanes 0-7) */
+#define UNPACK8(v, B, G)                                                 \
+    do {                                                                 \
+        double *B_ = (B), *G_ = (G);                                     \
+        B_[0] = (v)[0], B_[1] = (v)[1], B_[2] = (v)[2];                  \
+        G_[0] = (v)[3], G_[1] = (v)[4], G_[2] = (v)[5];                  \
+        G_[3] = (v)[4], G_[4] = (v)[6], G_[5] = (v)[7];                  \
+        G_[6] = (v)[5], G_[7] = (v)[7], G_[8] = -((v)[3] + (v)[6]);      \
+    } while (0)
+
 /* T_0 .. T_p at x */
 static void cheb_basis(int p, double x, double *T)
 {
@@ -303,7 +327,7 @@ typedef float v4f_u __attribute__((vector_size(16), aligned(4)));
 #define LOAD4(p) (*(const v4d_u *)(const void *)(p))
 #define LOAD4F(p) __builtin_convertvector(*(const v4f_u *)(const void *)(p), v4d)
 
-CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef,
+static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef,
                                         int lo, int hi, double *B_T, double *G_T_m)
 {
     int u = lo;
@@ -337,6 +361,89 @@ CPD_CACHE_CLONES static void eval_nodes(int p, int nd, size_t rec, const double 
         eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
 }
 
+#if CPD_CACHE_X86
+/* The same sums with AVX2 and AVX-512 intrinsics, chosen at create time. GCC lowers the
+ * generic float-to-double vector conversion above through the stack for AVX2; the
+ * intrinsics convert four (eight) floats in one instruction. With AVX-512 one vector is
+ * one node's NQ = 8 quantities. Lane l is quantity l, its operations and their order are
+ * eval_node's, and this file is compiled without multiply-add contraction
+ * (src/core/CMakeLists.txt), so every kernel gives the same bits (test_field_cache). */
+#define NODE_LOOP(ACC)                                                                       \
+    do {                                                                                           \
+        const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec; \
+        const float *f0 = (const float *)(c0 + (size_t)nd * NQ), *f1 = f0 + 2 * rec,               \
+                    *f2 = f1 + 2 * rec, *f3 = f2 + 2 * rec;                                        \
+        for (int j = 0; j < nd; j++)                                                               \
+            ACC(j * NQ, LOADD);                                                                    \
+        for (int j = nd; j <= p; j++)                                                              \
+            ACC((j - nd) * NQ, LOADF);                                                             \
+    } while (0)
+
+__attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_t rec, const double *T,
+                                                           const double *coef, int lo, int hi, double *B_T,
+                                                           double *G_T_m)
+{
+    int u = lo;
+    for (; u + 4 <= hi; u += 4) {
+        __m256d a0 = _mm256_setzero_pd(), a1 = a0, b0 = a0, b1 = a0, d0 = a0, d1 = a0, e0 = a0, e1 = a0;
+        int jt = 0;
+#define LOADD(q, o) _mm256_loadu_pd(c##q + (o))
+#define LOADF(q, o) _mm256_cvtps_pd(_mm_loadu_ps(f##q + (o)))
+#define ACC4(o, LD)                                                               \
+    do {                                                                          \
+        const __m256d t = _mm256_broadcast_sd(T + jt++);                          \
+        a0 = _mm256_add_pd(a0, _mm256_mul_pd(t, LD(0, o))), a1 = _mm256_add_pd(a1, _mm256_mul_pd(t, LD(0, o + 4))); \
+        b0 = _mm256_add_pd(b0, _mm256_mul_pd(t, LD(1, o))), b1 = _mm256_add_pd(b1, _mm256_mul_pd(t, LD(1, o + 4))); \
+        d0 = _mm256_add_pd(d0, _mm256_mul_pd(t, LD(2, o))), d1 = _mm256_add_pd(d1, _mm256_mul_pd(t, LD(2, o + 4))); \
+        e0 = _mm256_add_pd(e0, _mm256_mul_pd(t, LD(3, o))), e1 = _mm256_add_pd(e1, _mm256_mul_pd(t, LD(3, o + 4))); \
+    } while (0)
+        NODE_LOOP(ACC4);
+#undef ACC4
+#undef LOADD
+#undef LOADF
+        double q[4][NQ];
+        _mm256_storeu_pd(q[0], a0), _mm256_storeu_pd(q[0] + 4, a1);
+        _mm256_storeu_pd(q[1], b0), _mm256_storeu_pd(q[1] + 4, b1);
+        _mm256_storeu_pd(q[2], d0), _mm256_storeu_pd(q[2] + 4, d1);
+        _mm256_storeu_pd(q[3], e0), _mm256_storeu_pd(q[3] + 4, e1);
+        for (int k = 0; k < 4; k++)
+            UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
+    }
+    for (; u < hi; u++)
+        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+}
+
+__attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, size_t rec, const double *T,
+                                                                const double *coef, int lo, int hi,
+                                                                double *B_T, double *G_T_m)
+{
+    int u = lo;
+    for (; u + 4 <= hi; u += 4) {
+        __m512d a = _mm512_setzero_pd(), b = a, d = a, e = a;
+        int jt = 0;
+#define LOADD(q, o) _mm512_loadu_pd(c##q + (o))
+#define LOADF(q, o) _mm512_cvtps_pd(_mm256_loadu_ps(f##q + (o)))
+#define ACC8(o, LD)                                                                        \
+    do {                                                                                   \
+        const __m512d t = _mm512_set1_pd(T[jt++]);                                         \
+        a = _mm512_add_pd(a, _mm512_mul_pd(t, LD(0, o))), b = _mm512_add_pd(b, _mm512_mul_pd(t, LD(1, o))); \
+        d = _mm512_add_pd(d, _mm512_mul_pd(t, LD(2, o))), e = _mm512_add_pd(e, _mm512_mul_pd(t, LD(3, o))); \
+    } while (0)
+        NODE_LOOP(ACC8);
+#undef ACC8
+#undef LOADD
+#undef LOADF
+        double q[4][NQ];
+        _mm512_storeu_pd(q[0], a), _mm512_storeu_pd(q[1], b), _mm512_storeu_pd(q[2], d), _mm512_storeu_pd(q[3], e);
+        for (int k = 0; k < 4; k++)
+            UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
+    }
+    for (; u < hi; u++)
+        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+}
+#undef NODE_LOOP
+#endif
+
 static double *slot_coef(const cpd_field_cache *c, int slot)
 {
     return c->coef + (size_t)slot * (size_t)c->n * c->rec;
@@ -348,6 +455,16 @@ void cpd_field_cache_eval(const cpd_field_cache *c, int piece, double theta_rad,
     double x, T[CPD_FIELD_CACHE_DEGREE_MAX + 1];
     (void)piece_of(c, c->level[piece], theta_rad, &x);
     cheb_basis(c->p, x, T);
+#if CPD_CACHE_X86
+    if (c->lanes == 8) {
+        eval_nodes_avx512(c->p, c->nd, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
+        return;
+    }
+    if (c->lanes == 4) {
+        eval_nodes_avx2(c->p, c->nd, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
+        return;
+    }
+#endif
     eval_nodes(c->p, c->nd, c->rec, T, slot_coef(c, piece), lo, hi, B_T, G_T_m);
 }
 
@@ -488,4 +605,5 @@ int cpd_field_cache_count(const cpd_field_cache *c)
 void cpd_field_cache_stats_get(const cpd_field_cache *c, cpd_field_cache_stats *st)
 {
     *st = c->st;
+    st->lanes = c->lanes;
 }

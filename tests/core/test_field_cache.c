@@ -8,7 +8,8 @@
  * - the check can fail: degree 3 or a tolerance below rounding gives exact pieces only;
  * - a value is a function of theta alone: a cache that evicts and rebuilds (the smallest
  *   memory allowed, angles in random order) gives the same bits as one that keeps every
- *   piece; the blocked evaluation the same bits as node by node, for any split;
+ *   piece; the blocked evaluation the same bits as node by node, for any split; the
+ *   AVX-512, AVX2 and plain C kernels the same bits (those the machine has);
  * - a turn later the same piece (theta modulo 2 pi), to rounding;
  * - too little memory for a quarter turn of pieces, or the magnet off: no cache;
  * - in the coupled step the torque from the cache is within 1e-9 of its scale
@@ -306,6 +307,65 @@ static void test_pure(void)
     cpd_model_destroy(&m);
 }
 
+/* the evaluation kernels (8 lanes, 4, the plain C loop) give the same bits, whole and split */
+static void test_kernels(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model m;
+    if (cpd_model_create(&sc, &m).code)
+        return;
+    const int n = m.mirror ? m.mirror_nhalf : m.grid.n;
+    static const int caps[3] = { 0, 4, 1 };
+    cpd_field_cache *c[3] = { NULL, NULL, NULL };
+    int lanes[3] = { 0, 0, 0 };
+    for (int k = 0; k < 3; k++) {
+        cpd_field_cache_opts o = cpd_field_cache_defaults(64);
+        o.lanes_max = caps[k];
+        cpd_field_cache_create(&m, &o, &c[k]);
+        CHECK(c[k] != NULL, "cache with at most %d lanes made", caps[k]);
+        cpd_field_cache_stats st = { 0 };
+        if (c[k])
+            cpd_field_cache_stats_get(c[k], &st);
+        lanes[k] = st.lanes;
+    }
+    CHECK(lanes[1] <= 4 && lanes[2] == 1, "lanes_max honoured: %d, %d", lanes[1], lanes[2]);
+    double *B[3], *G[3];
+    for (int k = 0; k < 3; k++) {
+        B[k] = malloc(3 * (size_t)n * sizeof(double));
+        G[k] = malloc(9 * (size_t)n * sizeof(double));
+    }
+    int same = 1, evals = 0;
+    for (int a = 0; c[0] && c[1] && c[2] && a < 120; a++) {
+        const double th = (-60.0 + a) * M_PI / 180.0 + 1e-3 * a;
+        const int cut = 1 + a % 9;
+        for (int k = 0; k < 3; k++) {
+            const int pc = cpd_field_cache_piece(c[k], th);
+            if (pc < 0)
+                break;
+            if (k == 2) { /* split: the blocks of four and the node-by-node tails */
+                cpd_field_cache_eval(c[k], pc, th, 0, cut, B[k], G[k]);
+                cpd_field_cache_eval(c[k], pc, th, cut, n, B[k], G[k]);
+            } else {
+                cpd_field_cache_eval(c[k], pc, th, 0, n, B[k], G[k]);
+            }
+            if (k > 0)
+                same &= !memcmp(B[0], B[k], 3 * (size_t)n * sizeof(double)) &&
+                        !memcmp(G[0], G[k], 9 * (size_t)n * sizeof(double));
+            evals += k == 2;
+        }
+    }
+    printf("kernels of %d, %d and %d lanes: %d angles, the same bits: %d\n", lanes[0], lanes[1], lanes[2], evals,
+           same);
+    CHECK(evals == 120, "every angle cached (%d of 120)", evals);
+    CHECK(same, "the evaluation kernels differ");
+    for (int k = 0; k < 3; k++) {
+        free(B[k]), free(G[k]);
+        cpd_field_cache_destroy(c[k]);
+    }
+    cpd_model_destroy(&m);
+}
+
 /* the torque of the coupled step against the exact kernel's at the same theta and T */
 static void test_torque(void)
 {
@@ -392,6 +452,7 @@ int main(void)
     test_whole_bob();
     test_check_fails();
     test_pure();
+    test_kernels();
     test_torque();
     test_threads();
     return check_exit("test_field_cache");
