@@ -123,6 +123,13 @@ typedef struct tsys {
      * (half n); the preconditioner's vectors on the half (half n each) */
     int *orb, *hof, *qof;
     double *xh, *zh;
+    /* quarter only, dense transform: a ring's x -> -x symmetric vector has no cos of an odd
+     * m and no sin of an even m, so the live lane of mode m = 2q + 1 (sin) and of 2q + 2
+     * (cos; the alternating mode when 2q + 2 = nphi/2) share pair q: the half's block
+     * factors (Lxq per entry, Linvq per unknown, nq a pair each), the transform table
+     * (Wq[q npair + k - 1], 0 in the alternating mode's lane) and the solve's vector (yq) */
+    int nq;
+    v2d *Lxq, *Linvq, *yq, *Wq;
 } tsys;
 
 struct cpd_thermal {
@@ -195,6 +202,7 @@ static void tsys_free(tsys *S)
     free(S->rhs), free(S->d), free(S->r), free(S->z), free(S->pv), free(S->wv), free(S->kTs), free(S->Ts);
     free(S->To), free(S->Tn), free(S->h);
     free(S->orb), free(S->hof), free(S->qof), free(S->xh), free(S->zh);
+    free(S->Lxq), free(S->Linvq), free(S->yq), free(S->Wq);
     memset(S, 0, sizeof *S);
 }
 
@@ -995,13 +1003,12 @@ static void solve0(const tsys *S)
 }
 
 /* the same for the block: y[u][m-1] <- A_m^{-1} y[.][m-1] for every m at once (inlined where B
- * is a constant, so the loops over the modes unroll) */
-CPD_INLINE void solveb(const tsys *S, int B)
+ * is a constant, so the loops over the modes unroll); Lx, Linv and y are the block's
+ * [entry or unknown][B] (the half's modes, or the quarter's pairs) */
+CPD_INLINE void solve_block(const tsys *S, int B, const v2d *restrict Lx, const v2d *restrict Linv, v2d *y)
 {
     const int n = S->nrr;
     const int *restrict Lp = S->Lpb, *restrict Li = S->Lib;
-    const v2d *restrict Lx = S->Lxb, *restrict Linv = S->Linvb;
-    v2d *y = S->yb;
     for (int j = 0; j < n; j++) {
         v2d *yj = y + (size_t)j * B;
         const v2d *dj = Linv + (size_t)j * B;
@@ -1030,6 +1037,11 @@ CPD_INLINE void solveb(const tsys *S, int B)
         for (int m = 0; m < B; m++)
             yj[m] *= dj[m];
     }
+}
+
+CPD_INLINE void solveb(const tsys *S, int B)
+{
+    solve_block(S, B, S->Lxb, S->Linvb, S->yb);
 }
 
 /* z = A_ref^{-1} r: real DFT over phi per ring, a solve per wavenumber, inverse DFT.
@@ -1223,10 +1235,113 @@ static void precond_whole(const cpd_thermal *th, const tsys *S, const double *re
     precond_impl(th, S, 0, r, z);
 }
 
-/* the quarter's: r spread onto the half, the half's A_ref^{-1}, read back (quarter_setup) */
+/* The quarter's A_ref^{-1} with the dense transform: r spread onto the half (an x -> -x
+ * symmetric vector), then precond_dense_impl's operations on the live lane of each mode
+ * alone, two modes a pair (tsys nq, docs/model.md §5 "Mirror symmetry"): the cos of odd m
+ * and the sin of even m of a symmetric ring vanish (phi -> pi - phi, k -> N/2 - k), so
+ * half the transform's products and half the block solve drop out. The live lanes see the
+ * operations of the half's path in its order; the dropped ones held rounding noise there. */
+CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc, const double *restrict r,
+                                   double *restrict z)
+{
+    const tsys *S = &th->half;
+    const int N = Nc ? Nc : th->nphi, H = (N - 1) / 2, M = N / 2, nq = Nc ? Nc / 4 : Q->nq, nrr = S->nrr;
+    const int K2 = (M - 1) / 2, mid = M % 2 == 0 ? M / 2 - 1 : -1, nyq_live = M % 2 == 0;
+    const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
+    const v2d *restrict Wq = Q->Wq;
+    const double *restrict rw = S->ring_wt, *restrict sw = S->single_wt;
+    v2d *restrict f = th->fold, *restrict gq = th->fold + H, *restrict G = th->fold + 2 * H;
+    double *restrict xh = Q->xh, *restrict zh = Q->zh;
+    for (int v = 0; v < S->n; v++)
+        xh[v] = r[Q->qof[v]];
+    for (int rho = 0; rho < nrr; rho++) {
+        const double *x = xh + S->ringbase[rho];
+        const double x0 = x[0], xm = x[M], wr = rw[rho];
+        double se = 0.0, ae = 0.0;
+        for (int k = 1; k <= H; k++) {
+            double e = x[k] + x[N - k];
+            f[k - 1] = (v2d){ e, x[k] - x[N - k] };
+            se += e;
+            ae += (k % 2) ? -e : e;
+        }
+        S->y0[S->pinv0[rho]] = wr * ((x0 + xm + se) * rsN);
+        /* lane 0: gm's sin (odd m), lane 1: gp's cos (even m) */
+        for (int k = 0; k < K2; k++) {
+            const v2d a = f[k], b = f[M - 2 - k];
+            gq[k] = (v2d){ a[1] + b[1], a[0] + b[0] };
+        }
+        const v2d fmid = mid >= 0 ? (v2d){ f[mid][1], f[mid][0] } : (v2d){ 0.0, 0.0 };
+        v2d *yr = Q->yq + (size_t)S->pinvb[rho] * nq;
+        for (int q = 0; q < nq; q++) {
+            const v2d *Wm = Wq + (size_t)q * H;
+            v2d acc = { 0.0, s2N * (x0 + xm) };
+#pragma GCC unroll 16
+            for (int k = 0; k < K2; k++)
+                acc += gq[k] * Wm[k];
+            if (mid >= 0)
+                acc += fmid * Wm[mid];
+            yr[q] = wr * acc;
+        }
+        if (nyq_live) /* the alternating mode m = M: the cos lane of the last pair */
+            yr[nq - 1][1] = wr * ((x0 + xm + ae) * rsN);
+    }
+    for (int s = 0; s < S->nsingle; s++)
+        S->y0[S->pinv0[nrr + s]] = sw[s] * xh[S->single[s]];
+
+    solve0(S);
+    solve_block(S, nq, Q->Lxq, Q->Linvq, Q->yq);
+
+    for (int rho = 0; rho < nrr; rho++) {
+        double *x = zh + S->ringbase[rho];
+        const v2d *yr = Q->yq + (size_t)S->pinvb[rho] * nq;
+        const double base = S->y0[S->pinv0[rho]] * rsN;
+        const double nyq = nyq_live ? yr[nq - 1][1] * rsN : 0.0;
+        double sa = 0.0; /* the sum of the cos coefficients (even m: the alternating sum too) */
+        v2d fm = { 0.0, 0.0 };
+#pragma GCC unroll 16
+        for (int k = 0; k < K2; k++)
+            G[k] = (v2d){ 0.0, 0.0 };
+        for (int q = 0; q < nq; q++) {
+            const v2d ab = yr[q], *Wm = Wq + (size_t)q * H;
+            if (2 * q + 2 <= H)
+                sa += ab[1];
+#pragma GCC unroll 16
+            for (int k = 0; k < K2; k++)
+                G[k] += ab * Wm[k];
+            if (mid >= 0)
+                fm += ab * Wm[mid];
+        }
+        for (int k = 0; k < K2; k++)
+            f[k] = f[M - 2 - k] = (v2d){ G[k][1], G[k][0] };
+        if (mid >= 0)
+            f[mid] = (v2d){ fm[1], fm[0] };
+        x[0] = base + s2N * sa + nyq;
+        x[M] = base + s2N * sa + (M % 2 ? -nyq : nyq);
+        for (int k = 1; k <= H; k++) {
+            double c = f[k - 1][0], sn = f[k - 1][1];
+            x[k] = base + c + sn + ((k % 2) ? -nyq : nyq);
+            x[N - k] = base + c - sn + ((N - k) % 2 ? -nyq : nyq);
+        }
+    }
+    for (int s = 0; s < S->nsingle; s++)
+        zh[S->single[s]] = S->y0[S->pinv0[nrr + s]];
+    for (int u = 0; u < Q->n; u++)
+        z[u] = zh[Q->hof[u]];
+}
+
+/* the quarter's: r spread onto the half, the half's A_ref^{-1}, read back (quarter_setup);
+ * folded once more where the transform is dense */
 static void precond_quarter(const cpd_thermal *th, const tsys *Q, const double *restrict r,
                             double *restrict z)
 {
+    if (Q->nq && th->nphi == 24) {
+        precond_qfold_impl(th, Q, 24, r, z);
+        return;
+    }
+    if (Q->nq) {
+        precond_qfold_impl(th, Q, 0, r, z);
+        return;
+    }
     const tsys *H = &th->half;
     double *restrict xh = Q->xh, *restrict zh = Q->zh;
     for (int v = 0; v < H->n; v++)
@@ -1567,6 +1682,35 @@ int cpd_thermal_quarter_unknowns(const cpd_thermal *th)
     return th->quarter.n;
 }
 
+/* the quarter's pairs (tsys nq): mode m = 2q + 1's factor in lane 0, m = 2q + 2's in lane 1
+ * (the alternating mode when 2q + 2 = nphi/2, whose W row is 0: it has no table entry) */
+static cpd_status quarter_pairs(cpd_thermal *th)
+{
+    const tsys *S = &th->half;
+    tsys *Q = &th->quarter;
+    const int B = th->nblk, H = th->npair, nq = th->nphi / 4, nb = S->nrr;
+    const size_t nnz = (size_t)S->Lpb[nb];
+    Q->Lxq = malloc(sizeof(v2d) * (nnz ? nnz : 1) * (size_t)nq);
+    Q->Linvq = malloc(sizeof(v2d) * (size_t)nb * (size_t)nq);
+    Q->yq = malloc(sizeof(v2d) * (size_t)nb * (size_t)nq);
+    Q->Wq = malloc(sizeof(v2d) * (size_t)nq * (size_t)(H ? H : 1));
+    if (!Q->Lxq || !Q->Linvq || !Q->yq || !Q->Wq)
+        return quarter_oom(th->n);
+    for (int q = 0; q < nq; q++) {
+        const int b0 = 2 * q, b1 = 2 * q + 1; /* block columns m - 1 of the pair's modes */
+        for (size_t pp = 0; pp < nnz; pp++)
+            Q->Lxq[pp * nq + q] = (v2d){ S->Lxb[pp * B + b0][0], S->Lxb[pp * B + b1][0] };
+        for (int j = 0; j < nb; j++)
+            Q->Linvq[(size_t)j * nq + q] =
+                (v2d){ S->Linvb[(size_t)j * B + b0][0], S->Linvb[(size_t)j * B + b1][0] };
+        for (int k = 0; k < H; k++)
+            Q->Wq[(size_t)q * H + k] = (v2d){ th->W[(size_t)b0 * H + k][1],
+                                              b1 < H ? th->W[(size_t)b1 * H + k][0] : 0.0 };
+    }
+    Q->nq = nq;
+    return cpd_ok();
+}
+
 /* the DFT tables (or the FFTW plans) and every mode factor, for the whole and the half */
 static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
 {
@@ -1596,8 +1740,10 @@ static cpd_status build_modes(cpd_thermal *th, const cpd_grid *g)
     const tsys *S = &th->whole;
     for (int i = 0; i < th->n; i++)
         dref[i] = S->Cdt[i] + (i >= S->fs ? S->area[i - S->fs] * th->sref : 0.0);
-    const cpd_status st = build_factors(th, g, dref);
+    cpd_status st = build_factors(th, g, dref);
     free(dref);
+    if (!st.code && th->quarter.n && !th->use_fft)
+        st = quarter_pairs(th);
     return st;
 }
 
