@@ -45,6 +45,9 @@ typedef struct cpd_model {
     double Re_per_speed_s_m;  /* rho_f D / mu_f: Reynolds number per m/s of speed */
     double k_air_per_D_W_m2K; /* k_inf / D: h = Nu * this */
     double Pr;                /* air Prandtl number */
+    /* per surface node (nsurf): its distance from the pivot axis, which the rigid bob
+     * keeps at every theta, and the powers of it eq:Nusselt takes (convection.c) */
+    double *conv_dist_m, *conv_sqrt_dist, *conv_dist_p06;
     /* solvers */
     int picard_max;      /* radiation re-linearizations per step */
     double picard_tol_K; /* Picard stop */

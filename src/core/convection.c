@@ -21,38 +21,42 @@ double cpd_convection_nusselt(double Re, double Pr)
     return nusselt_pr3(Re, cbrt(Pr));
 }
 
+/* h at the surface nodes: with model = local, Re = (rho_f D / mu_f) |omega| d at the node's
+ * distance d from the pivot axis (a constant of the rigid bob), so a step takes one sqrt and
+ * one pow of (rho_f D / mu_f) |omega| and the model's sqrt(d), d^0.6; against sqrt(Re) and
+ * Re^0.6 of the product that is a few roundings, below 1e-15 of h
+ * (tests/core/test_convection.c) */
 cpd_status cpd_convection_update(const cpd_model *m, double theta_rad, double omega_rad_s, double *h_W_m2K,
                                  double *h_mean_W_m2K, double *Re_max)
 {
+    (void)theta_rad; /* the speed of a point of the rigid bob does not depend on theta */
     const cpd_grid *g = &m->grid;
-    const double nu_coef = m->Re_per_speed_s_m, kD = m->k_air_per_D_W_m2K;
-    const double c = cos(theta_rad), s = sin(theta_rad);
-    const double cx = m->L_m * s, cy = -m->L_m * c, pr3 = cbrt(m->Pr);
+    const double kD = m->k_air_per_D_W_m2K, pr3 = cbrt(m->Pr);
+    const double a = m->Re_per_speed_s_m * fabs(omega_rad_s); /* Re per m of distance from the axis */
+    const double sa = sqrt(a), pa = pow(a, 0.6);
     double hA = 0.0, A = 0.0, remax = 0.0;
     for (int q = 0; q < g->nsurf; q++) {
         double h;
         if (m->conv_model == CPD_CONV_FIXED) {
             h = m->h_fixed_W_m2K;
         } else {
-            double v;
-            if (m->conv_model == CPD_CONV_CENTER) {
-                v = fabs(omega_rad_s) * m->L_m;
-            } else {
-                /* local speed of the surface point: |omega| times its distance from the pivot axis */
-                const double *p0 = g->pos0_m + 3 * (g->first_surface + q);
-                const double x = cx + c * p0[0] - s * p0[1], y = cy + s * p0[0] + c * p0[1];
-                v = fabs(omega_rad_s) * sqrt(x * x + y * y);
-            }
-            const double Re = nu_coef * v;
+            const int local = m->conv_model == CPD_CONV_LOCAL;
+            /* centre: the bob centre's speed |omega| L at every node */
+            const double Re = a * (local ? m->conv_dist_m[q] : m->L_m);
             if (Re > remax)
                 remax = Re;
-            if (Re >= CPD_CONVECTION_RE_MAX)
+            if (!(Re < CPD_CONVECTION_RE_MAX))
                 return cpd_error(
                     CPD_ERR_RUNTIME,
                     "Reynolds number %.4g at omega = %.4g rad/s is outside the Ranz-Marshall range "
                     "(Re < 1e5, docs/model.md §3); not extrapolated",
                     Re, omega_rad_s);
-            h = nusselt_pr3(Re, pr3) * kD;
+            if (!local)
+                h = nusselt_pr3(Re, pr3) * kD;
+            else if (Re < 200.0) /* eq:Nusselt's two branches, factored */
+                h = (2.0 + 0.6 * (sa * m->conv_sqrt_dist[q]) * pr3) * kD;
+            else
+                h = 0.37 * (pa * m->conv_dist_p06[q]) * pr3 * kD;
         }
         h_W_m2K[q] = h;
         hA += h * g->area_m2[q];

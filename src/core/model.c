@@ -239,6 +239,29 @@ int cpd_model_mirror_detect(const cpd_model *m, double *sign)
     return 1;
 }
 
+/* a surface node at material offset r0 is at c(theta) + Rz(theta) r0 with c = L (sin, -cos):
+ * its distance from the pivot axis is |r0 + Rz(-theta) c| = |(x0, y0 - L)| at every theta */
+static cpd_status convection_setup(cpd_model *m)
+{
+    const cpd_grid *g = &m->grid;
+    const size_t ns = (size_t)(g->nsurf ? g->nsurf : 1);
+    m->conv_dist_m = malloc(sizeof(double) * ns);
+    m->conv_sqrt_dist = malloc(sizeof(double) * ns);
+    m->conv_dist_p06 = malloc(sizeof(double) * ns);
+    if (!m->conv_dist_m || !m->conv_sqrt_dist || !m->conv_dist_p06) {
+        cpd_model_destroy(m);
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for the surface distances (%d nodes)", g->nsurf);
+    }
+    for (int q = 0; q < g->nsurf; q++) {
+        const double *p0 = g->pos0_m + 3 * (g->first_surface + q);
+        const double d = hypot(p0[0], p0[1] - m->L_m);
+        m->conv_dist_m[q] = d;
+        m->conv_sqrt_dist[q] = sqrt(d);
+        m->conv_dist_p06[q] = pow(d, 0.6);
+    }
+    return cpd_ok();
+}
+
 /* the half z >= 0: the centre, then per shell its north cap and the rings
  * j <= (ngamma - 1)/2 (the equator ring, if ngamma is odd, is its own mirror) */
 static cpd_status mirror_setup(cpd_model *m)
@@ -315,6 +338,8 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (st.code)
         return st;
     m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
+    if ((st = convection_setup(m)).code)
+        return st;
     return mirror_setup(m);
 }
 
@@ -324,8 +349,9 @@ void cpd_model_destroy(cpd_model *m)
     free(m->mirror_of);
     free(m->mirror_node);
     free(m->mirror_wV_m3);
+    free(m->conv_dist_m), free(m->conv_sqrt_dist), free(m->conv_dist_p06);
     m->mirror_of = m->mirror_node = NULL;
-    m->mirror_wV_m3 = NULL;
+    m->mirror_wV_m3 = m->conv_dist_m = m->conv_sqrt_dist = m->conv_dist_p06 = NULL;
     m->mirror = 0;
     m->thermal_mirror = 0;
     m->thermal_quarter = 0;

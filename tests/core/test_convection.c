@@ -3,7 +3,10 @@
  * Nu = 2 + 0.6 Re^1/2 Pr^1/3 below Re = 200, 0.37 Re^0.6 Pr^1/3 from 200 on), including
  * the jump at Re = 200 the paper's two branches make; then cpd_convection_update per
  * surface node against h = Nu(Re) k_inf / D with Re = rho_f v D / mu_f computed here
- * from the scenario's air values and each node's own speed. */
+ * from the scenario's air values and each node's own speed (rotated to theta here, while
+ * the update takes each node's distance from the pivot axis, a constant of the rigid bob,
+ * and factors sqrt(Re) and Re^0.6: within 2e-15 of h at 400 random (theta, omega) across
+ * both branches on the default mesh). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,6 +103,38 @@ static void check_model(cpd_conv_model cm, double th, double om)
     cpd_model_destroy(&m);
 }
 
+/* the factored update against the formula at random (theta, omega), default mesh */
+static void test_factored(void)
+{
+    cpd_scenario sc;
+    cpd_scenario_defaults(&sc);
+    cpd_model m;
+    if (cpd_model_create(&sc, &m).code)
+        return;
+    double *h = malloc(sizeof(double) * (size_t)m.grid.nsurf), worst = 0.0, hmean = 0.0, remax = 0.0;
+    int below = 0, above = 0;
+    unsigned st = 12345u;
+    for (int t = 0; t < 400; t++) {
+        st = st * 1103515245u + 12345u;
+        const double th = ((st >> 8) / 16777216.0 - 0.5) * 6.283;
+        st = st * 1103515245u + 12345u;
+        const double om = ((st >> 8) / 16777216.0 - 0.5) * 24.0;
+        if (cpd_convection_update(&m, th, om, h, &hmean, &remax).code)
+            break;
+        for (int q = 0; q < m.grid.nsurf; q++) {
+            const double want = expected_h(&sc, &m, q, th, om);
+            worst = fmax(worst, fabs(h[q] - want) / want);
+        }
+        below += remax < 200.0, above += remax >= 200.0;
+    }
+    printf("factored h against the formula: worst %.3g relative (%d steps all below Re 200, %d reaching it)\n",
+           worst, below, above);
+    CHECK(below > 20 && above > 20, "both branches: %d, %d", below, above);
+    CHECK(worst <= 2e-15, "factored h off by %.3g relative", worst);
+    free(h);
+    cpd_model_destroy(&m);
+}
+
 static void test_update(void)
 {
     check_model(CPD_CONV_LOCAL, 0.3, 0.0); /* at rest: Nu = 2 everywhere */
@@ -137,5 +172,6 @@ int main(void)
 {
     test_nusselt_values();
     test_update();
+    test_factored();
     return check_exit("test_convection");
 }
