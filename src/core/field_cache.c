@@ -274,16 +274,6 @@ static void pack(const double *B, const double *G, double *q)
         G_[6] = (hi4)[1], G_[7] = (hi4)[3], G_[8] = -((lo4)[3] + (hi4)[2]); \
     } while (0)
 
-/* the same from one eight-lane vector v (lanes 0-7) */
-#define UNPACK8(v, B, G)                                                 \
-    do {                                                                 \
-        double *B_ = (B), *G_ = (G);                                     \
-        B_[0] = (v)[0], B_[1] = (v)[1], B_[2] = (v)[2];                  \
-        G_[0] = (v)[3], G_[1] = (v)[4], G_[2] = (v)[5];                  \
-        G_[3] = (v)[4], G_[4] = (v)[6], G_[5] = (v)[7];                  \
-        G_[6] = (v)[5], G_[7] = (v)[7], G_[8] = -((v)[3] + (v)[6]);      \
-    } while (0)
-
 /* T_0 .. T_p at x */
 static void cheb_basis(int p, double x, double *T)
 {

@@ -1044,6 +1044,36 @@ CPD_INLINE void solveb(const tsys *S, int B)
     solve_block(S, B, S->Lxb, S->Linvb, S->yb);
 }
 
+/* a ring's x_k + x_{N-k} and x_k - x_{N-k} (k = 1 .. H) into f, with the sum and the
+ * alternating sum of the first (the transforms' first fold) */
+CPD_INLINE void ring_fold(const double *x, int N, int H, v2d *restrict f, double *se, double *ae)
+{
+    double s = 0.0, a = 0.0;
+    for (int k = 1; k <= H; k++) {
+        double e = x[k] + x[N - k];
+        f[k - 1] = (v2d){ e, x[k] - x[N - k] };
+        s += e;
+        a += (k % 2) ? -e : e;
+    }
+    *se = s, *ae = a;
+}
+
+/* a ring's values from its mode-0 part (base), its alternating mode (nyq), the sum and the
+ * alternating sum of its cos coefficients (sa, aa) and the folded (cos, sin) sums f */
+CPD_INLINE void ring_unfold(double *x, int N, int H, int even, double base, double nyq, double sa, double aa,
+                            double s2N, const v2d *restrict f)
+{
+    const int M = N / 2;
+    x[0] = base + s2N * sa + nyq;
+    if (even)
+        x[M] = base + s2N * aa + (M % 2 ? -nyq : nyq);
+    for (int k = 1; k <= H; k++) {
+        double c = f[k - 1][0], sn = f[k - 1][1];
+        x[k] = base + c + sn + ((k % 2) ? -nyq : nyq);
+        x[N - k] = base + c - sn + ((N - k) % 2 ? -nyq : nyq);
+    }
+}
+
 /* z = A_ref^{-1} r: real DFT over phi per ring, a solve per wavenumber, inverse DFT.
  * The transform folds x_k with x_{N-k}: (x_k + x_{N-k}, x_k - x_{N-k}) times the
  * (cos, sin) table gives the (cos, sin) coefficients of every wavenumber together.
@@ -1062,13 +1092,8 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
     for (int rho = 0; rho < nrr; rho++) {
         const double *x = r + S->ringbase[rho];
         const double x0 = x[0], xh = even ? x[M] : 0.0;
-        double se = 0.0, ae = 0.0; /* sum and alternating sum of the folded evens */
-        for (int k = 1; k <= H; k++) {
-            double e = x[k] + x[N - k];
-            f[k - 1] = (v2d){ e, x[k] - x[N - k] };
-            se += e;
-            ae += (k % 2) ? -e : e;
-        }
+        double se, ae; /* sum and alternating sum of the folded evens */
+        ring_fold(x, N, H, f, &se, &ae);
         const double wr = rw ? rw[rho] : 1.0;
         S->y0[S->pinv0[rho]] = rw ? wr * ((x0 + xh + se) * rsN) : (x0 + xh + se) * rsN;
         v2d *yr = S->yb + (size_t)S->pinvb[rho] * B;
@@ -1147,14 +1172,7 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
                     f[k] += ab * Wm[k];
             }
         }
-        x[0] = base + s2N * sa + nyq;
-        if (even)
-            x[M] = base + s2N * aa + (M % 2 ? -nyq : nyq);
-        for (int k = 1; k <= H; k++) {
-            double c = f[k - 1][0], sn = f[k - 1][1];
-            x[k] = base + c + sn + ((k % 2) ? -nyq : nyq);
-            x[N - k] = base + c - sn + ((N - k) % 2 ? -nyq : nyq);
-        }
+        ring_unfold(x, N, H, even, base, nyq, sa, aa, s2N, f);
     }
     for (int s = 0; s < S->nsingle; s++)
         z[S->single[s]] = S->y0[S->pinv0[nrr + s]];
@@ -1257,13 +1275,8 @@ CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc,
     for (int rho = 0; rho < nrr; rho++) {
         const double *x = xh + S->ringbase[rho];
         const double x0 = x[0], xm = x[M], wr = rw[rho];
-        double se = 0.0, ae = 0.0;
-        for (int k = 1; k <= H; k++) {
-            double e = x[k] + x[N - k];
-            f[k - 1] = (v2d){ e, x[k] - x[N - k] };
-            se += e;
-            ae += (k % 2) ? -e : e;
-        }
+        double se, ae;
+        ring_fold(x, N, H, f, &se, &ae);
         S->y0[S->pinv0[rho]] = wr * ((x0 + xm + se) * rsN);
         /* lane 0: gm's sin (odd m), lane 1: gp's cos (even m) */
         for (int k = 0; k < K2; k++) {
@@ -1315,13 +1328,7 @@ CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc,
             f[k] = f[M - 2 - k] = (v2d){ G[k][1], G[k][0] };
         if (mid >= 0)
             f[mid] = (v2d){ fm[1], fm[0] };
-        x[0] = base + s2N * sa + nyq;
-        x[M] = base + s2N * sa + (M % 2 ? -nyq : nyq);
-        for (int k = 1; k <= H; k++) {
-            double c = f[k - 1][0], sn = f[k - 1][1];
-            x[k] = base + c + sn + ((k % 2) ? -nyq : nyq);
-            x[N - k] = base + c - sn + ((N - k) % 2 ? -nyq : nyq);
-        }
+        ring_unfold(x, N, H, 1, base, nyq, sa, sa, s2N, f); /* even m only: aa = sa */
     }
     for (int s = 0; s < S->nsingle; s++)
         zh[S->single[s]] = S->y0[S->pinv0[nrr + s]];
