@@ -54,7 +54,8 @@ typedef struct cpd_model {
     double cg_rtol;      /* relative residual of the thermal CG solve */
     int cg_max_iter;     /* CG iterations before the step fails (CPD_THERMAL_CG_MAX_ITER) */
     int threads;         /* 1 .. CPD_THREADS_MAX, the step's threads (solver.threads = 0, auto: 1) */
-    double field_cache_MiB; /* the stepped state's interpolant of the field in theta (field_cache.h); 0: none */
+    double
+        field_cache_MiB; /* the stepped state's interpolant of the field in theta (field_cache.h); 0: none */
     /* magnetics (docs/model.md §4, §6) */
     cpd_magnetization_law law;
     cpd_magnet magnet;        /* pose derived from the gap */

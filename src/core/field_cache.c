@@ -199,7 +199,9 @@ cpd_status cpd_field_cache_create(const cpd_model *m, const cpd_field_cache_opts
     c->nslots = (int)slots;
 #if CPD_CACHE_X86
     const int cap = o->lanes_max > 0 ? o->lanes_max : 8;
-    c->lanes = cap >= 8 && __builtin_cpu_supports("avx512f") ? 8 : cap >= 4 && __builtin_cpu_supports("avx2") ? 4 : 1;
+    c->lanes = cap >= 8 && __builtin_cpu_supports("avx512f") ? 8
+               : cap >= 4 && __builtin_cpu_supports("avx2")  ? 4
+                                                             : 1;
 #else
     c->lanes = 1;
 #endif
@@ -317,8 +319,8 @@ typedef float v4f_u __attribute__((vector_size(16), aligned(4)));
 #define LOAD4(p) (*(const v4d_u *)(const void *)(p))
 #define LOAD4F(p) __builtin_convertvector(*(const v4f_u *)(const void *)(p), v4d)
 
-static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef,
-                                        int lo, int hi, double *B_T, double *G_T_m)
+static void eval_nodes(int p, int nd, size_t rec, const double *T, const double *coef, int lo, int hi,
+                       double *B_T, double *G_T_m)
 {
     int u = lo;
     for (; u + 4 <= hi; u += 4) {
@@ -358,20 +360,20 @@ static void eval_nodes(int p, int nd, size_t rec, const double *T, const double 
  * one node's NQ = 8 quantities. Lane l is quantity l, its operations and their order are
  * eval_node's, and this file is compiled without multiply-add contraction
  * (src/core/CMakeLists.txt), so every kernel gives the same bits (test_field_cache). */
-#define NODE_LOOP(ACC)                                                                       \
-    do {                                                                                           \
-        const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec; \
-        const float *f0 = (const float *)(c0 + (size_t)nd * NQ), *f1 = f0 + 2 * rec,               \
-                    *f2 = f1 + 2 * rec, *f3 = f2 + 2 * rec;                                        \
-        for (int j = 0; j < nd; j++)                                                               \
-            ACC(j * NQ, LOADD);                                                                    \
-        for (int j = nd; j <= p; j++)                                                              \
-            ACC((j - nd) * NQ, LOADF);                                                             \
+#define NODE_LOOP(ACC)                                                                                   \
+    do {                                                                                                 \
+        const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec;       \
+        const float *f0 = (const float *)(c0 + (size_t)nd * NQ), *f1 = f0 + 2 * rec, *f2 = f1 + 2 * rec, \
+                    *f3 = f2 + 2 * rec;                                                                  \
+        for (int j = 0; j < nd; j++)                                                                     \
+            ACC(NQ *j, LOADD);                                                                           \
+        for (int j = nd; j <= p; j++)                                                                    \
+            ACC((j - nd) * NQ, LOADF);                                                                   \
     } while (0)
 
 __attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_t rec, const double *T,
-                                                           const double *coef, int lo, int hi, double *B_T,
-                                                           double *G_T_m)
+                                                            const double *coef, int lo, int hi, double *B_T,
+                                                            double *G_T_m)
 {
     int u = lo;
     for (; u + 4 <= hi; u += 4) {
@@ -379,13 +381,17 @@ __attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_
         int jt = 0;
 #define LOADD(q, o) _mm256_loadu_pd(c##q + (o))
 #define LOADF(q, o) _mm256_cvtps_pd(_mm_loadu_ps(f##q + (o)))
-#define ACC4(o, LD)                                                               \
-    do {                                                                          \
-        const __m256d t = _mm256_broadcast_sd(T + jt++);                          \
-        a0 = _mm256_add_pd(a0, _mm256_mul_pd(t, LD(0, o))), a1 = _mm256_add_pd(a1, _mm256_mul_pd(t, LD(0, o + 4))); \
-        b0 = _mm256_add_pd(b0, _mm256_mul_pd(t, LD(1, o))), b1 = _mm256_add_pd(b1, _mm256_mul_pd(t, LD(1, o + 4))); \
-        d0 = _mm256_add_pd(d0, _mm256_mul_pd(t, LD(2, o))), d1 = _mm256_add_pd(d1, _mm256_mul_pd(t, LD(2, o + 4))); \
-        e0 = _mm256_add_pd(e0, _mm256_mul_pd(t, LD(3, o))), e1 = _mm256_add_pd(e1, _mm256_mul_pd(t, LD(3, o + 4))); \
+#define ACC4(o, LD)                                             \
+    do {                                                        \
+        const __m256d t = _mm256_broadcast_sd(T + jt++);        \
+        a0 = _mm256_add_pd(a0, _mm256_mul_pd(t, LD(0, o))),     \
+        a1 = _mm256_add_pd(a1, _mm256_mul_pd(t, LD(0, o + 4))); \
+        b0 = _mm256_add_pd(b0, _mm256_mul_pd(t, LD(1, o))),     \
+        b1 = _mm256_add_pd(b1, _mm256_mul_pd(t, LD(1, o + 4))); \
+        d0 = _mm256_add_pd(d0, _mm256_mul_pd(t, LD(2, o))),     \
+        d1 = _mm256_add_pd(d1, _mm256_mul_pd(t, LD(2, o + 4))); \
+        e0 = _mm256_add_pd(e0, _mm256_mul_pd(t, LD(3, o))),     \
+        e1 = _mm256_add_pd(e1, _mm256_mul_pd(t, LD(3, o + 4))); \
     } while (0)
         NODE_LOOP(ACC4);
 #undef ACC4
@@ -404,8 +410,8 @@ __attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_
 }
 
 __attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, size_t rec, const double *T,
-                                                                const double *coef, int lo, int hi,
-                                                                double *B_T, double *G_T_m)
+                                                                 const double *coef, int lo, int hi,
+                                                                 double *B_T, double *G_T_m)
 {
     int u = lo;
     for (; u + 4 <= hi; u += 4) {
@@ -413,9 +419,9 @@ __attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, 
         int jt = 0;
 #define LOADD(q, o) _mm512_loadu_pd(c##q + (o))
 #define LOADF(q, o) _mm512_cvtps_pd(_mm256_loadu_ps(f##q + (o)))
-#define ACC8(o, LD)                                                                        \
-    do {                                                                                   \
-        const __m512d t = _mm512_set1_pd(T[jt++]);                                         \
+#define ACC8(o, LD)                                                                                         \
+    do {                                                                                                    \
+        const __m512d t = _mm512_set1_pd(T[jt++]);                                                          \
         a = _mm512_add_pd(a, _mm512_mul_pd(t, LD(0, o))), b = _mm512_add_pd(b, _mm512_mul_pd(t, LD(1, o))); \
         d = _mm512_add_pd(d, _mm512_mul_pd(t, LD(2, o))), e = _mm512_add_pd(e, _mm512_mul_pd(t, LD(3, o))); \
     } while (0)
@@ -424,7 +430,8 @@ __attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, 
 #undef LOADD
 #undef LOADF
         double q[4][NQ];
-        _mm512_storeu_pd(q[0], a), _mm512_storeu_pd(q[1], b), _mm512_storeu_pd(q[2], d), _mm512_storeu_pd(q[3], e);
+        _mm512_storeu_pd(q[0], a), _mm512_storeu_pd(q[1], b), _mm512_storeu_pd(q[2], d),
+            _mm512_storeu_pd(q[3], e);
         for (int k = 0; k < 4; k++)
             UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
     }

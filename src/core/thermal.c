@@ -1711,8 +1711,8 @@ static cpd_status quarter_pairs(cpd_thermal *th)
             Q->Linvq[(size_t)j * nq + q] =
                 (v2d){ S->Linvb[(size_t)j * B + b0][0], S->Linvb[(size_t)j * B + b1][0] };
         for (int k = 0; k < H; k++)
-            Q->Wq[(size_t)q * H + k] = (v2d){ th->W[(size_t)b0 * H + k][1],
-                                              b1 < H ? th->W[(size_t)b1 * H + k][0] : 0.0 };
+            Q->Wq[(size_t)q * H + k] =
+                (v2d){ th->W[(size_t)b0 * H + k][1], b1 < H ? th->W[(size_t)b1 * H + k][0] : 0.0 };
     }
     Q->nq = nq;
     return cpd_ok();

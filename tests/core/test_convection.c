@@ -127,8 +127,9 @@ static void test_factored(void)
         }
         below += remax < 200.0, above += remax >= 200.0;
     }
-    printf("factored h against the formula: worst %.3g relative (%d steps all below Re 200, %d reaching it)\n",
-           worst, below, above);
+    printf(
+        "factored h against the formula: worst %.3g relative (%d steps all below Re 200, %d reaching it)\n",
+        worst, below, above);
     CHECK(below > 20 && above > 20, "both branches: %d, %d", below, above);
     CHECK(worst <= 2e-15, "factored h off by %.3g relative", worst);
     free(h);

@@ -355,8 +355,8 @@ static void test_kernels(void)
             evals += k == 2;
         }
     }
-    printf("kernels of %d, %d and %d lanes: %d angles, the same bits: %d\n", lanes[0], lanes[1], lanes[2], evals,
-           same);
+    printf("kernels of %d, %d and %d lanes: %d angles, the same bits: %d\n", lanes[0], lanes[1], lanes[2],
+           evals, same);
     CHECK(evals == 120, "every angle cached (%d of 120)", evals);
     CHECK(same, "the evaluation kernels differ");
     for (int k = 0; k < 3; k++) {
