@@ -365,10 +365,10 @@ static void eval_nodes(int p, int nd, size_t rec, const double *T, const double 
         const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec;       \
         const float *f0 = (const float *)(c0 + (size_t)nd * NQ), *f1 = f0 + 2 * rec, *f2 = f1 + 2 * rec, \
                     *f3 = f2 + 2 * rec;                                                                  \
-        for (int j = 0; j < nd; j++)                                                                     \
-            ACC(NQ *j, LOADD);                                                                           \
-        for (int j = nd; j <= p; j++)                                                                    \
-            ACC((j - nd) * NQ, LOADF);                                                                   \
+        for (int j = 0, o = 0; j < nd; j++, o += NQ)                                                     \
+            ACC(o, LOADD);                                                                               \
+        for (int j = nd, o = 0; j <= p; j++, o += NQ)                                                    \
+            ACC(o, LOADF);                                                                               \
     } while (0)
 
 __attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_t rec, const double *T,
