@@ -60,6 +60,11 @@ long cpd_grid_node_count(int nr, int ngamma, int nphi);
 int cpd_grid_ring(const cpd_grid *g, int i, int j, int k); /* 1<=i<nr, 1<=j<ngamma-1 */
 int cpd_grid_pole(const cpd_grid *g, int i, int south);    /* 1<=i<nr */
 
+/* The node at the mirror image of node under z -> -z (gamma -> pi - gamma): the same shell
+ * and phi, ring ngamma-1-j, the caps swapped, the centre itself (docs/model.md §5 "Mirror
+ * symmetry"). An index map; whether the positions agree is the caller's check. */
+int cpd_grid_z_image(const cpd_grid *g, int node);
+
 #ifdef __cplusplus
 }
 #endif

@@ -69,6 +69,17 @@ int cpd_grid_pole(const cpd_grid *g, int i, int south)
     return 1 + (i - 1) * g->nshell + (south ? g->nshell - 1 : 0);
 }
 
+int cpd_grid_z_image(const cpd_grid *g, int node)
+{
+    if (node == 0)
+        return 0;
+    const int i = 1 + (node - 1) / g->nshell, l = (node - 1) % g->nshell;
+    if (l == 0 || l == g->nshell - 1)
+        return cpd_grid_pole(g, i, l == 0);
+    const int j = 1 + (l - 1) / g->nphi, k = (l - 1) % g->nphi;
+    return cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
+}
+
 void cpd_grid_destroy(cpd_grid *g)
 {
     if (!g)

@@ -195,18 +195,6 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
 
 /* the node at gamma -> pi - gamma (grid.h numbering): ring j <-> ngamma-1-j, same k;
  * north cap <-> south cap; the centre is its own */
-static void mirror_map(const cpd_grid *g, int *of)
-{
-    of[0] = 0;
-    for (int i = 1; i < g->nr; i++) {
-        of[cpd_grid_pole(g, i, 0)] = cpd_grid_pole(g, i, 1);
-        of[cpd_grid_pole(g, i, 1)] = cpd_grid_pole(g, i, 0);
-        for (int j = 1; j < g->ngamma - 1; j++)
-            for (int k = 0; k < g->nphi; k++)
-                of[cpd_grid_ring(g, i, j, k)] = cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
-    }
-}
-
 /* every node's image under z -> -z is mirror_of's node, to within 4 eps R */
 static int grid_mirrored(const cpd_model *m)
 {
@@ -274,7 +262,8 @@ static cpd_status mirror_setup(cpd_model *m)
         cpd_model_destroy(m);
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for the mirror map (%d nodes)", g->n);
     }
-    mirror_map(g, m->mirror_of);
+    for (int i = 0; i < g->n; i++)
+        m->mirror_of[i] = cpd_grid_z_image(g, i);
     const int jh = (g->ngamma - 1) / 2;
     int u = 0;
     m->mirror_node[u++] = 0;

@@ -728,11 +728,11 @@ static int half_layout(const cpd_thermal *th, const cpd_grid *g, tsys *H)
     int u = 0;
     H->node[u] = H->image[u] = 0, u++;
     for (int i = 1; i <= th->nsh; i++) {
-        H->node[u] = cpd_grid_pole(g, i, 0), H->image[u++] = cpd_grid_pole(g, i, 1);
+        H->node[u] = cpd_grid_pole(g, i, 0), H->image[u] = cpd_grid_z_image(g, H->node[u]), u++;
         for (int j = 1; j <= th->jh; j++)
             for (int k = 0; k < th->nphi; k++) {
                 H->node[u] = cpd_grid_ring(g, i, j, k);
-                H->image[u++] = cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
+                H->image[u] = cpd_grid_z_image(g, H->node[u]), u++;
             }
     }
     for (u = 0; u < H->n; u++)
@@ -833,20 +833,9 @@ static cpd_status half_setup(cpd_thermal *th, const cpd_grid *g)
  * the whole bob's inner product.  The operator is built as the half's (columns read at the
  * orbit's unknown, an edge inside an orbit carries nothing).  A_ref^{-1} commutes with both
  * reflections, so on a symmetric vector it is the half's, applied to the vector spread onto
- * the half and read back at the quarter's unknowns (the mode systems are not folded a
- * second time: the preconditioner costs what the half's does). */
-
-/* a node's image under z -> -z (ring j <-> ngamma-1-j, north cap <-> south cap) */
-static int z_image(const cpd_thermal *th, const cpd_grid *g, int node)
-{
-    int rho = 0, k = 0;
-    const int s = classify(th, node, &rho, &k);
-    if (s == 2 * th->nsh)
-        return node;
-    if (s >= 0)
-        return cpd_grid_pole(g, 1 + s / 2, s % 2 == 0);
-    return cpd_grid_ring(g, 1 + rho / th->nring, g->ngamma - 1 - (1 + rho % th->nring), k);
-}
+ * the half and read back at the quarter's unknowns; with the dense transform only the
+ * coefficients a symmetric ring has are formed and solved (precond_qfold_impl), which
+ * halves the half's cost. The z image is the grid's (cpd_grid_z_image). */
 
 /* the azimuthal index of the image under x -> -x (phi -> pi - phi; nphi even) */
 static int x_image_k(const cpd_thermal *th, int k)
@@ -886,8 +875,8 @@ static int quarter_layout(const cpd_thermal *th, const cpd_grid *g, tsys *Q)
     }
     for (u = 0; u < Q->n; u++) {
         int *o = Q->orb + 4 * u;
-        o[0] = Q->node[u], o[1] = z_image(th, g, o[0]), o[2] = x_image(th, g, o[0]),
-        o[3] = z_image(th, g, o[2]);
+        o[0] = Q->node[u], o[1] = cpd_grid_z_image(g, o[0]), o[2] = x_image(th, g, o[0]),
+        o[3] = cpd_grid_z_image(g, o[2]);
         int distinct = 1;
         for (int a = 1; a < 4; a++) {
             int seen = 0;

@@ -171,6 +171,22 @@ static void check_mesh(int nr, int ngamma, int nphi, double R)
     free(flux);
     free(pairs);
     free(deg);
+    /* the z image: a node at (x, y, -z) to 4 eps R, an involution, the plane's nodes fixed */
+    int zi_ok = 1, zi_inv = 1, fixed = 0;
+    for (int a = 0; a < g.n; a++) {
+        const int b = cpd_grid_z_image(&g, a);
+        if (b < 0 || b >= g.n) {
+            zi_ok = 0;
+            break;
+        }
+        const double *pa = g.pos0_m + 3 * a, *pb = g.pos0_m + 3 * b, tol = 4.0 * 2.220446049250313e-16 * R;
+        zi_ok &= fabs(pa[0] - pb[0]) <= tol && fabs(pa[1] - pb[1]) <= tol && fabs(pa[2] + pb[2]) <= tol;
+        zi_inv &= cpd_grid_z_image(&g, b) == a;
+        fixed += a == b;
+    }
+    CHECK(zi_ok && zi_inv, "%s: z image (positions %d, involution %d)", what, zi_ok, zi_inv);
+    CHECK(fixed == 1 + (ngamma % 2 ? (nr - 1) * nphi : 0), "%s: %d nodes on the plane are their own image",
+          what, fixed);
     cpd_grid_destroy(&g);
     CHECK(g.n == 0 && g.pos0_m == NULL, "%s: destroy leaves a zeroed grid", what);
 }
