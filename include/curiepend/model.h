@@ -45,13 +45,17 @@ typedef struct cpd_model {
     double Re_per_speed_s_m;  /* rho_f D / mu_f: Reynolds number per m/s of speed */
     double k_air_per_D_W_m2K; /* k_inf / D: h = Nu * this */
     double Pr;                /* air Prandtl number */
+    /* per surface node (nsurf): its distance from the pivot axis, which the rigid bob
+     * keeps at every theta, and the powers of it eq:Nusselt takes (convection.c) */
+    double *conv_dist_m, *conv_sqrt_dist, *conv_dist_p06;
     /* solvers */
     int picard_max;      /* radiation re-linearizations per step */
     double picard_tol_K; /* Picard stop */
     double cg_rtol;      /* relative residual of the thermal CG solve */
     int cg_max_iter;     /* CG iterations before the step fails (CPD_THERMAL_CG_MAX_ITER) */
     int threads;         /* 1 .. CPD_THREADS_MAX, the step's threads (solver.threads = 0, auto: 1) */
-    double field_cache_MiB; /* the stepped state's interpolant of the field in theta (field_cache.h); 0: none */
+    double
+        field_cache_MiB; /* the stepped state's interpolant of the field in theta (field_cache.h); 0: none */
     /* magnetics (docs/model.md §4, §6) */
     cpd_magnetization_law law;
     cpd_magnet magnet;        /* pose derived from the gap */

@@ -195,18 +195,6 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
 
 /* the node at gamma -> pi - gamma (grid.h numbering): ring j <-> ngamma-1-j, same k;
  * north cap <-> south cap; the centre is its own */
-static void mirror_map(const cpd_grid *g, int *of)
-{
-    of[0] = 0;
-    for (int i = 1; i < g->nr; i++) {
-        of[cpd_grid_pole(g, i, 0)] = cpd_grid_pole(g, i, 1);
-        of[cpd_grid_pole(g, i, 1)] = cpd_grid_pole(g, i, 0);
-        for (int j = 1; j < g->ngamma - 1; j++)
-            for (int k = 0; k < g->nphi; k++)
-                of[cpd_grid_ring(g, i, j, k)] = cpd_grid_ring(g, i, g->ngamma - 1 - j, k);
-    }
-}
-
 /* every node's image under z -> -z is mirror_of's node, to within 4 eps R */
 static int grid_mirrored(const cpd_model *m)
 {
@@ -239,6 +227,29 @@ int cpd_model_mirror_detect(const cpd_model *m, double *sign)
     return 1;
 }
 
+/* a surface node at material offset r0 is at c(theta) + Rz(theta) r0 with c = L (sin, -cos):
+ * its distance from the pivot axis is |r0 + Rz(-theta) c| = |(x0, y0 - L)| at every theta */
+static cpd_status convection_setup(cpd_model *m)
+{
+    const cpd_grid *g = &m->grid;
+    const size_t ns = (size_t)(g->nsurf ? g->nsurf : 1);
+    m->conv_dist_m = malloc(sizeof(double) * ns);
+    m->conv_sqrt_dist = malloc(sizeof(double) * ns);
+    m->conv_dist_p06 = malloc(sizeof(double) * ns);
+    if (!m->conv_dist_m || !m->conv_sqrt_dist || !m->conv_dist_p06) {
+        cpd_model_destroy(m);
+        return cpd_error(CPD_ERR_RUNTIME, "out of memory for the surface distances (%d nodes)", g->nsurf);
+    }
+    for (int q = 0; q < g->nsurf; q++) {
+        const double *p0 = g->pos0_m + 3 * (g->first_surface + q);
+        const double d = hypot(p0[0], p0[1] - m->L_m);
+        m->conv_dist_m[q] = d;
+        m->conv_sqrt_dist[q] = sqrt(d);
+        m->conv_dist_p06[q] = pow(d, 0.6);
+    }
+    return cpd_ok();
+}
+
 /* the half z >= 0: the centre, then per shell its north cap and the rings
  * j <= (ngamma - 1)/2 (the equator ring, if ngamma is odd, is its own mirror) */
 static cpd_status mirror_setup(cpd_model *m)
@@ -251,7 +262,8 @@ static cpd_status mirror_setup(cpd_model *m)
         cpd_model_destroy(m);
         return cpd_error(CPD_ERR_RUNTIME, "out of memory for the mirror map (%d nodes)", g->n);
     }
-    mirror_map(g, m->mirror_of);
+    for (int i = 0; i < g->n; i++)
+        m->mirror_of[i] = cpd_grid_z_image(g, i);
     const int jh = (g->ngamma - 1) / 2;
     int u = 0;
     m->mirror_node[u++] = 0;
@@ -315,6 +327,8 @@ cpd_status cpd_model_create(const cpd_scenario *sc, cpd_model *m)
     if (st.code)
         return st;
     m->bob_volume_m3 = 4.0 / 3.0 * M_PI * m->R_m * m->R_m * m->R_m;
+    if ((st = convection_setup(m)).code)
+        return st;
     return mirror_setup(m);
 }
 
@@ -324,8 +338,9 @@ void cpd_model_destroy(cpd_model *m)
     free(m->mirror_of);
     free(m->mirror_node);
     free(m->mirror_wV_m3);
+    free(m->conv_dist_m), free(m->conv_sqrt_dist), free(m->conv_dist_p06);
     m->mirror_of = m->mirror_node = NULL;
-    m->mirror_wV_m3 = NULL;
+    m->mirror_wV_m3 = m->conv_dist_m = m->conv_sqrt_dist = m->conv_dist_p06 = NULL;
     m->mirror = 0;
     m->thermal_mirror = 0;
     m->thermal_quarter = 0;
