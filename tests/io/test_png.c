@@ -940,8 +940,8 @@ static void test_queue_threads(int threads)
             bad += read_and_compare("swapped frame", tpath(name), w, h, want) != 0;
             free(want);
         }
-        CHECK(bad == 0, "queue depth %d, %d threads: %ld of %d swapped frames wrong", depths[di], threads, bad,
-              nframes);
+        CHECK(bad == 0, "queue depth %d, %d threads: %ld of %d swapped frames wrong", depths[di], threads,
+              bad, nframes);
     }
 
     /* a bad path in the middle: finish reports it, frames before it are written,

@@ -60,7 +60,8 @@ static int check_rects(const seq *q, int k, const cpdr_layer *L, const cpdr_batc
     int bad = 0;
     for (int i = 0; i < L->nrect; i++) {
         const cpdr_layer_rect *r = &L->rect[i];
-        bad |= !(0 <= r->x0 && r->x0 < r->x1 && r->x1 <= q->w && 0 <= r->y0 && r->y0 < r->y1 && r->y1 <= q->h);
+        bad |=
+            !(0 <= r->x0 && r->x0 < r->x1 && r->x1 <= q->w && 0 <= r->y0 && r->y0 < r->y1 && r->y1 <= q->h);
         for (int j = i + 1; j < L->nrect; j++) {
             const cpdr_layer_rect *e = &L->rect[j];
             bad |= r->x0 < e->x1 && e->x0 < r->x1 && r->y0 < e->y1 && e->y0 < r->y1;
@@ -84,8 +85,9 @@ static int check_rects(const seq *q, int k, const cpdr_layer *L, const cpdr_batc
         }
         bad |= in != 1;
     }
-    CHECK(!bad && L->ngroup <= L->nrect, "%s: frame %d: %d groups of %d rectangles, not disjoint or not "
-          "each rectangle in one", q->what, k, L->ngroup, L->nrect);
+    CHECK(!bad && L->ngroup <= L->nrect,
+          "%s: frame %d: %d groups of %d rectangles, overlapping or not one each", q->what, k, L->ngroup,
+          L->nrect);
     int banded = 0;
     for (int i = 0; i < b->nbob; i++) {
         int n = 0;
