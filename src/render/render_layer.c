@@ -402,13 +402,13 @@ static int sub_text(cpdr_layer *c, const cpdr_batch *b, const cpdr_layer_rect *r
     return 1;
 }
 
-/* The groups of the rectangles: boxes around them that do not overlap (each rectangle in
- * one; any two rectangles whose groups' boxes overlap share one), so the flat parts and
- * the text are drawn once per group under its scissor instead of once per rectangle:
- * about 110 k instructions of llvmpipe's per draw call, and a 720p frame has some 30
- * rectangles with the insets' bands. A pixel of a rectangle still gets, once each and in
- * order, the primitives that reach it; the group's pixels outside its rectangles get
- * whatever, and are not read back. */
+/* The groups of the rectangles: boxes around them that do not overlap, each rectangle in
+ * one (two rectangles whose groups' boxes touch share one, as an inset's bands do), so
+ * the flat parts and the text are drawn once per group under its scissor instead of once
+ * per rectangle: about 110 k instructions of llvmpipe's per draw call, and a 720p frame
+ * has some 30 rectangles with the insets' bands. A pixel of a rectangle still gets, once
+ * each and in order, the primitives that reach it; the group's pixels outside its
+ * rectangles get whatever, and are not read back. */
 static void group_rects(cpdr_layer *c)
 {
     c->ngroup = c->nrect;
@@ -419,7 +419,7 @@ static void group_rects(cpdr_layer *c)
             for (int j = i + 1; j < c->ngroup && !again; j++) {
                 cpdr_layer_rect *a = &c->group[i];
                 const cpdr_layer_rect *e = &c->group[j];
-                if (e->x0 >= a->x1 || a->x0 >= e->x1 || e->y0 >= a->y1 || a->y0 >= e->y1)
+                if (!rects_touch(a, e))
                     continue;
                 a->x0 = a->x0 < e->x0 ? a->x0 : e->x0;
                 a->y0 = a->y0 < e->y0 ? a->y0 : e->y0;
