@@ -748,7 +748,7 @@ static void scissor(cpdr_gl *r, const cpdr_layer_rect *q)
  * bobs, per group; each bob, per rectangle; the flat parts over them and the text, per
  * group) and every pixel of a rectangle still gets the primitives that reach it once, in
  * the batch's order: a bob's program and uniforms are set once for all its bands (the
- * inset is in about 17 at 720p), and a flat pass is one draw call per group. A pixel in
+ * inset is in about 12), and a flat pass is one draw call per group. A pixel in
  * two rectangles, or groups, would be drawn twice. */
 static void draw_rects(cpdr_gl *r, const cpdr_batch *b, const cpdr_layer *c, uint8_t *rgba)
 {

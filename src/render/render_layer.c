@@ -276,9 +276,12 @@ static int disc_bands(const cpdr_layer *c, const float box[4], cpdr_layer_rect *
     const double cx = 0.5 * ((double)box[0] + box[2]), cy = 0.5 * ((double)box[1] + box[3]);
     const double e = 0.5 * ((double)box[2] - box[0]) + 1.0;
     const int y_lo = floor4(fmax(cy - e - 1.0, 0.0)), y_hi = ceil4(fmin(cy + e + 1.0, c->h));
+    const int rows = ceil4(2.0 * e / CPDR_LAYER_BANDS_PER_DISC) > CPDR_LAYER_BAND_MIN_ROWS
+                         ? ceil4(2.0 * e / CPDR_LAYER_BANDS_PER_DISC)
+                         : CPDR_LAYER_BAND_MIN_ROWS;
     int n = 0;
-    for (int y = y_lo; y < y_hi && n < CPDR_LAYER_BANDS_MAX; y += CPDR_LAYER_BAND_PX) {
-        const int y1 = y + CPDR_LAYER_BAND_PX < y_hi ? y + CPDR_LAYER_BAND_PX : y_hi;
+    for (int y = y_lo; y < y_hi && n < CPDR_LAYER_BANDS_MAX; y += rows) {
+        const int y1 = y + rows < y_hi ? y + rows : y_hi;
         const double dy = cy < y ? y - cy : cy > y1 ? cy - y1 : 0.0;
         if (dy >= e)
             continue;

@@ -40,13 +40,17 @@
 #define CPDR_LAYER_SLOTS 2
 #define CPDR_LAYER_RECTS_MAX 64
 /* A bob impostor whose quad is at least CPDR_LAYER_BAND_MIN_PX wide (the insets) is dirty
- * in bands of CPDR_LAYER_BAND_PX rows, each as wide as the disc there, instead of in its
- * whole quad: bob.frag runs its whole body on every 4x4 block the quad covers, the
- * fragments outside the disc discarded only at the end (llvmpipe has no early exit), and
- * 21 % of a square is outside its disc. Band edges lie on multiples of 4 pixels, the
- * rasterizer's blocks, so no block is shaded in two bands. */
+ * in about CPDR_LAYER_BANDS_PER_DISC bands of rows (at least CPDR_LAYER_BAND_MIN_ROWS
+ * each), each as wide as the disc there, instead of in its whole quad: bob.frag runs its
+ * whole body on every 4x4 block the quad covers, the fragments outside the disc discarded
+ * only at the end (llvmpipe has no early exit), and 21 % of a square is outside its disc.
+ * Band edges lie on multiples of 4 pixels, the rasterizer's blocks, so no block is shaded
+ * in two bands. A fixed band height would multiply the rectangles with the frame's size:
+ * bands of 16 rows gave 1080p frames more than CPDR_LAYER_RECTS_MAX (drawn whole); 16, 24
+ * or 32 rows cost the same at 720p (callgrind, within 0.4 %). */
 #define CPDR_LAYER_BAND_MIN_PX 64
-#define CPDR_LAYER_BAND_PX 16
+#define CPDR_LAYER_BANDS_PER_DISC 12
+#define CPDR_LAYER_BAND_MIN_ROWS 16
 #define CPDR_LAYER_BANDS_MAX 64
 /* above this share of the frame in dirty rectangles the frame is drawn whole */
 #define CPDR_LAYER_MAX_DIRTY 0.6
