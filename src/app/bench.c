@@ -144,18 +144,40 @@ static cpd_status bench_mesh(const cpd_scenario *base, mesh3 mesh, long steps)
     for (long i = 0; i < 100 && !st.code; i++) /* warm-up */
         st = cpd_step(&m, &s);
     s.profile = 1;
-    memset(s.prof_s, 0, sizeof s.prof_s);
-    const double t0 = cpd_wall_s();
-    for (long i = 0; i < steps && !st.code; i++)
-        st = cpd_step(&m, &s);
-    const double total = (cpd_wall_s() - t0) / steps;
+    double total = 0.0;
+    /* with the field in theta a second window of as many steps follows: the first builds
+     * the pieces of the angles it visits, the second mostly finds them built */
+    for (int w = 0; w < (s.field_cache ? 2 : 1) && !st.code; w++) {
+        cpd_field_cache_stats fs0 = { 0 }, fs1 = { 0 };
+        if (s.field_cache)
+            cpd_field_cache_stats_get(s.field_cache, &fs0);
+        memset(s.prof_s, 0, sizeof s.prof_s);
+        const double t0 = cpd_wall_s();
+        for (long i = 0; i < steps && !st.code; i++)
+            st = cpd_step(&m, &s);
+        total = (cpd_wall_s() - t0) / steps;
+        if (st.code)
+            break;
+        const double us = 1e6 / steps;
+        if (s.field_cache)
+            cpd_field_cache_stats_get(s.field_cache, &fs1);
+        if (w == 0)
+            printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + "
+                   "field+M+force %7.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)",
+                   mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
+                   s.prof_s[0] * us, (s.prof_s[1] + s.prof_s[2]) * us, s.prof_s[3] * us,
+                   1e9 * total / m.grid.n, s.diag.cg_iterations);
+        else
+            printf("    the next %ld steps: step %8.1f us = thermal %7.1f + field+M+force %7.1f + mech %4.1f "
+                   "(%.1f ns/node/step)",
+                   steps, 1e6 * total, s.prof_s[0] * us, (s.prof_s[1] + s.prof_s[2]) * us, s.prof_s[3] * us,
+                   1e9 * total / m.grid.n);
+        if (s.field_cache)
+            printf("; the field in theta: %ld pieces built in these steps", fs1.builds - fs0.builds);
+        printf("\n");
+    }
     if (!st.code) {
         const double us = 1e6 / steps;
-        printf("mesh %2d x %2d x %2d  %6d nodes  mode factors nnz %6.0f  step %8.1f us = thermal %7.1f + "
-               "field+M+force %7.1f + mech %4.1f   (%.1f ns/node/step; CG its/step %d)\n",
-               mesh.nr, mesh.ngamma, mesh.nphi, m.grid.n, cpd_thermal_factor_nnz(s.thermal), 1e6 * total,
-               s.prof_s[0] * us, (s.prof_s[1] + s.prof_s[2]) * us, s.prof_s[3] * us, 1e9 * total / m.grid.n,
-               s.diag.cg_iterations);
         const double an = time_analytic(&m, &s, 20), cd = time_central_diff(&m, &s, 5);
         cpd_thermal_direct_stats d = { 0 };
         st = time_direct(&m, &s, 3, &d);
@@ -288,11 +310,12 @@ static cpd_status compare_paths(const cpd_scenario *base, long steps, long chunk
         cpd_field_cache_stats fs = { 0 };
         if (r[6].s.field_cache)
             cpd_field_cache_stats_get(r[6].s.field_cache, &fs);
-        printf("  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
-               "built (%.2f MiB each, %d fit), %ld evicted, %ld failed their check (split or exact), kept "
-               "pieces' worst check %.3g of half the tolerance\n",
-               dmax[5], dmax[7], dmax[6], fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
-               fs.exact_pieces, fs.worst_ratio);
+        printf(
+            "  field in theta vs the exact kernel %.3g (today vs it %.3g), 1 vs 2 threads %.3g; %ld pieces "
+            "built (%.2f MiB each, %d fit), %ld evicted, %ld failed their check (split or exact), kept "
+            "pieces' worst check %.3g of half the tolerance\n",
+            dmax[5], dmax[7], dmax[6], fs.builds, fs.piece_bytes / 1048576.0, fs.slots, fs.evictions,
+            fs.exact_pieces, fs.worst_ratio);
     }
     for (int k = 0; k < NRUN; k++)
         if (r[k].ok) {
