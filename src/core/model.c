@@ -193,8 +193,6 @@ static void fill_scene_ranges(const cpd_scenario *sc, cpd_model *m)
     m->scene_M_range_A_m[1] = Mmax > 0.0 ? Mmax : 1.0;
 }
 
-/* the node at gamma -> pi - gamma (grid.h numbering): ring j <-> ngamma-1-j, same k;
- * north cap <-> south cap; the centre is its own */
 /* every node's image under z -> -z is mirror_of's node, to within 4 eps R */
 static int grid_mirrored(const cpd_model *m)
 {
