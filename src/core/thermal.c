@@ -80,6 +80,9 @@ typedef double v2d __attribute__((vector_size(16)));
  * exactly what it did before the half existed */
 #define CPD_INLINE static inline __attribute__((always_inline))
 
+/* the dense transform's second fold has (nphi/2 - 1)/2 pairs: at most 15 (nphi <= 64) */
+#define DENSE_K2_MAX ((CPD_THERMAL_DENSE_MAX_NPHI / 2 - 1) / 2 + 1)
+
 /* one system: the whole bob (node order) or the mirror half (unknown u = node[u]) */
 typedef struct tsys {
     int n, fs, ns;     /* unknowns, first surface unknown, surface unknowns (the last ns) */
@@ -1047,6 +1050,22 @@ CPD_INLINE void ring_fold(const double *x, int N, int H, v2d *restrict f, double
     *se = s, *ae = a;
 }
 
+/* the same for a ring read through an index (the quarter's vector at the half's ring
+ * unknowns: x_k = r[idx[k]]) */
+CPD_INLINE void ring_fold_at(const double *restrict r, const int *restrict idx, int N, int H, v2d *restrict f,
+                             double *se, double *ae)
+{
+    double s = 0.0, a = 0.0;
+    for (int k = 1; k <= H; k++) {
+        const double xk = r[idx[k]], xn = r[idx[N - k]];
+        double e = xk + xn;
+        f[k - 1] = (v2d){ e, xk - xn };
+        s += e;
+        a += (k % 2) ? -e : e;
+    }
+    *se = s, *ae = a;
+}
+
 /* a ring's values from its mode-0 part (base), its alternating mode (nyq), the sum and the
  * alternating sum of its cos coefficients (sa, aa) and the folded (cos, sin) sums f */
 CPD_INLINE void ring_unfold(double *x, int N, int H, int even, double base, double nyq, double sa, double aa,
@@ -1127,24 +1146,34 @@ CPD_INLINE void precond_dense_impl(const cpd_thermal *th, const tsys *S, const d
         const double base = S->y0[S->pinv0[rho]] * rsN;
         const double nyq = even ? yr[B - 1][0] * rsN : 0.0;
         double sa = 0.0, aa = 0.0; /* sum and alternating sum of the cos coefficients */
-        if (even) {                /* gp, gm: the even-m and odd-m sums at k+1 < M/2 */
-            v2d fm = { 0.0, 0.0 };
+        if (even) {                /* gpl, gml: the even-m and odd-m sums at k+1 < M/2, in registers where
+                     * the sizes are constant (the same sums in the same order as in memory) */
+            v2d fm = { 0.0, 0.0 }, gpl[DENSE_K2_MAX], gml[DENSE_K2_MAX];
 #pragma GCC unroll 16
             for (int k = 0; k < K2; k++)
-                gp[k] = gm[k] = (v2d){ 0.0, 0.0 };
-            for (int m = 1; m <= H; m++) {
+                gpl[k] = gml[k] = (v2d){ 0.0, 0.0 };
+            for (int m = 1; m <= H; m += 2) { /* m odd, then m + 1 even */
                 const v2d ab = yr[m - 1], *Wm = W + (size_t)(m - 1) * H;
-                v2d *g = (m % 2) ? gm : gp;
                 sa += ab[0];
-                aa += (m % 2) ? -ab[0] : ab[0];
+                aa += -ab[0];
 #pragma GCC unroll 16
                 for (int k = 0; k < K2; k++)
-                    g[k] += ab * Wm[k];
+                    gml[k] += ab * Wm[k];
                 if (mid >= 0)
                     fm += ab * Wm[mid];
+                if (m + 1 > H)
+                    break;
+                const v2d ae = yr[m], *We = Wm + H;
+                sa += ae[0];
+                aa += ae[0];
+#pragma GCC unroll 16
+                for (int k = 0; k < K2; k++)
+                    gpl[k] += ae * We[k];
+                if (mid >= 0)
+                    fm += ae * We[mid];
             }
             for (int k = 0; k < K2; k++) {
-                v2d s = gp[k] + gm[k], d = gp[k] - gm[k];
+                v2d s = gpl[k] + gml[k], d = gpl[k] - gml[k];
                 f[k] = s;
                 f[M - 2 - k] = (v2d){ d[0], -d[1] };
             }
@@ -1257,15 +1286,14 @@ CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc,
     const double rsN = 1.0 / sqrt((double)N), s2N = sqrt(2.0 / N);
     const v2d *restrict Wq = Q->Wq;
     const double *restrict rw = S->ring_wt, *restrict sw = S->single_wt;
-    v2d *restrict f = th->fold, *restrict gq = th->fold + H, *restrict G = th->fold + 2 * H;
-    double *restrict xh = Q->xh, *restrict zh = Q->zh;
-    for (int v = 0; v < S->n; v++)
-        xh[v] = r[Q->qof[v]];
+    v2d *restrict f = th->fold, *restrict gq = th->fold + H;
+    double *restrict zh = Q->zh;
+    const int *restrict qof = Q->qof; /* r at the half's unknowns, read in place */
     for (int rho = 0; rho < nrr; rho++) {
-        const double *x = xh + S->ringbase[rho];
-        const double x0 = x[0], xm = x[M], wr = rw[rho];
+        const int *xi = qof + S->ringbase[rho];
+        const double x0 = r[xi[0]], xm = r[xi[M]], wr = rw[rho];
         double se, ae;
-        ring_fold(x, N, H, f, &se, &ae);
+        ring_fold_at(r, xi, N, H, f, &se, &ae);
         S->y0[S->pinv0[rho]] = wr * ((x0 + xm + se) * rsN);
         /* lane 0: gm's sin (odd m), lane 1: gp's cos (even m) */
         for (int k = 0; k < K2; k++) {
@@ -1288,7 +1316,7 @@ CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc,
             yr[nq - 1][1] = wr * ((x0 + xm + ae) * rsN);
     }
     for (int s = 0; s < S->nsingle; s++)
-        S->y0[S->pinv0[nrr + s]] = sw[s] * xh[S->single[s]];
+        S->y0[S->pinv0[nrr + s]] = sw[s] * r[qof[S->single[s]]];
 
     solve0(S);
     solve_block(S, nq, Q->Lxq, Q->Linvq, Q->yq);
@@ -1299,7 +1327,7 @@ CPD_INLINE void precond_qfold_impl(const cpd_thermal *th, const tsys *Q, int Nc,
         const double base = S->y0[S->pinv0[rho]] * rsN;
         const double nyq = nyq_live ? yr[nq - 1][1] * rsN : 0.0;
         double sa = 0.0; /* the sum of the cos coefficients (even m: the alternating sum too) */
-        v2d fm = { 0.0, 0.0 };
+        v2d fm = { 0.0, 0.0 }, G[DENSE_K2_MAX]; /* in registers where the sizes are constant */
 #pragma GCC unroll 16
         for (int k = 0; k < K2; k++)
             G[k] = (v2d){ 0.0, 0.0 };
