@@ -63,10 +63,16 @@ static void compare(int nr, int ng, int nphi, double dt, int mirror)
     cpd_thermal *th = NULL;
     st = cpd_thermal_create(&g, &p, &th);
     CHECK(st.code == 0, "create: %s", st.msg);
-    cpd_thermal_energy e;
+    cpd_thermal_energy e = { 0 };
     if (!st.code)
         st = cpd_thermal_step(th, &bc, T0, T1, &e);
     CHECK(st.code == 0, "step: %s", st.msg);
+    if (st.code) { /* nothing to compare: the failure is counted */
+        cpd_thermal_destroy(th);
+        cpd_grid_destroy(&g);
+        free(h), free(T0), free(T1), free(T2);
+        return;
+    }
     cpd_thermal_direct_stats ds;
     st = cpd_thermal_direct_step(&g, &p, &bc, T0, T2, &ds);
     CHECK(st.code == 0, "direct: %s", st.msg);
