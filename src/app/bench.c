@@ -56,8 +56,10 @@ static void bench_usage(void)
         "columns. Then (unless --no-full-run):\n"
         "Times N coupled steps (default 2000) of the scenario on its mesh and two finer ones,\n"
         "split into thermal solve (with convection), field + magnetization, force/torque and\n"
-        "mechanics; compares the analytic field gradient with central differences and the\n"
-        "thermal solver with a 3-D CHOLMOD factorization every step; then times the whole run\n"
+        "mechanics (on a mesh with the field in theta, the next N steps too: the first N build\n"
+        "the pieces of the angles they visit); compares the analytic field gradient with central\n"
+        "differences and the thermal solver with a 3-D CHOLMOD factorization every step; then\n"
+        "times the whole run\n"
         "(default: the paper's 20 s) without frames.\n");
 }
 
