@@ -59,8 +59,7 @@ static void bench_usage(void)
         "mechanics (on a mesh with the field in theta, the next N steps too: the first N build\n"
         "the pieces of the angles they visit); compares the analytic field gradient with central\n"
         "differences and the thermal solver with a 3-D CHOLMOD factorization every step; then\n"
-        "times the whole run\n"
-        "(default: the paper's 20 s) without frames.\n");
+        "times the whole run (default: the paper's 20 s) without frames.\n");
 }
 
 /* central-difference gradient: 6 extra field evaluations per node (the alternative) */
