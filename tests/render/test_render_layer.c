@@ -211,6 +211,9 @@ int main(void)
           -1 },
         { "480x270 |M| alone, cutaway xz", 480, 270, 2, 2, CPD_RANGE_SPAN, CPD_RANGE_RUN, 60, 20 },
         { "360x640 portrait, T alone, cutaway xy", 360, 640, 1, 1, CPD_RANGE_RUN, CPD_RANGE_SPAN, 60, 12 },
+        /* large insets: many bands, still within the plan's rectangles (none drawn whole) */
+        { "1920x1080 split, run ranges from frame 24", 1920, 1080, 0, 0, CPD_RANGE_RUN, CPD_RANGE_RUN, 60,
+          24 },
     };
     for (size_t i = 0; i < sizeof seqs / sizeof seqs[0]; i++)
         run_seq(&seqs[i]);
