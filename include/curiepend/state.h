@@ -51,15 +51,17 @@ typedef struct cpd_state {
     double prof_s[4]; /* thermal (incl. convection), field + magnetization + force, (0), mechanics */
     /* workspace (owned) */
     cpd_thermal *thermal;
-    struct cpd_workers *workers; /* NULL unless solver.threads > 1 */
+    struct cpd_workers *workers;         /* NULL unless solver.threads > 1 */
     struct cpd_field_cache *field_cache; /* B, grad B in theta (field_cache.h); NULL: exact every step */
-    double *T_new_K;             /* (n) */
-    double *H_A_m;               /* |H_ext| per node (n) */
-    double *h_W_m2K;             /* (nsurf) */
-    double *pos_m;               /* node positions, global frame (3n) */
-    double *B_T;                 /* (3n) */
-    double *G_T_m;               /* (9n) */
-    double *half_T_K;            /* the half's T, |M| and M, compact (mirror_nhalf, 3 mirror_nhalf) */
+    double *T_new_K;                     /* (n) */
+    double *H_A_m;                       /* |H_ext| per node (n) */
+    double *h_W_m2K;                     /* (nsurf) */
+    double *pos_m;                       /* node positions, global frame (3n), as the last closed-form
+                                  * field evaluation used them (a step whose field comes from
+                                  * the interpolant in theta makes its torque arms in place) */
+    double *B_T;                         /* (3n) */
+    double *G_T_m;                       /* (9n) */
+    double *half_T_K;                    /* the half's T, |M| and M, compact (mirror_nhalf, 3 mirror_nhalf) */
     double *half_Mabs_A_m;
     double *half_M_A_m;
     double *f_terms; /* per evaluated node: f_x, f_y, f_z [N] and its tau_z [N m] (4n), summed in order */

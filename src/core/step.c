@@ -41,13 +41,16 @@ typedef struct mag_plan {
     CPD_LINE const cpd_model *m;
     cpd_state *s;
     double theta_rad;
-    const double *T_K; /* the temperatures, node order; set before the magnetization job */
-    int n;             /* nodes evaluated (mirror_nhalf or grid.n) */
-    int half;          /* 1: the mirror half, compacted, copied to the images */
-    int force;         /* 1: the force terms too */
-    const int *node;   /* node of each index: mirror_node or the identity */
+    const double *T_K;            /* the temperatures, node order; set before the magnetization job */
+    int n;                        /* nodes evaluated (mirror_nhalf or grid.n) */
+    int half;                     /* 1: the mirror half, compacted, copied to the images */
+    int force;                    /* 1: the force terms too */
+    const int *node;              /* node of each index: mirror_node or the identity */
     const cpd_field_cache *cache; /* the field from the interpolant in theta (piece >= 0), else exact */
     int piece;
+    /* with the interpolant no kernel reads the node positions: the torque arm is made where
+     * it is used, by cpd_model_node_positions_of's formula (the same bits) */
+    double cth, sth, cx_m, cy_m;
     int chunk, nchunks;
     CPD_LINE atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
     CPD_LINE cpd_gate progress;      /* bumped when a chunk's field is ready */
@@ -75,6 +78,8 @@ static void plan_init(mag_plan *p, const cpd_model *m, cpd_state *s, double thet
      * model, T asymmetric) uses the exact kernel */
     p->cache = s->field_cache && cpd_field_cache_count(s->field_cache) == p->n ? s->field_cache : NULL;
     p->piece = p->cache ? cpd_field_cache_piece(s->field_cache, theta_rad) : -1;
+    p->cth = cos(theta_rad), p->sth = sin(theta_rad);
+    p->cx_m = m->L_m * p->sth, p->cy_m = -m->L_m * p->cth;
     const int per = (p->n + CHUNKS_MAX - 1) / CHUNKS_MAX;
     p->chunk = per > CHUNK_MIN ? 4 * ((per + 3) / 4) : CHUNK_MIN;
     p->nchunks = (p->n + p->chunk - 1) / p->chunk;
@@ -101,12 +106,13 @@ static void field_chunk(const mag_plan *p, int k)
     int lo, hi;
     chunk_range(p, k, &lo, &hi);
     cpd_state *s = p->s;
-    cpd_model_node_positions_of(p->m, p->theta_rad, hi - lo, p->node + lo, s->pos_m + 3 * (size_t)lo);
-    if (p->piece >= 0)
+    if (p->piece >= 0) {
         cpd_field_cache_eval(p->cache, p->piece, p->theta_rad, lo, hi, s->B_T, s->G_T_m);
-    else
-        cpd_magnet_field_grad_n(&p->m->magnet, hi - lo, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
-                                s->G_T_m + 9 * (size_t)lo);
+        return;
+    }
+    cpd_model_node_positions_of(p->m, p->theta_rad, hi - lo, p->node + lo, s->pos_m + 3 * (size_t)lo);
+    cpd_magnet_field_grad_n(&p->m->magnet, hi - lo, s->pos_m + 3 * (size_t)lo, s->B_T + 3 * (size_t)lo,
+                            s->G_T_m + 9 * (size_t)lo);
 }
 
 /* compute chunk k's field unless another thread has claimed it */
@@ -149,10 +155,11 @@ static void ensure_field(mag_plan *p, int k, int part)
  * (c(theta) + Rz r0) x f, z component. The flags are constants where it is inlined, and
  * the arrays do not overlap (restrict), so each variant is straight-line code. */
 static inline __attribute__((always_inline)) void
-m_and_force(const int half, const int force, int lo, int hi, const double *restrict B,
+m_and_force(const int half, const int force, const mag_plan *p, int lo, int hi, const double *restrict B,
             const double *restrict H, const double *restrict Mabs, const double *restrict G,
             const double *restrict pos, const double *restrict V, double *restrict Mv, double *restrict f)
 {
+    const double *restrict p0 = p->m->grid.pos0_m;
     for (int u = lo; u < hi; u++) {
         const double *b = B + 3 * u;
         const double Bmag = H[u] * CPD_MU0;
@@ -170,7 +177,15 @@ m_and_force(const int half, const int force, int lo, int hi, const double *restr
             fu[0] = fx;
             fu[1] = fy;
             fu[2] = half ? 0.0 : V[u] * (g[6] * M0 + g[7] * M1 + g[8] * M2);
-            fu[3] = pp[0] * fy - pp[1] * fx;
+            double px, py;
+            if (p->piece >= 0) { /* c(theta) + Rz(theta) r0, as cpd_model_node_positions_of */
+                const double x = p0[3 * p->node[u]], y = p0[3 * p->node[u] + 1];
+                px = p->cx_m + p->cth * x - p->sth * y;
+                py = p->cy_m + p->sth * x + p->cth * y;
+            } else {
+                px = pp[0], py = pp[1];
+            }
+            fu[3] = px * fy - py * fx;
         }
     }
 }
@@ -205,11 +220,11 @@ static void mag_chunk(mag_plan *p, int k, int part)
     const double *V = p->half ? m->mirror_wV_m3 : m->grid.volume_m3;
     const double *B = s->B_T, *G = s->G_T_m, *pos = s->pos_m;
     if (p->half && p->force)
-        m_and_force(1, 1, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+        m_and_force(1, 1, p, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
     else if (p->force)
-        m_and_force(0, 1, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+        m_and_force(0, 1, p, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
     else
-        m_and_force(p->half, 0, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
+        m_and_force(p->half, 0, p, lo, hi, B, H, Mabs, G, pos, V, Mv, s->f_terms);
     if (!p->half)
         return;
     const double sg = m->mirror_sign;
