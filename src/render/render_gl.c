@@ -661,7 +661,9 @@ static void draw_passes(cpdr_gl *r, const cpdr_batch *b)
     gl->Disable(GL_BLEND);
 }
 
-cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uint8_t *rgba)
+/* what every draw does first: the batch fits the buffers, the context is current, every bob
+ * draw has its program, the fields are uploaded */
+static cpd_status begin_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s)
 {
     if (b->flat_n > r->flat_cap || b->text_n > r->text_cap)
         return cpd_error(CPD_ERR_RUNTIME, "render: batch larger than the vertex buffers (a bug)");
@@ -673,7 +675,13 @@ cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uin
             return cpd_error(CPD_ERR_RUNTIME,
                              "render: bob draw %d (mode %d, shade %d) has no program (a bug)", i,
                              b->bob_draw[i].mode, b->bob_draw[i].shade);
-    if ((st = upload_fields(r, b, s)).code)
+    return upload_fields(r, b, s);
+}
+
+cpd_status cpdr_gl_draw(cpdr_gl *r, const cpdr_batch *b, const cpd_scene *s, uint8_t *rgba)
+{
+    cpd_status st = begin_draw(r, b, s);
+    if (st.code)
         return st;
     draw_passes(r, b);
     gl_fns *gl = &r->gl;
@@ -808,15 +816,8 @@ cpd_status cpdr_gl_draw_layered(cpdr_gl *r, const cpdr_batch *b, const cpd_scene
 {
     if (r->samples || slot < 0 || slot >= CPDR_LAYER_SLOTS || mode == CPDR_LAYER_WHOLE)
         return cpdr_gl_draw(r, b, s, rgba);
-    cpd_status st = cpdr_glctx_make_current(r->ctx);
+    cpd_status st = begin_draw(r, b, s);
     if (st.code)
-        return st;
-    for (int i = 0; i < b->nbob; i++)
-        if (bob_program(r, &b->bob_draw[i]) < 0)
-            return cpd_error(CPD_ERR_RUNTIME,
-                             "render: bob draw %d (mode %d, shade %d) has no program (a bug)", i,
-                             b->bob_draw[i].mode, b->bob_draw[i].shade);
-    if ((st = upload_fields(r, b, s)).code)
         return st;
     cpdr_layer_slot *ls = &c->slot[slot];
     if (mode == CPDR_LAYER_BUILD) {

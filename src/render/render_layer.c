@@ -109,8 +109,36 @@ static inline void box_add(float box[4], float x, float y)
     box[3] = y > box[3] ? y : box[3];
 }
 
+/* one vertex list of the batch (n vertices of sz bytes, x and y their first two floats,
+ * part[i] each one's part): every part's start in the key's static copy (k0) and in the
+ * batch (b0), every part's box, and the static vertices copied into kept (*nkept of them);
+ * -1 when the parts are not in order. Inlined per list, so sz is a constant there. */
+static inline __attribute__((always_inline)) int part_list(const void *v, size_t sz, const uint8_t *part,
+                                                           int n, cpdr_layer_key *k, int *k0, int *b0,
+                                                           void *kept, int *nkept)
+{
+    int p = 0;
+    k0[0] = b0[0] = 0;
+    for (int i = 0; i < n; i++) {
+        const int q = part[i];
+        if (q < p || q >= k->nparts)
+            return -1;
+        for (; p < q; p++)
+            k0[p + 1] = *nkept, b0[p + 1] = i;
+        const char *vi = (const char *)v + (size_t)i * sz;
+        float xy[2];
+        memcpy(xy, vi, sizeof xy);
+        box_add(k->box[q], xy[0], xy[1]);
+        if (!k->moving[q])
+            memcpy((char *)kept + (size_t)(*nkept)++ * sz, vi, sz);
+    }
+    for (; p < k->nparts; p++)
+        k0[p + 1] = *nkept, b0[p + 1] = n;
+    return 1;
+}
+
 /* the batch's static vertices in order, their parts and every part's box, into c->cur;
- * 0 when out of memory or the parts are not in order (a bug: then no layer) */
+ * 0 when out of memory, -1 when the parts are not in order (a bug: then no layer) */
 static int static_lists(cpdr_layer *c, const cpdr_batch *b)
 {
     cpdr_layer_key *k = &c->cur;
@@ -123,40 +151,13 @@ static int static_lists(cpdr_layer *c, const cpdr_batch *b)
         k->box[p][0] = k->box[p][1] = INFINITY;
         k->box[p][2] = k->box[p][3] = -INFINITY;
     }
-    int p = 0;
-    k->flat0[0] = c->bflat0[0] = 0;
-    for (int i = 0; i < b->flat_n; i++) {
-        const int q = b->flat_part[i];
-        if (q < p || q >= b->nparts)
-            return -1;
-        for (; p < q; p++)
-            k->flat0[p + 1] = k->nflat, c->bflat0[p + 1] = i;
-        box_add(k->box[q], b->flat[i].x, b->flat[i].y);
-        if (!k->moving[q])
-            k->flat[k->nflat++] = b->flat[i];
-    }
-    for (; p < b->nparts; p++)
-        k->flat0[p + 1] = k->nflat, c->bflat0[p + 1] = b->flat_n;
-    p = 0;
-    k->text0[0] = c->btext0[0] = 0;
-    for (int i = 0; i < b->text_n; i++) {
-        const int q = b->text_part[i];
-        if (q < p || q >= b->nparts)
-            return -1;
-        for (; p < q; p++)
-            k->text0[p + 1] = k->ntext, c->btext0[p + 1] = i;
-        box_add(k->box[q], b->text[i].x, b->text[i].y);
-        if (!k->moving[q])
-            k->text[k->ntext++] = b->text[i];
-    }
-    for (; p < b->nparts; p++)
-        k->text0[p + 1] = k->ntext, c->btext0[p + 1] = b->text_n;
-    return 1;
+    if (part_list(b->flat, sizeof *b->flat, b->flat_part, b->flat_n, k, k->flat0, c->bflat0, k->flat,
+                  &k->nflat) < 0)
+        return -1;
+    return part_list(b->text, sizeof *b->text, b->text_part, b->text_n, k, k->text0, c->btext0, k->text,
+                     &k->ntext);
 }
 
-/* a vertex box -> whole pixels, one pixel wider on every side than any pixel centre
- * inside it (rasterization covers only pixels whose centre is inside a triangle), clipped
- * to the frame; 0 when nothing is left */
 static int box_to_rect(const cpdr_layer *c, const float box[4], cpdr_layer_rect *out)
 {
     if (!(box[2] >= box[0]) || !(box[3] >= box[1]))
