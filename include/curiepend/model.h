@@ -100,6 +100,16 @@ cpd_status cpd_model_magnet_for_gap(const cpd_scenario *sc, double L_m, double R
 /* Write the [derived] section (docs/model.md §8). */
 void cpd_model_write_derived(const cpd_model *m, FILE *f);
 
+/* x, y of c(theta) + Rz(theta) r0 for a material offset (x0, y0), with c = cos theta,
+ * s = sin theta and (cx, cy) = c(theta) = L (s, -c) (docs/model.md §1): the one formula,
+ * so every caller gets the same bits. */
+static inline void cpd_model_position_xy(double c, double s, double cx, double cy, double x0, double y0,
+                                         double *x, double *y)
+{
+    *x = cx + c * x0 - s * y0;
+    *y = cy + s * x0 + c * y0;
+}
+
 /* Node positions in the global frame at angle theta: c(theta) + Rz(theta) r0 (pos_m: 3n). */
 void cpd_model_node_positions(const cpd_model *m, double theta_rad, double *pos_m);
 /* The same for the count nodes node[0..count) into pos_m (3 count), the same bits. */

@@ -384,9 +384,7 @@ void cpd_model_node_positions_of(const cpd_model *m, double theta_rad, int count
     const double *p0 = m->grid.pos0_m;
     for (int u = 0; u < count; u++) {
         const int i = node ? node[u] : u;
-        const double x = p0[3 * i], y = p0[3 * i + 1];
-        pos_m[3 * u] = cx + c * x - s * y;
-        pos_m[3 * u + 1] = cy + s * x + c * y;
+        cpd_model_position_xy(c, s, cx, cy, p0[3 * i], p0[3 * i + 1], &pos_m[3 * u], &pos_m[3 * u + 1]);
         pos_m[3 * u + 2] = p0[3 * i + 2];
     }
 }

@@ -49,7 +49,7 @@ typedef struct mag_plan {
     const cpd_field_cache *cache; /* the field from the interpolant in theta (piece >= 0), else exact */
     int piece;
     /* with the interpolant no kernel reads the node positions: the torque arm is made where
-     * it is used, by cpd_model_node_positions_of's formula (the same bits) */
+     * it is used (cpd_model_position_xy, the formula of cpd_model_node_positions_of) */
     double cth, sth, cx_m, cy_m;
     int chunk, nchunks;
     CPD_LINE atomic_int field_phase; /* 1 while the field job is the newest (helpers may start chunks) */
@@ -179,9 +179,8 @@ m_and_force(const int half, const int force, const mag_plan *p, int lo, int hi, 
             fu[2] = half ? 0.0 : V[u] * (g[6] * M0 + g[7] * M1 + g[8] * M2);
             double px, py;
             if (p->piece >= 0) { /* c(theta) + Rz(theta) r0, as cpd_model_node_positions_of */
-                const double x = p0[3 * p->node[u]], y = p0[3 * p->node[u] + 1];
-                px = p->cx_m + p->cth * x - p->sth * y;
-                py = p->cy_m + p->sth * x + p->cth * y;
+                const double *r0 = p0 + 3 * p->node[u];
+                cpd_model_position_xy(p->cth, p->sth, p->cx_m, p->cy_m, r0[0], r0[1], &px, &py);
             } else {
                 px = pp[0], py = pp[1];
             }
