@@ -360,6 +360,20 @@ static void eval_nodes(int p, int nd, size_t rec, const double *T, const double 
  * one node's NQ = 8 quantities. Lane l is quantity l, its operations and their order are
  * eval_node's, and this file is compiled without multiply-add contraction
  * (src/core/CMakeLists.txt), so every kernel gives the same bits (test_field_cache). */
+/* four nodes' sums (q[k]: node u + k) into B and G; nodes [u, hi) one by one */
+static inline void unpack4(const double q[4][NQ], int u, double *B_T, double *G_T_m)
+{
+    for (int k = 0; k < 4; k++)
+        UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
+}
+
+static inline void eval_tail(int p, int nd, size_t rec, const double *T, const double *coef, int u, int hi,
+                             double *B_T, double *G_T_m)
+{
+    for (; u < hi; u++)
+        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+}
+
 #define NODE_LOOP(ACC)                                                                                   \
     do {                                                                                                 \
         const double *c0 = coef + rec * (size_t)u, *c1 = c0 + rec, *c2 = c1 + rec, *c3 = c2 + rec;       \
@@ -402,11 +416,9 @@ __attribute__((target("avx2"))) static void eval_nodes_avx2(int p, int nd, size_
         _mm256_storeu_pd(q[1], b0), _mm256_storeu_pd(q[1] + 4, b1);
         _mm256_storeu_pd(q[2], d0), _mm256_storeu_pd(q[2] + 4, d1);
         _mm256_storeu_pd(q[3], e0), _mm256_storeu_pd(q[3] + 4, e1);
-        for (int k = 0; k < 4; k++)
-            UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
+        unpack4(q, u, B_T, G_T_m);
     }
-    for (; u < hi; u++)
-        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+    eval_tail(p, nd, rec, T, coef, u, hi, B_T, G_T_m);
 }
 
 __attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, size_t rec, const double *T,
@@ -432,11 +444,9 @@ __attribute__((target("avx512f"))) static void eval_nodes_avx512(int p, int nd, 
         double q[4][NQ];
         _mm512_storeu_pd(q[0], a), _mm512_storeu_pd(q[1], b), _mm512_storeu_pd(q[2], d),
             _mm512_storeu_pd(q[3], e);
-        for (int k = 0; k < 4; k++)
-            UNPACK2(q[k], q[k] + 4, B_T + 3 * (size_t)(u + k), G_T_m + 9 * (size_t)(u + k));
+        unpack4(q, u, B_T, G_T_m);
     }
-    for (; u < hi; u++)
-        eval_node(p, nd, T, coef + rec * (size_t)u, B_T + 3 * (size_t)u, G_T_m + 9 * (size_t)u);
+    eval_tail(p, nd, rec, T, coef, u, hi, B_T, G_T_m);
 }
 #undef NODE_LOOP
 #endif
